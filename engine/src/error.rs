@@ -1,0 +1,88 @@
+//! Errors a user can cause (a scene) and errors a run can hit (a step).
+//!
+//! Both are meant to be read by a person: each names where the problem is (file, line,
+//! column, field; or step, time, particle) and what was expected.
+
+use std::path::PathBuf;
+
+use crate::field::Field;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("{path}: cannot read the scene: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}:{line}:{col}: {message}")]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        col: usize,
+        message: String,
+    },
+    #[error("{path}: `{field}` is {value}: {expected}")]
+    Invalid {
+        path: PathBuf,
+        field: String,
+        value: String,
+        expected: String,
+    },
+    #[error("{path}: output folder cannot be written: {source}")]
+    Output {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl SceneError {
+    pub fn path(&self) -> &std::path::Path {
+        match self {
+            SceneError::Io { path, .. }
+            | SceneError::Parse { path, .. }
+            | SceneError::Invalid { path, .. }
+            | SceneError::Output { path, .. } => path,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum StepError {
+    #[error(
+        "step {step}, t = {time:.6} s: the time step is not finite (dt = {dt}); \
+         max |dv/dt| = {max_acc}, max |v| = {max_vel}, max |v.r|/(r^2+eta^2) = {max_visc}"
+    )]
+    NonFiniteDt {
+        step: u64,
+        time: f64,
+        dt: f32,
+        max_acc: f32,
+        max_vel: f32,
+        max_visc: f32,
+    },
+    #[error(
+        "step {step}, t = {time:.6} s: {excluded} of {fluid} fluid particles excluded, \
+         more than the scene's limit of {limit} (run.max_excluded_fraction); \
+         the last was particle {last_id}: {last_reason}"
+    )]
+    TooManyExcluded {
+        step: u64,
+        time: f64,
+        excluded: usize,
+        fluid: usize,
+        limit: f64,
+        last_id: u32,
+        last_reason: String,
+    },
+    #[error("step {step}, t = {time:.6} s: {kind} particle {id} has {field} = {value}")]
+    NonFinite {
+        step: u64,
+        time: f64,
+        id: u32,
+        kind: &'static str,
+        field: Field,
+        value: String,
+    },
+}

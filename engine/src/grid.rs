@@ -1,0 +1,70 @@
+//! The cell-linked list's grid: cells of side 2h over the domain box.
+
+use glam::Vec3;
+
+use crate::particles::Kind;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grid {
+    pub origin: Vec3,
+    pub cell: f32,
+    /// Cells per axis; the third is 1 in 2D.
+    pub dims: [u32; 3],
+}
+
+impl Grid {
+    pub fn new(min: Vec3, max: Vec3, cell: f32, dim: u32) -> Grid {
+        let n = |i: usize| (((max[i] - min[i]) / cell).ceil() as u32).max(1);
+        Grid {
+            origin: min,
+            cell,
+            dims: [n(0), n(1), if dim == 2 { 1 } else { n(2) }],
+        }
+    }
+
+    pub fn ncells(&self) -> u32 {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+
+    /// Number of sort keys: every cell once for boundary particles, once for fluid ones,
+    /// and one last key for excluded particles.
+    pub fn nkeys(&self) -> u32 {
+        2 * self.ncells() + 1
+    }
+
+    /// Cell coordinates of a point, clamped into the grid (a particle exactly on the far
+    /// face of the domain belongs to the last cell).
+    #[inline(always)]
+    pub fn coords(&self, p: Vec3) -> [u32; 3] {
+        let c = (p - self.origin) / self.cell;
+        let clamp = |v: f32, n: u32| (v.max(0.0) as u32).min(n - 1);
+        [
+            clamp(c.x, self.dims[0]),
+            clamp(c.y, self.dims[1]),
+            clamp(c.z, self.dims[2]),
+        ]
+    }
+
+    #[inline(always)]
+    pub fn linear(&self, c: [u32; 3]) -> u32 {
+        c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])
+    }
+
+    #[inline(always)]
+    pub fn unlinear(&self, cell: u32) -> [u32; 3] {
+        let x = cell % self.dims[0];
+        let yz = cell / self.dims[0];
+        [x, yz % self.dims[1], yz / self.dims[1]]
+    }
+
+    /// Sort key: boundary particles first (key = cell), then fluid (ncells + cell), then
+    /// the excluded. Each kind is then contiguous, and so is every row of cells within it.
+    #[inline(always)]
+    pub fn key(&self, kind: Kind, p: Vec3) -> u32 {
+        match kind {
+            Kind::BOUNDARY => self.linear(self.coords(p)),
+            Kind::FLUID => self.ncells() + self.linear(self.coords(p)),
+            _ => 2 * self.ncells(),
+        }
+    }
+}

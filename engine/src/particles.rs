@@ -1,0 +1,123 @@
+//! The particle store: structure of arrays, one contiguous `Vec` per field.
+//!
+//! Every element type is `bytemuck::Pod`, so a field is uploaded to a GPU buffer as the
+//! bytes it already is. Positions and velocities are 3-vectors in 2D too (the third
+//! component stays 0), so one code path serves both dimensions.
+
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+/// What a particle is. `Excluded` marks a fluid particle that left the computation this
+/// step; the next sort moves it past the end of the active range and drops it.
+#[repr(transparent)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Pod, Zeroable)]
+pub struct Kind(pub u32);
+
+impl Kind {
+    pub const BOUNDARY: Kind = Kind(0);
+    pub const FLUID: Kind = Kind(1);
+    pub const EXCLUDED: Kind = Kind(2);
+}
+
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Particles {
+    pub pos: Vec<Vec3>,
+    pub vel: Vec<Vec3>,
+    /// Velocity at step n-1, for the Verlet scheme.
+    pub vel_prev: Vec<Vec3>,
+    pub rho: Vec<f32>,
+    /// Density at step n-1, for the Verlet scheme.
+    pub rho_prev: Vec<f32>,
+    /// Always the equation of state of `rho`: whoever writes `rho` writes it too.
+    pub press: Vec<f32>,
+    pub kind: Vec<Kind>,
+    pub id: Vec<u32>,
+    /// Sort key: cell index, offset by kind (see `Grid::key`).
+    pub key: Vec<u32>,
+    /// dv/dt, gravity included (fluid particles).
+    pub acc: Vec<Vec3>,
+    /// drho/dt (all particles).
+    pub drho: Vec<f32>,
+    /// Largest |v_ab . r_ab| / (r^2 + eta^2) over the particle's pairs, for the dt.
+    pub visc_max: Vec<f32>,
+    /// XSPH-corrected velocity the particle moves with (only when XSPH is on).
+    pub vel_move: Vec<Vec3>,
+}
+
+impl Particles {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Appends a particle at rest.
+    pub fn push(&mut self, kind: Kind, pos: Vec3, rho: f32, press: f32) {
+        let id = self.pos.len() as u32;
+        self.pos.push(pos);
+        self.vel.push(Vec3::ZERO);
+        self.vel_prev.push(Vec3::ZERO);
+        self.rho.push(rho);
+        self.rho_prev.push(rho);
+        self.press.push(press);
+        self.kind.push(kind);
+        self.id.push(id);
+    }
+
+    /// Sizes the per-step fields to the particle count (they hold no state between steps).
+    pub fn size_transients(&mut self, xsph: bool) {
+        let n = self.len();
+        self.key.resize(n, 0);
+        self.acc.resize(n, Vec3::ZERO);
+        self.drho.resize(n, 0.0);
+        self.visc_max.resize(n, 0.0);
+        if xsph {
+            self.vel_move.resize(n, Vec3::ZERO);
+        }
+    }
+
+    /// Drops every particle from index `n` on (the excluded ones, after a sort).
+    pub fn truncate(&mut self, n: usize) {
+        self.pos.truncate(n);
+        self.vel.truncate(n);
+        self.vel_prev.truncate(n);
+        self.rho.truncate(n);
+        self.rho_prev.truncate(n);
+        self.press.truncate(n);
+        self.kind.truncate(n);
+        self.id.truncate(n);
+        self.key.truncate(n);
+        self.acc.truncate(n);
+        self.drho.truncate(n);
+        self.visc_max.truncate(n);
+        if !self.vel_move.is_empty() {
+            self.vel_move.truncate(n);
+        }
+    }
+
+    pub fn count(&self, kind: Kind) -> usize {
+        self.kind.iter().filter(|&&k| k == kind).count()
+    }
+
+    /// Heap bytes held by the store (capacity, not length).
+    pub fn heap_bytes(&self) -> usize {
+        fn b<T>(v: &Vec<T>) -> usize {
+            v.capacity() * std::mem::size_of::<T>()
+        }
+        b(&self.pos)
+            + b(&self.vel)
+            + b(&self.vel_prev)
+            + b(&self.rho)
+            + b(&self.rho_prev)
+            + b(&self.press)
+            + b(&self.kind)
+            + b(&self.id)
+            + b(&self.key)
+            + b(&self.acc)
+            + b(&self.drho)
+            + b(&self.visc_max)
+            + b(&self.vel_move)
+    }
+}

@@ -1,0 +1,180 @@
+//! The executor: an ordered list of (system, backend) stages.
+//!
+//! The executor, not the system, opens the tracing span around each run, so every system
+//! is timed the same way and a profiler sees the step as the list it is.
+
+use std::fmt;
+
+use crate::error::StepError;
+use crate::field::Field;
+use crate::state::SimState;
+
+/// Profiling category (PHYSICS.md, "Profiling categories").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Category {
+    /// Neighbour list.
+    Nl,
+    /// Particle interaction.
+    Pi,
+    /// System update.
+    Su,
+}
+
+impl Category {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Category::Nl => "NL",
+            Category::Pi => "PI",
+            Category::Su => "SU",
+        }
+    }
+}
+
+impl fmt::Display for Category {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Where a stage runs. Only the CPU exists so far; a GPU twin is one more variant and one
+/// more arm in `Pipeline::run`, and nothing else in the order or the scene changes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Backend {
+    Cpu,
+}
+
+impl fmt::Display for Backend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Backend::Cpu => "cpu",
+        })
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Schedule {
+    EveryStep,
+    /// Steps N, 2N, 3N... (not step 0).
+    Every(u32),
+}
+
+impl Schedule {
+    pub fn is_due(self, step: u64) -> bool {
+        match self {
+            Schedule::EveryStep => true,
+            Schedule::Every(n) => step > 0 && step % n as u64 == 0,
+        }
+    }
+}
+
+impl fmt::Display for Schedule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Schedule::EveryStep => f.write_str("every step"),
+            Schedule::Every(n) => write!(f, "every {n} steps"),
+        }
+    }
+}
+
+/// What a system is, independent of how it runs.
+#[derive(Debug)]
+pub struct SystemInfo {
+    /// One verb: the module, the shader, the span and the profile row share it.
+    pub name: &'static str,
+    pub category: Category,
+    pub reads: &'static [Field],
+    pub writes: &'static [Field],
+}
+
+pub trait System: Send {
+    fn info(&self) -> &'static SystemInfo;
+
+    /// The span the executor enters around each run. Its name must be `info().name`;
+    /// it is built by the system only because tracing needs span names at compile time.
+    fn span(&self) -> tracing::Span;
+
+    fn schedule(&self) -> Schedule {
+        Schedule::EveryStep
+    }
+
+    fn run_cpu(&mut self, state: &mut SimState) -> Result<(), StepError>;
+}
+
+/// The span for a system: `system_span!("bin", Category::Nl)`.
+#[macro_export]
+macro_rules! system_span {
+    ($name:literal, $category:expr) => {
+        tracing::info_span!($name, category = $category.as_str())
+    };
+}
+
+pub struct Stage {
+    pub system: Box<dyn System>,
+    pub backend: Backend,
+}
+
+#[derive(Default)]
+pub struct Pipeline {
+    stages: Vec<Stage>,
+}
+
+/// Fields that persist from step to step; any other field must be written by an earlier
+/// stage of the same step before a stage reads it.
+const PERSISTENT: &[Field] = &[
+    Field::Position,
+    Field::Velocity,
+    Field::VelocityPrev,
+    Field::Density,
+    Field::DensityPrev,
+    Field::Pressure,
+    Field::Kind,
+    Field::Id,
+];
+
+impl Pipeline {
+    pub fn push(&mut self, system: impl System + 'static, backend: Backend) {
+        self.stages.push(Stage {
+            system: Box::new(system),
+            backend,
+        });
+    }
+
+    pub fn stages(&self) -> &[Stage] {
+        &self.stages
+    }
+
+    /// Checks that every stage reads only what persists or what an earlier stage wrote.
+    pub fn check_order(&self) -> Result<(), String> {
+        let mut written: Vec<Field> = PERSISTENT.to_vec();
+        for stage in &self.stages {
+            let info = stage.system.info();
+            if let Some(f) = info.reads.iter().find(|f| !written.contains(f)) {
+                return Err(format!(
+                    "system `{}` reads `{f}` before any earlier system writes it",
+                    info.name
+                ));
+            }
+            written.extend_from_slice(info.writes);
+        }
+        Ok(())
+    }
+
+    pub fn contains(&self, name: &str) -> bool {
+        self.stages.iter().any(|s| s.system.info().name == name)
+    }
+
+    /// Runs one step's stages in order (the clock is advanced by the caller).
+    pub fn run(&mut self, state: &mut SimState) -> Result<(), StepError> {
+        for stage in &mut self.stages {
+            if !stage.system.schedule().is_due(state.step) {
+                continue;
+            }
+            let span = stage.system.span();
+            let _entered = span.enter();
+            match stage.backend {
+                Backend::Cpu => stage.system.run_cpu(state)?,
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,400 @@
+//! Turns a valid scene into particles, parameters, the grid and the scene objects.
+//!
+//! Particles sit on one global lattice of spacing dp (points i * dp), as DualSPHysics'
+//! case generator places them. A lattice point belongs to at most one body: boundary
+//! bodies take precedence over fluid, and earlier bodies over later ones.
+
+use std::path::Path;
+
+use glam::Vec3;
+
+use super::model::{Body, Resolution, Scene};
+use super::validate::{invalid, validate};
+use crate::error::SceneError;
+use crate::grid::Grid;
+use crate::params::{Params, ParamsInput};
+use crate::particles::{Kind, Particles};
+use crate::physics;
+use crate::state::{RunStats, SimState};
+
+/// A fluid block of the scene (a hecs component).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FluidBlock {
+    pub body: usize,
+    pub min: Vec3,
+    pub max: Vec3,
+    pub particles: usize,
+}
+
+/// A boundary body of the scene (a hecs component).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundaryBody {
+    pub body: usize,
+    pub shape: &'static str,
+    pub min: Vec3,
+    pub max: Vec3,
+    pub particles: usize,
+}
+
+/// What a scene builds: the state a pipeline steps and the scene objects it came from.
+pub struct Setup {
+    pub state: SimState,
+    pub world: hecs::World,
+    pub shepard_every: Option<u32>,
+    pub xsph: bool,
+    pub h_swl: f32,
+    pub fluid: usize,
+    pub boundary: usize,
+}
+
+/// A body's box in lattice indices (inclusive). In 2D the third axis is 0..=0.
+#[derive(Clone, Copy)]
+struct Lattice {
+    lo: [i64; 3],
+    hi: [i64; 3],
+}
+
+impl Lattice {
+    fn new(min: Vec3, max: Vec3, dp: f32, dim: usize) -> Lattice {
+        let mut lo = [0; 3];
+        let mut hi = [0; 3];
+        for a in 0..dim {
+            // The tolerance keeps a face that lies on a lattice plane from being lost to
+            // rounding (0.3 / 0.01 is 29.999998 in f32).
+            lo[a] = (min[a] as f64 / dp as f64 - 1e-4).ceil() as i64;
+            hi[a] = (max[a] as f64 / dp as f64 + 1e-4).floor() as i64;
+        }
+        Lattice { lo, hi }
+    }
+
+    fn points(&self) -> u64 {
+        (0..3)
+            .map(|a| (self.hi[a] - self.lo[a] + 1).max(0) as u64)
+            .product()
+    }
+
+    fn contains(&self, p: [i64; 3]) -> bool {
+        (0..3).all(|a| p[a] >= self.lo[a] && p[a] <= self.hi[a])
+    }
+
+    fn strictly_inside(&self, p: [i64; 3], dim: usize) -> bool {
+        (0..dim).all(|a| p[a] > self.lo[a] && p[a] < self.hi[a])
+    }
+
+    fn for_each(&self, mut f: impl FnMut([i64; 3])) {
+        for k in self.lo[2]..=self.hi[2] {
+            for j in self.lo[1]..=self.hi[1] {
+                for i in self.lo[0]..=self.hi[0] {
+                    f([i, j, k]);
+                }
+            }
+        }
+    }
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Shape {
+    Fluid,
+    Tank,
+    Solid,
+}
+
+struct Placed {
+    shape: Shape,
+    lattice: Lattice,
+}
+
+impl Placed {
+    /// Whether a lattice point is a boundary particle of this body.
+    fn is_wall(&self, p: [i64; 3], dim: usize) -> bool {
+        let l = &self.lattice;
+        if !l.contains(p) {
+            return false;
+        }
+        let up = dim - 1;
+        let on_face = |a: usize| p[a] == l.lo[a] || p[a] == l.hi[a];
+        match self.shape {
+            Shape::Fluid => false,
+            Shape::Tank => p[up] == l.lo[up] || (0..up).any(on_face),
+            Shape::Solid => (0..dim).any(on_face),
+        }
+    }
+}
+
+pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
+    validate(scene, path)?;
+    let dim = scene.dimension as usize;
+    let up = dim - 1;
+    let v3 = |v: &[f32]| Vec3::new(v[0], v[1], if dim == 3 { v[2] } else { 0.0 });
+    let phys = &scene.physics;
+
+    let dp = match scene.resolution {
+        Resolution::Dp(dp) => dp,
+        Resolution::Particles(n) => {
+            let volume: f64 = scene
+                .bodies
+                .iter()
+                .filter(|b| matches!(b, Body::Fluid { .. }))
+                .map(|b| {
+                    let (min, max) = b.bounds();
+                    (0..dim).map(|a| (max[a] - min[a]) as f64).product::<f64>()
+                })
+                .sum();
+            let dp = (volume / n as f64).powf(1.0 / dim as f64) as f32;
+            if !(dp > 0.0) {
+                return Err(invalid(
+                    path,
+                    "resolution.Particles",
+                    n,
+                    "expected the fluid bodies to have a volume to fill",
+                ));
+            }
+            dp
+        }
+    };
+
+    let placed: Vec<Placed> = scene
+        .bodies
+        .iter()
+        .map(|b| {
+            let (min, max) = b.bounds();
+            Placed {
+                shape: match b {
+                    Body::Fluid { .. } => Shape::Fluid,
+                    Body::Tank { .. } => Shape::Tank,
+                    Body::Solid { .. } => Shape::Solid,
+                },
+                lattice: Lattice::new(v3(min), v3(max), dp, dim),
+            }
+        })
+        .collect();
+    let total: u64 = placed.iter().map(|p| p.lattice.points()).sum();
+    if total > (1 << 31) {
+        return Err(invalid(
+            path,
+            "resolution",
+            dp,
+            format!("dp is too small: the bodies span {total} lattice points"),
+        ));
+    }
+
+    // Which body owns a lattice point, if any.
+    let owner = |p: [i64; 3]| -> Option<usize> {
+        if let Some(i) = placed.iter().position(|b| b.is_wall(p, dim)) {
+            return Some(i);
+        }
+        let in_solid = placed
+            .iter()
+            .any(|b| b.shape == Shape::Solid && b.lattice.strictly_inside(p, dim));
+        if in_solid {
+            return None;
+        }
+        placed
+            .iter()
+            .position(|b| b.shape == Shape::Fluid && b.lattice.contains(p))
+    };
+
+    // Count first, so every column is allocated once at its final size.
+    let mut counts = vec![0usize; placed.len()];
+    for (i, b) in placed.iter().enumerate() {
+        b.lattice.for_each(|p| {
+            if owner(p) == Some(i) {
+                counts[i] += 1;
+            }
+        });
+    }
+    if let Some(i) = counts.iter().position(|&c| c == 0) {
+        let (min, max) = scene.bodies[i].bounds();
+        return Err(invalid(
+            path,
+            format!("bodies[{i}] ({})", scene.bodies[i].kind_name()),
+            (min, max),
+            format!("expected a body that holds particles at dp = {dp} (it yields none)"),
+        ));
+    }
+    let boundary: usize = placed
+        .iter()
+        .zip(&counts)
+        .filter(|(b, _)| b.shape != Shape::Fluid)
+        .map(|(_, c)| c)
+        .sum();
+    let fluid: usize = counts.iter().sum::<usize>() - boundary;
+
+    let h = phys
+        .h
+        .unwrap_or(phys.coef_h * (dim as f32 * dp * dp).sqrt());
+    let domain_min = v3(&scene.domain.min);
+    let domain_max = v3(&scene.domain.max);
+    let cell = 2.0 * h;
+    if let Some(a) = (0..dim).find(|&a| domain_max[a] - domain_min[a] < cell) {
+        return Err(invalid(
+            path,
+            "domain",
+            (&scene.domain.min, &scene.domain.max),
+            format!("expected at least one cell (2h = {cell} m) along axis {a}"),
+        ));
+    }
+    let grid = Grid::new(domain_min, domain_max, cell, dim as u32);
+    if (grid.dims.iter().map(|&d| d as u64).product::<u64>()) * 2 + 2 > u32::MAX as u64 / 2 {
+        return Err(invalid(
+            path,
+            "domain",
+            (&scene.domain.min, &scene.domain.max),
+            format!("expected a domain of fewer cells (it has {:?} of side {cell})", grid.dims),
+        ));
+    }
+
+    let gravity = match &phys.gravity {
+        Some(g) => [g[0], g[1], if dim == 3 { g[2] } else { 0.0 }],
+        None => {
+            let mut g = [0.0; 3];
+            g[up] = -9.81;
+            g
+        }
+    };
+    let g_down = -gravity[up];
+    let fluid_tops: Vec<(usize, f32, f32)> = placed
+        .iter()
+        .enumerate()
+        .filter(|(_, b)| b.shape == Shape::Fluid)
+        .map(|(i, b)| {
+            (
+                i,
+                b.lattice.hi[up] as f32 * dp,
+                b.lattice.lo[up] as f32 * dp,
+            )
+        })
+        .collect();
+    let h_swl = phys.h_swl.unwrap_or_else(|| {
+        fluid_tops
+            .iter()
+            .map(|&(_, top, bottom)| top - bottom + dp)
+            .fold(0.0, f32::max)
+    });
+    let c0 = phys
+        .sound_speed
+        .unwrap_or(phys.coef_sound * (g_down.abs() * h_swl).sqrt());
+    if !(c0 > 0.0 && c0.is_finite()) {
+        return Err(invalid(
+            path,
+            "physics.sound_speed",
+            phys.sound_speed,
+            "expected a speed of sound: without vertical gravity c0 = coef_sound sqrt(g H_swl) is 0",
+        ));
+    }
+
+    let params = Params::new(ParamsInput {
+        dim: dim as u32,
+        dp,
+        h,
+        rho0: phys.rho0,
+        c0,
+        alpha: phys.alpha,
+        cfl: phys.cfl,
+        xsph_eps: phys.xsph.unwrap_or(0.0),
+        rho_min: phys.rho_min,
+        rho_max: phys.rho_max,
+        dt_min: scene.run.dt_min,
+        gravity,
+        domain_min: domain_min.to_array(),
+        domain_max: domain_max.to_array(),
+    });
+
+    // Hydrostatic start, P = rho0 g (H - z) with H the top of the block above. Boundary
+    // particles under or beside a block start hydrostatic too, so the walls hold the
+    // fluid from the first step instead of giving way while their density builds up.
+    let hydrostatic = |p: [i64; 3], own: usize| -> f32 {
+        let z = p[up] as f32 * dp;
+        let column = fluid_tops.iter().find(|&&(i, _, _)| {
+            let l = &placed[i].lattice;
+            i == own
+                || (placed[own].shape != Shape::Fluid
+                    && (0..up).all(|a| p[a] >= l.lo[a] - 1 && p[a] <= l.hi[a] + 1)
+                    && p[up] <= l.hi[up])
+        });
+        match column {
+            Some(&(_, top, _)) if g_down > 0.0 => {
+                let press = (phys.rho0 * g_down * (top - z)).max(0.0);
+                physics::density_for_pressure(&params, press)
+            }
+            _ => phys.rho0,
+        }
+    };
+
+    let mut particles = Particles::default();
+    let n = fluid + boundary;
+    for v in [
+        &mut particles.pos,
+        &mut particles.vel,
+        &mut particles.vel_prev,
+    ] {
+        v.reserve_exact(n);
+    }
+    for v in [&mut particles.rho, &mut particles.rho_prev, &mut particles.press] {
+        v.reserve_exact(n);
+    }
+    particles.kind.reserve_exact(n);
+    particles.id.reserve_exact(n);
+    let mut world = hecs::World::new();
+    // Boundary bodies first: their particles take the first ids and indices.
+    for pass in [true, false] {
+        for (i, b) in placed.iter().enumerate() {
+            if (b.shape != Shape::Fluid) != pass {
+                continue;
+            }
+            let kind = if pass { Kind::BOUNDARY } else { Kind::FLUID };
+            b.lattice.for_each(|p| {
+                if owner(p) == Some(i) {
+                    let rho = hydrostatic(p, i);
+                    let pos = Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32) * dp;
+                    particles.push(kind, pos, rho, physics::pressure(&params, rho));
+                }
+            });
+            let (min, max) = scene.bodies[i].bounds();
+            let (min, max) = (v3(min), v3(max));
+            if pass {
+                world.spawn((BoundaryBody {
+                    body: i,
+                    shape: scene.bodies[i].kind_name(),
+                    min,
+                    max,
+                    particles: counts[i],
+                },));
+            } else {
+                world.spawn((FluidBlock {
+                    body: i,
+                    min,
+                    max,
+                    particles: counts[i],
+                },));
+            }
+        }
+    }
+    particles.size_transients(phys.xsph.is_some());
+
+    let state = SimState {
+        params,
+        grid,
+        particles,
+        order: Vec::with_capacity(n),
+        cell_begin: vec![0; grid.nkeys() as usize + 1],
+        step: 0,
+        time: 0.0,
+        dt: 0.0,
+        euler_every: phys.euler_every,
+        pairs: 0,
+        stats: RunStats::default(),
+        exclusions: Vec::new(),
+        fluid_initial: fluid,
+        max_excluded_fraction: scene.run.max_excluded_fraction,
+    };
+    Ok(Setup {
+        state,
+        world,
+        shepard_every: phys.shepard_every,
+        xsph: phys.xsph.is_some(),
+        h_swl,
+        fluid,
+        boundary,
+    })
+}

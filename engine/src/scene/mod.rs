@@ -1,0 +1,11 @@
+//! Scenes: the RON model, loading with located errors, validation, and building the
+//! particles and scene objects from a valid scene.
+
+mod build;
+mod load;
+mod model;
+mod validate;
+
+pub use build::{BoundaryBody, FluidBlock, Setup, build};
+pub use load::{load, parse};
+pub use model::{Body, BoxSpec, Physics, Resolution, Run, Scene};

@@ -1,0 +1,152 @@
+//! The scene format (documented field by field in `scenes/README.md`).
+//!
+//! Every struct denies unknown fields: a misspelt option is an error, never a default.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    pub name: String,
+    /// 2 or 3. In 2D the vertical axis is y; in 3D it is z.
+    pub dimension: u32,
+    /// The computational domain; fluid leaving it is excluded.
+    pub domain: BoxSpec,
+    pub resolution: Resolution,
+    #[serde(default)]
+    pub physics: Physics,
+    pub bodies: Vec<Body>,
+    pub run: Run,
+}
+
+/// An axis-aligned box; `min` and `max` have `dimension` components.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxSpec {
+    pub min: Vec<f32>,
+    pub max: Vec<f32>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+pub enum Resolution {
+    /// Initial particle spacing, metres.
+    Dp(f32),
+    /// Target number of fluid particles: dp = (fluid volume / n)^(1/dim).
+    Particles(u64),
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub enum Body {
+    /// A block of fluid at rest, filled on the lattice of spacing dp.
+    Fluid { min: Vec<f32>, max: Vec<f32> },
+    /// Boundary walls of a tank with an open top: the floor and the side walls.
+    Tank { min: Vec<f32>, max: Vec<f32> },
+    /// A solid boundary box (one layer of particles on its faces); fluid inside it is
+    /// removed.
+    Solid { min: Vec<f32>, max: Vec<f32> },
+}
+
+impl Body {
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Body::Fluid { .. } => "Fluid",
+            Body::Tank { .. } => "Tank",
+            Body::Solid { .. } => "Solid",
+        }
+    }
+
+    pub fn bounds(&self) -> (&[f32], &[f32]) {
+        match self {
+            Body::Fluid { min, max } | Body::Tank { min, max } | Body::Solid { min, max } => {
+                (min, max)
+            }
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Physics {
+    /// h = coef_h sqrt(dim dp^2), unless `h` is given.
+    pub coef_h: f32,
+    pub h: Option<f32>,
+    pub rho0: f32,
+    /// c0 = coef_sound sqrt(|g| H_swl), unless `sound_speed` is given.
+    pub coef_sound: f32,
+    pub sound_speed: Option<f32>,
+    /// Still-water height for c0; by default the depth of the fluid lattice.
+    pub h_swl: Option<f32>,
+    /// Artificial viscosity alpha.
+    pub alpha: f32,
+    pub cfl: f32,
+    /// Defaults to 9.81 m/s^2 down the vertical axis.
+    pub gravity: Option<Vec<f32>>,
+    /// Shepard density filter every N steps; None: no filter.
+    pub shepard_every: Option<u32>,
+    /// XSPH epsilon; None: no XSPH.
+    pub xsph: Option<f32>,
+    /// Euler step every N_s steps.
+    pub euler_every: u32,
+    pub rho_min: f32,
+    pub rho_max: f32,
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Physics {
+            coef_h: 1.0,
+            h: None,
+            rho0: 1000.0,
+            coef_sound: 20.0,
+            sound_speed: None,
+            h_swl: None,
+            alpha: 0.01,
+            cfl: 0.2,
+            gravity: None,
+            shepard_every: Some(30),
+            xsph: Some(0.5),
+            euler_every: 40,
+            rho_min: 700.0,
+            rho_max: 1300.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Run {
+    /// Simulated time to reach, seconds.
+    pub end_time: f64,
+    /// Simulated time between snapshots, seconds.
+    #[serde(default = "default_output_interval")]
+    pub output_interval: f64,
+    /// Output folder; default `out/<name>`.
+    #[serde(default)]
+    pub output: Option<PathBuf>,
+    /// Lower bound on dt, seconds (0: none).
+    #[serde(default)]
+    pub dt_min: f32,
+    /// The run fails once more than this share of the fluid has been excluded.
+    #[serde(default = "default_max_excluded_fraction")]
+    pub max_excluded_fraction: f64,
+}
+
+fn default_output_interval() -> f64 {
+    0.01
+}
+
+fn default_max_excluded_fraction() -> f64 {
+    0.1
+}
+
+impl Scene {
+    pub fn output_dir(&self) -> PathBuf {
+        self.run
+            .output
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("out").join(&self.name))
+    }
+}

@@ -1,0 +1,173 @@
+//! Checks that a parsed scene describes something that can run, before any particle is
+//! made. Every error names the field, its value and what was expected.
+
+use std::path::Path;
+
+use super::model::{Resolution, Scene};
+use crate::error::SceneError;
+
+pub(super) fn invalid(
+    path: &Path,
+    field: impl Into<String>,
+    value: impl std::fmt::Debug,
+    expected: impl Into<String>,
+) -> SceneError {
+    SceneError::Invalid {
+        path: path.to_owned(),
+        field: field.into(),
+        value: format!("{value:?}"),
+        expected: expected.into(),
+    }
+}
+
+fn check_vector(path: &Path, field: &str, v: &[f32], dim: usize) -> Result<(), SceneError> {
+    if v.len() != dim {
+        return Err(invalid(
+            path,
+            field,
+            v,
+            format!("expected {dim} components (the scene's dimension)"),
+        ));
+    }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(invalid(path, field, v, "expected finite numbers"));
+    }
+    Ok(())
+}
+
+fn check_box(path: &Path, field: &str, min: &[f32], max: &[f32], dim: usize) -> Result<(), SceneError> {
+    check_vector(path, &format!("{field}.min"), min, dim)?;
+    check_vector(path, &format!("{field}.max"), max, dim)?;
+    if let Some(i) = (0..dim).find(|&i| min[i] > max[i]) {
+        return Err(invalid(
+            path,
+            format!("{field}.max"),
+            max,
+            format!("expected max >= min on axis {i} (min is {min:?})"),
+        ));
+    }
+    Ok(())
+}
+
+fn positive(path: &Path, field: &str, v: f64) -> Result<(), SceneError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(path, field, v, "expected a finite number > 0"))
+    }
+}
+
+pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
+    if scene.dimension != 2 && scene.dimension != 3 {
+        return Err(invalid(path, "dimension", scene.dimension, "expected 2 or 3"));
+    }
+    let dim = scene.dimension as usize;
+    check_box(path, "domain", &scene.domain.min, &scene.domain.max, dim)?;
+    if let Some(i) = (0..dim).find(|&i| scene.domain.min[i] >= scene.domain.max[i]) {
+        return Err(invalid(
+            path,
+            "domain.max",
+            &scene.domain.max,
+            format!("expected max > min on axis {i}"),
+        ));
+    }
+    match scene.resolution {
+        Resolution::Dp(dp) => positive(path, "resolution.Dp", dp as f64)?,
+        Resolution::Particles(n) => {
+            if n == 0 {
+                return Err(invalid(path, "resolution.Particles", n, "expected at least 1"));
+            }
+        }
+    }
+    if scene.bodies.is_empty() {
+        return Err(invalid(path, "bodies", "[]", "expected at least one Fluid body"));
+    }
+    for (i, body) in scene.bodies.iter().enumerate() {
+        let field = format!("bodies[{i}] ({})", body.kind_name());
+        let (min, max) = body.bounds();
+        check_box(path, &field, min, max, dim)?;
+        for a in 0..dim {
+            if min[a] < scene.domain.min[a] || max[a] > scene.domain.max[a] {
+                return Err(invalid(
+                    path,
+                    field,
+                    (min, max),
+                    format!(
+                        "expected the body inside the domain {:?}..{:?} (axis {a})",
+                        scene.domain.min, scene.domain.max
+                    ),
+                ));
+            }
+        }
+    }
+    if !scene
+        .bodies
+        .iter()
+        .any(|b| matches!(b, super::model::Body::Fluid { .. }))
+    {
+        return Err(invalid(path, "bodies", "no Fluid body", "expected at least one Fluid body"));
+    }
+
+    let p = &scene.physics;
+    positive(path, "physics.coef_h", p.coef_h as f64)?;
+    if let Some(h) = p.h {
+        positive(path, "physics.h", h as f64)?;
+    }
+    positive(path, "physics.rho0", p.rho0 as f64)?;
+    positive(path, "physics.coef_sound", p.coef_sound as f64)?;
+    if let Some(c) = p.sound_speed {
+        positive(path, "physics.sound_speed", c as f64)?;
+    }
+    if let Some(hs) = p.h_swl {
+        positive(path, "physics.h_swl", hs as f64)?;
+    }
+    if !(p.alpha.is_finite() && p.alpha >= 0.0) {
+        return Err(invalid(path, "physics.alpha", p.alpha, "expected a number >= 0"));
+    }
+    if !(p.cfl > 0.0 && p.cfl <= 1.0) {
+        return Err(invalid(path, "physics.cfl", p.cfl, "expected 0 < cfl <= 1"));
+    }
+    if let Some(g) = &p.gravity {
+        check_vector(path, "physics.gravity", g, dim)?;
+    }
+    if p.shepard_every == Some(0) {
+        return Err(invalid(
+            path,
+            "physics.shepard_every",
+            "Some(0)",
+            "expected Some(N) with N >= 1, or None to switch the filter off",
+        ));
+    }
+    if let Some(eps) = p.xsph {
+        if !(0.0..=1.0).contains(&eps) {
+            return Err(invalid(path, "physics.xsph", eps, "expected 0 <= epsilon <= 1, or None"));
+        }
+    }
+    if p.euler_every == 0 {
+        return Err(invalid(path, "physics.euler_every", 0, "expected at least 1"));
+    }
+    if !(p.rho_min < p.rho0 && p.rho0 < p.rho_max) {
+        return Err(invalid(
+            path,
+            "physics.rho_min/rho_max",
+            (p.rho_min, p.rho_max),
+            format!("expected rho_min < rho0 ({}) < rho_max", p.rho0),
+        ));
+    }
+
+    let r = &scene.run;
+    positive(path, "run.end_time", r.end_time)?;
+    positive(path, "run.output_interval", r.output_interval)?;
+    if !(r.dt_min.is_finite() && r.dt_min >= 0.0) {
+        return Err(invalid(path, "run.dt_min", r.dt_min, "expected a number >= 0"));
+    }
+    if !(r.max_excluded_fraction >= 0.0 && r.max_excluded_fraction <= 1.0) {
+        return Err(invalid(
+            path,
+            "run.max_excluded_fraction",
+            r.max_excluded_fraction,
+            "expected a share between 0 and 1",
+        ));
+    }
+    Ok(())
+}

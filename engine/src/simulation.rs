@@ -1,0 +1,26 @@
+//! A scene's state and its pipeline, stepped together.
+
+use crate::error::StepError;
+use crate::pipeline::Pipeline;
+use crate::state::SimState;
+
+pub struct Simulation {
+    pub state: SimState,
+    pub pipeline: Pipeline,
+}
+
+impl Simulation {
+    pub fn step(&mut self) -> Result<(), StepError> {
+        self.pipeline.run(&mut self.state)?;
+        self.state.advance();
+        Ok(())
+    }
+
+    /// Steps until the simulated time reaches `t_end`.
+    pub fn run_until(&mut self, t_end: f64) -> Result<(), StepError> {
+        while self.state.time < t_end {
+            self.step()?;
+        }
+        Ok(())
+    }
+}

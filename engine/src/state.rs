@@ -1,0 +1,120 @@
+//! Everything a step reads and writes: particles, parameters, the neighbour-list
+//! tables, the clock and the run's counters.
+
+use std::fmt;
+use std::ops::Range;
+
+use crate::grid::Grid;
+use crate::params::Params;
+use crate::particles::Particles;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ExclusionReason {
+    /// Left the domain box; the position it was found at.
+    OutOfDomain([f32; 3]),
+    /// Density left [rho_min, rho_max].
+    Density(f32),
+    /// Position, velocity or density not finite.
+    NonFinite,
+}
+
+impl ExclusionReason {
+    pub fn label(&self) -> &'static str {
+        match self {
+            ExclusionReason::OutOfDomain(_) => "left the domain",
+            ExclusionReason::Density(_) => "density out of range",
+            ExclusionReason::NonFinite => "not finite",
+        }
+    }
+}
+
+impl fmt::Display for ExclusionReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ExclusionReason::OutOfDomain(p) => {
+                write!(f, "left the domain at ({}, {}, {})", p[0], p[1], p[2])
+            }
+            ExclusionReason::Density(r) => write!(f, "density {r} out of range"),
+            ExclusionReason::NonFinite => f.write_str("position, velocity or density not finite"),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Exclusion {
+    pub id: u32,
+    pub step: u64,
+    pub time: f64,
+    pub reason: ExclusionReason,
+}
+
+/// Counters gathered over a run, for its summary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunStats {
+    /// Interacting pairs over all steps, counted as DualSPHysics does (see `interact`).
+    pub pairs: u64,
+    pub dt_min: f32,
+    pub dt_max: f32,
+    /// Steps whose dt was raised to `dt_min`.
+    pub clamped_steps: u64,
+}
+
+impl Default for RunStats {
+    fn default() -> Self {
+        RunStats {
+            pairs: 0,
+            dt_min: f32::INFINITY,
+            dt_max: 0.0,
+            clamped_steps: 0,
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct SimState {
+    pub params: Params,
+    pub grid: Grid,
+    pub particles: Particles,
+    /// The permutation the sort found: sorted index -> old index.
+    pub order: Vec<u32>,
+    /// First sorted index of each key; `nkeys + 1` entries, the last is the total.
+    pub cell_begin: Vec<u32>,
+    pub step: u64,
+    pub time: f64,
+    pub dt: f32,
+    /// An Euler step every this many steps (N_s).
+    pub euler_every: u32,
+    /// Pairs counted this step.
+    pub pairs: u64,
+    pub stats: RunStats,
+    pub exclusions: Vec<Exclusion>,
+    pub fluid_initial: usize,
+    pub max_excluded_fraction: f64,
+}
+
+impl SimState {
+    /// Sorted indices of the boundary particles (valid after `tabulate`).
+    pub fn boundary_range(&self) -> Range<usize> {
+        0..self.cell_begin[self.grid.ncells() as usize] as usize
+    }
+
+    /// Sorted indices of the fluid particles (valid after `tabulate`).
+    pub fn fluid_range(&self) -> Range<usize> {
+        let n = self.grid.ncells() as usize;
+        self.cell_begin[n] as usize..self.cell_begin[2 * n] as usize
+    }
+
+    /// Verlet's two chains are recoupled by an Euler step every N_s steps. Step 0 is one
+    /// too: there is no state n-1 yet (DualSPHysics takes v^{-1} = v^0 and so doubles the
+    /// first step's acceleration; we do not).
+    pub fn is_euler_step(&self) -> bool {
+        self.step % self.euler_every as u64 == 0
+    }
+
+    pub fn advance(&mut self) {
+        self.stats.pairs += self.pairs;
+        self.pairs = 0;
+        self.time += self.dt as f64;
+        self.step += 1;
+    }
+}

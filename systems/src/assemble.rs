@@ -1,0 +1,33 @@
+use sluice_engine::scene::Setup;
+use sluice_engine::{Backend, Pipeline};
+
+use crate::{
+    bin::Bin, confine::Confine, exclude::Exclude, filter::Filter, integrate::Integrate,
+    interact::Interact, reduce::Reduce, reorder::Reorder, smooth::Smooth, sort::Sort,
+    tabulate::Tabulate,
+};
+
+/// The step, as DualSPHysics' `ComputeStep_Ver` writes it, one system a line. What the
+/// scene does not need is not pushed at all.
+pub fn assemble(setup: &Setup) -> Pipeline {
+    let cpu = Backend::Cpu;
+    let mut p = Pipeline::default();
+    p.push(Bin, cpu);
+    p.push(Sort::default(), cpu);
+    p.push(Reorder::default(), cpu);
+    p.push(Tabulate, cpu);
+    if let Some(every) = setup.shepard_every {
+        p.push(Filter::new(every), cpu);
+    }
+    p.push(Interact, cpu);
+    if setup.boundary > 0 {
+        p.push(Confine, cpu);
+    }
+    if setup.xsph {
+        p.push(Smooth, cpu);
+    }
+    p.push(Reduce, cpu);
+    p.push(Integrate { xsph: setup.xsph }, cpu);
+    p.push(Exclude, cpu);
+    p
+}

@@ -1,0 +1,46 @@
+use std::ops::Range;
+
+use rayon::prelude::*;
+use sluice_engine::physics::{kernel, pressure};
+use sluice_engine::{Grid, Params};
+
+use crate::neighbours::{Columns, cell_of, for_each_row};
+
+/// Shepard: rho_a = sum_b m W_ab / sum_b (m / rho_b) W_ab over fluid neighbours, self
+/// included, for the fluid particles `fluid`; the new densities go to `out`.
+pub fn filter(
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    fluid: Range<usize>,
+    out: &mut Vec<f32>,
+) {
+    let four_h2 = 4.0 * p.h * p.h;
+    let ncells = grid.ncells();
+    out.clear();
+    out.par_extend(fluid.into_par_iter().map(|a| {
+        let pa = c.pos[a];
+        let (mut num, mut den) = (0.0f32, 0.0f32);
+        for_each_row(grid, cell_begin, cell_of(grid, c.key[a]), ncells, |start, end| {
+            for b in start..end {
+                let r2 = (pa - c.pos[b]).length_squared();
+                if r2 < four_h2 {
+                    let w = kernel(p, r2);
+                    num += w;
+                    den += w / c.rho[b];
+                }
+            }
+        });
+        // The mass is common to every term and cancels.
+        num / den
+    }));
+}
+
+/// The EOS over a range: whoever changes densities keeps pressures consistent.
+pub fn update_pressure(p: &Params, rho: &[f32], press: &mut [f32]) {
+    press
+        .par_iter_mut()
+        .zip(rho.par_iter())
+        .for_each(|(pr, &r)| *pr = pressure(p, r));
+}

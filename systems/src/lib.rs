@@ -1,0 +1,21 @@
+//! The SPH systems, one module per system, each named by one verb. A module holds the
+//! system's declaration (`system.rs`: name, category, the fields it reads and writes)
+//! and its CPU twin (`cpu.rs`, rayon), a pure function over particle columns that the
+//! GPU twin will mirror and be tested against.
+
+mod assemble;
+pub mod neighbours;
+
+pub mod bin;
+pub mod confine;
+pub mod exclude;
+pub mod filter;
+pub mod integrate;
+pub mod interact;
+pub mod reduce;
+pub mod reorder;
+pub mod smooth;
+pub mod sort;
+pub mod tabulate;
+
+pub use assemble::assemble;

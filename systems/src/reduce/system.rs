@@ -1,0 +1,80 @@
+use sluice_engine::{
+    Category, Field, Kind, SimState, StepError, System, SystemInfo, system_span,
+};
+
+/// dt reduction: the variable time step from the maxima of this step (eqs. of
+/// Monaghan & Kos 1999 in PHYSICS.md), clamped below by `dt_min`.
+pub struct Reduce;
+
+static INFO: SystemInfo = SystemInfo {
+    name: "reduce",
+    category: Category::Su,
+    reads: &[Field::Acceleration, Field::Velocity, Field::ViscMax],
+    writes: &[Field::TimeStep],
+};
+
+impl System for Reduce {
+    fn info(&self) -> &'static SystemInfo {
+        &INFO
+    }
+
+    fn span(&self) -> tracing::Span {
+        system_span!("reduce", INFO.category)
+    }
+
+    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
+        let fluid = s.fluid_range();
+        let all = 0..fluid.end;
+        let p = &s.particles;
+        let m = super::maxima(&p.acc[fluid.clone()], &p.vel[fluid.clone()], &p.visc_max[all]);
+        if !m.is_finite() {
+            // Name the first particle at fault: that is what a user can act on.
+            let (i, field, value) = fluid
+                .clone()
+                .find_map(|i| {
+                    if !p.acc[i].is_finite() {
+                        Some((i, Field::Acceleration, format!("{}", p.acc[i])))
+                    } else if !p.vel[i].is_finite() {
+                        Some((i, Field::Velocity, format!("{}", p.vel[i])))
+                    } else {
+                        None
+                    }
+                })
+                .or_else(|| {
+                    (0..fluid.end)
+                        .find(|&i| !p.visc_max[i].is_finite())
+                        .map(|i| (i, Field::ViscMax, format!("{}", p.visc_max[i])))
+                })
+                .unwrap_or((fluid.start, Field::TimeStep, "?".into()));
+            return Err(StepError::NonFinite {
+                step: s.step,
+                time: s.time,
+                id: p.id[i],
+                kind: if p.kind[i] == Kind::BOUNDARY { "boundary" } else { "fluid" },
+                field,
+                value,
+            });
+        }
+        let dt = super::time_step(&s.params, &m);
+        if !dt.is_finite() || dt <= 0.0 {
+            return Err(StepError::NonFiniteDt {
+                step: s.step,
+                time: s.time,
+                dt,
+                max_acc: m.acc,
+                max_vel: m.vel,
+                max_visc: m.visc,
+            });
+        }
+        let dt = if dt < s.params.dt_min {
+            s.stats.clamped_steps += 1;
+            s.params.dt_min
+        } else {
+            dt
+        };
+        s.stats.dt_min = s.stats.dt_min.min(dt);
+        s.stats.dt_max = s.stats.dt_max.max(dt);
+        s.dt = dt;
+        Ok(())
+    }
+}
