@@ -1,0 +1,161 @@
+//! A tracing layer that times every span carrying a `category` field (the systems'
+//! spans, opened by the executor) and aggregates them per span name.
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use tracing::field::{Field, Visit};
+use tracing::span::{Attributes, Id};
+use tracing::Subscriber;
+use tracing_subscriber::layer::Context;
+use tracing_subscriber::registry::LookupSpan;
+use tracing_subscriber::Layer;
+
+/// One system's totals.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub name: &'static str,
+    pub category: String,
+    pub count: u64,
+    pub total: Duration,
+}
+
+/// The figures gathered so far; cheap to clone, shared with the layer.
+#[derive(Clone, Default)]
+pub struct Profile {
+    rows: Arc<Mutex<Vec<Row>>>,
+}
+
+impl Profile {
+    /// Rows in the order the spans first closed (the pipeline's order).
+    pub fn rows(&self) -> Vec<Row> {
+        self.rows.lock().expect("profile lock").clone()
+    }
+
+    /// Total time per category, in first-seen order.
+    pub fn by_category(&self) -> Vec<(String, Duration)> {
+        let mut out: Vec<(String, Duration)> = Vec::new();
+        for r in self.rows() {
+            match out.iter_mut().find(|(c, _)| *c == r.category) {
+                Some((_, t)) => *t += r.total,
+                None => out.push((r.category.clone(), r.total)),
+            }
+        }
+        out
+    }
+
+    pub fn total(&self) -> Duration {
+        self.rows().iter().map(|r| r.total).sum()
+    }
+
+    pub fn reset(&self) {
+        self.rows.lock().expect("profile lock").clear();
+    }
+
+    fn add(&self, name: &'static str, category: &str, elapsed: Duration) {
+        let mut rows = self.rows.lock().expect("profile lock");
+        match rows.iter_mut().find(|r| r.name == name) {
+            Some(r) => {
+                r.count += 1;
+                r.total += elapsed;
+            }
+            None => rows.push(Row {
+                name,
+                category: category.to_owned(),
+                count: 1,
+                total: elapsed,
+            }),
+        }
+    }
+}
+
+pub struct ProfileLayer {
+    profile: Profile,
+}
+
+impl ProfileLayer {
+    pub fn new() -> (ProfileLayer, Profile) {
+        let profile = Profile::default();
+        (
+            ProfileLayer {
+                profile: profile.clone(),
+            },
+            profile,
+        )
+    }
+}
+
+struct Timing {
+    category: String,
+    entered: Option<Instant>,
+}
+
+#[derive(Default)]
+struct CategoryVisitor(Option<String>);
+
+impl Visit for CategoryVisitor {
+    fn record_str(&mut self, field: &Field, value: &str) {
+        if field.name() == "category" {
+            self.0 = Some(value.to_owned());
+        }
+    }
+
+    fn record_debug(&mut self, field: &Field, value: &dyn std::fmt::Debug) {
+        if field.name() == "category" {
+            self.0 = Some(format!("{value:?}"));
+        }
+    }
+}
+
+impl<S> Layer<S> for ProfileLayer
+where
+    S: Subscriber + for<'a> LookupSpan<'a>,
+{
+    fn on_new_span(&self, attrs: &Attributes<'_>, id: &Id, ctx: Context<'_, S>) {
+        let mut visitor = CategoryVisitor::default();
+        attrs.record(&mut visitor);
+        if let (Some(category), Some(span)) = (visitor.0, ctx.span(id)) {
+            span.extensions_mut().insert(Timing {
+                category,
+                entered: None,
+            });
+        }
+    }
+
+    fn on_enter(&self, id: &Id, ctx: Context<'_, S>) {
+        if let Some(span) = ctx.span(id) {
+            if let Some(t) = span.extensions_mut().get_mut::<Timing>() {
+                t.entered = Some(Instant::now());
+            }
+        }
+    }
+
+    fn on_exit(&self, id: &Id, ctx: Context<'_, S>) {
+        if let Some(span) = ctx.span(id) {
+            let mut ext = span.extensions_mut();
+            if let Some(t) = ext.get_mut::<Timing>() {
+                if let Some(start) = t.entered.take() {
+                    self.profile.add(span.name(), &t.category, start.elapsed());
+                }
+            }
+        }
+    }
+}
+
+/// Shares of a total, for summaries: (name, seconds, percent).
+pub fn shares(parts: &[(String, Duration)]) -> Vec<(String, f64, f64)> {
+    let total: f64 = parts.iter().map(|(_, d)| d.as_secs_f64()).sum();
+    parts
+        .iter()
+        .map(|(n, d)| {
+            let s = d.as_secs_f64();
+            (n.clone(), s, if total > 0.0 { 100.0 * s / total } else { 0.0 })
+        })
+        .collect()
+}
+
+/// Groups rows by name, for lookups.
+pub fn by_name(rows: &[Row]) -> HashMap<&'static str, &Row> {
+    rows.iter().map(|r| (r.name, r)).collect()
+}

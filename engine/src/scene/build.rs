@@ -196,10 +196,13 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
 
     // Count first, so every column is allocated once at its final size.
     let mut counts = vec![0usize; placed.len()];
+    // Lowest and highest owned lattice index on the vertical axis, per body.
+    let mut extent = vec![(i64::MAX, i64::MIN); placed.len()];
     for (i, b) in placed.iter().enumerate() {
         b.lattice.for_each(|p| {
             if owner(p) == Some(i) {
                 counts[i] += 1;
+                extent[i] = (extent[i].0.min(p[up]), extent[i].1.max(p[up]));
             }
         });
     }
@@ -257,13 +260,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         .iter()
         .enumerate()
         .filter(|(_, b)| b.shape == Shape::Fluid)
-        .map(|(i, b)| {
-            (
-                i,
-                b.lattice.hi[up] as f32 * dp,
-                b.lattice.lo[up] as f32 * dp,
-            )
-        })
+        .map(|(i, _)| (i, extent[i].1 as f32 * dp, extent[i].0 as f32 * dp))
         .collect();
     let h_swl = phys.h_swl.unwrap_or_else(|| {
         fluid_tops
@@ -300,7 +297,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         domain_max: domain_max.to_array(),
     });
 
-    // Hydrostatic start, P = rho0 g (H - z) with H the top of the block above. Boundary
+    // Hydrostatic start, P = rho0 g (H - z) with H the block's highest particle. Boundary
     // particles under or beside a block start hydrostatic too, so the walls hold the
     // fluid from the first step instead of giving way while their density builds up.
     let hydrostatic = |p: [i64; 3], own: usize| -> f32 {

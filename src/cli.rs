@@ -1,0 +1,66 @@
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "sluice", version, about = "Weakly compressible SPH, headless")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Run a scene to its end time, writing snapshots and a run log.
+    Run(RunArgs),
+    /// Print the pipeline a scene assembles, without running it.
+    Plan(SceneArgs),
+    /// Time a scene with several thread counts: steps/s, PIPS, peak memory.
+    Bench(BenchArgs),
+}
+
+/// The scene and the overrides every command takes.
+#[derive(Args, Clone)]
+pub struct SceneArgs {
+    /// The scene file (RON).
+    pub scene: PathBuf,
+    /// Override the scene's resolution: initial particle spacing, metres.
+    #[arg(long)]
+    pub dp: Option<f32>,
+}
+
+#[derive(Args, Clone)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Override the scene's end time, seconds.
+    #[arg(long)]
+    pub end_time: Option<f64>,
+    /// Override the scene's output folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Write no snapshots and no run log (benchmarks).
+    #[arg(long)]
+    pub no_output: bool,
+    /// Print the summary as one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Simulated time to run each case for, seconds.
+    #[arg(long, default_value_t = 0.1)]
+    pub end_time: f64,
+    /// Thread counts to compare, comma separated.
+    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    pub threads: Vec<usize>,
+    /// Write the results as JSON here as well.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}

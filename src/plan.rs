@@ -1,0 +1,40 @@
+use crate::CliError;
+use crate::cli::SceneArgs;
+use crate::run::load_setup;
+
+/// `sluice plan`: the pipeline, one system a line, as it would run.
+pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
+    let (scene, setup) = load_setup(args)?;
+    let pipeline = sluice_systems::assemble(&setup);
+    println!(
+        "scene {} ({}D): {} fluid + {} boundary particles, dp = {}, h = {:.6}, c0 = {:.3}",
+        scene.name,
+        scene.dimension,
+        setup.fluid,
+        setup.boundary,
+        setup.state.params.dp,
+        setup.state.params.h,
+        setup.state.params.c0,
+    );
+    println!(
+        "{:<3} {:<10} {:<4} {:<7} {:<15} {:<40} writes",
+        "#", "system", "cat", "backend", "when", "reads"
+    );
+    for (i, stage) in pipeline.stages().iter().enumerate() {
+        let info = stage.system.info();
+        let list = |f: &[sluice_engine::Field]| {
+            f.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(",")
+        };
+        println!(
+            "{:<3} {:<10} {:<4} {:<7} {:<15} {:<40} {}",
+            i + 1,
+            info.name,
+            info.category.as_str(),
+            stage.backend.to_string(),
+            stage.system.schedule().to_string(),
+            list(info.reads),
+            list(info.writes),
+        );
+    }
+    pipeline.check_order().map_err(CliError::Other)
+}

@@ -1,0 +1,232 @@
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressStyle};
+use sluice_engine::output::{write_atomic, write_snapshot};
+use sluice_engine::scene::{self, Resolution, Scene, Setup};
+use sluice_engine::{SceneError, Simulation};
+use sluice_profiling::{Profile, ProfileLayer};
+use tracing_subscriber::layer::SubscriberExt;
+
+use crate::CliError;
+use crate::cli::{RunArgs, SceneArgs};
+use crate::summary::Summary;
+
+/// Loads a scene, applies the command line's overrides, and builds it.
+pub fn load_setup(args: &SceneArgs) -> Result<(Scene, Setup), CliError> {
+    let mut scene = scene::load(&args.scene)?;
+    if let Some(dp) = args.dp {
+        scene.resolution = Resolution::Dp(dp);
+    }
+    let setup = scene::build(&scene, &args.scene)?;
+    Ok((scene, setup))
+}
+
+/// Installs the profiling layer as the global subscriber (once per process).
+pub fn install_profiler() -> Profile {
+    let (layer, profile) = ProfileLayer::new();
+    let subscriber = tracing_subscriber::registry().with(layer);
+    // A second call in one process keeps the first subscriber; so does its profile.
+    let _ = tracing::subscriber::set_global_default(subscriber);
+    profile
+}
+
+pub fn run(args: &RunArgs) -> Result<(), CliError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| CliError::Other(format!("cannot start the worker threads: {e}")))?;
+    pool.install(|| execute(args))
+}
+
+/// Makes the output folder and proves it writable before any step runs.
+fn prepare_output(scene_path: &Path, dir: &Path) -> Result<(), SceneError> {
+    let fail = |source| SceneError::Output {
+        path: dir.to_owned(),
+        source,
+    };
+    let _ = scene_path;
+    std::fs::create_dir_all(dir).map_err(fail)?;
+    tempfile::NamedTempFile::new_in(dir).map_err(fail)?;
+    Ok(())
+}
+
+fn execute(args: &RunArgs) -> Result<(), CliError> {
+    let (mut scene, setup) = load_setup(&args.scene)?;
+    if let Some(t) = args.end_time {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(CliError::Other(format!(
+                "--end-time is {t}: expected a time > 0 in seconds"
+            )));
+        }
+        scene.run.end_time = t;
+    }
+    if let Some(out) = &args.out {
+        scene.run.output = Some(out.clone());
+    }
+    let out_dir = scene.output_dir();
+    let output = !args.no_output;
+    if output {
+        prepare_output(&args.scene.scene, &out_dir)?;
+    }
+    let profile = install_profiler();
+    profile.reset();
+
+    let pipeline = sluice_systems::assemble(&setup);
+    pipeline.check_order().map_err(CliError::Other)?;
+    let (fluid, boundary) = (setup.fluid, setup.boundary);
+    let mut sim = Simulation {
+        state: setup.state,
+        pipeline,
+    };
+    let mut log = RunLog::new(&out_dir, output);
+    log.push(format!(
+        "scene {} ({}D) from {}: {fluid} fluid + {boundary} boundary particles, dp = {}, h = {}, c0 = {}",
+        scene.name,
+        scene.dimension,
+        args.scene.scene.display(),
+        sim.state.params.dp,
+        sim.state.params.h,
+        sim.state.params.c0
+    ));
+
+    let end = scene.run.end_time;
+    let interval = scene.run.output_interval;
+    let mut snapshots = 0usize;
+    let mut snapshot = |sim: &Simulation, log: &mut RunLog| -> Result<(), CliError> {
+        if !output {
+            return Ok(());
+        }
+        let name = format!("snap_{snapshots:05}.vtk");
+        write_snapshot(&out_dir.join(&name), &sim.state.particles, sim.state.time)
+            .map_err(|e| CliError::Other(format!("{}: {e}", out_dir.join(&name).display())))?;
+        snapshots += 1;
+        let s = &sim.state;
+        log.push(format!(
+            "t = {:.6} s, step {}, dt = {:.3e} s, {name}, {} particles, {} excluded",
+            s.time,
+            s.step,
+            s.dt,
+            s.particles.len(),
+            s.exclusions.len()
+        ));
+        log.flush()
+    };
+    snapshot(&sim, &mut log)?;
+    let mut next_output = interval;
+
+    let progress = Progress::new(end, args.json);
+    let start = Instant::now();
+    while sim.state.time < end {
+        if let Err(e) = sim.step() {
+            progress.finish();
+            log.push(format!("error: {e}"));
+            log.flush()?;
+            return Err(e.into());
+        }
+        if sim.state.time >= next_output {
+            snapshot(&sim, &mut log)?;
+            while next_output <= sim.state.time {
+                next_output += interval;
+            }
+        }
+        progress.update(&sim, start.elapsed());
+    }
+    let wall = start.elapsed();
+    progress.finish();
+    let summary = Summary::new(&scene, &sim, fluid, boundary, wall, &profile);
+    log.push(summary.to_text());
+    log.flush()?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&summary).map_err(|e| CliError::Other(e.to_string()))?
+        );
+    } else {
+        println!("{}", summary.to_text());
+        if output {
+            println!("output: {} ({snapshots} snapshots, run.log)", out_dir.display());
+        }
+    }
+    Ok(())
+}
+
+/// The run log, rewritten whole (atomically) at every snapshot.
+struct RunLog {
+    path: Option<PathBuf>,
+    text: String,
+}
+
+impl RunLog {
+    fn new(dir: &Path, enabled: bool) -> RunLog {
+        RunLog {
+            path: enabled.then(|| dir.join("run.log")),
+            text: String::new(),
+        }
+    }
+
+    fn push(&mut self, line: String) {
+        self.text.push_str(&line);
+        self.text.push('\n');
+    }
+
+    fn flush(&self) -> Result<(), CliError> {
+        match &self.path {
+            Some(p) => write_atomic(p, |w| w.write_all(self.text.as_bytes()))
+                .map_err(|e| CliError::Other(format!("{}: {e}", p.display()))),
+            None => Ok(()),
+        }
+    }
+}
+
+/// A bar on a terminal; a plain line every tenth of the run otherwise.
+struct Progress {
+    bar: Option<ProgressBar>,
+    end: f64,
+    quiet: bool,
+    next_line: std::cell::Cell<f64>,
+}
+
+impl Progress {
+    fn new(end: f64, quiet: bool) -> Progress {
+        let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
+            let bar = ProgressBar::new(1_000_000);
+            bar.set_style(
+                ProgressStyle::with_template("{bar:40} {msg} ETA {eta}")
+                    .expect("static template"),
+            );
+            bar
+        });
+        Progress {
+            bar,
+            end,
+            quiet,
+            next_line: std::cell::Cell::new(0.1 * end),
+        }
+    }
+
+    fn update(&self, sim: &Simulation, wall: Duration) {
+        let s = &sim.state;
+        let rate = s.step as f64 / wall.as_secs_f64().max(1e-9);
+        let msg = format!(
+            "t = {:.4}/{} s, step {}, {:.1} steps/s",
+            s.time, self.end, s.step, rate
+        );
+        if let Some(bar) = &self.bar {
+            if s.step % 10 == 0 {
+                bar.set_position((1e6 * s.time / self.end).min(1e6) as u64);
+                bar.set_message(msg);
+            }
+        } else if !self.quiet && s.time >= self.next_line.get() {
+            eprintln!("{msg}");
+            self.next_line.set(self.next_line.get() + 0.1 * self.end);
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+        }
+    }
+}

@@ -1,0 +1,160 @@
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::time::Duration;
+
+use serde::Serialize;
+use sluice_engine::Simulation;
+use sluice_engine::scene::Scene;
+use sluice_profiling::{Profile, shares};
+
+use crate::memory::peak_rss;
+
+#[derive(Serialize)]
+pub struct Share {
+    pub name: String,
+    pub seconds: f64,
+    pub percent: f64,
+}
+
+/// The end-of-run report.
+#[derive(Serialize)]
+pub struct Summary {
+    pub scene: String,
+    pub dimension: u32,
+    pub dp: f32,
+    pub fluid: usize,
+    pub boundary: usize,
+    pub threads: usize,
+    pub steps: u64,
+    pub simulated_s: f64,
+    pub wall_s: f64,
+    pub steps_per_s: f64,
+    /// Pairs closer than 2h per step, averaged.
+    pub pairs_per_step: f64,
+    /// Particle interactions per second (DualSPHysics' count).
+    pub pips: f64,
+    pub dt_min: f32,
+    pub dt_max: f32,
+    pub clamped_steps: u64,
+    pub excluded: usize,
+    pub excluded_by_reason: BTreeMap<String, usize>,
+    /// The first exclusions, for the reader: (id, time, reason).
+    pub first_exclusions: Vec<(u32, f64, String)>,
+    pub categories: Vec<Share>,
+    pub systems: Vec<Share>,
+    pub peak_rss_bytes: Option<u64>,
+    pub bytes_per_particle: Option<f64>,
+}
+
+impl Summary {
+    pub fn new(
+        scene: &Scene,
+        sim: &Simulation,
+        fluid: usize,
+        boundary: usize,
+        wall: Duration,
+        profile: &Profile,
+    ) -> Summary {
+        let s = &sim.state;
+        let wall_s = wall.as_secs_f64();
+        let mut by_reason = BTreeMap::new();
+        for e in &s.exclusions {
+            *by_reason.entry(e.reason.label().to_owned()).or_insert(0) += 1;
+        }
+        let to_shares = |v: Vec<(String, Duration)>| {
+            shares(&v)
+                .into_iter()
+                .map(|(name, seconds, percent)| Share {
+                    name,
+                    seconds,
+                    percent,
+                })
+                .collect()
+        };
+        let rows = profile.rows();
+        let peak = peak_rss();
+        Summary {
+            scene: scene.name.clone(),
+            dimension: scene.dimension,
+            dp: s.params.dp,
+            fluid,
+            boundary,
+            threads: rayon::current_num_threads(),
+            steps: s.step,
+            simulated_s: s.time,
+            wall_s,
+            steps_per_s: s.step as f64 / wall_s,
+            pairs_per_step: s.stats.pairs as f64 / s.step.max(1) as f64,
+            pips: s.stats.pairs as f64 / wall_s,
+            dt_min: s.stats.dt_min,
+            dt_max: s.stats.dt_max,
+            clamped_steps: s.stats.clamped_steps,
+            excluded: s.exclusions.len(),
+            excluded_by_reason: by_reason,
+            first_exclusions: s
+                .exclusions
+                .iter()
+                .take(5)
+                .map(|e| (e.id, e.time, e.reason.to_string()))
+                .collect(),
+            categories: to_shares(profile.by_category()),
+            systems: to_shares(rows.iter().map(|r| (r.name.to_owned(), r.total)).collect()),
+            peak_rss_bytes: peak,
+            bytes_per_particle: peak.map(|b| b as f64 / (fluid + boundary) as f64),
+        }
+    }
+
+    pub fn to_text(&self) -> String {
+        let mut t = String::new();
+        let _ = writeln!(t, "run summary: {} ({}D), dp = {}", self.scene, self.dimension, self.dp);
+        let _ = writeln!(
+            t,
+            "  particles   {} fluid + {} boundary = {}",
+            self.fluid,
+            self.boundary,
+            self.fluid + self.boundary
+        );
+        let _ = writeln!(
+            t,
+            "  steps       {} over {:.4} s simulated in {:.2} s wall ({} threads)",
+            self.steps, self.simulated_s, self.wall_s, self.threads
+        );
+        let _ = writeln!(
+            t,
+            "  speed       {:.2} steps/s, {:.3e} PIPS ({:.0} pairs/step)",
+            self.steps_per_s, self.pips, self.pairs_per_step
+        );
+        let _ = writeln!(
+            t,
+            "  dt          min {:.3e} s, max {:.3e} s, {} clamped steps",
+            self.dt_min, self.dt_max, self.clamped_steps
+        );
+        let _ = write!(t, "  excluded    {}", self.excluded);
+        for (reason, n) in &self.excluded_by_reason {
+            let _ = write!(t, ", {n} {reason}");
+        }
+        let _ = writeln!(t);
+        for (id, time, reason) in &self.first_exclusions {
+            let _ = writeln!(t, "              particle {id} at t = {time:.4} s: {reason}");
+        }
+        let _ = write!(t, "  time split ");
+        for c in &self.categories {
+            let _ = write!(t, " {} {:.1}%", c.name, c.percent);
+        }
+        let _ = writeln!(t);
+        let _ = write!(t, "  systems    ");
+        for c in &self.systems {
+            let _ = write!(t, " {} {:.1}%", c.name, c.percent);
+        }
+        let _ = writeln!(t);
+        if let (Some(b), Some(per)) = (self.peak_rss_bytes, self.bytes_per_particle) {
+            let _ = write!(
+                t,
+                "  memory      peak {:.1} MB, {:.0} bytes/particle",
+                b as f64 / 1e6,
+                per
+            );
+        }
+        t
+    }
+}
