@@ -47,7 +47,8 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
         results.push(v);
     }
     if let Some(path) = &args.json {
-        let text = serde_json::to_string_pretty(&results).map_err(|e| CliError::Other(e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(&results).map_err(|e| CliError::Other(e.to_string()))?;
         std::fs::write(path, text)
             .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
     }

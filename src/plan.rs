@@ -22,9 +22,8 @@ pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
     );
     for (i, stage) in pipeline.stages().iter().enumerate() {
         let info = stage.system.info();
-        let list = |f: &[sluice_engine::Field]| {
-            f.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(",")
-        };
+        let list =
+            |f: &[sluice_engine::Field]| f.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(",");
         println!(
             "{:<3} {:<10} {:<4} {:<7} {:<15} {:<40} {}",
             i + 1,

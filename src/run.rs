@@ -146,7 +146,10 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
     } else {
         println!("{}", summary.to_text());
         if output {
-            println!("output: {} ({snapshots} snapshots, run.log)", out_dir.display());
+            println!(
+                "output: {} ({snapshots} snapshots, run.log)",
+                out_dir.display()
+            );
         }
     }
     Ok(())
@@ -193,8 +196,7 @@ impl Progress {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let bar = ProgressBar::new(1_000_000);
             bar.set_style(
-                ProgressStyle::with_template("{bar:40} {msg} ETA {eta}")
-                    .expect("static template"),
+                ProgressStyle::with_template("{bar:40} {msg} ETA {eta}").expect("static template"),
             );
             bar
         });

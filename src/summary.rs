@@ -106,7 +106,11 @@ impl Summary {
 
     pub fn to_text(&self) -> String {
         let mut t = String::new();
-        let _ = writeln!(t, "run summary: {} ({}D), dp = {}", self.scene, self.dimension, self.dp);
+        let _ = writeln!(
+            t,
+            "run summary: {} ({}D), dp = {}",
+            self.scene, self.dimension, self.dp
+        );
         let _ = writeln!(
             t,
             "  particles   {} fluid + {} boundary = {}",
@@ -135,7 +139,10 @@ impl Summary {
         }
         let _ = writeln!(t);
         for (id, time, reason) in &self.first_exclusions {
-            let _ = writeln!(t, "              particle {id} at t = {time:.4} s: {reason}");
+            let _ = writeln!(
+                t,
+                "              particle {id} at t = {time:.4} s: {reason}"
+            );
         }
         let _ = write!(t, "  time split ");
         for c in &self.categories {

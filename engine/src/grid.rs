@@ -1,8 +1,16 @@
-//! The cell-linked list's grid: cells of side 2h over the domain box.
+//! The cell-linked list's grid over the domain box.
+//!
+//! Deviation from PHYSICS.md (cells of side 2h, 3^dim neighbour cells): cells are of side
+//! 2h / `REACH` and a particle visits `(2 REACH + 1)^dim` cells. With REACH = 2 (cells of
+//! side h, as DualSPHysics' `CellMode=h`) the candidates checked per particle in 3D fall
+//! from 27 (2h)^3 to 125 h^3, 58% as many, for the same pairs.
 
 use glam::Vec3;
 
 use crate::particles::Kind;
+
+/// Cells visited on each side of a particle's own cell.
+pub const REACH: u32 = 2;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Grid {
@@ -13,7 +21,9 @@ pub struct Grid {
 }
 
 impl Grid {
-    pub fn new(min: Vec3, max: Vec3, cell: f32, dim: u32) -> Grid {
+    /// A grid for interaction radius `support` (2h).
+    pub fn new(min: Vec3, max: Vec3, support: f32, dim: u32) -> Grid {
+        let cell = support / REACH as f32;
         let n = |i: usize| (((max[i] - min[i]) / cell).ceil() as u32).max(1);
         Grid {
             origin: min,

@@ -22,6 +22,8 @@ pub struct Params {
     /// Particle mass m = rho0 dp^dim (fluid and boundary alike).
     pub mass: f32,
     pub rho0: f32,
+    /// 1 / rho0.
+    pub inv_rho0: f32,
     /// Tait B = c0^2 rho0 / gamma.
     pub tait_b: f32,
     /// Reference speed of sound c0.
@@ -43,6 +45,7 @@ pub struct Params {
     pub dt_min: f32,
     pub dp: f32,
     pub dim: u32,
+    pub _pad: [u32; 3],
 }
 
 /// What `Params::new` needs; the scene builder fills it.
@@ -80,6 +83,7 @@ impl Params {
             h,
             mass: i.rho0 * i.dp.powi(i.dim as i32),
             rho0: i.rho0,
+            inv_rho0: 1.0 / i.rho0,
             tait_b: i.c0 * i.c0 * i.rho0 / GAMMA,
             c0: i.c0,
             alpha: i.alpha,
@@ -93,6 +97,7 @@ impl Params {
             dt_min: i.dt_min,
             dp: i.dp,
             dim: i.dim,
+            _pad: [0; 3],
         }
     }
 

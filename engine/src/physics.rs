@@ -40,7 +40,8 @@ pub fn pressure(p: &Params, rho: f32) -> f32 {
 /// Speed of sound c0 (rho/rho0)^((gamma-1)/2), gamma = 7.
 #[inline(always)]
 pub fn sound_speed(p: &Params, rho: f32) -> f32 {
-    let x = rho / p.rho0;
+    // A product, not a division: this runs once per pair.
+    let x = rho * p.inv_rho0;
     p.c0 * x * x * x
 }
 

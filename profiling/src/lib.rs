@@ -5,12 +5,12 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
+use tracing::Subscriber;
 use tracing::field::{Field, Visit};
 use tracing::span::{Attributes, Id};
-use tracing::Subscriber;
+use tracing_subscriber::Layer;
 use tracing_subscriber::layer::Context;
 use tracing_subscriber::registry::LookupSpan;
-use tracing_subscriber::Layer;
 
 /// One system's totals.
 #[derive(Clone, Debug, PartialEq)]
@@ -150,7 +150,11 @@ pub fn shares(parts: &[(String, Duration)]) -> Vec<(String, f64, f64)> {
         .iter()
         .map(|(n, d)| {
             let s = d.as_secs_f64();
-            (n.clone(), s, if total > 0.0 { 100.0 * s / total } else { 0.0 })
+            (
+                n.clone(),
+                s,
+                if total > 0.0 { 100.0 * s / total } else { 0.0 },
+            )
         })
         .collect()
 }

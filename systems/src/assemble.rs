@@ -3,8 +3,7 @@ use sluice_engine::{Backend, Pipeline};
 
 use crate::{
     bin::Bin, confine::Confine, exclude::Exclude, filter::Filter, integrate::Integrate,
-    interact::Interact, reduce::Reduce, reorder::Reorder, smooth::Smooth, sort::Sort,
-    tabulate::Tabulate,
+    interact::Interact, reduce::Reduce, reorder::Reorder, sort::Sort, tabulate::Tabulate,
 };
 
 /// The step, as DualSPHysics' `ComputeStep_Ver` writes it, one system a line. What the
@@ -19,12 +18,9 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     if let Some(every) = setup.shepard_every {
         p.push(Filter::new(every), cpu);
     }
-    p.push(Interact, cpu);
+    p.push(Interact { xsph: setup.xsph }, cpu);
     if setup.boundary > 0 {
         p.push(Confine, cpu);
-    }
-    if setup.xsph {
-        p.push(Smooth, cpu);
     }
     p.push(Reduce, cpu);
     p.push(Integrate { xsph: setup.xsph }, cpu);

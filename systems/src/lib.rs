@@ -14,7 +14,6 @@ pub mod integrate;
 pub mod interact;
 pub mod reduce;
 pub mod reorder;
-pub mod smooth;
 pub mod sort;
 pub mod tabulate;
 

@@ -11,24 +11,29 @@ use crate::particles::{Kind, Particles};
 /// Writes the particles (excluded ones left out) as a legacy binary VTK poly-data file
 /// that ParaView opens: position, velocity, density, pressure, kind and id.
 pub fn write_snapshot(path: &Path, p: &Particles, time: f64) -> std::io::Result<()> {
-    let live: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] != Kind::EXCLUDED).collect();
+    let live: Vec<usize> = (0..p.len())
+        .filter(|&i| p.kind[i] != Kind::EXCLUDED)
+        .collect();
     let n = live.len() as u32;
-    let vec3 = |v: &[glam::Vec3]| -> Vec<f32> {
-        live.iter().flat_map(|&i| v[i].to_array()).collect()
+    let vec3 =
+        |v: &[glam::Vec3]| -> Vec<f32> { live.iter().flat_map(|&i| v[i].to_array()).collect() };
+    let scalar = |name: &str, data: IOBuffer| {
+        Attribute::DataArray(vtkio::model::DataArray {
+            name: name.into(),
+            elem: ElementType::Scalars {
+                num_comp: 1,
+                lookup_table: None,
+            },
+            data,
+        })
     };
-    let scalar = |name: &str, data: IOBuffer| Attribute::DataArray(vtkio::model::DataArray {
-        name: name.into(),
-        elem: ElementType::Scalars {
-            num_comp: 1,
-            lookup_table: None,
-        },
-        data,
-    });
-    let vector = |name: &str, data: Vec<f32>| Attribute::DataArray(vtkio::model::DataArray {
-        name: name.into(),
-        elem: ElementType::Vectors,
-        data: data.into(),
-    });
+    let vector = |name: &str, data: Vec<f32>| {
+        Attribute::DataArray(vtkio::model::DataArray {
+            name: name.into(),
+            elem: ElementType::Vectors,
+            data: data.into(),
+        })
+    };
     let vtk = Vtk {
         version: Version::new((3, 0)),
         title: format!("sluice t={time}"),
@@ -52,11 +57,17 @@ pub fn write_snapshot(path: &Path, p: &Particles, time: f64) -> std::io::Result<
                     ),
                     scalar(
                         "pressure",
-                        live.iter().map(|&i| p.press[i]).collect::<Vec<f32>>().into(),
+                        live.iter()
+                            .map(|&i| p.press[i])
+                            .collect::<Vec<f32>>()
+                            .into(),
                     ),
                     scalar(
                         "kind",
-                        live.iter().map(|&i| p.kind[i].0).collect::<Vec<u32>>().into(),
+                        live.iter()
+                            .map(|&i| p.kind[i].0)
+                            .collect::<Vec<u32>>()
+                            .into(),
                     ),
                     scalar(
                         "id",

@@ -228,22 +228,25 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         .unwrap_or(phys.coef_h * (dim as f32 * dp * dp).sqrt());
     let domain_min = v3(&scene.domain.min);
     let domain_max = v3(&scene.domain.max);
-    let cell = 2.0 * h;
-    if let Some(a) = (0..dim).find(|&a| domain_max[a] - domain_min[a] < cell) {
+    let support = 2.0 * h;
+    if let Some(a) = (0..dim).find(|&a| domain_max[a] - domain_min[a] < support) {
         return Err(invalid(
             path,
             "domain",
             (&scene.domain.min, &scene.domain.max),
-            format!("expected at least one cell (2h = {cell} m) along axis {a}"),
+            format!("expected at least one cell (2h = {support} m) along axis {a}"),
         ));
     }
-    let grid = Grid::new(domain_min, domain_max, cell, dim as u32);
+    let grid = Grid::new(domain_min, domain_max, support, dim as u32);
     if (grid.dims.iter().map(|&d| d as u64).product::<u64>()) * 2 + 2 > u32::MAX as u64 / 2 {
         return Err(invalid(
             path,
             "domain",
             (&scene.domain.min, &scene.domain.max),
-            format!("expected a domain of fewer cells (it has {:?} of side {cell})", grid.dims),
+            format!(
+                "expected a domain of fewer cells (it has {:?} of side {})",
+                grid.dims, grid.cell
+            ),
         ));
     }
 
@@ -327,7 +330,11 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     ] {
         v.reserve_exact(n);
     }
-    for v in [&mut particles.rho, &mut particles.rho_prev, &mut particles.press] {
+    for v in [
+        &mut particles.rho,
+        &mut particles.rho_prev,
+        &mut particles.press,
+    ] {
         v.reserve_exact(n);
     }
     particles.kind.reserve_exact(n);

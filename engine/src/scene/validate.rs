@@ -35,7 +35,13 @@ fn check_vector(path: &Path, field: &str, v: &[f32], dim: usize) -> Result<(), S
     Ok(())
 }
 
-fn check_box(path: &Path, field: &str, min: &[f32], max: &[f32], dim: usize) -> Result<(), SceneError> {
+fn check_box(
+    path: &Path,
+    field: &str,
+    min: &[f32],
+    max: &[f32],
+    dim: usize,
+) -> Result<(), SceneError> {
     check_vector(path, &format!("{field}.min"), min, dim)?;
     check_vector(path, &format!("{field}.max"), max, dim)?;
     if let Some(i) = (0..dim).find(|&i| min[i] > max[i]) {
@@ -59,7 +65,12 @@ fn positive(path: &Path, field: &str, v: f64) -> Result<(), SceneError> {
 
 pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     if scene.dimension != 2 && scene.dimension != 3 {
-        return Err(invalid(path, "dimension", scene.dimension, "expected 2 or 3"));
+        return Err(invalid(
+            path,
+            "dimension",
+            scene.dimension,
+            "expected 2 or 3",
+        ));
     }
     let dim = scene.dimension as usize;
     check_box(path, "domain", &scene.domain.min, &scene.domain.max, dim)?;
@@ -75,12 +86,22 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
         Resolution::Dp(dp) => positive(path, "resolution.Dp", dp as f64)?,
         Resolution::Particles(n) => {
             if n == 0 {
-                return Err(invalid(path, "resolution.Particles", n, "expected at least 1"));
+                return Err(invalid(
+                    path,
+                    "resolution.Particles",
+                    n,
+                    "expected at least 1",
+                ));
             }
         }
     }
     if scene.bodies.is_empty() {
-        return Err(invalid(path, "bodies", "[]", "expected at least one Fluid body"));
+        return Err(invalid(
+            path,
+            "bodies",
+            "[]",
+            "expected at least one Fluid body",
+        ));
     }
     for (i, body) in scene.bodies.iter().enumerate() {
         let field = format!("bodies[{i}] ({})", body.kind_name());
@@ -105,7 +126,12 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
         .iter()
         .any(|b| matches!(b, super::model::Body::Fluid { .. }))
     {
-        return Err(invalid(path, "bodies", "no Fluid body", "expected at least one Fluid body"));
+        return Err(invalid(
+            path,
+            "bodies",
+            "no Fluid body",
+            "expected at least one Fluid body",
+        ));
     }
 
     let p = &scene.physics;
@@ -122,7 +148,12 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
         positive(path, "physics.h_swl", hs as f64)?;
     }
     if !(p.alpha.is_finite() && p.alpha >= 0.0) {
-        return Err(invalid(path, "physics.alpha", p.alpha, "expected a number >= 0"));
+        return Err(invalid(
+            path,
+            "physics.alpha",
+            p.alpha,
+            "expected a number >= 0",
+        ));
     }
     if !(p.cfl > 0.0 && p.cfl <= 1.0) {
         return Err(invalid(path, "physics.cfl", p.cfl, "expected 0 < cfl <= 1"));
@@ -140,11 +171,21 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     }
     if let Some(eps) = p.xsph {
         if !(0.0..=1.0).contains(&eps) {
-            return Err(invalid(path, "physics.xsph", eps, "expected 0 <= epsilon <= 1, or None"));
+            return Err(invalid(
+                path,
+                "physics.xsph",
+                eps,
+                "expected 0 <= epsilon <= 1, or None",
+            ));
         }
     }
     if p.euler_every == 0 {
-        return Err(invalid(path, "physics.euler_every", 0, "expected at least 1"));
+        return Err(invalid(
+            path,
+            "physics.euler_every",
+            0,
+            "expected at least 1",
+        ));
     }
     if !(p.rho_min < p.rho0 && p.rho0 < p.rho_max) {
         return Err(invalid(
@@ -159,7 +200,12 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     positive(path, "run.end_time", r.end_time)?;
     positive(path, "run.output_interval", r.output_interval)?;
     if !(r.dt_min.is_finite() && r.dt_min >= 0.0) {
-        return Err(invalid(path, "run.dt_min", r.dt_min, "expected a number >= 0"));
+        return Err(invalid(
+            path,
+            "run.dt_min",
+            r.dt_min,
+            "expected a number >= 0",
+        ));
     }
     if !(r.max_excluded_fraction >= 0.0 && r.max_excluded_fraction <= 1.0) {
         return Err(invalid(

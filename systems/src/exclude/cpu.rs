@@ -4,7 +4,12 @@ use sluice_engine::{ExclusionReason, Params};
 
 /// The fluid particles to exclude (index into the given columns, reason), in index
 /// order.
-pub fn exclude(p: &Params, pos: &[Vec3], vel: &[Vec3], rho: &[f32]) -> Vec<(usize, ExclusionReason)> {
+pub fn exclude(
+    p: &Params,
+    pos: &[Vec3],
+    vel: &[Vec3],
+    rho: &[f32],
+) -> Vec<(usize, ExclusionReason)> {
     let min = Vec3::from_slice(&p.domain_min[..3]);
     let max = Vec3::from_slice(&p.domain_max[..3]);
     (0..pos.len())

@@ -55,7 +55,14 @@ impl System for Filter {
             press: &p.press,
             key: &p.key,
         };
-        super::filter(&s.params, &s.grid, &s.cell_begin, &cols, range.clone(), &mut self.rho);
+        super::filter(
+            &s.params,
+            &s.grid,
+            &s.cell_begin,
+            &cols,
+            range.clone(),
+            &mut self.rho,
+        );
         p.rho[range.clone()].copy_from_slice(&self.rho);
         super::update_pressure(&s.params, &p.rho[range.clone()], &mut p.press[range]);
         Ok(())

@@ -23,7 +23,11 @@ pub fn advance_velocities(
     vel.par_iter_mut()
         .zip(vel_prev.par_iter_mut().zip(acc.par_iter()))
         .for_each(|(v, (vp, &f))| {
-            let next = if euler { *v + f * dt } else { *vp + f * (2.0 * dt) };
+            let next = if euler {
+                *v + f * dt
+            } else {
+                *vp + f * (2.0 * dt)
+            };
             *vp = *v;
             *v = next;
         });
@@ -46,7 +50,11 @@ pub fn advance_densities(p: &Params, dt: f32, euler: bool, floor: Option<f32>, c
         .zip(c.rho_prev.par_iter_mut())
         .zip(c.press.par_iter_mut().zip(c.drho.par_iter()))
         .for_each(|((r, rp), (pr, &d))| {
-            let next = if euler { *r + d * dt } else { *rp + d * (2.0 * dt) };
+            let next = if euler {
+                *r + d * dt
+            } else {
+                *rp + d * (2.0 * dt)
+            };
             *rp = *r;
             // Not `max`: it would turn a NaN into the floor and hide it.
             *r = if next < floor { floor } else { next };

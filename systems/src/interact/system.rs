@@ -1,26 +1,43 @@
 use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
 
 /// Interaction: momentum (pressure, artificial viscosity, gravity) and continuity for
-/// every fluid particle, against fluid and boundary neighbours.
-pub struct Interact;
+/// every fluid particle, against fluid and boundary neighbours; and the XSPH velocity
+/// when the scene has XSPH on.
+pub struct Interact {
+    pub xsph: bool,
+}
+
+const READS: &[Field] = &[
+    Field::Position,
+    Field::Velocity,
+    Field::Density,
+    Field::Pressure,
+    Field::CellKey,
+    Field::CellBegin,
+];
 
 static INFO: SystemInfo = SystemInfo {
     name: "interact",
     category: Category::Pi,
-    reads: &[
-        Field::Position,
-        Field::Velocity,
-        Field::Density,
-        Field::Pressure,
-        Field::CellKey,
-        Field::CellBegin,
-    ],
+    reads: READS,
     writes: &[Field::Acceleration, Field::DensityRate, Field::ViscMax],
+};
+
+static INFO_XSPH: SystemInfo = SystemInfo {
+    name: "interact",
+    category: Category::Pi,
+    reads: READS,
+    writes: &[
+        Field::Acceleration,
+        Field::DensityRate,
+        Field::ViscMax,
+        Field::MoveVelocity,
+    ],
 };
 
 impl System for Interact {
     fn info(&self) -> &'static SystemInfo {
-        &INFO
+        if self.xsph { &INFO_XSPH } else { &INFO }
     }
 
     fn span(&self) -> tracing::Span {
@@ -34,6 +51,11 @@ impl System for Interact {
             acc: &mut p.acc[range.clone()],
             drho: &mut p.drho[range.clone()],
             visc_max: &mut p.visc_max[range.clone()],
+            vel_move: if self.xsph {
+                &mut p.vel_move[range.clone()]
+            } else {
+                &mut []
+            },
         };
         let cols = crate::neighbours::Columns {
             pos: &p.pos,

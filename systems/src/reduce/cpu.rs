@@ -18,7 +18,11 @@ impl Maxima {
 
 /// `f32::max` drops NaN; this keeps it, so a NaN anywhere reaches the caller.
 fn max_nan(a: f32, b: f32) -> f32 {
-    if a.is_nan() || b.is_nan() { f32::NAN } else { a.max(b) }
+    if a.is_nan() || b.is_nan() {
+        f32::NAN
+    } else {
+        a.max(b)
+    }
 }
 
 fn max_len2(v: &[Vec3]) -> f32 {

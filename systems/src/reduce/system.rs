@@ -1,6 +1,4 @@
-use sluice_engine::{
-    Category, Field, Kind, SimState, StepError, System, SystemInfo, system_span,
-};
+use sluice_engine::{Category, Field, Kind, SimState, StepError, System, SystemInfo, system_span};
 
 /// dt reduction: the variable time step from the maxima of this step (eqs. of
 /// Monaghan & Kos 1999 in PHYSICS.md), clamped below by `dt_min`.
@@ -26,7 +24,11 @@ impl System for Reduce {
         let fluid = s.fluid_range();
         let all = 0..fluid.end;
         let p = &s.particles;
-        let m = super::maxima(&p.acc[fluid.clone()], &p.vel[fluid.clone()], &p.visc_max[all]);
+        let m = super::maxima(
+            &p.acc[fluid.clone()],
+            &p.vel[fluid.clone()],
+            &p.visc_max[all],
+        );
         if !m.is_finite() {
             // Name the first particle at fault: that is what a user can act on.
             let (i, field, value) = fluid
@@ -50,7 +52,11 @@ impl System for Reduce {
                 step: s.step,
                 time: s.time,
                 id: p.id[i],
-                kind: if p.kind[i] == Kind::BOUNDARY { "boundary" } else { "fluid" },
+                kind: if p.kind[i] == Kind::BOUNDARY {
+                    "boundary"
+                } else {
+                    "fluid"
+                },
                 field,
                 value,
             });
