@@ -49,3 +49,133 @@ pub fn sound_speed(p: &Params, rho: f32) -> f32 {
 pub fn density_for_pressure(p: &Params, press: f32) -> f32 {
     p.rho0 * (1.0 + press / p.tait_b).powf(1.0 / crate::params::GAMMA)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::ParamsInput;
+
+    fn params(dim: u32, dp: f32, coef_h: f32) -> Params {
+        Params::new(ParamsInput {
+            dim,
+            dp,
+            h: coef_h * (dim as f32 * dp * dp).sqrt(),
+            rho0: 1000.0,
+            c0: 30.0,
+            alpha: 0.01,
+            cfl: 0.2,
+            xsph_eps: 0.5,
+            rho_min: 700.0,
+            rho_max: 1300.0,
+            dt_min: 0.0,
+            gravity: [0.0, 0.0, -9.81],
+            domain_min: [0.0; 3],
+            domain_max: [1.0; 3],
+        })
+    }
+
+    /// Lattice offsets (in units of dp) within reach of the origin.
+    fn lattice(dim: u32, n: i32) -> Vec<[f32; 3]> {
+        let mut out = Vec::new();
+        let kr = if dim == 3 { -n..=n } else { 0..=0 };
+        for k in kr {
+            for j in -n..=n {
+                for i in -n..=n {
+                    out.push([i as f32, j as f32, k as f32]);
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn kernel_sums_to_one_on_a_lattice() {
+        for dim in [2, 3] {
+            for coef_h in [1.0, 1.3] {
+                let dp = 0.01;
+                let p = params(dim, dp, coef_h);
+                let volume = dp.powi(dim as i32);
+                let sum: f64 = lattice(dim, 6)
+                    .iter()
+                    .map(|o| {
+                        let r2 = (o[0] * o[0] + o[1] * o[1] + o[2] * o[2]) * dp * dp;
+                        (volume * kernel(&p, r2)) as f64
+                    })
+                    .sum();
+                assert!(
+                    (sum - 1.0).abs() < 0.01,
+                    "{dim}D, coef_h {coef_h}: sum V W = {sum}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn kernel_gradient_is_antisymmetric_and_sums_to_zero() {
+        for dim in [2, 3] {
+            let dp = 0.01;
+            let p = params(dim, dp, 1.0);
+            let volume = dp.powi(dim as i32);
+            let mut sum = [0.0f64; 3];
+            let a = [0.3f32, 0.2, 0.1];
+            for o in lattice(dim, 6) {
+                let b = [a[0] + o[0] * dp, a[1] + o[1] * dp, a[2] + o[2] * dp];
+                let r_ab = [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+                let r_ba = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+                let r2 = r_ab.iter().map(|x| x * x).sum::<f32>();
+                let f = kernel_gradient_factor(&p, r2);
+                for i in 0..3 {
+                    // grad_a W_ab = -grad_b W_ba, exactly.
+                    assert_eq!(r_ab[i] * f, -(r_ba[i] * f));
+                    sum[i] += (volume * r_ab[i] * f) as f64;
+                }
+            }
+            for s in sum {
+                assert!(
+                    s.abs() * p.h as f64 <= 1e-5,
+                    "{dim}D: sum V grad W = {sum:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn kernel_gradient_is_the_derivative_of_the_kernel() {
+        let p = params(3, 0.01, 1.0);
+        for i in 1..40 {
+            let r = 2.0 * p.h * i as f32 / 40.0;
+            let e = 1e-4 * p.h;
+            let dw = (kernel(&p, (r + e) * (r + e)) - kernel(&p, (r - e) * (r - e))) / (2.0 * e);
+            let analytic = r * kernel_gradient_factor(&p, r * r);
+            let scale = p.kernel_w / p.h;
+            assert!(
+                (dw - analytic).abs() < 2e-3 * scale,
+                "r = {r}: dW/dr = {dw}, r F(r) = {analytic}"
+            );
+        }
+        assert_eq!(kernel(&p, 4.0 * p.h * p.h), 0.0);
+        assert_eq!(kernel_gradient_factor(&p, 4.0 * p.h * p.h), 0.0);
+    }
+
+    #[test]
+    fn equation_of_state_inverts_and_gives_c0_at_rest() {
+        let p = params(3, 0.01, 1.0);
+        assert_eq!(pressure(&p, p.rho0), 0.0);
+        assert!((sound_speed(&p, p.rho0) - p.c0).abs() < 1e-5);
+        for press in [0.0f32, 100.0, 5000.0, 50_000.0] {
+            let rho = density_for_pressure(&p, press);
+            let back = pressure(&p, rho);
+            assert!(
+                (back - press).abs() <= 1e-3 * press.max(100.0),
+                "{press} -> {rho} -> {back}"
+            );
+        }
+        // B = c0^2 rho0 / gamma: dP/drho at rho0 is c0^2.
+        let e = 0.01;
+        let slope = (pressure(&p, p.rho0 + e) - pressure(&p, p.rho0 - e)) / (2.0 * e);
+        assert!(
+            (slope / (p.c0 * p.c0) - 1.0).abs() < 1e-2,
+            "dP/drho = {slope}"
+        );
+    }
+}

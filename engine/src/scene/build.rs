@@ -101,22 +101,43 @@ enum Shape {
 
 struct Placed {
     shape: Shape,
+    /// The box the scene gives.
     lattice: Lattice,
+    /// The box with the walls' extra layers (a tank's go outwards, a solid's inwards).
+    outer: Lattice,
+    layers: i64,
 }
 
 impl Placed {
+    fn new(shape: Shape, lattice: Lattice, layers: u32, dim: usize) -> Placed {
+        let layers = layers as i64;
+        let mut outer = lattice;
+        if shape == Shape::Tank {
+            for a in 0..dim {
+                outer.lo[a] -= layers - 1;
+                if a + 1 < dim {
+                    outer.hi[a] += layers - 1;
+                }
+            }
+        }
+        Placed {
+            shape,
+            lattice,
+            outer,
+            layers,
+        }
+    }
+
     /// Whether a lattice point is a boundary particle of this body.
     fn is_wall(&self, p: [i64; 3], dim: usize) -> bool {
-        let l = &self.lattice;
-        if !l.contains(p) {
+        if !self.outer.contains(p) {
             return false;
         }
-        let up = dim - 1;
-        let on_face = |a: usize| p[a] == l.lo[a] || p[a] == l.hi[a];
+        let (l, n, up) = (&self.lattice, self.layers, dim - 1);
         match self.shape {
             Shape::Fluid => false,
-            Shape::Tank => p[up] == l.lo[up] || (0..up).any(on_face),
-            Shape::Solid => (0..dim).any(on_face),
+            Shape::Tank => p[up] <= l.lo[up] || (0..up).any(|a| p[a] <= l.lo[a] || p[a] >= l.hi[a]),
+            Shape::Solid => (0..dim).any(|a| p[a] < l.lo[a] + n || p[a] > l.hi[a] - n),
         }
     }
 }
@@ -158,17 +179,38 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         .iter()
         .map(|b| {
             let (min, max) = b.bounds();
-            Placed {
-                shape: match b {
-                    Body::Fluid { .. } => Shape::Fluid,
-                    Body::Tank { .. } => Shape::Tank,
-                    Body::Solid { .. } => Shape::Solid,
-                },
-                lattice: Lattice::new(v3(min), v3(max), dp, dim),
-            }
+            let shape = match b {
+                Body::Fluid { .. } => Shape::Fluid,
+                Body::Tank { .. } => Shape::Tank,
+                Body::Solid { .. } => Shape::Solid,
+            };
+            Placed::new(
+                shape,
+                Lattice::new(v3(min), v3(max), dp, dim),
+                b.layers(),
+                dim,
+            )
         })
         .collect();
-    let total: u64 = placed.iter().map(|p| p.lattice.points()).sum();
+    let domain_lattice = Lattice::new(v3(&scene.domain.min), v3(&scene.domain.max), dp, dim);
+    if let Some(i) = placed
+        .iter()
+        .position(|b| !(domain_lattice.contains(b.outer.lo) && domain_lattice.contains(b.outer.hi)))
+    {
+        let body = &scene.bodies[i];
+        return Err(invalid(
+            path,
+            format!("bodies[{i}] ({}).layers", body.kind_name()),
+            body.layers(),
+            format!(
+                "expected walls inside the domain: {} layers at dp = {dp} reach past {:?}..{:?}",
+                body.layers(),
+                scene.domain.min,
+                scene.domain.max
+            ),
+        ));
+    }
+    let total: u64 = placed.iter().map(|p| p.outer.points()).sum();
     if total > (1 << 31) {
         return Err(invalid(
             path,
@@ -199,7 +241,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     // Lowest and highest owned lattice index on the vertical axis, per body.
     let mut extent = vec![(i64::MAX, i64::MIN); placed.len()];
     for (i, b) in placed.iter().enumerate() {
-        b.lattice.for_each(|p| {
+        b.outer.for_each(|p| {
             if owner(p) == Some(i) {
                 counts[i] += 1;
                 extent[i] = (extent[i].0.min(p[up]), extent[i].1.max(p[up]));
@@ -301,15 +343,17 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     });
 
     // Hydrostatic start, P = rho0 g (H - z) with H the block's highest particle. Boundary
-    // particles under or beside a block start hydrostatic too, so the walls hold the
-    // fluid from the first step instead of giving way while their density builds up.
+    // particles under or beside a block (within reach of its fluid) start hydrostatic
+    // too, so the walls hold the fluid from the first step instead of giving way while
+    // their density builds up.
+    let reach = (2.0 * h / dp).ceil() as i64 + 1;
     let hydrostatic = |p: [i64; 3], own: usize| -> f32 {
         let z = p[up] as f32 * dp;
         let column = fluid_tops.iter().find(|&&(i, _, _)| {
             let l = &placed[i].lattice;
             i == own
                 || (placed[own].shape != Shape::Fluid
-                    && (0..up).all(|a| p[a] >= l.lo[a] - 1 && p[a] <= l.hi[a] + 1)
+                    && (0..up).all(|a| p[a] >= l.lo[a] - reach && p[a] <= l.hi[a] + reach)
                     && p[up] <= l.hi[up])
         });
         match column {
@@ -347,7 +391,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
                 continue;
             }
             let kind = if pass { Kind::BOUNDARY } else { Kind::FLUID };
-            b.lattice.for_each(|p| {
+            b.outer.for_each(|p| {
                 if owner(p) == Some(i) {
                     let rho = hydrostatic(p, i);
                     let pos = Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32) * dp;

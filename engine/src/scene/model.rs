@@ -42,11 +42,26 @@ pub enum Resolution {
 pub enum Body {
     /// A block of fluid at rest, filled on the lattice of spacing dp.
     Fluid { min: Vec<f32>, max: Vec<f32> },
-    /// Boundary walls of a tank with an open top: the floor and the side walls.
-    Tank { min: Vec<f32>, max: Vec<f32> },
-    /// A solid boundary box (one layer of particles on its faces); fluid inside it is
-    /// removed.
-    Solid { min: Vec<f32>, max: Vec<f32> },
+    /// Boundary walls of a tank with an open top: the floor and the side walls, on the
+    /// box's faces and `layers` deep outwards.
+    Tank {
+        min: Vec<f32>,
+        max: Vec<f32>,
+        #[serde(default = "one")]
+        layers: u32,
+    },
+    /// A solid boundary box: particles on its faces, `layers` deep inwards; fluid
+    /// inside it is removed.
+    Solid {
+        min: Vec<f32>,
+        max: Vec<f32>,
+        #[serde(default = "one")]
+        layers: u32,
+    },
+}
+
+fn one() -> u32 {
+    1
 }
 
 impl Body {
@@ -60,9 +75,17 @@ impl Body {
 
     pub fn bounds(&self) -> (&[f32], &[f32]) {
         match self {
-            Body::Fluid { min, max } | Body::Tank { min, max } | Body::Solid { min, max } => {
-                (min, max)
-            }
+            Body::Fluid { min, max }
+            | Body::Tank { min, max, .. }
+            | Body::Solid { min, max, .. } => (min, max),
+        }
+    }
+
+    /// Layers of boundary particles (0 for fluid).
+    pub fn layers(&self) -> u32 {
+        match self {
+            Body::Fluid { .. } => 0,
+            Body::Tank { layers, .. } | Body::Solid { layers, .. } => *layers,
         }
     }
 }

@@ -107,6 +107,14 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
         let field = format!("bodies[{i}] ({})", body.kind_name());
         let (min, max) = body.bounds();
         check_box(path, &field, min, max, dim)?;
+        if !matches!(body, super::model::Body::Fluid { .. }) && !(1..=16).contains(&body.layers()) {
+            return Err(invalid(
+                path,
+                format!("{field}.layers"),
+                body.layers(),
+                "expected 1 to 16 layers of boundary particles",
+            ));
+        }
         for a in 0..dim {
             if min[a] < scene.domain.min[a] || max[a] > scene.domain.max[a] {
                 return Err(invalid(

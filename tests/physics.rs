@@ -1,0 +1,195 @@
+//! Whole-run physics: conservation, the hydrostatic tank, walls that hold, and
+//! reproducibility.
+
+mod common;
+
+use common::{parse, shipped, simulation, with_threads};
+use glam::Vec3;
+use sluice_engine::Kind;
+
+/// A 2D blob of fluid with no gravity and no walls, stirred by a velocity field.
+fn free_blob() -> sluice_engine::Simulation {
+    let scene = parse(
+        "Scene(
+            name: \"blob\",
+            dimension: 2,
+            domain: (min: [-1.0, -1.0], max: [2.0, 2.0]),
+            resolution: Dp(0.02),
+            physics: (gravity: Some([0.0, 0.0]), sound_speed: Some(20.0)),
+            bodies: [Fluid(min: [0.0, 0.0], max: [0.6, 0.4])],
+            run: (end_time: 1.0),
+        )",
+    );
+    let mut sim = simulation(&scene);
+    let p = &mut sim.state.particles;
+    for i in 0..p.len() {
+        let x = p.pos[i];
+        // A swirl plus a drift: non-zero momentum, strong compression and shear.
+        p.vel[i] = Vec3::new(0.3 - (x.y - 0.2) * 4.0, (x.x - 0.3) * 4.0, 0.0);
+        p.vel_prev[i] = p.vel[i];
+    }
+    sim
+}
+
+fn momentum(sim: &sluice_engine::Simulation) -> (glam::DVec3, f64) {
+    let p = &sim.state.particles;
+    let m = sim.state.params.mass as f64;
+    let mut total = glam::DVec3::ZERO;
+    let mut scale = 0.0;
+    for v in &p.vel {
+        total += v.as_dvec3() * m;
+        scale += v.length() as f64 * m;
+    }
+    (total, scale)
+}
+
+#[test]
+fn linear_momentum_is_conserved_without_gravity_or_walls() {
+    let mut sim = free_blob();
+    let (start, scale) = momentum(&sim);
+    for _ in 0..400 {
+        sim.step().unwrap();
+    }
+    assert!(sim.state.exclusions.is_empty());
+    let (end, _) = momentum(&sim);
+    let drift = (end - start).length() / scale;
+    assert!(
+        drift < 1e-5,
+        "momentum drifted by {drift} of sum m|v|: {start} -> {end}"
+    );
+    // It really moved: the test would not notice a frozen simulation otherwise.
+    let moved = sim
+        .state
+        .particles
+        .vel
+        .iter()
+        .zip(0..)
+        .any(|(v, _)| v.length() > 0.01);
+    assert!(moved && sim.state.time > 0.005, "t = {}", sim.state.time);
+}
+
+#[test]
+fn dam_break_conserves_fluid_mass_and_no_fluid_crosses_a_wall() {
+    let mut sim = simulation(&shipped("dam_break_2d.ron", 0.01));
+    let fluid0 = sim.state.particles.count(Kind::FLUID);
+    let mass0 = fluid0 as f64 * sim.state.params.mass as f64;
+    let mut ids0: Vec<u32> = sim.state.particles.id.clone();
+    ids0.sort_unstable();
+    let (mut max_x, mut max_speed) = (0.0f32, 0.0f32);
+    while sim.state.time < 1.0 {
+        sim.step().unwrap();
+        if sim.state.step % 20 != 0 {
+            continue;
+        }
+        let p = &sim.state.particles;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::FLUID {
+                let r = p.pos[i];
+                assert!(
+                    r.x > 0.0 && r.x < 1.6 && r.y > 0.0,
+                    "t = {}: fluid particle {} at {r} is outside the tank walls",
+                    sim.state.time,
+                    p.id[i]
+                );
+                max_x = max_x.max(r.x);
+                max_speed = max_speed.max(p.vel[i].length());
+            }
+        }
+    }
+    let p = &sim.state.particles;
+    assert!(
+        sim.state.exclusions.is_empty(),
+        "{:?}",
+        sim.state.exclusions.first()
+    );
+    let mass = p.count(Kind::FLUID) as f64 * sim.state.params.mass as f64;
+    assert_eq!(mass, mass0);
+    let mut ids: Vec<u32> = p.id.clone();
+    ids.sort_unstable();
+    assert_eq!(ids, ids0, "particles lost or duplicated");
+    // The front reached the far wall (x = 1.6 m; 2 sqrt(g H) ~ 3.4 m/s), so the walls
+    // were tested.
+    assert!(max_x > 1.5, "front only reached x = {max_x}");
+    assert!(max_speed > 2.0, "largest speed {max_speed}");
+}
+
+#[test]
+fn still_water_stays_still_with_hydrostatic_pressure() {
+    let mut sim = simulation(&shipped("still_water.ron", 0.02));
+    let g = 9.81f32;
+    let h = 0.5f32; // the highest fluid particle above the floor at y = 0
+    let bound = 0.02 * (g * h).sqrt();
+    let mut worst = 0.0f32;
+    while sim.state.time < 1.2 {
+        sim.step().unwrap();
+        let p = &sim.state.particles;
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::FLUID {
+                worst = worst.max(p.vel[i].length());
+            }
+        }
+    }
+    assert!(
+        worst < bound,
+        "largest fluid speed {worst} m/s >= 2% of sqrt(gH) = {bound}"
+    );
+    // Bottom pressure: the fluid layer on the floor, away from the side walls, against
+    // rho0 g (H - y) at its height. (The floor's own particles read higher: dynamic
+    // boundary particles are compressed beyond hydrostatic to hold the fluid off.)
+    let p = &sim.state.particles;
+    let dp = sim.state.params.dp;
+    let bottom: Vec<usize> = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::FLUID && p.pos[i].y < 1.5 * dp)
+        .filter(|&i| p.pos[i].x > 0.25 && p.pos[i].x < 0.75)
+        .collect();
+    assert!(bottom.len() >= 20, "only {} bottom particles", bottom.len());
+    let n = bottom.len() as f32;
+    let mean_p = bottom.iter().map(|&i| p.press[i]).sum::<f32>() / n;
+    let mean_y = bottom.iter().map(|&i| p.pos[i].y).sum::<f32>() / n;
+    let expected = sim.state.params.rho0 * g * (h - mean_y);
+    let err = (mean_p / expected - 1.0).abs();
+    assert!(
+        err < 0.05,
+        "bottom pressure {mean_p} Pa at y = {mean_y} vs rho0 g (H - y) = {expected} Pa ({err:.3})"
+    );
+    assert!(sim.state.exclusions.is_empty());
+}
+
+/// Every column of the final state, as bits.
+fn fingerprint(sim: &sluice_engine::Simulation) -> Vec<u32> {
+    let p = &sim.state.particles;
+    let mut bits: Vec<u32> = Vec::new();
+    bits.extend(bytemuck_floats(&p.pos));
+    bits.extend(bytemuck_floats(&p.vel));
+    bits.extend(p.rho.iter().map(|x| x.to_bits()));
+    bits.extend(p.press.iter().map(|x| x.to_bits()));
+    bits.extend(&p.id);
+    bits.push(sim.state.dt.to_bits());
+    bits.extend(sim.state.time.to_bits().to_le_bytes().map(u32::from));
+    bits
+}
+
+fn bytemuck_floats(v: &[Vec3]) -> Vec<u32> {
+    v.iter()
+        .flat_map(|x| x.to_array().map(f32::to_bits))
+        .collect()
+}
+
+#[test]
+fn runs_are_bit_identical_run_after_run_and_across_thread_counts() {
+    let scene = shipped("dam_break_2d.ron", 0.01);
+    let run = |threads| {
+        with_threads(threads, || {
+            let mut sim = simulation(&scene);
+            // Past several Shepard filters and Euler steps, well into the collapse.
+            for _ in 0..600 {
+                sim.step().unwrap();
+            }
+            fingerprint(&sim)
+        })
+    };
+    let one = run(1);
+    assert_eq!(one, run(1), "two 1-thread runs differ");
+    assert_eq!(one, run(2), "1 and 2 threads differ");
+    assert_eq!(one, run(3), "1 and 3 threads differ");
+}
