@@ -7,7 +7,7 @@ use glam::Vec3;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sluice_engine::{Kind, SimState, System, scene};
-use sluice_systems::neighbours::{for_each_hit, for_each_row};
+use sluice_systems::neighbours::{hits, rows};
 use sluice_systems::{bin::Bin, reorder::Reorder, sort::Sort, tabulate::Tabulate};
 
 /// A state with the scene's parameters and grid; its particles are then replaced.
@@ -92,11 +92,11 @@ fn neighbour_search_finds_exactly_the_brute_force_pairs() {
             let mut found = BTreeSet::new();
             let cell = s.grid.unlinear(p.key[a] % s.grid.ncells());
             for offset in [0, s.grid.ncells()] {
-                for_each_row(&s.grid, &s.cell_begin, cell, offset, |start, end| {
-                    for_each_hit(&p.pos, start, end, p.pos[a], r2max, |b, _, _| {
+                for (start, end) in rows(&s.grid, &s.cell_begin, cell, offset) {
+                    for (b, _, _) in hits(&p.pos, start, end, p.pos[a], r2max) {
                         assert!(found.insert(p.id[b]), "{dim}D: pair ({a}, {b}) seen twice");
-                    });
-                });
+                    }
+                }
             }
             let brute: BTreeSet<u32> = (0..p.len())
                 .filter(|&b| (p.pos[a] - p.pos[b]).length_squared() < r2max)

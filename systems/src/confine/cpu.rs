@@ -1,7 +1,7 @@
 use rayon::prelude::*;
 use sluice_engine::{Grid, Params};
 
-use crate::neighbours::{Columns, cell_of, for_each_hit, for_each_row};
+use crate::neighbours::{Columns, cell_of, hits, rows};
 
 /// Continuity (eq. 3) for boundary particles `0..drho.len()` over their fluid
 /// neighbours; returns the pairs seen (fluid neighbours, as DualSPHysics counts them).
@@ -27,16 +27,16 @@ pub fn confine(
             let mut visc = 0.0f32;
             let mut pairs = 0u64;
             let cell = cell_of(grid, c.key[a]);
-            for_each_row(grid, cell_begin, cell, ncells, |start, end| {
-                for_each_hit(c.pos, start, end, pa, four_h2, |b, dr, r2| {
+            for (start, end) in rows(grid, cell_begin, cell, ncells) {
+                for (b, dr, r2) in hits(c.pos, start, end, pa, four_h2) {
                     pairs += 1;
                     let t = 1.0 - 0.5 * r2.sqrt() * inv_h;
                     let grad = dr * (kf * t * t * t);
                     let vab = va - c.vel[b];
                     visc = visc.max((vab.dot(dr) / (r2 + eta2)).abs());
                     d += m * vab.dot(grad);
-                });
-            });
+                }
+            }
             *drho = d;
             *visc_max = visc;
             pairs

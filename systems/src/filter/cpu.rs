@@ -4,7 +4,7 @@ use rayon::prelude::*;
 use sluice_engine::physics::{kernel, pressure};
 use sluice_engine::{Grid, Params};
 
-use crate::neighbours::{Columns, cell_of, for_each_hit, for_each_row};
+use crate::neighbours::{Columns, cell_of, hits, rows};
 
 /// Shepard: rho_a = sum_b m W_ab / sum_b (m / rho_b) W_ab over fluid neighbours, self
 /// included, for the fluid particles `fluid`; the new densities go to `out`.
@@ -22,19 +22,13 @@ pub fn filter(
     out.par_extend(fluid.into_par_iter().map(|a| {
         let pa = c.pos[a];
         let (mut num, mut den) = (0.0f32, 0.0f32);
-        for_each_row(
-            grid,
-            cell_begin,
-            cell_of(grid, c.key[a]),
-            ncells,
-            |start, end| {
-                for_each_hit(c.pos, start, end, pa, four_h2, |b, _, r2| {
-                    let w = kernel(p, r2);
-                    num += w;
-                    den += w / c.rho[b];
-                });
-            },
-        );
+        for (start, end) in rows(grid, cell_begin, cell_of(grid, c.key[a]), ncells) {
+            for (b, _, r2) in hits(c.pos, start, end, pa, four_h2) {
+                let w = kernel(p, r2);
+                num += w;
+                den += w / c.rho[b];
+            }
+        }
         // The mass is common to every term and cancels.
         num / den
     }));

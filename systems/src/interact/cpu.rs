@@ -3,7 +3,7 @@ use rayon::prelude::*;
 use sluice_engine::physics::sound_speed;
 use sluice_engine::{Grid, Params};
 
-use crate::neighbours::{Columns, cell_of, for_each_hit, for_each_row};
+use crate::neighbours::{Columns, cell_of, hits, rows};
 
 /// What the loop writes for the fluid particles.
 pub struct Rates<'a> {
@@ -85,10 +85,13 @@ fn particle<const XSPH: bool>(
     let mut visc = 0.0f32;
     let mut xsph = Vec3::ZERO;
     let mut pairs = 0u64;
-    let mut visit = |start: usize, end: usize| {
-        for_each_hit(c.pos, start, end, pa, four_h2, |b, dr, r2| {
+    let cell = cell_of(grid, c.key[a]);
+    let boundary = rows(grid, cell_begin, cell, 0);
+    let fluid = rows(grid, cell_begin, cell, grid.ncells());
+    for (start, end) in boundary.chain(fluid) {
+        for (b, dr, r2) in hits(c.pos, start, end, pa, four_h2) {
             if b == a {
-                return;
+                continue;
             }
             pairs += 1;
             let q = r2.sqrt() * inv_h;
@@ -114,11 +117,8 @@ fn particle<const XSPH: bool>(
                 let t2 = t * t;
                 xsph -= vab * (kw * t2 * t2 * (2.0 * q + 1.0) * inv_rab);
             }
-        });
-    };
-    let cell = cell_of(grid, c.key[a]);
-    for_each_row(grid, cell_begin, cell, 0, &mut visit);
-    for_each_row(grid, cell_begin, cell, grid.ncells(), &mut visit);
+        }
+    }
     Sums {
         acc: f + Vec3::from_slice(&p.gravity[..3]),
         drho: d,
