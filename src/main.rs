@@ -34,6 +34,9 @@ pub enum CliError {
     Scene(#[from] sluice_engine::SceneError),
     #[error("{0}")]
     Step(#[from] sluice_engine::StepError),
+    /// A command-line value that makes no sense.
+    #[error("{0}")]
+    Usage(String),
     #[error("{0}")]
     Other(String),
 }
@@ -41,7 +44,7 @@ pub enum CliError {
 impl CliError {
     fn exit_code(&self) -> u8 {
         match self {
-            CliError::Scene(_) => 2,
+            CliError::Scene(_) | CliError::Usage(_) => 2,
             CliError::Step(_) | CliError::Other(_) => 1,
         }
     }

@@ -17,6 +17,11 @@ use crate::summary::Summary;
 pub fn load_setup(args: &SceneArgs) -> Result<(Scene, Setup), CliError> {
     let mut scene = scene::load(&args.scene)?;
     if let Some(dp) = args.dp {
+        if !(dp.is_finite() && dp > 0.0) {
+            return Err(CliError::Usage(format!(
+                "--dp is {dp}: expected a particle spacing > 0 in metres"
+            )));
+        }
         scene.resolution = Resolution::Dp(dp);
     }
     let setup = scene::build(&scene, &args.scene)?;
@@ -41,12 +46,11 @@ pub fn run(args: &RunArgs) -> Result<(), CliError> {
 }
 
 /// Makes the output folder and proves it writable before any step runs.
-fn prepare_output(scene_path: &Path, dir: &Path) -> Result<(), SceneError> {
+fn prepare_output(dir: &Path) -> Result<(), SceneError> {
     let fail = |source| SceneError::Output {
         path: dir.to_owned(),
         source,
     };
-    let _ = scene_path;
     std::fs::create_dir_all(dir).map_err(fail)?;
     tempfile::NamedTempFile::new_in(dir).map_err(fail)?;
     Ok(())
@@ -56,7 +60,7 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
     let (mut scene, setup) = load_setup(&args.scene)?;
     if let Some(t) = args.end_time {
         if !(t.is_finite() && t > 0.0) {
-            return Err(CliError::Other(format!(
+            return Err(CliError::Usage(format!(
                 "--end-time is {t}: expected a time > 0 in seconds"
             )));
         }
@@ -66,9 +70,44 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
         scene.run.output = Some(out.clone());
     }
     let out_dir = scene.output_dir();
-    let output = !args.no_output;
-    if output {
-        prepare_output(&args.scene.scene, &out_dir)?;
+    let output = (!args.no_output).then_some(out_dir.as_path());
+    let done = simulate(&scene, setup, &args.scene.scene, output, args.json)?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string(&done.summary).map_err(|e| CliError::Other(e.to_string()))?
+        );
+    } else {
+        println!("{}", done.summary.to_text());
+        if output.is_some() {
+            println!(
+                "output: {} ({} snapshots, run.log)",
+                out_dir.display(),
+                done.snapshots
+            );
+        }
+    }
+    Ok(())
+}
+
+/// A run that reached its end time.
+pub struct Finished {
+    pub sim: Simulation,
+    pub summary: Summary,
+    pub snapshots: usize,
+}
+
+/// Runs a built scene to its end time: snapshots, gauges and the run log go to `output`
+/// (nothing is written without one); `quiet` drops the progress display.
+pub fn simulate(
+    scene: &Scene,
+    setup: Setup,
+    scene_path: &Path,
+    output: Option<&Path>,
+    quiet: bool,
+) -> Result<Finished, CliError> {
+    if let Some(dir) = output {
+        prepare_output(dir)?;
     }
     let profile = install_profiler();
     profile.reset();
@@ -80,12 +119,12 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
         state: setup.state,
         pipeline,
     };
-    let mut log = RunLog::new(&out_dir, output);
+    let mut log = RunLog::new(output);
     log.push(format!(
         "scene {} ({}D) from {}: {fluid} fluid + {boundary} boundary particles, dp = {}, h = {}, c0 = {}",
         scene.name,
         scene.dimension,
-        args.scene.scene.display(),
+        scene_path.display(),
         sim.state.params.dp,
         sim.state.params.h,
         sim.state.params.c0
@@ -95,14 +134,20 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
     let interval = scene.run.output_interval;
     let mut snapshots = 0usize;
     let mut snapshot = |sim: &Simulation, log: &mut RunLog| -> Result<(), CliError> {
-        if !output {
+        let Some(dir) = output else {
             return Ok(());
-        }
+        };
         let name = format!("snap_{snapshots:05}.vtk");
-        write_snapshot(&out_dir.join(&name), &sim.state.particles, sim.state.time)
-            .map_err(|e| CliError::Other(format!("{}: {e}", out_dir.join(&name).display())))?;
+        let path = dir.join(&name);
+        write_snapshot(&path, &sim.state.particles, sim.state.time)
+            .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
         snapshots += 1;
         let s = &sim.state;
+        if !s.gauges.names.is_empty() {
+            let path = dir.join("gauges.csv");
+            write_atomic(&path, |w| s.gauges.write_csv(w))
+                .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+        }
         log.push(format!(
             "t = {:.6} s, step {}, dt = {:.3e} s, {name}, {} particles, {} excluded",
             s.time,
@@ -116,7 +161,7 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
     snapshot(&sim, &mut log)?;
     let mut next_output = interval;
 
-    let progress = Progress::new(end, args.json);
+    let progress = Progress::new(end, quiet);
     let start = Instant::now();
     while sim.state.time < end {
         if let Err(e) = sim.step() {
@@ -127,32 +172,20 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
         }
         if sim.state.time >= next_output {
             snapshot(&sim, &mut log)?;
-            while next_output <= sim.state.time {
-                next_output += interval;
-            }
+            next_output = ((sim.state.time / interval).floor() + 1.0) * interval;
         }
         progress.update(&sim, start.elapsed());
     }
     let wall = start.elapsed();
     progress.finish();
-    let summary = Summary::new(&scene, &sim, fluid, boundary, wall, &profile);
+    let summary = Summary::new(scene, &sim, fluid, boundary, wall, &profile);
     log.push(summary.to_text());
     log.flush()?;
-    if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&summary).map_err(|e| CliError::Other(e.to_string()))?
-        );
-    } else {
-        println!("{}", summary.to_text());
-        if output {
-            println!(
-                "output: {} ({snapshots} snapshots, run.log)",
-                out_dir.display()
-            );
-        }
-    }
-    Ok(())
+    Ok(Finished {
+        sim,
+        summary,
+        snapshots,
+    })
 }
 
 /// The run log, rewritten whole (atomically) at every snapshot.
@@ -162,9 +195,9 @@ struct RunLog {
 }
 
 impl RunLog {
-    fn new(dir: &Path, enabled: bool) -> RunLog {
+    fn new(dir: Option<&Path>) -> RunLog {
         RunLog {
-            path: enabled.then(|| dir.join("run.log")),
+            path: dir.map(|d| d.join("run.log")),
             text: String::new(),
         }
     }

@@ -23,4 +23,4 @@ pub use params::Params;
 pub use particles::{Kind, Particles};
 pub use pipeline::{Backend, Category, Pipeline, Schedule, Stage, System, SystemInfo};
 pub use simulation::Simulation;
-pub use state::{Exclusion, ExclusionReason, SimState};
+pub use state::{Exclusion, ExclusionReason, GaugeLog, SimState};

@@ -51,20 +51,13 @@ impl fmt::Display for Backend {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Schedule {
     EveryStep,
     /// Steps N, 2N, 3N... (not step 0).
     Every(u32),
-}
-
-impl Schedule {
-    pub fn is_due(self, step: u64) -> bool {
-        match self {
-            Schedule::EveryStep => true,
-            Schedule::Every(n) => step > 0 && step % n as u64 == 0,
-        }
-    }
+    /// The first step at or after each multiple of this many simulated seconds.
+    Period(f64),
 }
 
 impl fmt::Display for Schedule {
@@ -72,6 +65,7 @@ impl fmt::Display for Schedule {
         match self {
             Schedule::EveryStep => f.write_str("every step"),
             Schedule::Every(n) => write!(f, "every {n} steps"),
+            Schedule::Period(t) => write!(f, "every {t} s"),
         }
     }
 }
@@ -111,6 +105,25 @@ macro_rules! system_span {
 pub struct Stage {
     pub system: Box<dyn System>,
     pub backend: Backend,
+    /// Simulated time of the next run, for `Schedule::Period`.
+    next_due: f64,
+}
+
+impl Stage {
+    /// Whether the stage runs this step (and, if so, when it runs next).
+    fn is_due(&mut self, step: u64, time: f64) -> bool {
+        match self.system.schedule() {
+            Schedule::EveryStep => true,
+            Schedule::Every(n) => step > 0 && step % n as u64 == 0,
+            Schedule::Period(period) => {
+                if time < self.next_due {
+                    return false;
+                }
+                self.next_due = ((time / period).floor() + 1.0) * period;
+                true
+            }
+        }
+    }
 }
 
 #[derive(Default)]
@@ -136,6 +149,7 @@ impl Pipeline {
         self.stages.push(Stage {
             system: Box::new(system),
             backend,
+            next_due: 0.0,
         });
     }
 
@@ -166,7 +180,7 @@ impl Pipeline {
     /// Runs one step's stages in order (the clock is advanced by the caller).
     pub fn run(&mut self, state: &mut SimState) -> Result<(), StepError> {
         for stage in &mut self.stages {
-            if !stage.system.schedule().is_due(state.step) {
+            if !stage.is_due(state.step, state.time) {
                 continue;
             }
             let span = stage.system.span();

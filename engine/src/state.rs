@@ -90,6 +90,40 @@ pub struct SimState {
     pub exclusions: Vec<Exclusion>,
     pub fluid_initial: usize,
     pub max_excluded_fraction: f64,
+    pub gauges: GaugeLog,
+}
+
+/// The gauges' time series: one row of values per sample time.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct GaugeLog {
+    pub names: Vec<String>,
+    pub times: Vec<f64>,
+    pub rows: Vec<Vec<f32>>,
+}
+
+impl GaugeLog {
+    /// One gauge's series.
+    pub fn series(&self, name: &str) -> Option<Vec<f32>> {
+        let i = self.names.iter().position(|n| n == name)?;
+        Some(self.rows.iter().map(|r| r[i]).collect())
+    }
+
+    /// CSV: a `time` column, then one column per gauge.
+    pub fn write_csv(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        write!(w, "time")?;
+        for n in &self.names {
+            write!(w, ",{n}")?;
+        }
+        writeln!(w)?;
+        for (t, row) in self.times.iter().zip(&self.rows) {
+            write!(w, "{t:.6}")?;
+            for v in row {
+                write!(w, ",{v}")?;
+            }
+            writeln!(w)?;
+        }
+        Ok(())
+    }
 }
 
 impl SimState {

@@ -1,9 +1,10 @@
-use sluice_engine::scene::Setup;
+use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
 use sluice_engine::{Backend, Pipeline};
 
 use crate::{
     bin::Bin, confine::Confine, exclude::Exclude, filter::Filter, integrate::Integrate,
-    interact::Interact, reduce::Reduce, reorder::Reorder, sort::Sort, tabulate::Tabulate,
+    interact::Interact, probe::Probe, reduce::Reduce, reorder::Reorder, sort::Sort,
+    tabulate::Tabulate,
 };
 
 /// The step, as DualSPHysics' `ComputeStep_Ver` writes it, one system a line. What the
@@ -15,6 +16,24 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     p.push(Sort::default(), cpu);
     p.push(Reorder::default(), cpu);
     p.push(Tabulate, cpu);
+    let probe = Probe {
+        heights: setup
+            .world
+            .query::<&HeightProbe>()
+            .iter()
+            .map(|g| g.clone())
+            .collect(),
+        pressures: setup
+            .world
+            .query::<&PressureProbe>()
+            .iter()
+            .map(|g| g.clone())
+            .collect(),
+        interval: setup.gauge_interval,
+    };
+    if !probe.heights.is_empty() || !probe.pressures.is_empty() {
+        p.push(probe, cpu);
+    }
     if let Some(every) = setup.shepard_every {
         p.push(Filter::new(every), cpu);
     }

@@ -12,6 +12,7 @@ pub mod exclude;
 pub mod filter;
 pub mod integrate;
 pub mod interact;
+pub mod probe;
 pub mod reduce;
 pub mod reorder;
 pub mod sort;

@@ -36,10 +36,29 @@ pub struct BoundaryBody {
     pub particles: usize,
 }
 
+/// A water-height probe (a hecs component): a vertical scan at `at` from `from` up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeightProbe {
+    pub name: String,
+    /// A point of the vertical line; its vertical coordinate is where the scan starts.
+    pub at: Vec3,
+}
+
+/// A wall pressure sensor (a hecs component).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PressureProbe {
+    pub name: String,
+    pub at: Vec3,
+    /// The fluid-side point, off the wall along its normal.
+    pub fluid_at: Vec3,
+}
+
 /// What a scene builds: the state a pipeline steps and the scene objects it came from.
 pub struct Setup {
     pub state: SimState,
     pub world: hecs::World,
+    /// Simulated seconds between gauge samples.
+    pub gauge_interval: f64,
     pub shepard_every: Option<u32>,
     pub xsph: bool,
     pub h_swl: f32,
@@ -279,18 +298,24 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
             format!("expected at least one cell (2h = {support} m) along axis {a}"),
         ));
     }
-    let grid = Grid::new(domain_min, domain_max, support, dim as u32);
-    if (grid.dims.iter().map(|&d| d as u64).product::<u64>()) * 2 + 2 > u32::MAX as u64 / 2 {
+    // Count the cells in f64 first: with a tiny h the integer product would wrap.
+    let cell = support / crate::grid::REACH as f32;
+    let cells: f64 = (0..dim)
+        .map(|a| {
+            ((domain_max[a] - domain_min[a]) as f64 / cell as f64)
+                .ceil()
+                .max(1.0)
+        })
+        .product();
+    if cells > (1u64 << 30) as f64 {
         return Err(invalid(
             path,
             "domain",
             (&scene.domain.min, &scene.domain.max),
-            format!(
-                "expected a domain of fewer cells (it has {:?} of side {})",
-                grid.dims, grid.cell
-            ),
+            format!("expected a domain of at most 2^30 cells: it has {cells:.3e} of side {cell} m"),
         ));
     }
+    let grid = Grid::new(domain_min, domain_max, support, dim as u32);
 
     let gravity = match &phys.gravity {
         Some(g) => [g[0], g[1], if dim == 3 { g[2] } else { 0.0 }],
@@ -420,6 +445,27 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     }
     particles.size_transients(phys.xsph.is_some());
 
+    let lowest_fluid = fluid_tops.iter().map(|t| t.2).fold(f32::INFINITY, f32::min);
+    for g in &scene.gauges.heights {
+        let mut at = Vec3::ZERO;
+        for a in 0..up {
+            at[a] = g.at[a];
+        }
+        at[up] = g.from.unwrap_or(lowest_fluid);
+        world.spawn((HeightProbe {
+            name: g.name.clone(),
+            at,
+        },));
+    }
+    for g in &scene.gauges.pressures {
+        let (at, normal) = (v3(&g.at), v3(&g.normal));
+        world.spawn((PressureProbe {
+            name: g.name.clone(),
+            at,
+            fluid_at: at + normal * g.offset.unwrap_or(h),
+        },));
+    }
+
     let state = SimState {
         params,
         grid,
@@ -435,10 +481,12 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         exclusions: Vec::new(),
         fluid_initial: fluid,
         max_excluded_fraction: scene.run.max_excluded_fraction,
+        gauges: crate::state::GaugeLog::default(),
     };
     Ok(Setup {
         state,
         world,
+        gauge_interval: scene.gauges.interval,
         shepard_every: phys.shepard_every,
         xsph: phys.xsph.is_some(),
         h_swl,

@@ -6,6 +6,8 @@ mod load;
 mod model;
 mod validate;
 
-pub use build::{BoundaryBody, FluidBlock, Setup, build};
+pub use build::{BoundaryBody, FluidBlock, HeightProbe, PressureProbe, Setup, build};
 pub use load::{load, parse};
-pub use model::{Body, BoxSpec, Physics, Resolution, Run, Scene};
+pub use model::{
+    Body, BoxSpec, Gauges, HeightGauge, Physics, PressureGauge, Resolution, Run, Scene,
+};

@@ -18,7 +18,61 @@ pub struct Scene {
     #[serde(default)]
     pub physics: Physics,
     pub bodies: Vec<Body>,
+    /// Probes sampled during the run (none: no probe system in the pipeline).
+    #[serde(default)]
+    pub gauges: Gauges,
     pub run: Run,
+}
+
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Gauges {
+    /// Simulated time between samples, seconds.
+    pub interval: f64,
+    pub heights: Vec<HeightGauge>,
+    pub pressures: Vec<PressureGauge>,
+}
+
+impl Default for Gauges {
+    fn default() -> Self {
+        Gauges {
+            interval: 0.001,
+            heights: Vec::new(),
+            pressures: Vec::new(),
+        }
+    }
+}
+
+impl Gauges {
+    pub fn is_empty(&self) -> bool {
+        self.heights.is_empty() && self.pressures.is_empty()
+    }
+}
+
+/// A water-height probe: a vertical line at a horizontal position (PHYSICS.md, eq. 5).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeightGauge {
+    pub name: String,
+    /// Horizontal position: `[x]` in 2D, `[x, y]` in 3D.
+    pub at: Vec<f32>,
+    /// Lowest point of the scan; default: the lowest fluid particle at the start.
+    #[serde(default)]
+    pub from: Option<f32>,
+}
+
+/// A pressure sensor on a wall: the boundary-particle interpolation of eq. 8 at `at`, and
+/// beside it the kernel average of fluid pressure at `at + offset * normal`.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PressureGauge {
+    pub name: String,
+    pub at: Vec<f32>,
+    /// Unit normal of the wall, pointing into the fluid.
+    pub normal: Vec<f32>,
+    /// Distance off the wall of the fluid-side point; default h.
+    #[serde(default)]
+    pub offset: Option<f32>,
 }
 
 /// An axis-aligned box; `min` and `max` have `dimension` components.

@@ -55,8 +55,13 @@ fn check_box(
     Ok(())
 }
 
-fn positive(path: &Path, field: &str, v: f64) -> Result<(), SceneError> {
-    if v.is_finite() && v > 0.0 {
+fn positive<T: Into<f64> + std::fmt::Debug + Copy>(
+    path: &Path,
+    field: &str,
+    v: T,
+) -> Result<(), SceneError> {
+    let x: f64 = v.into();
+    if x.is_finite() && x > 0.0 {
         Ok(())
     } else {
         Err(invalid(path, field, v, "expected a finite number > 0"))
@@ -143,17 +148,17 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     }
 
     let p = &scene.physics;
-    positive(path, "physics.coef_h", p.coef_h as f64)?;
+    positive(path, "physics.coef_h", p.coef_h)?;
     if let Some(h) = p.h {
-        positive(path, "physics.h", h as f64)?;
+        positive(path, "physics.h", h)?;
     }
-    positive(path, "physics.rho0", p.rho0 as f64)?;
-    positive(path, "physics.coef_sound", p.coef_sound as f64)?;
+    positive(path, "physics.rho0", p.rho0)?;
+    positive(path, "physics.coef_sound", p.coef_sound)?;
     if let Some(c) = p.sound_speed {
-        positive(path, "physics.sound_speed", c as f64)?;
+        positive(path, "physics.sound_speed", c)?;
     }
     if let Some(hs) = p.h_swl {
-        positive(path, "physics.h_swl", hs as f64)?;
+        positive(path, "physics.h_swl", hs)?;
     }
     if !(p.alpha.is_finite() && p.alpha >= 0.0) {
         return Err(invalid(
@@ -173,7 +178,7 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
         return Err(invalid(
             path,
             "physics.shepard_every",
-            "Some(0)",
+            Some(0u32),
             "expected Some(N) with N >= 1, or None to switch the filter off",
         ));
     }
@@ -204,9 +209,74 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
         ));
     }
 
+    let g = &scene.gauges;
+    if !g.is_empty() {
+        positive(path, "gauges.interval", g.interval)?;
+    }
+    let mut names = std::collections::BTreeSet::new();
+    for (i, h) in g.heights.iter().enumerate() {
+        check_vector(path, &format!("gauges.heights[{i}].at"), &h.at, dim - 1)?;
+        if !names.insert(h.name.as_str()) {
+            return Err(invalid(
+                path,
+                format!("gauges.heights[{i}].name"),
+                &h.name,
+                "expected a name no other gauge has",
+            ));
+        }
+    }
+    for (i, p) in g.pressures.iter().enumerate() {
+        check_vector(path, &format!("gauges.pressures[{i}].at"), &p.at, dim)?;
+        check_vector(
+            path,
+            &format!("gauges.pressures[{i}].normal"),
+            &p.normal,
+            dim,
+        )?;
+        let len = p.normal.iter().map(|x| x * x).sum::<f32>().sqrt();
+        if (len - 1.0).abs() > 1e-3 {
+            return Err(invalid(
+                path,
+                format!("gauges.pressures[{i}].normal"),
+                &p.normal,
+                "expected a unit vector",
+            ));
+        }
+        if !names.insert(p.name.as_str()) {
+            return Err(invalid(
+                path,
+                format!("gauges.pressures[{i}].name"),
+                &p.name,
+                "expected a name no other gauge has",
+            ));
+        }
+    }
+
     let r = &scene.run;
     positive(path, "run.end_time", r.end_time)?;
     positive(path, "run.output_interval", r.output_interval)?;
+    if r.end_time / r.output_interval > 1e6 {
+        return Err(invalid(
+            path,
+            "run.output_interval",
+            r.output_interval,
+            format!(
+                "expected at most a million snapshots over end_time = {} s",
+                r.end_time
+            ),
+        ));
+    }
+    if !g.is_empty() && r.end_time / g.interval > 1e7 {
+        return Err(invalid(
+            path,
+            "gauges.interval",
+            g.interval,
+            format!(
+                "expected at most 10^7 samples over end_time = {} s",
+                r.end_time
+            ),
+        ));
+    }
     if !(r.dt_min.is_finite() && r.dt_min >= 0.0) {
         return Err(invalid(
             path,

@@ -1,0 +1,94 @@
+use glam::Vec3;
+use sluice_engine::physics::kernel;
+use sluice_engine::{Grid, Params};
+
+use crate::neighbours::{Columns, hits, rows};
+
+/// Sums `f(b, W_pb)` over the particles of one kind (key offset 0: boundary, ncells:
+/// fluid) within 2h of a point.
+fn sum_near(
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    point: Vec3,
+    offset: u32,
+    mut f: impl FnMut(usize, f32),
+) {
+    let four_h2 = 4.0 * p.h * p.h;
+    for (start, end) in rows(grid, cell_begin, grid.coords(point), offset) {
+        for (b, _, r2) in hits(c.pos, start, end, point, four_h2) {
+            f(b, kernel(p, r2));
+        }
+    }
+}
+
+/// Kernel completeness of the fluid at a point, `sum_b (m / rho_b) W_pb`.
+pub fn completeness(p: &Params, grid: &Grid, cell_begin: &[u32], c: &Columns, point: Vec3) -> f32 {
+    let mut sum = 0.0;
+    sum_near(p, grid, cell_begin, c, point, grid.ncells(), |b, w| {
+        sum += p.mass / c.rho[b] * w
+    });
+    sum
+}
+
+/// Water height at a vertical line (eq. 5, as DualSPHysics' JGaugeSwl): scanning up
+/// from `from` in steps of dp/4, the elevation where the interpolated mass
+/// `m sum_b V_b W_pb` first falls below the mass limit (0.5 m in 3D, 0.4 m in 2D),
+/// interpolated linearly between the bracketing points. A dry start reads `from`.
+pub fn height(
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    from: Vec3,
+    top: f32,
+) -> f32 {
+    let up = p.dim as usize - 1;
+    let limit = if p.dim == 3 { 0.5 } else { 0.4 };
+    let step = 0.25 * p.dp;
+    let mut point = from;
+    let mut prev = completeness(p, grid, cell_begin, c, point);
+    if prev < limit {
+        return from[up];
+    }
+    while point[up] < top {
+        let z = point[up];
+        point[up] = z + step;
+        let m = completeness(p, grid, cell_begin, c, point);
+        if m < limit {
+            return z + step * (prev - limit) / (prev - m);
+        }
+        prev = m;
+    }
+    top
+}
+
+/// Pressure at a sensor from the boundary particles around it (eq. 8):
+/// `sum_b P_b W_pb / sum_b W_pb`; 0 with no boundary particle in reach.
+pub fn boundary_pressure(
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    at: Vec3,
+) -> f32 {
+    let (mut num, mut den) = (0.0f32, 0.0f32);
+    sum_near(p, grid, cell_begin, c, at, 0, |b, w| {
+        num += c.press[b] * w;
+        den += w;
+    });
+    if den > 0.0 { num / den } else { 0.0 }
+}
+
+/// Fluid pressure at a point off the wall, Shepard-normalised:
+/// `sum_b P_b V_b W_pb / sum_b V_b W_pb`; 0 when no fluid is in reach (a dry sensor).
+pub fn fluid_pressure(p: &Params, grid: &Grid, cell_begin: &[u32], c: &Columns, at: Vec3) -> f32 {
+    let (mut num, mut den) = (0.0f32, 0.0f32);
+    sum_near(p, grid, cell_begin, c, at, grid.ncells(), |b, w| {
+        let vw = w / c.rho[b];
+        num += c.press[b] * vw;
+        den += vw;
+    });
+    if den > 0.0 { num / den } else { 0.0 }
+}

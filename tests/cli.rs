@@ -1,0 +1,328 @@
+//! The command line end to end: `sluice plan` lists the assembled pipeline, `sluice run`
+//! writes its snapshots and run log and prints its summary (text or JSON).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+const BIN: &str = env!("CARGO_BIN_EXE_sluice");
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+/// A scratch folder under the system's temp dir, unique to one test, removed on drop.
+struct Scratch(PathBuf);
+
+impl Scratch {
+    fn new(test: &str) -> Scratch {
+        let dir = std::env::temp_dir().join(format!("sluice-cli-{}-{test}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("create the scratch folder");
+        Scratch(dir)
+    }
+
+    fn path(&self) -> &Path {
+        &self.0
+    }
+
+    fn write(&self, name: &str, text: &str) -> PathBuf {
+        let path = self.0.join(name);
+        std::fs::write(&path, text).expect("write the scene");
+        path
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Runs the binary in `cwd`; fails the test unless it exits 0. Returns (stdout, stderr).
+fn sluice_ok(cwd: &Path, args: &[&std::ffi::OsStr]) -> (String, String) {
+    let out: Output = Command::new(BIN)
+        .args(args)
+        .current_dir(cwd)
+        .env("WGPU_BACKEND", "vulkan")
+        .stdin(Stdio::null())
+        .output()
+        .expect("start sluice");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(
+        out.status.success(),
+        "sluice {args:?} failed ({:?}):\nstdout:\n{stdout}\nstderr:\n{stderr}",
+        out.status
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    (stdout, stderr)
+}
+
+/// A tiny 2D scene: a 0.2 m water square at dp = 0.02 (100 fluid particles), in a tank
+/// unless `bodies` says otherwise.
+fn tiny(physics: &str, bodies: &str) -> String {
+    format!(
+        "Scene(\n    \
+             name: \"tiny\",\n    \
+             dimension: 2,\n    \
+             domain: (min: [-0.05, -0.05], max: [0.45, 0.35]),\n    \
+             resolution: Dp(0.02),\n    \
+             physics: {physics},\n    \
+             bodies: {bodies},\n    \
+             run: (end_time: 0.01, output_interval: 0.005),\n\
+         )\n"
+    )
+}
+
+const TANK_AND_FLUID: &str = "[\n        Tank(min: [0.0, 0.0], max: [0.4, 0.3]),\n        \
+                              Fluid(min: [0.0, 0.0], max: [0.2, 0.2]),\n    ]";
+
+/// One system row of `sluice plan`.
+#[derive(Debug)]
+struct Row {
+    number: usize,
+    name: String,
+    category: String,
+    backend: String,
+    when: String,
+    reads: Vec<String>,
+    writes: Vec<String>,
+}
+
+/// The plan's fluid count and its rows, cut by the header's column positions.
+fn parse_plan(stdout: &str) -> (usize, Vec<Row>) {
+    let mut lines = stdout.lines();
+    let first = lines.next().expect("a scene line");
+    let fluid = first
+        .split(": ")
+        .nth(1)
+        .and_then(|s| s.split(' ').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no fluid count in {first:?}"));
+    assert!(first.contains(" fluid + "), "{first:?}");
+    let header = lines.next().expect("a header line");
+    let col = |name: &str| {
+        header
+            .find(name)
+            .unwrap_or_else(|| panic!("no {name:?} in the header {header:?}"))
+    };
+    let starts = [
+        0,
+        col("system"),
+        col("cat"),
+        col("backend"),
+        col("when"),
+        col("reads"),
+        col("writes"),
+    ];
+    let list = |s: &str| -> Vec<String> {
+        s.split(',')
+            .filter(|f| !f.is_empty())
+            .map(str::to_owned)
+            .collect()
+    };
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            let cell = |i: usize| -> String {
+                let end = starts.get(i + 1).copied().unwrap_or(l.len()).min(l.len());
+                l.get(starts[i]..end)
+                    .unwrap_or_else(|| panic!("row {l:?} is shorter than the header"))
+                    .trim()
+                    .to_owned()
+            };
+            Row {
+                number: cell(0).parse().unwrap_or_else(|_| panic!("row {l:?}")),
+                name: cell(1),
+                category: cell(2),
+                backend: cell(3),
+                when: cell(4),
+                reads: list(&cell(5)),
+                writes: list(&cell(6)),
+            }
+        })
+        .collect();
+    (fluid, rows)
+}
+
+fn plan_of(cwd: &Path, scene: &Path) -> (usize, Vec<Row>) {
+    let (stdout, _) = sluice_ok(cwd, &["plan".as_ref(), scene.as_os_str()]);
+    parse_plan(&stdout)
+}
+
+#[test]
+fn plan_of_the_dam_break_lists_every_system_in_order() {
+    let (fluid, rows) = plan_of(Path::new(ROOT), Path::new("scenes/dam_break_2d.ron"));
+    assert!(fluid > 0);
+    let expected = [
+        ("bin", "NL"),
+        ("sort", "NL"),
+        ("reorder", "NL"),
+        ("tabulate", "NL"),
+        ("filter", "PI"),
+        ("interact", "PI"),
+        ("confine", "PI"),
+        ("reduce", "SU"),
+        ("integrate", "SU"),
+        ("exclude", "SU"),
+    ];
+    let got: Vec<(&str, &str)> = rows
+        .iter()
+        .map(|r| (r.name.as_str(), r.category.as_str()))
+        .collect();
+    assert_eq!(got, expected, "{rows:#?}");
+    for (i, row) in rows.iter().enumerate() {
+        assert_eq!(row.number, i + 1, "{row:?}");
+        assert_eq!(row.backend, "cpu", "{row:?}");
+        assert!(!row.writes.is_empty(), "{row:?}");
+        let want = if row.name == "filter" {
+            "every 30 steps"
+        } else {
+            "every step"
+        };
+        assert_eq!(row.when, want, "{row:?}");
+    }
+    // With XSPH on (the default) the interaction writes the XSPH velocity.
+    let interact = rows.iter().find(|r| r.name == "interact").unwrap();
+    assert!(
+        interact.writes.iter().any(|f| f == "vel_move"),
+        "{interact:?}"
+    );
+}
+
+#[test]
+fn plan_without_shepard_or_xsph_has_no_filter_and_no_vel_move() {
+    let dir = Scratch::new("plan_no_filter");
+    let scene = dir.write(
+        "scene.ron",
+        &tiny("(shepard_every: None, xsph: None)", TANK_AND_FLUID),
+    );
+    let (_, rows) = plan_of(dir.path(), &scene);
+    let names: Vec<&str> = rows.iter().map(|r| r.name.as_str()).collect();
+    assert!(!names.contains(&"filter"), "{names:?}");
+    assert!(names.contains(&"confine"), "{names:?}");
+    let interact = rows
+        .iter()
+        .find(|r| r.name == "interact")
+        .expect("an interact row");
+    assert!(
+        !interact.writes.iter().any(|f| f == "vel_move"),
+        "{interact:?}"
+    );
+    // Nothing else touches the XSPH column either.
+    for row in &rows {
+        assert!(
+            !row.reads.iter().chain(&row.writes).any(|f| f == "vel_move"),
+            "{row:?}"
+        );
+    }
+}
+
+#[test]
+fn plan_without_a_boundary_body_has_no_confine() {
+    let dir = Scratch::new("plan_no_confine");
+    let scene = dir.write(
+        "scene.ron",
+        &tiny(
+            "(gravity: Some([0.0, 0.0]), sound_speed: Some(10.0))",
+            "[Fluid(min: [0.0, 0.0], max: [0.2, 0.2])]",
+        ),
+    );
+    let (stdout, _) = sluice_ok(dir.path(), &["plan".as_ref(), scene.as_os_str()]);
+    assert!(stdout.contains(" + 0 boundary particles"), "{stdout}");
+    let (_, rows) = parse_plan(&stdout);
+    let names: Vec<&str> = rows.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "bin",
+            "sort",
+            "reorder",
+            "tabulate",
+            "filter",
+            "interact",
+            "reduce",
+            "integrate",
+            "exclude"
+        ]
+    );
+}
+
+#[test]
+fn run_writes_snapshots_and_a_run_log() {
+    let dir = Scratch::new("run_output");
+    let scene = dir.write("scene.ron", &tiny("()", TANK_AND_FLUID));
+    let out = dir.path().join("out");
+    let (stdout, _) = sluice_ok(
+        dir.path(),
+        &[
+            "run".as_ref(),
+            scene.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+        ],
+    );
+    assert!(stdout.contains("PIPS"), "{stdout}");
+    assert!(stdout.contains("steps/s"), "{stdout}");
+    assert!(stdout.contains("run summary: tiny (2D)"), "{stdout}");
+
+    let mut snapshots = Vec::new();
+    let mut log = false;
+    for entry in std::fs::read_dir(&out).expect("the output folder") {
+        let entry = entry.unwrap();
+        assert!(entry.file_type().unwrap().is_file(), "{entry:?}");
+        let name = entry.file_name().into_string().unwrap();
+        if name == "run.log" {
+            log = true;
+        } else if let Some(n) = name
+            .strip_prefix("snap_")
+            .and_then(|s| s.strip_suffix(".vtk"))
+            .filter(|n| n.len() == 5 && n.bytes().all(|b| b.is_ascii_digit()))
+        {
+            snapshots.push(n.parse::<usize>().unwrap());
+            let bytes = std::fs::read(entry.path()).unwrap();
+            assert!(
+                bytes.starts_with(b"# vtk DataFile"),
+                "{name} does not start with a VTK header"
+            );
+        } else {
+            panic!("unexpected file {name:?} in the output folder (a leftover temporary?)");
+        }
+    }
+    assert!(log, "no run.log");
+    snapshots.sort_unstable();
+    // t = 0, 0.005 and 0.01 at least.
+    assert!(snapshots.len() >= 3, "{snapshots:?}");
+    assert_eq!(snapshots, (0..snapshots.len()).collect::<Vec<_>>());
+    assert!(
+        stdout.contains(&format!("({} snapshots, run.log)", snapshots.len())),
+        "{stdout}"
+    );
+
+    let log = std::fs::read_to_string(out.join("run.log")).unwrap();
+    assert!(log.contains("snap_00000.vtk"), "{log}");
+    assert!(log.contains("run summary"), "{log}");
+}
+
+#[test]
+fn run_json_reports_the_fluid_count_plan_reports() {
+    let dir = Scratch::new("run_json");
+    let scene = dir.write("scene.ron", &tiny("()", TANK_AND_FLUID));
+    let (fluid, _) = plan_of(dir.path(), &scene);
+    let out = dir.path().join("out");
+    let (stdout, _) = sluice_ok(
+        dir.path(),
+        &[
+            "run".as_ref(),
+            scene.as_os_str(),
+            "--out".as_ref(),
+            out.as_os_str(),
+            "--json".as_ref(),
+        ],
+    );
+    assert_eq!(stdout.trim().lines().count(), 1, "one line:\n{stdout}");
+    let v: serde_json::Value = serde_json::from_str(stdout.trim())
+        .unwrap_or_else(|e| panic!("not one JSON value ({e}):\n{stdout}"));
+    assert!(v.is_object(), "{v}");
+    assert_eq!(v["fluid"].as_u64(), Some(fluid as u64), "{v}");
+    assert_eq!(v["scene"], "tiny", "{v}");
+    assert!(v["steps"].as_u64().unwrap() > 0, "{v}");
+    assert!(v["pips"].as_f64().unwrap() > 0.0, "{v}");
+}
