@@ -17,6 +17,29 @@ pub enum Command {
     Plan(SceneArgs),
     /// Time a scene with several thread counts: steps/s, PIPS, peak memory.
     Bench(BenchArgs),
+    /// Run a scene with gauges and score them against a measured experiment.
+    Validate(ValidateArgs),
+}
+
+#[derive(Args)]
+pub struct ValidateArgs {
+    /// The scene file (RON), with gauges named as the experiment's columns.
+    pub scene: PathBuf,
+    /// The measured data (the SPHERIC Test 2 .dat file).
+    #[arg(long)]
+    pub experiment: PathBuf,
+    /// Resolutions to run, comma separated (default: the scene's).
+    #[arg(long, value_delimiter = ',')]
+    pub dp: Vec<f32>,
+    /// The time window compared, seconds: lo,hi.
+    #[arg(long, value_delimiter = ',', default_value = "0,6")]
+    pub window: Vec<f64>,
+    /// Simulated time to run to (default: the window's end).
+    #[arg(long)]
+    pub end_time: Option<f64>,
+    /// Output folder (default: the scene's output folder + /validation).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 /// The scene and the overrides every command takes.

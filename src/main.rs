@@ -6,6 +6,8 @@ mod memory;
 mod plan;
 mod run;
 mod summary;
+mod validate;
+mod validation;
 
 use std::process::ExitCode;
 
@@ -17,6 +19,7 @@ fn main() -> ExitCode {
         cli::Command::Run(args) => run::run(&args),
         cli::Command::Plan(args) => plan::plan(&args),
         cli::Command::Bench(args) => bench::bench(&args),
+        cli::Command::Validate(args) => validate::validate(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

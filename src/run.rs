@@ -71,7 +71,7 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
     }
     let out_dir = scene.output_dir();
     let output = (!args.no_output).then_some(out_dir.as_path());
-    let done = simulate(&scene, setup, &args.scene.scene, output, args.json)?;
+    let done = simulate(&scene, setup, &args.scene.scene, output, true, args.json)?;
     if args.json {
         println!(
             "{}",
@@ -97,13 +97,15 @@ pub struct Finished {
     pub snapshots: usize,
 }
 
-/// Runs a built scene to its end time: snapshots, gauges and the run log go to `output`
-/// (nothing is written without one); `quiet` drops the progress display.
+/// Runs a built scene to its end time: gauges and the run log go to `output` (nothing
+/// is written without one), VTK snapshots too if `snapshots`; `quiet` drops the
+/// progress display.
 pub fn simulate(
     scene: &Scene,
     setup: Setup,
     scene_path: &Path,
     output: Option<&Path>,
+    snapshots_on: bool,
     quiet: bool,
 ) -> Result<Finished, CliError> {
     if let Some(dir) = output {
@@ -137,11 +139,16 @@ pub fn simulate(
         let Some(dir) = output else {
             return Ok(());
         };
-        let name = format!("snap_{snapshots:05}.vtk");
-        let path = dir.join(&name);
-        write_snapshot(&path, &sim.state.particles, sim.state.time)
-            .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
-        snapshots += 1;
+        let name = if snapshots_on {
+            let name = format!("snap_{snapshots:05}.vtk");
+            let path = dir.join(&name);
+            write_snapshot(&path, &sim.state.particles, sim.state.time)
+                .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+            snapshots += 1;
+            name
+        } else {
+            "no snapshot".to_owned()
+        };
         let s = &sim.state;
         if !s.gauges.names.is_empty() {
             let path = dir.join("gauges.csv");

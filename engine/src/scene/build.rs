@@ -257,13 +257,22 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
 
     // Count first, so every column is allocated once at its final size.
     let mut counts = vec![0usize; placed.len()];
-    // Lowest and highest owned lattice index on the vertical axis, per body.
-    let mut extent = vec![(i64::MAX, i64::MIN); placed.len()];
+    // The lattice box each body's particles actually fill.
+    let mut extent = vec![
+        Lattice {
+            lo: [i64::MAX; 3],
+            hi: [i64::MIN; 3]
+        };
+        placed.len()
+    ];
     for (i, b) in placed.iter().enumerate() {
         b.outer.for_each(|p| {
             if owner(p) == Some(i) {
                 counts[i] += 1;
-                extent[i] = (extent[i].0.min(p[up]), extent[i].1.max(p[up]));
+                for a in 0..3 {
+                    extent[i].lo[a] = extent[i].lo[a].min(p[a]);
+                    extent[i].hi[a] = extent[i].hi[a].max(p[a]);
+                }
             }
         });
     }
@@ -330,7 +339,13 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         .iter()
         .enumerate()
         .filter(|(_, b)| b.shape == Shape::Fluid)
-        .map(|(i, _)| (i, extent[i].1 as f32 * dp, extent[i].0 as f32 * dp))
+        .map(|(i, _)| {
+            (
+                i,
+                extent[i].hi[up] as f32 * dp,
+                extent[i].lo[up] as f32 * dp,
+            )
+        })
         .collect();
     let h_swl = phys.h_swl.unwrap_or_else(|| {
         fluid_tops
@@ -368,18 +383,26 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     });
 
     // Hydrostatic start, P = rho0 g (H - z) with H the block's highest particle. Boundary
-    // particles under or beside a block (within reach of its fluid) start hydrostatic
-    // too, so the walls hold the fluid from the first step instead of giving way while
-    // their density builds up.
+    // particles under a block, and walls beside it (within reach of its fluid, level
+    // with it), start hydrostatic too, so the walls hold the fluid from the first step
+    // instead of giving way while their density builds up. The floor in front of a
+    // block has no water above it and starts at rho0: a hydrostatic floor there would
+    // push back the front of a dam break.
     let reach = (2.0 * h / dp).ceil() as i64 + 1;
     let hydrostatic = |p: [i64; 3], own: usize| -> f32 {
         let z = p[up] as f32 * dp;
         let column = fluid_tops.iter().find(|&&(i, _, _)| {
-            let l = &placed[i].lattice;
+            let l = &extent[i];
+            let within =
+                |margin: i64| (0..up).all(|a| p[a] >= l.lo[a] - margin && p[a] <= l.hi[a] + margin);
             i == own
                 || (placed[own].shape != Shape::Fluid
-                    && (0..up).all(|a| p[a] >= l.lo[a] - reach && p[a] <= l.hi[a] + reach)
-                    && p[up] <= l.hi[up])
+                    && p[up] <= l.hi[up]
+                    && if p[up] < l.lo[up] {
+                        within(0)
+                    } else {
+                        within(reach)
+                    })
         });
         match column {
             Some(&(_, top, _)) if g_down > 0.0 => {
@@ -462,7 +485,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         world.spawn((PressureProbe {
             name: g.name.clone(),
             at,
-            fluid_at: at + normal * g.offset.unwrap_or(h),
+            fluid_at: at + normal * g.offset.unwrap_or(dp),
         },));
     }
 

@@ -56,7 +56,8 @@ pub struct HeightGauge {
     pub name: String,
     /// Horizontal position: `[x]` in 2D, `[x, y]` in 3D.
     pub at: Vec<f32>,
-    /// Lowest point of the scan; default: the lowest fluid particle at the start.
+    /// Lowest point of the scan, what a dry line reads; default: the lowest fluid
+    /// particle at the start.
     #[serde(default)]
     pub from: Option<f32>,
 }
@@ -70,7 +71,7 @@ pub struct PressureGauge {
     pub at: Vec<f32>,
     /// Unit normal of the wall, pointing into the fluid.
     pub normal: Vec<f32>,
-    /// Distance off the wall of the fluid-side point; default h.
+    /// Distance off the wall of the fluid-side point; default dp.
     #[serde(default)]
     pub offset: Option<f32>,
 }

@@ -32,10 +32,14 @@ pub fn completeness(p: &Params, grid: &Grid, cell_begin: &[u32], c: &Columns, po
     sum
 }
 
-/// Water height at a vertical line (eq. 5, as DualSPHysics' JGaugeSwl): scanning up
-/// from `from` in steps of dp/4, the elevation where the interpolated mass
-/// `m sum_b V_b W_pb` first falls below the mass limit (0.5 m in 3D, 0.4 m in 2D),
-/// interpolated linearly between the bracketing points. A dry start reads `from`.
+/// Water height at a vertical line (eq. 5, with DualSPHysics' JGaugeSwl mass
+/// `m sum_b V_b W_pb` and mass limit, 0.5 m in 3D and 0.4 m in 2D), interpolated linearly
+/// between the two points, dp/4 apart, that bracket the crossing. A dry line reads `from`.
+///
+/// Deviation: the line is scanned from the top down, not from `from` up. Near the floor
+/// only fluid above a point counts, so the mass of a thin sheet (two or three particles
+/// deep, as a dam-break front is at coarse resolution) stays near the limit at its
+/// bottom; scanning up from the floor then reads it dry, scanning down finds its surface.
 pub fn height(
     p: &Params,
     grid: &Grid,
@@ -45,23 +49,27 @@ pub fn height(
     top: f32,
 ) -> f32 {
     let up = p.dim as usize - 1;
-    let limit = if p.dim == 3 { 0.5 } else { 0.4 };
+    let limit = if p.dim == 3 { 0.5 } else { 0.4 } * p.mass;
     let step = 0.25 * p.dp;
-    let mut point = from;
-    let mut prev = completeness(p, grid, cell_begin, c, point);
-    if prev < limit {
-        return from[up];
+    let mass = |z: f32| {
+        let mut point = from;
+        point[up] = z;
+        p.mass * completeness(p, grid, cell_begin, c, point)
+    };
+    let mut z = top;
+    let mut above = mass(z);
+    if above >= limit {
+        return top;
     }
-    while point[up] < top {
-        let z = point[up];
-        point[up] = z + step;
-        let m = completeness(p, grid, cell_begin, c, point);
-        if m < limit {
-            return z + step * (prev - limit) / (prev - m);
+    while z > from[up] {
+        let below_z = (z - step).max(from[up]);
+        let below = mass(below_z);
+        if below >= limit {
+            return below_z + (z - below_z) * (below - limit) / (below - above);
         }
-        prev = m;
+        (z, above) = (below_z, below);
     }
-    top
+    from[up]
 }
 
 /// Pressure at a sensor from the boundary particles around it (eq. 8):
