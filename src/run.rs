@@ -256,7 +256,7 @@ impl Progress {
             s.time, self.end, s.step, rate
         );
         if let Some(bar) = &self.bar {
-            if s.step % 10 == 0 {
+            if s.step.is_multiple_of(10) {
                 bar.set_position((1e6 * s.time / self.end).min(1e6) as u64);
                 bar.set_message(msg);
             }

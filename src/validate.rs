@@ -24,6 +24,9 @@ const IMPACT_PA: f64 = 100.0;
 /// The first peak is the maximum over this long after the impact.
 const PEAK_WINDOW_S: f64 = 0.05;
 
+/// (time s, value Pa).
+pub type Peak = (f64, f64);
+
 #[derive(Clone, Debug, Serialize)]
 pub struct GaugeScore {
     pub gauge: String,
@@ -36,7 +39,7 @@ pub struct GaugeScore {
     /// Pressure gauges: when it first reads over 100 Pa (numerical, measured).
     pub impact: Option<(Option<f64>, Option<f64>)>,
     /// Pressure gauges: time and value of the first peak (numerical, measured).
-    pub first_peak: Option<(Option<(f64, f64)>, Option<(f64, f64)>)>,
+    pub first_peak: Option<(Option<Peak>, Option<Peak>)>,
 }
 
 #[derive(Clone, Debug, Serialize)]

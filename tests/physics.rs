@@ -78,7 +78,7 @@ fn dam_break_conserves_fluid_mass_and_no_fluid_crosses_a_wall() {
     let (mut max_x, mut max_speed) = (0.0f32, 0.0f32);
     while sim.state.time < 1.0 {
         sim.step().unwrap();
-        if sim.state.step % 20 != 0 {
+        if !sim.state.step.is_multiple_of(20) {
             continue;
         }
         let p = &sim.state.particles;

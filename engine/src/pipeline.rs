@@ -114,7 +114,7 @@ impl Stage {
     fn is_due(&mut self, step: u64, time: f64) -> bool {
         match self.system.schedule() {
             Schedule::EveryStep => true,
-            Schedule::Every(n) => step > 0 && step % n as u64 == 0,
+            Schedule::Every(n) => step > 0 && step.is_multiple_of(n as u64),
             Schedule::Period(period) => {
                 if time < self.next_due {
                     return false;

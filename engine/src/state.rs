@@ -142,7 +142,7 @@ impl SimState {
     /// too: there is no state n-1 yet (DualSPHysics takes v^{-1} = v^0 and so doubles the
     /// first step's acceleration; we do not).
     pub fn is_euler_step(&self) -> bool {
-        self.step % self.euler_every as u64 == 0
+        self.step.is_multiple_of(self.euler_every as u64)
     }
 
     pub fn advance(&mut self) {

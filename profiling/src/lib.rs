@@ -124,20 +124,20 @@ where
     }
 
     fn on_enter(&self, id: &Id, ctx: Context<'_, S>) {
-        if let Some(span) = ctx.span(id) {
-            if let Some(t) = span.extensions_mut().get_mut::<Timing>() {
-                t.entered = Some(Instant::now());
-            }
+        if let Some(span) = ctx.span(id)
+            && let Some(t) = span.extensions_mut().get_mut::<Timing>()
+        {
+            t.entered = Some(Instant::now());
         }
     }
 
     fn on_exit(&self, id: &Id, ctx: Context<'_, S>) {
         if let Some(span) = ctx.span(id) {
             let mut ext = span.extensions_mut();
-            if let Some(t) = ext.get_mut::<Timing>() {
-                if let Some(start) = t.entered.take() {
-                    self.profile.add(span.name(), &t.category, start.elapsed());
-                }
+            if let Some(t) = ext.get_mut::<Timing>()
+                && let Some(start) = t.entered.take()
+            {
+                self.profile.add(span.name(), &t.category, start.elapsed());
             }
         }
     }

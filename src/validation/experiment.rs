@@ -148,7 +148,8 @@ fn parse_number(token: &str) -> Result<f64, String> {
 #[cfg(test)]
 mod tests {
     use super::COLUMNS;
-    use crate::validation::{DryLevel, Experiment, ExperimentError, arrival_time, first_peak};
+    use super::ExperimentError;
+    use crate::validation::{DryLevel, Experiment, arrival_time, first_peak};
     use std::path::Path;
 
     const DATA: &str = concat!(

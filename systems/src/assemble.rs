@@ -21,13 +21,13 @@ pub fn assemble(setup: &Setup) -> Pipeline {
             .world
             .query::<&HeightProbe>()
             .iter()
-            .map(|g| g.clone())
+            .cloned()
             .collect(),
         pressures: setup
             .world
             .query::<&PressureProbe>()
             .iter()
-            .map(|g| g.clone())
+            .cloned()
             .collect(),
         interval: setup.gauge_interval,
     };

@@ -181,7 +181,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
                 })
                 .sum();
             let dp = (volume / n as f64).powf(1.0 / dim as f64) as f32;
-            if !(dp > 0.0) {
+            if dp.is_nan() || dp <= 0.0 {
                 return Err(invalid(
                     path,
                     "resolution.Particles",
@@ -269,9 +269,10 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         b.outer.for_each(|p| {
             if owner(p) == Some(i) {
                 counts[i] += 1;
-                for a in 0..3 {
-                    extent[i].lo[a] = extent[i].lo[a].min(p[a]);
-                    extent[i].hi[a] = extent[i].hi[a].max(p[a]);
+                let e = &mut extent[i];
+                for (a, &x) in p.iter().enumerate() {
+                    e.lo[a] = e.lo[a].min(x);
+                    e.hi[a] = e.hi[a].max(x);
                 }
             }
         });
@@ -383,26 +384,26 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     });
 
     // Hydrostatic start, P = rho0 g (H - z) with H the block's highest particle. Boundary
-    // particles under a block, and walls beside it (within reach of its fluid, level
-    // with it), start hydrostatic too, so the walls hold the fluid from the first step
-    // instead of giving way while their density builds up. The floor in front of a
-    // block has no water above it and starts at rho0: a hydrostatic floor there would
-    // push back the front of a dam break.
+    // particles within reach of a block's fluid start hydrostatic too, so the walls hold
+    // the fluid from the first step instead of giving way while their density builds up;
+    // but not the floor in front of a block, where no water or wall stands above it: a
+    // hydrostatic floor there would push back the front of a dam break.
     let reach = (2.0 * h / dp).ceil() as i64 + 1;
     let hydrostatic = |p: [i64; 3], own: usize| -> f32 {
         let z = p[up] as f32 * dp;
         let column = fluid_tops.iter().find(|&&(i, _, _)| {
             let l = &extent[i];
-            let within =
-                |margin: i64| (0..up).all(|a| p[a] >= l.lo[a] - margin && p[a] <= l.hi[a] + margin);
+            let near = (0..up).all(|a| p[a] >= l.lo[a] - reach && p[a] <= l.hi[a] + reach);
+            let covered = || {
+                let mut q = p;
+                q[up] = l.lo[up];
+                owner(q).is_some()
+            };
             i == own
                 || (placed[own].shape != Shape::Fluid
+                    && near
                     && p[up] <= l.hi[up]
-                    && if p[up] < l.lo[up] {
-                        within(0)
-                    } else {
-                        within(reach)
-                    })
+                    && (p[up] >= l.lo[up] || covered()))
         });
         match column {
             Some(&(_, top, _)) if g_down > 0.0 => {

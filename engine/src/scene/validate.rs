@@ -182,15 +182,15 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
             "expected Some(N) with N >= 1, or None to switch the filter off",
         ));
     }
-    if let Some(eps) = p.xsph {
-        if !(0.0..=1.0).contains(&eps) {
-            return Err(invalid(
-                path,
-                "physics.xsph",
-                eps,
-                "expected 0 <= epsilon <= 1, or None",
-            ));
-        }
+    if let Some(eps) = p.xsph
+        && !(0.0..=1.0).contains(&eps)
+    {
+        return Err(invalid(
+            path,
+            "physics.xsph",
+            eps,
+            "expected 0 <= epsilon <= 1, or None",
+        ));
     }
     if p.euler_every == 0 {
         return Err(invalid(
