@@ -37,7 +37,7 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     if let Some(every) = setup.shepard_every {
         p.push(Filter::new(every), cpu);
     }
-    p.push(Interact { xsph: setup.xsph }, cpu);
+    p.push(Interact::new(setup.xsph), cpu);
     if setup.boundary > 0 {
         p.push(Confine, cpu);
     }

@@ -41,13 +41,23 @@ pub fn interact(
     c: &Columns,
     first: usize,
     out: Rates,
+    state: &mut Vec<[f32; 2]>,
 ) -> u64 {
+    // P / rho^2 and the sound speed of every particle, once: each is read by ~170 pairs.
+    state.clear();
+    state.par_extend(
+        c.rho
+            .par_iter()
+            .zip(c.press.par_iter())
+            .map(|(&rho, &press)| [press / (rho * rho), sound_speed(p, rho)]),
+    );
+    let state = &state[..];
     let fluid = out.acc.par_iter_mut().zip(out.drho.par_iter_mut());
     let fluid = fluid.zip(out.visc_max.par_iter_mut()).enumerate();
     if out.vel_move.is_empty() {
         fluid
             .map(|(i, ((acc, drho), visc_max))| {
-                let s = particle::<false>(p, grid, cell_begin, c, first, first + i);
+                let s = particle::<false>(p, grid, cell_begin, c, state, first, first + i);
                 (*acc, *drho, *visc_max) = (s.acc, s.drho, s.visc_max);
                 s.pairs
             })
@@ -56,7 +66,7 @@ pub fn interact(
         fluid
             .zip(out.vel_move.par_iter_mut())
             .map(|((i, ((acc, drho), visc_max)), vel_move)| {
-                let s = particle::<true>(p, grid, cell_begin, c, first, first + i);
+                let s = particle::<true>(p, grid, cell_begin, c, state, first, first + i);
                 (*acc, *drho, *visc_max, *vel_move) = (s.acc, s.drho, s.visc_max, s.vel_move);
                 s.pairs
             })
@@ -70,6 +80,7 @@ fn particle<const XSPH: bool>(
     grid: &Grid,
     cell_begin: &[u32],
     c: &Columns,
+    state: &[[f32; 2]],
     first_fluid: usize,
     a: usize,
 ) -> Sums {
@@ -78,8 +89,7 @@ fn particle<const XSPH: bool>(
     let (kf, kw, m, eta2) = (p.kernel_f, p.kernel_w, p.mass, p.eta2);
     let visc_k = -p.alpha * p.h;
     let (pa, va, rhoa) = (c.pos[a], c.vel[a], c.rho[a]);
-    let pra = c.press[a] / (rhoa * rhoa);
-    let ca = sound_speed(p, rhoa);
+    let [pra, ca] = state[a];
     let mut f = Vec3::ZERO;
     let mut d = 0.0f32;
     let mut visc = 0.0f32;
@@ -98,6 +108,7 @@ fn particle<const XSPH: bool>(
             let t = 1.0 - 0.5 * q;
             let grad = dr * (kf * t * t * t);
             let rhob = c.rho[b];
+            let [prb, cb] = state[b];
             let vab = va - c.vel[b];
             let dvr = vab.dot(dr);
             let dvr_r2 = dvr / (r2 + eta2);
@@ -105,11 +116,11 @@ fn particle<const XSPH: bool>(
             // One division serves viscosity and XSPH.
             let inv_rab = 1.0 / (rhoa + rhob);
             let pi = if dvr < 0.0 {
-                visc_k * (ca + sound_speed(p, rhob)) * dvr_r2 * inv_rab
+                visc_k * (ca + cb) * dvr_r2 * inv_rab
             } else {
                 0.0
             };
-            f -= grad * (m * (c.press[b] / (rhob * rhob) + pra + pi));
+            f -= grad * (m * (prb + pra + pi));
             d += m * vab.dot(grad);
             // XSPH over fluid neighbours only (sorted after every boundary particle):
             // the walls' zero velocity would drag the fluid along them.

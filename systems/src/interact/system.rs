@@ -5,6 +5,17 @@ use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, sy
 /// when the scene has XSPH on.
 pub struct Interact {
     pub xsph: bool,
+    /// Per-particle P / rho^2 and sound speed, rebuilt every step.
+    state: Vec<[f32; 2]>,
+}
+
+impl Interact {
+    pub fn new(xsph: bool) -> Interact {
+        Interact {
+            xsph,
+            state: Vec::new(),
+        }
+    }
 }
 
 const READS: &[Field] = &[
@@ -64,7 +75,15 @@ impl System for Interact {
             press: &p.press,
             key: &p.key,
         };
-        s.pairs += super::interact(&s.params, &s.grid, &s.cell_begin, &cols, range.start, out);
+        s.pairs += super::interact(
+            &s.params,
+            &s.grid,
+            &s.cell_begin,
+            &cols,
+            range.start,
+            out,
+            &mut self.state,
+        );
         Ok(())
     }
 }
