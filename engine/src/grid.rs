@@ -5,6 +5,7 @@
 //! side h, as DualSPHysics' `CellMode=h`) the candidates checked per particle in 3D fall
 //! from 27 (2h)^3 to 125 h^3, 58% as many, for the same pairs.
 
+use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
 use crate::particles::Kind;
@@ -16,6 +17,9 @@ pub const REACH: u32 = 2;
 pub struct Grid {
     pub origin: Vec3,
     pub cell: f32,
+    /// 1 / cell: binning multiplies, on the CPU and the GPU alike, so both round the
+    /// same way (WGSL's division is not correctly rounded).
+    pub inv_cell: f32,
     /// Cells per axis; the third is 1 in 2D.
     pub dims: [u32; 3],
 }
@@ -28,6 +32,7 @@ impl Grid {
         Grid {
             origin: min,
             cell,
+            inv_cell: 1.0 / cell,
             dims: [n(0), n(1), if dim == 2 { 1 } else { n(2) }],
         }
     }
@@ -46,7 +51,7 @@ impl Grid {
     /// face of the domain belongs to the last cell).
     #[inline(always)]
     pub fn coords(&self, p: Vec3) -> [u32; 3] {
-        let c = (p - self.origin) / self.cell;
+        let c = (p - self.origin) * self.inv_cell;
         let clamp = |v: f32, n: u32| (v.max(0.0) as u32).min(n - 1);
         [
             clamp(c.x, self.dims[0]),
@@ -75,6 +80,32 @@ impl Grid {
             Kind::BOUNDARY => self.linear(self.coords(p)),
             Kind::FLUID => self.ncells() + self.linear(self.coords(p)),
             _ => 2 * self.ncells(),
+        }
+    }
+}
+
+/// The grid as the shaders see it (`Grid` in `shaders/common/params.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct GridUniform {
+    pub origin: [f32; 4],
+    pub dims: [u32; 4],
+    pub inv_cell: f32,
+    pub ncells: u32,
+    /// Particles to process.
+    pub count: u32,
+    pub _pad: u32,
+}
+
+impl Grid {
+    pub fn uniform(&self, count: u32) -> GridUniform {
+        GridUniform {
+            origin: [self.origin.x, self.origin.y, self.origin.z, 0.0],
+            dims: [self.dims[0], self.dims[1], self.dims[2], 0],
+            inv_cell: self.inv_cell,
+            ncells: self.ncells(),
+            count,
+            _pad: 0,
         }
     }
 }

@@ -6,6 +6,7 @@
 
 pub mod error;
 pub mod field;
+pub mod gpu;
 pub mod grid;
 pub mod output;
 pub mod params;
@@ -18,7 +19,7 @@ pub mod state;
 
 pub use error::{SceneError, StepError};
 pub use field::Field;
-pub use grid::Grid;
+pub use grid::{Grid, GridUniform};
 pub use params::Params;
 pub use particles::{Kind, Particles};
 pub use pipeline::{Backend, Category, Pipeline, Schedule, Stage, System, SystemInfo};

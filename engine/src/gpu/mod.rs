@@ -1,0 +1,10 @@
+//! The GPU side: the wgpu device, the shaders (with their includes expanded) and the
+//! buffer transfers the GPU twins of the systems use.
+
+mod context;
+mod shader;
+mod transfer;
+
+pub use context::{GpuContext, GpuError};
+pub use shader::{SHADERS, source};
+pub use transfer::{download, storage, uniform};

@@ -1,0 +1,41 @@
+//! The WGSL of `shaders/`, embedded, with `#include "file"` lines expanded: WGSL has no
+//! includes, and the kernel, EOS and parameter structs must be written once.
+
+/// Every shader file, by its path under `shaders/`.
+pub const SHADERS: &[(&str, &str)] = &[
+    (
+        "common/params.wgsl",
+        include_str!("../../../shaders/common/params.wgsl"),
+    ),
+    ("bin.wgsl", include_str!("../../../shaders/bin.wgsl")),
+];
+
+fn raw(name: &str) -> Option<&'static str> {
+    SHADERS.iter().find(|(n, _)| *n == name).map(|(_, s)| *s)
+}
+
+/// The source of a shader with its includes expanded (each file once).
+pub fn source(name: &str) -> Result<String, String> {
+    let mut out = String::new();
+    let mut seen = Vec::new();
+    expand(name, &mut out, &mut seen)?;
+    Ok(out)
+}
+
+fn expand(name: &str, out: &mut String, seen: &mut Vec<String>) -> Result<(), String> {
+    if seen.iter().any(|s| s == name) {
+        return Ok(());
+    }
+    seen.push(name.to_owned());
+    let text = raw(name).ok_or_else(|| format!("no shader `{name}` in shaders/"))?;
+    for line in text.lines() {
+        match line.trim().strip_prefix("#include") {
+            Some(rest) => expand(rest.trim().trim_matches('"'), out, seen)?,
+            None => {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,130 @@
+//! The WGSL, checked without a GPU: every shader parses and validates, `shaders/` holds
+//! exactly the embedded files, and the parameter structs match their Rust twins.
+
+use std::collections::BTreeSet;
+use std::mem::{offset_of, size_of};
+use std::path::Path;
+
+use sluice_engine::gpu::{SHADERS, source};
+use sluice_engine::{GridUniform, Params};
+
+fn module(name: &str) -> naga::Module {
+    let code = source(name).unwrap();
+    naga::front::wgsl::parse_str(&code)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&code)))
+}
+
+#[test]
+fn every_shader_parses_and_validates() {
+    assert!(!SHADERS.is_empty());
+    for (name, _) in SHADERS {
+        let m = module(name);
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&m)
+        .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+    }
+}
+
+#[test]
+fn shaders_folder_holds_exactly_the_embedded_shaders() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shaders");
+    let mut on_disk = BTreeSet::new();
+    for dir in [root.clone(), root.join("common")] {
+        for e in std::fs::read_dir(&dir).expect("shaders/ exists") {
+            let p = e.unwrap().path();
+            if p.extension().is_some_and(|x| x == "wgsl") {
+                let rel = p
+                    .strip_prefix(&root)
+                    .unwrap()
+                    .to_string_lossy()
+                    .replace('\\', "/");
+                on_disk.insert(rel);
+            }
+        }
+    }
+    let embedded: BTreeSet<String> = SHADERS.iter().map(|(n, _)| n.to_string()).collect();
+    assert_eq!(
+        on_disk, embedded,
+        "shaders/ and engine/src/gpu/shader.rs disagree"
+    );
+    // One shader per system with a GPU twin, named after it.
+    for system in ["bin"] {
+        assert!(
+            embedded.contains(&format!("{system}.wgsl")),
+            "no shaders/{system}.wgsl"
+        );
+    }
+}
+
+/// (name, offset) of every member of a WGSL struct, and its size.
+fn layout(m: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(m.to_ctx()).unwrap();
+    let (handle, ty) = m
+        .types
+        .iter()
+        .find(|(_, t)| t.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no struct {name}"));
+    let naga::TypeInner::Struct { members, .. } = &ty.inner else {
+        panic!("{name} is not a struct");
+    };
+    let members = members
+        .iter()
+        .map(|mm| (mm.name.clone().unwrap(), mm.offset))
+        .collect();
+    (members, layouter[handle].size)
+}
+
+#[test]
+fn params_struct_matches_its_wgsl_twin() {
+    let m = module("common/params.wgsl");
+    let (members, size) = layout(&m, "Params");
+    let rust = [
+        ("gravity", offset_of!(Params, gravity)),
+        ("domain_min", offset_of!(Params, domain_min)),
+        ("domain_max", offset_of!(Params, domain_max)),
+        ("h", offset_of!(Params, h)),
+        ("mass", offset_of!(Params, mass)),
+        ("rho0", offset_of!(Params, rho0)),
+        ("inv_rho0", offset_of!(Params, inv_rho0)),
+        ("tait_b", offset_of!(Params, tait_b)),
+        ("c0", offset_of!(Params, c0)),
+        ("alpha", offset_of!(Params, alpha)),
+        ("eta2", offset_of!(Params, eta2)),
+        ("kernel_w", offset_of!(Params, kernel_w)),
+        ("kernel_f", offset_of!(Params, kernel_f)),
+        ("cfl", offset_of!(Params, cfl)),
+        ("xsph_eps", offset_of!(Params, xsph_eps)),
+        ("rho_min", offset_of!(Params, rho_min)),
+        ("rho_max", offset_of!(Params, rho_max)),
+        ("dt_min", offset_of!(Params, dt_min)),
+        ("dp", offset_of!(Params, dp)),
+        ("dim", offset_of!(Params, dim)),
+        ("_pad", offset_of!(Params, _pad)),
+    ];
+    let rust: Vec<(String, u32)> = rust
+        .iter()
+        .map(|(n, o)| (n.to_string(), *o as u32))
+        .collect();
+    assert_eq!(members, rust);
+    assert_eq!(size as usize, size_of::<Params>());
+
+    let (members, size) = layout(&m, "Grid");
+    let rust = [
+        ("origin", offset_of!(GridUniform, origin)),
+        ("dims", offset_of!(GridUniform, dims)),
+        ("inv_cell", offset_of!(GridUniform, inv_cell)),
+        ("ncells", offset_of!(GridUniform, ncells)),
+        ("count", offset_of!(GridUniform, count)),
+        ("_pad", offset_of!(GridUniform, _pad)),
+    ];
+    let rust: Vec<(String, u32)> = rust
+        .iter()
+        .map(|(n, o)| (n.to_string(), *o as u32))
+        .collect();
+    assert_eq!(members, rust);
+    assert_eq!(size as usize, size_of::<GridUniform>());
+}
