@@ -45,7 +45,10 @@ pub struct Params {
     pub dt_min: f32,
     pub dp: f32,
     pub dim: u32,
-    pub _pad: [u32; 3],
+    // Scalars, not an array: a uniform's arrays need a 16-byte stride.
+    pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// What `Params::new` needs; the scene builder fills it.
@@ -97,7 +100,9 @@ impl Params {
             dt_min: i.dt_min,
             dp: i.dp,
             dim: i.dim,
-            _pad: [0; 3],
+            _pad0: 0,
+            _pad1: 0,
+            _pad2: 0,
         }
     }
 

@@ -21,7 +21,9 @@ struct Params {
     dt_min: f32,
     dp: f32,
     dim: u32,
-    _pad: array<u32, 3>,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // The neighbour-list grid: the twin of `engine/src/grid.rs` (`GridUniform`).

@@ -63,3 +63,114 @@ fn bin_gives_the_same_keys_on_cpu_and_gpu() {
         );
     }
 }
+
+/// A scene's state after `steps` CPU steps, with its neighbour list rebuilt.
+fn moving_state(text: &str, steps: usize) -> sluice_engine::SimState {
+    use sluice_engine::{Simulation, System, scene};
+    let path = std::path::Path::new("parity.ron");
+    let setup = scene::build(&scene::parse(path, text).unwrap(), path).unwrap();
+    let pipeline = sluice_systems::assemble(&setup);
+    let mut sim = Simulation {
+        state: setup.state,
+        pipeline,
+    };
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    let mut s = sim.state;
+    sluice_systems::bin::Bin.run_cpu(&mut s).unwrap();
+    sluice_systems::sort::Sort::default()
+        .run_cpu(&mut s)
+        .unwrap();
+    sluice_systems::reorder::Reorder::default()
+        .run_cpu(&mut s)
+        .unwrap();
+    sluice_systems::tabulate::Tabulate.run_cpu(&mut s).unwrap();
+    s
+}
+
+/// The largest difference between two columns, relative to the largest magnitude.
+fn relative_gap(a: &[f32], b: &[f32]) -> f32 {
+    let scale = a.iter().fold(0f32, |m, x| m.max(x.abs())).max(1e-30);
+    a.iter().zip(b).fold(0f32, |m, (x, y)| m.max((x - y).abs())) / scale
+}
+
+fn flat(v: &[Vec3]) -> Vec<f32> {
+    v.iter().flat_map(|x| x.to_array()).collect()
+}
+
+#[test]
+fn interact_agrees_on_cpu_and_gpu() {
+    let Some(gpu) = gpu("interact_agrees_on_cpu_and_gpu") else {
+        return;
+    };
+    let dam_2d =
+        "Scene(name: \"p2\", dimension: 2, domain: (min: [-0.05, -0.05], max: [1.65, 1.2]),
+        resolution: Dp(0.01), bodies: [Tank(min: [0.0, 0.0], max: [1.6, 0.7]),
+        Fluid(min: [0.0, 0.0], max: [0.4, 0.3])], run: (end_time: 1.0))";
+    let dam_3d = "Scene(name: \"p3\", dimension: 3,
+        domain: (min: [-0.05, -0.05, -0.05], max: [0.85, 0.35, 0.6]), resolution: Dp(0.025),
+        bodies: [Tank(min: [0.0, 0.0, 0.0], max: [0.8, 0.3, 0.5]),
+        Solid(min: [0.5, 0.1, 0.0], max: [0.6, 0.2, 0.1]),
+        Fluid(min: [0.0, 0.0, 0.0], max: [0.25, 0.3, 0.3])], run: (end_time: 1.0))";
+    for (name, text) in [("2D dam break", dam_2d), ("3D dam break", dam_3d)] {
+        let s = moving_state(text, 300);
+        let fluid = s.fluid_range();
+        let p = &s.particles;
+        let cols = sluice_systems::neighbours::Columns {
+            pos: &p.pos,
+            vel: &p.vel,
+            rho: &p.rho,
+            press: &p.press,
+            key: &p.key,
+        };
+        let n = fluid.len();
+        let (mut acc, mut drho, mut visc, mut vel_move) = (
+            vec![Vec3::ZERO; n],
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![Vec3::ZERO; n],
+        );
+        let rates = sluice_systems::interact::Rates {
+            acc: &mut acc,
+            drho: &mut drho,
+            visc_max: &mut visc,
+            vel_move: &mut vel_move,
+        };
+        let mut scratch = Vec::new();
+        let pairs = sluice_systems::interact::interact(
+            &s.params,
+            &s.grid,
+            &s.cell_begin,
+            &cols,
+            fluid.start,
+            rates,
+            &mut scratch,
+        );
+        let g = sluice_systems::interact::InteractGpu::new(&gpu).rates(&gpu, &s, true);
+        // The same pairs in the same order: only rounding differs (WGSL's division and
+        // square root are not correctly rounded, and it may fuse multiply-adds).
+        assert!(
+            pairs > 100 * n as u64 / 10,
+            "{name}: too few pairs ({pairs})"
+        );
+        assert!(
+            pairs.abs_diff(g.pairs) <= pairs / 100_000,
+            "{name}: pairs {pairs} vs {}",
+            g.pairs
+        );
+        let bound = 1e-4;
+        for (what, cpu, gpu) in [
+            ("acc", flat(&acc), flat(&g.acc)),
+            ("drho", drho.clone(), g.drho.clone()),
+            ("visc_max", visc.clone(), g.visc_max.clone()),
+            ("vel_move", flat(&vel_move), flat(&g.vel_move)),
+        ] {
+            let gap = relative_gap(&cpu, &gpu);
+            assert!(
+                gap < bound,
+                "{name}: {what} differs by {gap:e} of its largest value"
+            );
+        }
+    }
+}

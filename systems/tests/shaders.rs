@@ -51,7 +51,7 @@ fn shaders_folder_holds_exactly_the_embedded_shaders() {
         "shaders/ and engine/src/gpu/shader.rs disagree"
     );
     // One shader per system with a GPU twin, named after it.
-    for system in ["bin"] {
+    for system in ["bin", "interact"] {
         assert!(
             embedded.contains(&format!("{system}.wgsl")),
             "no shaders/{system}.wgsl"
@@ -103,7 +103,9 @@ fn params_struct_matches_its_wgsl_twin() {
         ("dt_min", offset_of!(Params, dt_min)),
         ("dp", offset_of!(Params, dp)),
         ("dim", offset_of!(Params, dim)),
-        ("_pad", offset_of!(Params, _pad)),
+        ("_pad0", offset_of!(Params, _pad0)),
+        ("_pad1", offset_of!(Params, _pad1)),
+        ("_pad2", offset_of!(Params, _pad2)),
     ];
     let rust: Vec<(String, u32)> = rust
         .iter()

@@ -2,9 +2,11 @@
 //! buffer transfers the GPU twins of the systems use.
 
 mod context;
+mod kernel;
 mod shader;
 mod transfer;
 
 pub use context::{GpuContext, GpuError};
+pub use kernel::{Kernel, WORKGROUP};
 pub use shader::{SHADERS, source};
 pub use transfer::{download, storage, uniform};

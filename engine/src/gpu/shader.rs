@@ -7,7 +7,15 @@ pub const SHADERS: &[(&str, &str)] = &[
         "common/params.wgsl",
         include_str!("../../../shaders/common/params.wgsl"),
     ),
+    (
+        "common/physics.wgsl",
+        include_str!("../../../shaders/common/physics.wgsl"),
+    ),
     ("bin.wgsl", include_str!("../../../shaders/bin.wgsl")),
+    (
+        "interact.wgsl",
+        include_str!("../../../shaders/interact.wgsl"),
+    ),
 ];
 
 fn raw(name: &str) -> Option<&'static str> {

@@ -1,0 +1,58 @@
+use super::{GpuContext, source};
+
+/// Threads per workgroup of every compute shader (`@workgroup_size(64)`).
+pub const WORKGROUP: u32 = 64;
+
+/// A compute shader of `shaders/`, ready to dispatch; its bindings are group 0,
+/// numbered in the order of the buffers given to `dispatch`.
+pub struct Kernel {
+    pipeline: wgpu::ComputePipeline,
+}
+
+impl Kernel {
+    pub fn new(gpu: &GpuContext, shader: &str) -> Kernel {
+        let code = source(shader).expect("shaders are embedded at build time");
+        let module = gpu
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(shader),
+                source: wgpu::ShaderSource::Wgsl(code.into()),
+            });
+        let pipeline = gpu
+            .device
+            .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(shader),
+                layout: None,
+                module: &module,
+                entry_point: Some("main"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+        Kernel { pipeline }
+    }
+
+    /// Runs one thread per item over `threads` items, binding `buffers[i]` to binding i.
+    pub fn dispatch(&self, gpu: &GpuContext, buffers: &[&wgpu::Buffer], threads: u32) {
+        let entries: Vec<wgpu::BindGroupEntry> = buffers
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_entire_binding(),
+            })
+            .collect();
+        let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: None,
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&Default::default());
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.dispatch_workgroups(threads.div_ceil(WORKGROUP).max(1), 1, 1);
+        }
+        gpu.queue.submit([encoder.finish()]);
+    }
+}
