@@ -21,11 +21,12 @@ struct Sweep {
 @group(0) @binding(6) var<storage, read> press: array<f32>;
 @group(0) @binding(7) var<storage, read> key: array<u32>;
 @group(0) @binding(8) var<storage, read> cell_begin: array<u32>;
-// Outputs, indexed from the first fluid particle.
+// Outputs, full columns (only the fluid particles' entries are written).
 @group(0) @binding(9) var<storage, read_write> acc: array<f32>;
 @group(0) @binding(10) var<storage, read_write> drho: array<f32>;
 @group(0) @binding(11) var<storage, read_write> visc_max: array<f32>;
 @group(0) @binding(12) var<storage, read_write> vel_move: array<f32>;
+// Pairs per fluid particle, indexed from the first one.
 @group(0) @binding(13) var<storage, read_write> pairs: array<u32>;
 
 fn pos_of(i: u32) -> vec3<f32> {
@@ -111,14 +112,14 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             }
         }
     }
-    let out = id.x;
+    let out = a;
     let total = f + p.gravity.xyz;
     acc[3u * out] = total.x;
     acc[3u * out + 1u] = total.y;
     acc[3u * out + 2u] = total.z;
     drho[out] = d;
     visc_max[out] = visc;
-    pairs[out] = n;
+    pairs[id.x] = n;
     if (sweep.xsph != 0u) {
         let v = va + xsph * (2.0 * p.mass * p.xsph_eps);
         vel_move[3u * out] = v.x;

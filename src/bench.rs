@@ -18,7 +18,8 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
             .arg(&args.scene.scene)
             .args(["--no-output", "--json"])
             .arg(format!("--end-time={}", args.end_time))
-            .arg(format!("--threads={threads}"));
+            .arg(format!("--threads={threads}"))
+            .arg(format!("--backend={}", args.scene.backend));
         if let Some(dp) = args.scene.dp {
             cmd.arg(format!("--dp={dp}"));
         }

@@ -40,6 +40,9 @@ pub struct ValidateArgs {
     /// Output folder (default: the scene's output folder + /validation).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Backend of each system, as for `sluice run`.
+    #[arg(long, default_value = "cpu")]
+    pub backend: String,
 }
 
 /// The scene and the overrides every command takes.
@@ -50,6 +53,10 @@ pub struct SceneArgs {
     /// Override the scene's resolution: initial particle spacing, metres.
     #[arg(long)]
     pub dp: Option<f32>,
+    /// Backend of each system: a default, then system=backend overrides
+    /// (`cpu`, `gpu`, `cpu,interact=gpu`).
+    #[arg(long, default_value = "cpu")]
+    pub backend: String,
 }
 
 #[derive(Args, Clone)]

@@ -5,7 +5,8 @@ use crate::run::load_setup;
 /// `sluice plan`: the pipeline, one system a line, as it would run.
 pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
     let (scene, setup) = load_setup(args)?;
-    let pipeline = sluice_systems::assemble(&setup);
+    let mut pipeline = sluice_systems::assemble(&setup);
+    sluice_systems::apply_backends(&mut pipeline, &args.backend).map_err(CliError::Usage)?;
     println!(
         "scene {} ({}D): {} fluid + {} boundary particles, dp = {}, h = {:.6}, c0 = {:.3}",
         scene.name,

@@ -3,6 +3,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
+use sluice_engine::gpu::{GpuColumns, GpuContext};
 use sluice_engine::output::{write_atomic, write_snapshot};
 use sluice_engine::scene::{self, Resolution, Scene, Setup};
 use sluice_engine::{SceneError, Simulation};
@@ -26,6 +27,18 @@ pub fn load_setup(args: &SceneArgs) -> Result<(Scene, Setup), CliError> {
     }
     let setup = scene::build(&scene, &args.scene)?;
     Ok((scene, setup))
+}
+
+/// The scene's pipeline with the backends `spec` asks for, and a GPU if any needs one.
+pub fn assemble(setup: &Setup, spec: &str) -> Result<sluice_engine::Pipeline, CliError> {
+    let mut pipeline = sluice_systems::assemble(setup);
+    pipeline.check_order().map_err(CliError::Other)?;
+    sluice_systems::apply_backends(&mut pipeline, spec).map_err(CliError::Usage)?;
+    if pipeline.needs_gpu() {
+        let gpu = GpuContext::new().map_err(|e| CliError::Other(e.to_string()))?;
+        pipeline.set_gpu(GpuColumns::new(gpu));
+    }
+    Ok(pipeline)
 }
 
 /// Installs the profiling layer as the global subscriber (once per process).
@@ -71,7 +84,7 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
     }
     let out_dir = scene.output_dir();
     let output = (!args.no_output).then_some(out_dir.as_path());
-    let done = simulate(&scene, setup, &args.scene.scene, output, true, args.json)?;
+    let done = simulate(&scene, setup, &args.scene, output, true, args.json)?;
     if args.json {
         println!(
             "{}",
@@ -103,7 +116,7 @@ pub struct Finished {
 pub fn simulate(
     scene: &Scene,
     setup: Setup,
-    scene_path: &Path,
+    args: &SceneArgs,
     output: Option<&Path>,
     snapshots_on: bool,
     quiet: bool,
@@ -114,8 +127,8 @@ pub fn simulate(
     let profile = install_profiler();
     profile.reset();
 
-    let pipeline = sluice_systems::assemble(&setup);
-    pipeline.check_order().map_err(CliError::Other)?;
+    let scene_path = &args.scene;
+    let pipeline = assemble(&setup, &args.backend)?;
     let (fluid, boundary) = (setup.fluid, setup.boundary);
     let mut sim = Simulation {
         state: setup.state,
@@ -135,10 +148,11 @@ pub fn simulate(
     let end = scene.run.end_time;
     let interval = scene.run.output_interval;
     let mut snapshots = 0usize;
-    let mut snapshot = |sim: &Simulation, log: &mut RunLog| -> Result<(), CliError> {
+    let mut snapshot = |sim: &mut Simulation, log: &mut RunLog| -> Result<(), CliError> {
         let Some(dir) = output else {
             return Ok(());
         };
+        sim.sync();
         let name = if snapshots_on {
             let name = format!("snap_{snapshots:05}.vtk");
             let path = dir.join(&name);
@@ -165,7 +179,7 @@ pub fn simulate(
         ));
         log.flush()
     };
-    snapshot(&sim, &mut log)?;
+    snapshot(&mut sim, &mut log)?;
     let mut next_output = interval;
 
     let progress = Progress::new(end, quiet);
@@ -178,11 +192,12 @@ pub fn simulate(
             return Err(e.into());
         }
         if sim.state.time >= next_output {
-            snapshot(&sim, &mut log)?;
+            snapshot(&mut sim, &mut log)?;
             next_output = ((sim.state.time / interval).floor() + 1.0) * interval;
         }
         progress.update(&sim, start.elapsed());
     }
+    sim.sync();
     let wall = start.elapsed();
     progress.finish();
     let summary = Summary::new(scene, &sim, fluid, boundary, wall, &profile);

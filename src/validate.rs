@@ -110,7 +110,12 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
             setup.fluid + setup.boundary,
             scene.run.end_time
         );
-        let done = simulate(&scene, setup, &args.scene, Some(&dir), false, false)?;
+        let scene_args = crate::cli::SceneArgs {
+            scene: args.scene.clone(),
+            dp: None,
+            backend: args.backend.clone(),
+        };
+        let done = simulate(&scene, setup, &scene_args, Some(&dir), false, false)?;
         runs.push(score(&done, &experiment, (lo, hi)));
     }
     let report = Report {

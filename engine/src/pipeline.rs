@@ -7,6 +7,7 @@ use std::fmt;
 
 use crate::error::StepError;
 use crate::field::Field;
+use crate::gpu::GpuColumns;
 use crate::state::SimState;
 
 /// Profiling category (PHYSICS.md, "Profiling categories").
@@ -36,17 +37,18 @@ impl fmt::Display for Category {
     }
 }
 
-/// Where a stage runs. Only the CPU exists so far; a GPU twin is one more variant and one
-/// more arm in `Pipeline::run`, and nothing else in the order or the scene changes.
+/// Where a stage runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Backend {
     Cpu,
+    Gpu,
 }
 
 impl fmt::Display for Backend {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
             Backend::Cpu => "cpu",
+            Backend::Gpu => "gpu",
         })
     }
 }
@@ -92,6 +94,21 @@ pub trait System: Send {
     }
 
     fn run_cpu(&mut self, state: &mut SimState) -> Result<(), StepError>;
+
+    /// Whether the system has a GPU twin (`run_gpu`).
+    fn has_gpu(&self) -> bool {
+        false
+    }
+
+    /// Runs the GPU twin on the columns `gpu` holds; the executor has made every field the
+    /// system reads or writes current on the GPU. Only called when `has_gpu` is true.
+    fn run_gpu(&mut self, state: &mut SimState, gpu: &mut GpuColumns) -> Result<(), StepError> {
+        let _ = (state, gpu);
+        unreachable!(
+            "{} has no GPU twin; the pipeline's assembly checks",
+            self.info().name
+        )
+    }
 }
 
 /// The span for a system: `system_span!("bin", Category::Nl)`.
@@ -129,6 +146,7 @@ impl Stage {
 #[derive(Default)]
 pub struct Pipeline {
     stages: Vec<Stage>,
+    gpu: Option<GpuColumns>,
 }
 
 /// Fields that persist from step to step; any other field must be written by an earlier
@@ -157,6 +175,27 @@ impl Pipeline {
         &self.stages
     }
 
+    pub fn stages_mut(&mut self) -> &mut [Stage] {
+        &mut self.stages
+    }
+
+    /// Whether any stage runs on the GPU.
+    pub fn needs_gpu(&self) -> bool {
+        self.stages.iter().any(|s| s.backend == Backend::Gpu)
+    }
+
+    pub fn set_gpu(&mut self, gpu: GpuColumns) {
+        self.gpu = Some(gpu);
+    }
+
+    /// Brings every column whose only current copy is on the GPU back to the host (for
+    /// output, or the end of a run).
+    pub fn sync(&mut self, state: &mut SimState) {
+        if let Some(gpu) = &mut self.gpu {
+            gpu.sync(state);
+        }
+    }
+
     /// Checks that every stage reads only what persists or what an earlier stage wrote.
     pub fn check_order(&self) -> Result<(), String> {
         let mut written: Vec<Field> = PERSISTENT.to_vec();
@@ -183,10 +222,34 @@ impl Pipeline {
             if !stage.is_due(state.step, state.time) {
                 continue;
             }
-            let span = stage.system.span();
-            let _entered = span.enter();
-            match stage.backend {
-                Backend::Cpu => stage.system.run_cpu(state)?,
+            let info = stage.system.info();
+            let device = stage.backend == Backend::Gpu;
+            // Writes are read-modify-write (a system may write part of a column), so
+            // both what a stage reads and what it writes must be current on its side.
+            if let Some(gpu) = &mut self.gpu {
+                for &f in info.reads.iter().chain(info.writes) {
+                    if device {
+                        gpu.to_device(state, f);
+                    } else {
+                        gpu.to_host(state, f);
+                    }
+                }
+            }
+            {
+                let span = stage.system.span();
+                let _entered = span.enter();
+                match stage.backend {
+                    Backend::Cpu => stage.system.run_cpu(state)?,
+                    Backend::Gpu => {
+                        let gpu = self.gpu.as_mut().expect("a GPU stage has a GPU");
+                        stage.system.run_gpu(state, gpu)?
+                    }
+                }
+            }
+            if let Some(gpu) = &mut self.gpu {
+                for &f in info.writes {
+                    gpu.wrote(f, device);
+                }
             }
         }
         Ok(())

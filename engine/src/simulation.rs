@@ -16,6 +16,11 @@ impl Simulation {
         Ok(())
     }
 
+    /// Makes the host's particle columns current (after GPU stages).
+    pub fn sync(&mut self) {
+        self.pipeline.sync(&mut self.state);
+    }
+
     /// Steps until the simulated time reaches `t_end`.
     pub fn run_until(&mut self, t_end: f64) -> Result<(), StepError> {
         while self.state.time < t_end {

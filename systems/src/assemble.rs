@@ -12,7 +12,7 @@ use crate::{
 pub fn assemble(setup: &Setup) -> Pipeline {
     let cpu = Backend::Cpu;
     let mut p = Pipeline::default();
-    p.push(Bin, cpu);
+    p.push(Bin::default(), cpu);
     p.push(Sort::default(), cpu);
     p.push(Reorder::default(), cpu);
     p.push(Tabulate, cpu);
@@ -45,4 +45,54 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     p.push(Integrate { xsph: setup.xsph }, cpu);
     p.push(Exclude, cpu);
     p
+}
+
+/// Sets each stage's backend from a spec: a default (`cpu` or `gpu`), then
+/// `system=backend` overrides, comma separated: `gpu,interact=cpu`.
+pub fn apply_backends(p: &mut Pipeline, spec: &str) -> Result<(), String> {
+    let parse = |s: &str| match s.trim() {
+        "cpu" => Ok(Backend::Cpu),
+        "gpu" => Ok(Backend::Gpu),
+        other => Err(format!(
+            "--backend: `{other}` is not a backend (expected cpu or gpu)"
+        )),
+    };
+    let mut parts = spec.split(',');
+    let default = parse(parts.next().unwrap_or("cpu"))?;
+    let mut overrides = Vec::new();
+    for part in parts {
+        let (name, backend) = part.split_once('=').ok_or_else(|| {
+            format!("--backend: `{part}` should be system=backend, as in interact=gpu")
+        })?;
+        let name = name.trim();
+        if !p.contains(name) {
+            let names: Vec<&str> = p.stages().iter().map(|s| s.system.info().name).collect();
+            return Err(format!(
+                "--backend: this scene's pipeline has no system `{name}` (it has {})",
+                names.join(", ")
+            ));
+        }
+        overrides.push((name.to_owned(), parse(backend)?));
+    }
+    let mut missing = Vec::new();
+    for stage in p.stages_mut() {
+        let name = stage.system.info().name;
+        stage.backend = overrides
+            .iter()
+            .rev()
+            .find(|(n, _)| n == name)
+            .map_or(default, |(_, b)| *b);
+        if stage.backend == Backend::Gpu && !stage.system.has_gpu() {
+            missing.push(name);
+        }
+    }
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(format!(
+            "--backend {spec}: no GPU twin yet for {}; run those on the CPU \
+             (for example --backend cpu,bin=gpu,interact=gpu)",
+            missing.join(", ")
+        ))
+    }
 }

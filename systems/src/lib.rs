@@ -18,4 +18,4 @@ pub mod reorder;
 pub mod sort;
 pub mod tabulate;
 
-pub use assemble::assemble;
+pub use assemble::{apply_backends, assemble};

@@ -78,7 +78,7 @@ fn moving_state(text: &str, steps: usize) -> sluice_engine::SimState {
         sim.step().unwrap();
     }
     let mut s = sim.state;
-    sluice_systems::bin::Bin.run_cpu(&mut s).unwrap();
+    sluice_systems::bin::Bin::default().run_cpu(&mut s).unwrap();
     sluice_systems::sort::Sort::default()
         .run_cpu(&mut s)
         .unwrap();

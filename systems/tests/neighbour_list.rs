@@ -73,7 +73,7 @@ fn scatter(s: &mut SimState, n: usize, seed: u64) {
 }
 
 fn build_list(s: &mut SimState) {
-    Bin.run_cpu(s).unwrap();
+    Bin::default().run_cpu(s).unwrap();
     Sort::default().run_cpu(s).unwrap();
     Reorder::default().run_cpu(s).unwrap();
     Tabulate.run_cpu(s).unwrap();

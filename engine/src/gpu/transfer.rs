@@ -29,7 +29,12 @@ pub fn uniform<T: bytemuck::Pod>(gpu: &GpuContext, label: &str, value: &T) -> wg
 
 /// Copies the first `len` elements of a buffer back to the host (waits for the GPU).
 pub fn download<T: bytemuck::Pod>(gpu: &GpuContext, buffer: &wgpu::Buffer, len: usize) -> Vec<T> {
-    let size = (len * std::mem::size_of::<T>()) as u64;
+    let bytes = download_bytes(gpu, buffer, (len * std::mem::size_of::<T>()) as u64);
+    bytemuck::pod_collect_to_vec(&bytes)
+}
+
+/// Copies the first `size` bytes of a buffer back to the host (waits for the GPU).
+pub fn download_bytes(gpu: &GpuContext, buffer: &wgpu::Buffer, size: u64) -> Vec<u8> {
     if size == 0 {
         return Vec::new();
     }
@@ -51,7 +56,7 @@ pub fn download<T: bytemuck::Pod>(gpu: &GpuContext, buffer: &wgpu::Buffer, len: 
         let view = slice
             .get_mapped_range()
             .expect("a mapped staging buffer has a mapped range");
-        bytemuck::cast_slice(&view).to_vec()
+        view.to_vec()
     };
     staging.unmap();
     data

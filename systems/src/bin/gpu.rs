@@ -4,8 +4,6 @@ use sluice_engine::{Grid, Kind};
 
 /// The GPU twin of `bin`: `shaders/bin.wgsl`, one thread per particle.
 ///
-/// So far it runs standalone (upload, dispatch, download) for the parity tests; the
-/// executor does not yet keep columns resident on the GPU between systems.
 pub struct BinGpu {
     kernel: Kernel,
 }
@@ -15,6 +13,21 @@ impl BinGpu {
         BinGpu {
             kernel: Kernel::new(gpu, "bin.wgsl"),
         }
+    }
+
+    /// Dispatches over all particles with the columns already on the GPU.
+    pub fn dispatch(
+        &self,
+        gpu: &GpuContext,
+        grid: &Grid,
+        n: usize,
+        pos: &wgpu::Buffer,
+        kind: &wgpu::Buffer,
+        key: &wgpu::Buffer,
+    ) {
+        let uniform = uniform(gpu, "grid", &grid.uniform(n as u32));
+        self.kernel
+            .dispatch(gpu, &[&uniform, pos, kind, key], n as u32);
     }
 
     /// The sort keys of the particles, as `bin` computes them on the CPU.

@@ -1,7 +1,11 @@
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
 
 /// Cell binning: the sort key of every particle from its cell and kind.
-pub struct Bin;
+#[derive(Default)]
+pub struct Bin {
+    gpu: Option<super::BinGpu>,
+}
 
 static INFO: SystemInfo = SystemInfo {
     name: "bin",
@@ -22,6 +26,23 @@ impl System for Bin {
     fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
         let p = &mut s.particles;
         super::bin(&s.grid, &p.pos, &p.kind, &mut p.key);
+        Ok(())
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self.gpu.get_or_insert_with(|| super::BinGpu::new(&g.ctx));
+        kernel.dispatch(
+            &g.ctx,
+            &s.grid,
+            s.particles.len(),
+            g.buffer(Field::Position),
+            g.buffer(Field::Kind),
+            g.buffer(Field::CellKey),
+        );
         Ok(())
     }
 }

@@ -1,10 +1,8 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use sluice_engine::SimState;
 use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
 use sluice_engine::grid::REACH;
-
-use crate::neighbours::Columns;
+use sluice_engine::{Field, SimState};
 
 /// `Sweep` in `shaders/interact.wgsl`.
 #[repr(C)]
@@ -16,7 +14,7 @@ struct Sweep {
     reach: u32,
 }
 
-/// What the GPU interaction computes for the fluid particles, as host columns.
+/// What the GPU interaction computed, as host columns (full length).
 pub struct GpuRates {
     pub acc: Vec<Vec3>,
     pub drho: Vec<f32>,
@@ -27,78 +25,106 @@ pub struct GpuRates {
 }
 
 /// The GPU twin of `interact`: `shaders/interact.wgsl`, one thread per fluid particle.
-///
-/// So far it runs standalone (upload, dispatch, download) for the parity tests; the
-/// executor does not yet keep columns resident on the GPU between systems.
 pub struct InteractGpu {
     kernel: Kernel,
+    /// Bound in place of `vel_move` when XSPH is off.
+    unused: wgpu::Buffer,
 }
+
+/// The columns the shader binds, in binding order after the uniforms: pos, vel, rho,
+/// press, key, cell_begin, acc, drho, visc_max, vel_move.
+pub const BINDS: [Field; 10] = [
+    Field::Position,
+    Field::Velocity,
+    Field::Density,
+    Field::Pressure,
+    Field::CellKey,
+    Field::CellBegin,
+    Field::Acceleration,
+    Field::DensityRate,
+    Field::ViscMax,
+    Field::MoveVelocity,
+];
 
 impl InteractGpu {
     pub fn new(gpu: &GpuContext) -> InteractGpu {
         InteractGpu {
             kernel: Kernel::new(gpu, "interact.wgsl"),
+            unused: storage(gpu, "unused", &[0u32; 4]),
         }
     }
 
-    /// The rates of the fluid particles of a state whose neighbour list is built.
-    pub fn rates(&self, gpu: &GpuContext, s: &SimState, xsph: bool) -> GpuRates {
-        let (p, grid, cell_begin) = (&s.params, &s.grid, &s.cell_begin);
+    /// Dispatches over the fluid particles of `s` with its columns in `columns` (as
+    /// `BINDS`; `vel_move` may be `None` without XSPH); returns the pairs counted.
+    pub fn dispatch(
+        &self,
+        gpu: &GpuContext,
+        s: &SimState,
+        columns: [Option<&wgpu::Buffer>; 10],
+    ) -> u64 {
         let fluid = s.fluid_range();
-        let (first, count) = (fluid.start, fluid.len());
-        let c = Columns {
-            pos: &s.particles.pos,
-            vel: &s.particles.vel,
-            rho: &s.particles.rho,
-            press: &s.particles.press,
-            key: &s.particles.key,
-        };
-        let n = c.pos.len();
+        let xsph = columns[9].is_some();
         let sweep = Sweep {
-            first: first as u32,
-            count: count as u32,
+            first: fluid.start as u32,
+            count: fluid.len() as u32,
             xsph: xsph as u32,
             reach: REACH,
         };
-        let acc = storage(gpu, "acc", &vec![Vec3::ZERO; count]);
-        let drho = storage(gpu, "drho", &vec![0f32; count]);
-        let visc = storage(gpu, "visc_max", &vec![0f32; count]);
-        let vel_move = storage(
+        let pairs = storage(gpu, "pairs", &vec![0u32; fluid.len().max(1)]);
+        let params = uniform(gpu, "params", &s.params);
+        let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
+        let sweep = uniform(gpu, "sweep", &sweep);
+        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid, &sweep];
+        buffers.extend(columns.iter().map(|c| c.unwrap_or(&self.unused)));
+        buffers.push(&pairs);
+        self.kernel.dispatch(gpu, &buffers, fluid.len() as u32);
+        download::<u32>(gpu, &pairs, fluid.len())
+            .iter()
+            .map(|&x| x as u64)
+            .sum()
+    }
+
+    /// Uploads the state's columns, dispatches and downloads the rates: the GPU twin
+    /// alone, for parity tests.
+    pub fn rates(&self, gpu: &GpuContext, s: &SimState, xsph: bool) -> GpuRates {
+        let p = &s.particles;
+        let n = p.len();
+        let pos = storage(gpu, "pos", &p.pos);
+        let vel = storage(gpu, "vel", &p.vel);
+        let rho = storage(gpu, "rho", &p.rho);
+        let press = storage(gpu, "press", &p.press);
+        let key = storage(gpu, "key", &p.key);
+        let cell_begin = storage(gpu, "cell_begin", &s.cell_begin);
+        let acc = storage(gpu, "acc", &vec![Vec3::ZERO; n]);
+        let drho = storage(gpu, "drho", &vec![0f32; n]);
+        let visc = storage(gpu, "visc_max", &vec![0f32; n]);
+        let vel_move = storage(gpu, "vel_move", &vec![Vec3::ZERO; n]);
+        let pairs = self.dispatch(
             gpu,
-            "vel_move",
-            &vec![Vec3::ZERO; if xsph { count } else { 1 }],
+            s,
+            [
+                Some(&pos),
+                Some(&vel),
+                Some(&rho),
+                Some(&press),
+                Some(&key),
+                Some(&cell_begin),
+                Some(&acc),
+                Some(&drho),
+                Some(&visc),
+                xsph.then_some(&vel_move),
+            ],
         );
-        let pairs = storage(gpu, "pairs", &vec![0u32; count]);
-        let buffers = [
-            &uniform(gpu, "params", p),
-            &uniform(gpu, "grid", &grid.uniform(n as u32)),
-            &uniform(gpu, "sweep", &sweep),
-            &storage(gpu, "pos", c.pos),
-            &storage(gpu, "vel", c.vel),
-            &storage(gpu, "rho", c.rho),
-            &storage(gpu, "press", c.press),
-            &storage(gpu, "key", c.key),
-            &storage(gpu, "cell_begin", cell_begin),
-            &acc,
-            &drho,
-            &visc,
-            &vel_move,
-            &pairs,
-        ];
-        self.kernel.dispatch(gpu, &buffers, count as u32);
         GpuRates {
-            acc: download(gpu, &acc, count),
-            drho: download(gpu, &drho, count),
-            visc_max: download(gpu, &visc, count),
+            acc: download(gpu, &acc, n),
+            drho: download(gpu, &drho, n),
+            visc_max: download(gpu, &visc, n),
             vel_move: if xsph {
-                download(gpu, &vel_move, count)
+                download(gpu, &vel_move, n)
             } else {
                 Vec::new()
             },
-            pairs: download::<u32>(gpu, &pairs, count)
-                .iter()
-                .map(|&x| x as u64)
-                .sum(),
+            pairs,
         }
     }
 }

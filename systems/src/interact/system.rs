@@ -1,3 +1,4 @@
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
 
 /// Interaction: momentum (pressure, artificial viscosity, gravity) and continuity for
@@ -7,6 +8,7 @@ pub struct Interact {
     pub xsph: bool,
     /// Per-particle P / rho^2 and sound speed, rebuilt every step.
     state: Vec<[f32; 2]>,
+    gpu: Option<super::InteractGpu>,
 }
 
 impl Interact {
@@ -14,6 +16,7 @@ impl Interact {
         Interact {
             xsph,
             state: Vec::new(),
+            gpu: None,
         }
     }
 }
@@ -84,6 +87,20 @@ impl System for Interact {
             out,
             &mut self.state,
         );
+        Ok(())
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self
+            .gpu
+            .get_or_insert_with(|| super::InteractGpu::new(&g.ctx));
+        let columns =
+            super::BINDS.map(|f| (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f)));
+        s.pairs += kernel.dispatch(&g.ctx, s, columns);
         Ok(())
     }
 }

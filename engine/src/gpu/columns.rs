@@ -1,0 +1,156 @@
+//! Where the current copy of each particle column lives, and the transfers between
+//! the host's columns and their GPU buffers.
+
+use std::collections::HashMap;
+
+use super::GpuContext;
+use super::transfer::download_bytes;
+use crate::field::Field;
+use crate::state::SimState;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Current {
+    /// The host's copy is current; the GPU's, if any, is stale.
+    Host,
+    /// The GPU's copy is current; the host's is stale.
+    Device,
+    Both,
+}
+
+/// The GPU's copies of the columns and which side is current.
+pub struct GpuColumns {
+    pub ctx: GpuContext,
+    buffers: HashMap<Field, wgpu::Buffer>,
+    current: HashMap<Field, Current>,
+}
+
+/// The bytes of a field's host column.
+fn host_bytes(s: &SimState, f: Field) -> &[u8] {
+    let p = &s.particles;
+    match f {
+        Field::Position => bytemuck::cast_slice(&p.pos),
+        Field::Velocity => bytemuck::cast_slice(&p.vel),
+        Field::VelocityPrev => bytemuck::cast_slice(&p.vel_prev),
+        Field::Density => bytemuck::cast_slice(&p.rho),
+        Field::DensityPrev => bytemuck::cast_slice(&p.rho_prev),
+        Field::Pressure => bytemuck::cast_slice(&p.press),
+        Field::Kind => bytemuck::cast_slice(&p.kind),
+        Field::Id => bytemuck::cast_slice(&p.id),
+        Field::CellKey => bytemuck::cast_slice(&p.key),
+        Field::Acceleration => bytemuck::cast_slice(&p.acc),
+        Field::DensityRate => bytemuck::cast_slice(&p.drho),
+        Field::ViscMax => bytemuck::cast_slice(&p.visc_max),
+        Field::MoveVelocity => bytemuck::cast_slice(&p.vel_move),
+        Field::Order => bytemuck::cast_slice(&s.order),
+        Field::CellBegin => bytemuck::cast_slice(&s.cell_begin),
+        Field::TimeStep => bytemuck::bytes_of(&s.dt),
+    }
+}
+
+fn host_bytes_mut(s: &mut SimState, f: Field) -> &mut [u8] {
+    let p = &mut s.particles;
+    match f {
+        Field::Position => bytemuck::cast_slice_mut(&mut p.pos),
+        Field::Velocity => bytemuck::cast_slice_mut(&mut p.vel),
+        Field::VelocityPrev => bytemuck::cast_slice_mut(&mut p.vel_prev),
+        Field::Density => bytemuck::cast_slice_mut(&mut p.rho),
+        Field::DensityPrev => bytemuck::cast_slice_mut(&mut p.rho_prev),
+        Field::Pressure => bytemuck::cast_slice_mut(&mut p.press),
+        Field::Kind => bytemuck::cast_slice_mut(&mut p.kind),
+        Field::Id => bytemuck::cast_slice_mut(&mut p.id),
+        Field::CellKey => bytemuck::cast_slice_mut(&mut p.key),
+        Field::Acceleration => bytemuck::cast_slice_mut(&mut p.acc),
+        Field::DensityRate => bytemuck::cast_slice_mut(&mut p.drho),
+        Field::ViscMax => bytemuck::cast_slice_mut(&mut p.visc_max),
+        Field::MoveVelocity => bytemuck::cast_slice_mut(&mut p.vel_move),
+        Field::Order => bytemuck::cast_slice_mut(&mut s.order),
+        Field::CellBegin => bytemuck::cast_slice_mut(&mut s.cell_begin),
+        Field::TimeStep => bytemuck::bytes_of_mut(&mut s.dt),
+    }
+}
+
+impl GpuColumns {
+    pub fn new(ctx: GpuContext) -> GpuColumns {
+        GpuColumns {
+            ctx,
+            buffers: HashMap::new(),
+            current: HashMap::new(),
+        }
+    }
+
+    fn where_(&self, f: Field) -> Current {
+        self.current.get(&f).copied().unwrap_or(Current::Host)
+    }
+
+    /// The GPU buffer of a field (made current by `to_device` first).
+    pub fn buffer(&self, f: Field) -> &wgpu::Buffer {
+        &self.buffers[&f]
+    }
+
+    /// Makes the GPU copy of `f` current; uploads (in a "transfer" span) if it was not.
+    pub fn to_device(&mut self, s: &SimState, f: Field) {
+        if self.where_(f) != Current::Host {
+            return;
+        }
+        let _span =
+            tracing::info_span!("upload", category = "transfer", field = f.as_str()).entered();
+        let bytes = host_bytes(s, f);
+        // Buffers are at least 16 bytes: wgpu refuses empty ones, and a column of no
+        // particles still binds.
+        let size = (bytes.len() as u64).max(16).next_multiple_of(4);
+        let fits = self.buffers.get(&f).is_some_and(|b| b.size() == size);
+        if !fits {
+            let buffer = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(f.as_str()),
+                size,
+                usage: wgpu::BufferUsages::STORAGE
+                    | wgpu::BufferUsages::COPY_SRC
+                    | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.buffers.insert(f, buffer);
+        }
+        if !bytes.is_empty() {
+            self.ctx.queue.write_buffer(&self.buffers[&f], 0, bytes);
+        }
+        self.current.insert(f, Current::Both);
+    }
+
+    /// Makes the host copy of `f` current; downloads (in a "transfer" span) if it was not.
+    pub fn to_host(&mut self, s: &mut SimState, f: Field) {
+        if self.where_(f) != Current::Device {
+            return;
+        }
+        let _span =
+            tracing::info_span!("download", category = "transfer", field = f.as_str()).entered();
+        let dst = host_bytes_mut(s, f);
+        let data = download_bytes(&self.ctx, &self.buffers[&f], dst.len() as u64);
+        dst.copy_from_slice(&data);
+        self.current.insert(f, Current::Both);
+    }
+
+    /// Records that a stage on the host (`device` false) or the GPU wrote `f`.
+    pub fn wrote(&mut self, f: Field, device: bool) {
+        self.current.insert(
+            f,
+            if device {
+                Current::Device
+            } else {
+                Current::Host
+            },
+        );
+    }
+
+    /// Brings every field the GPU holds the only current copy of back to the host.
+    pub fn sync(&mut self, s: &mut SimState) {
+        let device: Vec<Field> = self
+            .current
+            .iter()
+            .filter(|(_, c)| **c == Current::Device)
+            .map(|(f, _)| *f)
+            .collect();
+        for f in device {
+            self.to_host(s, f);
+        }
+    }
+}
