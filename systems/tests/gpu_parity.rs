@@ -161,10 +161,15 @@ fn interact_agrees_on_cpu_and_gpu() {
         );
         let bound = 1e-4;
         for (what, cpu, gpu) in [
-            ("acc", flat(&acc), flat(&g.acc)),
-            ("drho", drho.clone(), g.drho.clone()),
-            ("visc_max", visc.clone(), g.visc_max.clone()),
-            ("vel_move", flat(&vel_move), flat(&g.vel_move)),
+            // The GPU returns whole columns; the fluid's entries are the computed ones.
+            ("acc", flat(&acc), flat(&g.acc[fluid.clone()])),
+            ("drho", drho.clone(), g.drho[fluid.clone()].to_vec()),
+            ("visc_max", visc.clone(), g.visc_max[fluid.clone()].to_vec()),
+            (
+                "vel_move",
+                flat(&vel_move),
+                flat(&g.vel_move[fluid.clone()]),
+            ),
         ] {
             let gap = relative_gap(&cpu, &gpu);
             assert!(
