@@ -269,3 +269,36 @@ fn mixed_pipelines_follow_the_cpu_run() {
         println!("{spec}: largest position gap {pos:e} m, density gap {rho:e}");
     }
 }
+
+#[test]
+fn a_nan_stops_the_run_naming_the_particle_field_and_step() {
+    let mut sim = simulation(&shipped("dam_break_2d.ron", 0.01));
+    for _ in 0..50 {
+        sim.step().unwrap();
+    }
+    let p = &mut sim.state.particles;
+    let i = (0..p.len()).find(|&i| p.kind[i] == Kind::FLUID).unwrap() + 100;
+    let id = p.id[i];
+    p.vel[i].x = f32::NAN;
+    let err = sim.step().unwrap_err();
+    match &err {
+        sluice_engine::StepError::NonFinite {
+            step,
+            id: got,
+            field,
+            ..
+        } => {
+            assert_eq!(
+                (*step, *got, *field),
+                (50, id, sluice_engine::Field::Velocity),
+                "{err}"
+            );
+        }
+        other => panic!("expected a non-finite diagnosis, got {other}"),
+    }
+    let text = err.to_string();
+    assert!(
+        text.contains(&format!("particle {id}")) && text.contains("step 50"),
+        "{text}"
+    );
+}

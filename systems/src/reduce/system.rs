@@ -7,7 +7,12 @@ pub struct Reduce;
 static INFO: SystemInfo = SystemInfo {
     name: "reduce",
     category: Category::Su,
-    reads: &[Field::Acceleration, Field::Velocity, Field::ViscMax],
+    reads: &[
+        Field::Acceleration,
+        Field::Velocity,
+        Field::Density,
+        Field::ViscMax,
+    ],
     writes: &[Field::TimeStep],
 };
 
@@ -30,17 +35,25 @@ impl System for Reduce {
             &p.visc_max[all],
         );
         if !m.is_finite() {
-            // Name the first particle at fault: that is what a user can act on.
+            // Name the particle at fault, which is what a user can act on: a non-finite
+            // state (velocity, density) is the source, and its neighbours' accelerations
+            // only caught it within the step; look for it first.
             let (i, field, value) = fluid
                 .clone()
                 .find_map(|i| {
-                    if !p.acc[i].is_finite() {
-                        Some((i, Field::Acceleration, format!("{}", p.acc[i])))
-                    } else if !p.vel[i].is_finite() {
+                    if !p.vel[i].is_finite() {
                         Some((i, Field::Velocity, format!("{}", p.vel[i])))
+                    } else if !p.rho[i].is_finite() {
+                        Some((i, Field::Density, format!("{}", p.rho[i])))
                     } else {
                         None
                     }
+                })
+                .or_else(|| {
+                    fluid
+                        .clone()
+                        .find(|&i| !p.acc[i].is_finite())
+                        .map(|i| (i, Field::Acceleration, format!("{}", p.acc[i])))
                 })
                 .or_else(|| {
                     (0..fluid.end)
