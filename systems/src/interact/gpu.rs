@@ -1,8 +1,8 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
+use sluice_engine::SimState;
 use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
 use sluice_engine::grid::REACH;
-use sluice_engine::{Field, SimState};
 
 /// `Sweep` in `shaders/interact.wgsl`.
 #[repr(C)]
@@ -31,21 +31,6 @@ pub struct InteractGpu {
     unused: wgpu::Buffer,
 }
 
-/// The columns the shader binds, in binding order after the uniforms: pos, vel, rho,
-/// press, key, cell_begin, acc, drho, visc_max, vel_move.
-pub const BINDS: [Field; 10] = [
-    Field::Position,
-    Field::Velocity,
-    Field::Density,
-    Field::Pressure,
-    Field::CellKey,
-    Field::CellBegin,
-    Field::Acceleration,
-    Field::DensityRate,
-    Field::ViscMax,
-    Field::MoveVelocity,
-];
-
 impl InteractGpu {
     pub fn new(gpu: &GpuContext) -> InteractGpu {
         InteractGpu {
@@ -54,8 +39,10 @@ impl InteractGpu {
         }
     }
 
-    /// Dispatches over the fluid particles of `s` with its columns in `columns` (as
-    /// `BINDS`; `vel_move` may be `None` without XSPH); returns the pairs counted.
+    /// Dispatches over the fluid particles of `s` with its columns in `columns`, in the
+    /// shader's binding order, which is the system's declaration order (reads, then
+    /// writes): pos, vel, rho, press, key, cell_begin, acc, drho, visc_max, vel_move
+    /// (`None` without XSPH). Returns the pairs counted.
     pub fn dispatch(
         &self,
         gpu: &GpuContext,

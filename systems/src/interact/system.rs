@@ -98,8 +98,12 @@ impl System for Interact {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::InteractGpu::new(&g.ctx));
-        let columns =
-            super::BINDS.map(|f| (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f)));
+        // The shader binds the columns in the order the system declares them.
+        let mut fields = INFO_XSPH.reads.iter().chain(INFO_XSPH.writes);
+        let columns: [Option<&wgpu::Buffer>; 10] = std::array::from_fn(|_| {
+            let f = *fields.next().expect("ten declared columns");
+            (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f))
+        });
         s.pairs += kernel.dispatch(&g.ctx, s, columns);
         Ok(())
     }
