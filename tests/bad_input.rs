@@ -8,36 +8,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod scratch;
+
+use scratch::Scratch;
+
 const BIN: &str = env!("CARGO_BIN_EXE_sluice");
-
-/// A scratch folder under the system's temp dir, unique to one test, removed on drop.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Scratch {
-        let dir =
-            std::env::temp_dir().join(format!("sluice-bad-input-{}-{test}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create the scratch folder");
-        Scratch(dir)
-    }
-
-    fn path(&self) -> &Path {
-        &self.0
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let path = self.0.join(name);
-        std::fs::write(&path, text).expect("write the scene");
-        path
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// Runs the binary in `cwd` (so a default `out/<name>` never lands in the repository)
 /// and returns (exit code, stderr). A backtrace is asked for, so that a panic, were there
@@ -186,7 +161,7 @@ impl Tiny {
 
 #[test]
 fn the_base_scene_is_valid() {
-    let dir = Scratch::new("base_scene_is_valid");
+    let dir = Scratch::new("bad-input", "base_scene_is_valid");
     let (code, stderr, _) = plan(&dir, &Tiny::default().text());
     assert_eq!(code, 0, "the base scene must plan cleanly:\n{stderr}");
 }
@@ -195,7 +170,7 @@ fn the_base_scene_is_valid() {
 
 #[test]
 fn malformed_ron_unclosed_paren() {
-    let dir = Scratch::new("unclosed_paren");
+    let dir = Scratch::new("bad-input", "unclosed_paren");
     // The scene's closing `)` is missing: the file ends after `run: (...),`.
     let full = Tiny::default().text();
     let text = full.trim_end().strip_suffix(')').unwrap().to_owned();
@@ -208,7 +183,7 @@ fn malformed_ron_unclosed_paren() {
 
 #[test]
 fn malformed_ron_unclosed_paren_inside_a_body() {
-    let dir = Scratch::new("unclosed_paren_body");
+    let dir = Scratch::new("bad-input", "unclosed_paren_body");
     let text = Tiny::default().text().replace(
         "Fluid(min: [0.0, 0.0], max: [0.2, 0.2]),",
         "Fluid(min: [0.0, 0.0], max: [0.2, 0.2],",
@@ -221,7 +196,7 @@ fn malformed_ron_unclosed_paren_inside_a_body() {
 
 #[test]
 fn unknown_field_misspelt_end_time() {
-    let dir = Scratch::new("unknown_field");
+    let dir = Scratch::new("bad-input", "unknown_field");
     let text = Tiny {
         run: "(end_tim: 0.01, output_interval: 0.005)",
         ..Tiny::default()
@@ -234,7 +209,7 @@ fn unknown_field_misspelt_end_time() {
 
 #[test]
 fn unknown_physics_field() {
-    let dir = Scratch::new("unknown_physics_field");
+    let dir = Scratch::new("bad-input", "unknown_physics_field");
     let text = Tiny::physics("(shepard: Some(30))");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_parse_error_at(code, &stderr, &scene, locate(&text, "shepard"), "`shepard`");
@@ -242,7 +217,7 @@ fn unknown_physics_field() {
 
 #[test]
 fn wrong_type_string_for_float() {
-    let dir = Scratch::new("wrong_type");
+    let dir = Scratch::new("bad-input", "wrong_type");
     // No space after the colon: ron locates a value error where the value begins,
     // counting the whitespace before it.
     let text = Tiny {
@@ -262,7 +237,7 @@ fn wrong_type_string_for_float() {
 
 #[test]
 fn missing_required_field() {
-    let dir = Scratch::new("missing_field");
+    let dir = Scratch::new("bad-input", "missing_field");
     let text = Tiny::default()
         .text()
         .replace("    resolution: Dp(0.02),\n", "");
@@ -275,7 +250,7 @@ fn missing_required_field() {
 
 #[test]
 fn unknown_resolution_variant() {
-    let dir = Scratch::new("unknown_variant");
+    let dir = Scratch::new("bad-input", "unknown_variant");
     let text = Tiny {
         resolution: "Spacing(0.02)",
         ..Tiny::default()
@@ -287,7 +262,7 @@ fn unknown_resolution_variant() {
 
 #[test]
 fn unknown_body_kind() {
-    let dir = Scratch::new("unknown_body");
+    let dir = Scratch::new("bad-input", "unknown_body");
     let text = Tiny::default().text().replace("Tank(", "Sphere(");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_parse_error_at(code, &stderr, &scene, locate(&text, "Sphere"), "`Sphere`");
@@ -295,7 +270,7 @@ fn unknown_body_kind() {
 
 #[test]
 fn empty_file() {
-    let dir = Scratch::new("empty_file");
+    let dir = Scratch::new("bad-input", "empty_file");
     let (code, stderr, scene) = plan(&dir, "");
     assert_parse_error_at(code, &stderr, &scene, (1, 1), "Scene");
 }
@@ -304,7 +279,7 @@ fn empty_file() {
 
 #[test]
 fn missing_file() {
-    let dir = Scratch::new("missing_file");
+    let dir = Scratch::new("bad-input", "missing_file");
     let scene = dir.path().join("no_such_scene.ron");
     let (code, stderr) = sluice(dir.path(), &["plan".as_ref(), scene.as_os_str()]);
     assert_user_error(
@@ -319,7 +294,7 @@ fn missing_file() {
 
 #[test]
 fn scene_path_is_a_folder() {
-    let dir = Scratch::new("scene_is_folder");
+    let dir = Scratch::new("bad-input", "scene_is_folder");
     let (code, stderr) = sluice(dir.path(), &["plan".as_ref(), dir.path().as_os_str()]);
     assert_user_error(
         code,
@@ -332,7 +307,7 @@ fn scene_path_is_a_folder() {
 
 #[test]
 fn dp_zero() {
-    let dir = Scratch::new("dp_zero");
+    let dir = Scratch::new("bad-input", "dp_zero");
     let text = Tiny {
         resolution: "Dp(0.0)",
         ..Tiny::default()
@@ -344,7 +319,7 @@ fn dp_zero() {
 
 #[test]
 fn dp_negative() {
-    let dir = Scratch::new("dp_negative");
+    let dir = Scratch::new("bad-input", "dp_negative");
     // -0.5 is exact in f32 (the message widens the f32 to f64 before printing it).
     let text = Tiny {
         resolution: "Dp(-0.5)",
@@ -357,7 +332,7 @@ fn dp_negative() {
 
 #[test]
 fn dp_zero_on_the_command_line() {
-    let dir = Scratch::new("dp_zero_cli");
+    let dir = Scratch::new("bad-input", "dp_zero_cli");
     let (code, stderr, _) = run_scene(&dir, "plan", &Tiny::default().text(), &["--dp", "0"]);
     assert_user_error(
         code,
@@ -368,7 +343,7 @@ fn dp_zero_on_the_command_line() {
 
 #[test]
 fn dp_not_a_number_on_the_command_line() {
-    let dir = Scratch::new("dp_abc_cli");
+    let dir = Scratch::new("bad-input", "dp_abc_cli");
     let (code, stderr, _) = run_scene(&dir, "plan", &Tiny::default().text(), &["--dp", "abc"]);
     // clap's own usage error, also exit code 2.
     assert_eq!(code, 2, "{stderr}");
@@ -381,7 +356,7 @@ fn dp_not_a_number_on_the_command_line() {
 
 #[test]
 fn dp_too_small_for_the_lattice() {
-    let dir = Scratch::new("dp_too_small");
+    let dir = Scratch::new("bad-input", "dp_too_small");
     let (code, stderr, scene) =
         run_scene(&dir, "plan", &Tiny::default().text(), &["--dp", "0.000001"]);
     assert_invalid(code, &stderr, &scene, "resolution", "1e-6");
@@ -390,7 +365,7 @@ fn dp_too_small_for_the_lattice() {
 
 #[test]
 fn particles_zero() {
-    let dir = Scratch::new("particles_zero");
+    let dir = Scratch::new("bad-input", "particles_zero");
     let text = Tiny {
         resolution: "Particles(0)",
         ..Tiny::default()
@@ -402,7 +377,7 @@ fn particles_zero() {
 
 #[test]
 fn fluid_body_outside_the_domain() {
-    let dir = Scratch::new("fluid_outside");
+    let dir = Scratch::new("bad-input", "fluid_outside");
     let text = Tiny::default().text().replace(
         "Fluid(min: [0.0, 0.0], max: [0.2, 0.2])",
         "Fluid(min: [0.0, 0.0], max: [0.2, 0.5])",
@@ -420,7 +395,7 @@ fn fluid_body_outside_the_domain() {
 
 #[test]
 fn body_with_max_below_min() {
-    let dir = Scratch::new("body_max_below_min");
+    let dir = Scratch::new("bad-input", "body_max_below_min");
     let text = Tiny::default().text().replace(
         "Fluid(min: [0.0, 0.0], max: [0.2, 0.2])",
         "Fluid(min: [0.2, 0.0], max: [0.1, 0.2])",
@@ -431,7 +406,7 @@ fn body_with_max_below_min() {
 
 #[test]
 fn fluid_body_thinner_than_dp_yields_no_particles() {
-    let dir = Scratch::new("no_particles");
+    let dir = Scratch::new("bad-input", "no_particles");
     // x in [0.005, 0.015]: no multiple of dp = 0.02 lies in it.
     let text = Tiny::default().text().replace(
         "Fluid(min: [0.0, 0.0], max: [0.2, 0.2])",
@@ -450,7 +425,7 @@ fn fluid_body_thinner_than_dp_yields_no_particles() {
 
 #[test]
 fn tank_with_zero_layers() {
-    let dir = Scratch::new("tank_zero_layers");
+    let dir = Scratch::new("bad-input", "tank_zero_layers");
     let text = Tiny::default().text().replace(
         "Tank(min: [0.0, 0.0], max: [0.4, 0.3])",
         "Tank(min: [0.0, 0.0], max: [0.4, 0.3], layers: 0)",
@@ -461,7 +436,7 @@ fn tank_with_zero_layers() {
 
 #[test]
 fn tank_layers_reaching_past_the_domain() {
-    let dir = Scratch::new("tank_layers_past_domain");
+    let dir = Scratch::new("bad-input", "tank_layers_past_domain");
     // Four layers outwards at dp = 0.02 reach x = -0.06, past the domain's -0.05.
     let text = Tiny::default().text().replace(
         "Tank(min: [0.0, 0.0], max: [0.4, 0.3])",
@@ -473,7 +448,7 @@ fn tank_layers_reaching_past_the_domain() {
 
 #[test]
 fn no_fluid_body() {
-    let dir = Scratch::new("no_fluid_body");
+    let dir = Scratch::new("bad-input", "no_fluid_body");
     let text = Tiny {
         bodies: "[Tank(min: [0.0, 0.0], max: [0.4, 0.3])]",
         ..Tiny::default()
@@ -485,7 +460,7 @@ fn no_fluid_body() {
 
 #[test]
 fn no_bodies_at_all() {
-    let dir = Scratch::new("no_bodies");
+    let dir = Scratch::new("bad-input", "no_bodies");
     let text = Tiny {
         bodies: "[]",
         ..Tiny::default()
@@ -497,7 +472,7 @@ fn no_bodies_at_all() {
 
 #[test]
 fn domain_smaller_than_one_cell() {
-    let dir = Scratch::new("domain_one_cell");
+    let dir = Scratch::new("bad-input", "domain_one_cell");
     // 2h = 2 sqrt(2) dp = 0.0566 m; the domain is 0.05 m wide.
     let text = Tiny {
         domain: "(min: [0.0, 0.0], max: [0.05, 0.05])",
@@ -518,7 +493,7 @@ fn domain_smaller_than_one_cell() {
 
 #[test]
 fn vector_with_three_components_in_2d() {
-    let dir = Scratch::new("vector_components");
+    let dir = Scratch::new("bad-input", "vector_components");
     let text = Tiny {
         domain: "(min: [-0.05, -0.05], max: [0.45, 0.35, 0.1])",
         ..Tiny::default()
@@ -531,7 +506,7 @@ fn vector_with_three_components_in_2d() {
 
 #[test]
 fn gravity_with_three_components_in_2d() {
-    let dir = Scratch::new("gravity_components");
+    let dir = Scratch::new("bad-input", "gravity_components");
     let text = Tiny::physics("(gravity: Some([0.0, -9.81, 0.0]))");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_invalid(
@@ -545,7 +520,7 @@ fn gravity_with_three_components_in_2d() {
 
 #[test]
 fn dimension_four() {
-    let dir = Scratch::new("dimension_four");
+    let dir = Scratch::new("bad-input", "dimension_four");
     let text = Tiny {
         dimension: "4",
         ..Tiny::default()
@@ -557,7 +532,7 @@ fn dimension_four() {
 
 #[test]
 fn cfl_above_one() {
-    let dir = Scratch::new("cfl_above_one");
+    let dir = Scratch::new("bad-input", "cfl_above_one");
     let text = Tiny::physics("(cfl: 1.5)");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_invalid(code, &stderr, &scene, "physics.cfl", "1.5");
@@ -565,7 +540,7 @@ fn cfl_above_one() {
 
 #[test]
 fn cfl_not_a_number() {
-    let dir = Scratch::new("cfl_nan");
+    let dir = Scratch::new("bad-input", "cfl_nan");
     let text = Tiny::physics("(cfl: NaN)");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_invalid(code, &stderr, &scene, "physics.cfl", "NaN");
@@ -573,7 +548,7 @@ fn cfl_not_a_number() {
 
 #[test]
 fn rho_min_not_below_rho0() {
-    let dir = Scratch::new("rho_min");
+    let dir = Scratch::new("bad-input", "rho_min");
     let text = Tiny::physics("(rho_min: 1000.0)");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_invalid(
@@ -587,7 +562,7 @@ fn rho_min_not_below_rho0() {
 
 #[test]
 fn shepard_every_some_zero() {
-    let dir = Scratch::new("shepard_zero");
+    let dir = Scratch::new("bad-input", "shepard_zero");
     let text = Tiny::physics("(shepard_every: Some(0))");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_invalid(code, &stderr, &scene, "physics.shepard_every", "Some(0)");
@@ -595,7 +570,7 @@ fn shepard_every_some_zero() {
 
 #[test]
 fn xsph_above_one() {
-    let dir = Scratch::new("xsph_above_one");
+    let dir = Scratch::new("bad-input", "xsph_above_one");
     let text = Tiny::physics("(xsph: Some(2.0))");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_invalid(code, &stderr, &scene, "physics.xsph", "2.0");
@@ -603,7 +578,7 @@ fn xsph_above_one() {
 
 #[test]
 fn euler_every_zero() {
-    let dir = Scratch::new("euler_every_zero");
+    let dir = Scratch::new("bad-input", "euler_every_zero");
     let text = Tiny::physics("(euler_every: 0)");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_invalid(code, &stderr, &scene, "physics.euler_every", "0");
@@ -611,7 +586,7 @@ fn euler_every_zero() {
 
 #[test]
 fn zero_gravity_without_sound_speed() {
-    let dir = Scratch::new("zero_gravity");
+    let dir = Scratch::new("bad-input", "zero_gravity");
     let text = Tiny::physics("(gravity: Some([0.0, 0.0]))");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_invalid(code, &stderr, &scene, "physics.sound_speed", "None");
@@ -619,7 +594,7 @@ fn zero_gravity_without_sound_speed() {
 
 #[test]
 fn end_time_zero_in_the_scene() {
-    let dir = Scratch::new("end_time_zero");
+    let dir = Scratch::new("bad-input", "end_time_zero");
     let text = Tiny {
         run: "(end_time: 0.0)",
         ..Tiny::default()
@@ -633,7 +608,7 @@ fn end_time_zero_in_the_scene() {
 
 #[test]
 fn unwritable_output_folder_below_a_regular_file() {
-    let dir = Scratch::new("unwritable_out");
+    let dir = Scratch::new("bad-input", "unwritable_out");
     let file = dir.write("a_file", "not a folder\n");
     let out = file.join("out");
     let (code, stderr, _) = run_scene(
@@ -656,7 +631,7 @@ fn unwritable_output_folder_below_a_regular_file() {
 
 #[test]
 fn output_folder_is_a_regular_file() {
-    let dir = Scratch::new("out_is_file");
+    let dir = Scratch::new("bad-input", "out_is_file");
     let file = dir.write("a_file", "not a folder\n");
     let (code, stderr, _) = run_scene(
         &dir,
@@ -677,7 +652,7 @@ fn output_folder_is_a_regular_file() {
 
 #[test]
 fn run_reports_scene_errors_like_plan() {
-    let dir = Scratch::new("run_scene_error");
+    let dir = Scratch::new("bad-input", "run_scene_error");
     let out = dir.path().join("out");
     let text = Tiny::physics("(cfl: 1.5)");
     let (code, stderr, scene) = run_scene(&dir, "run", &text, &["--out", out.to_str().unwrap()]);
@@ -695,7 +670,7 @@ fn run_reports_scene_errors_like_plan() {
 
 #[test]
 fn grid_cell_count_overflow_is_an_error_not_a_panic() {
-    let dir = Scratch::new("grid_overflow");
+    let dir = Scratch::new("bad-input", "grid_overflow");
     // Cells of side h = 1e-6 m: 2^22 x 2^22 x 2^20 cells, a product of 2^64.
     let text = "Scene(\n    name: \"wrap\",\n    dimension: 3,\n    \
                 domain: (min: [0.0, 0.0, 0.0], max: [4.1943035, 4.1943035, 1.0485755]),\n    \
@@ -715,7 +690,7 @@ fn grid_cell_count_overflow_is_an_error_not_a_panic() {
 
 #[test]
 fn tiny_h_in_2d_is_an_error_not_a_panic() {
-    let dir = Scratch::new("tiny_h_2d");
+    let dir = Scratch::new("bad-input", "tiny_h_2d");
     let text = Tiny::physics("(h: Some(1e-10))");
     let (code, stderr, scene) = plan(&dir, &text);
     assert_invalid(
@@ -729,7 +704,7 @@ fn tiny_h_in_2d_is_an_error_not_a_panic() {
 
 #[test]
 fn end_time_zero_on_the_command_line() {
-    let dir = Scratch::new("end_time_zero_cli");
+    let dir = Scratch::new("bad-input", "end_time_zero_cli");
     let out = dir.path().join("out");
     let (code, stderr, _) = run_scene(
         &dir,
@@ -742,7 +717,7 @@ fn end_time_zero_on_the_command_line() {
 
 #[test]
 fn tiny_output_interval_terminates() {
-    let dir = Scratch::new("tiny_interval");
+    let dir = Scratch::new("bad-input", "tiny_interval");
     let scene = dir.write(
         "scene.ron",
         &Tiny {

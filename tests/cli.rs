@@ -1,39 +1,15 @@
 //! The command line end to end: `sluice plan` lists the assembled pipeline, `sluice run`
 //! writes its snapshots and run log and prints its summary (text or JSON).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
+
+mod scratch;
+
+use scratch::Scratch;
 
 const BIN: &str = env!("CARGO_BIN_EXE_sluice");
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
-
-/// A scratch folder under the system's temp dir, unique to one test, removed on drop.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Scratch {
-        let dir = std::env::temp_dir().join(format!("sluice-cli-{}-{test}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create the scratch folder");
-        Scratch(dir)
-    }
-
-    fn path(&self) -> &Path {
-        &self.0
-    }
-
-    fn write(&self, name: &str, text: &str) -> PathBuf {
-        let path = self.0.join(name);
-        std::fs::write(&path, text).expect("write the scene");
-        path
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
 
 /// Runs the binary in `cwd`; fails the test unless it exits 0. Returns (stdout, stderr).
 fn sluice_ok(cwd: &Path, args: &[&std::ffi::OsStr]) -> (String, String) {
@@ -189,7 +165,7 @@ fn plan_of_the_dam_break_lists_every_system_in_order() {
 
 #[test]
 fn plan_without_shepard_or_xsph_has_no_filter_and_no_vel_move() {
-    let dir = Scratch::new("plan_no_filter");
+    let dir = Scratch::new("cli", "plan_no_filter");
     let scene = dir.write(
         "scene.ron",
         &tiny("(shepard_every: None, xsph: None)", TANK_AND_FLUID),
@@ -217,7 +193,7 @@ fn plan_without_shepard_or_xsph_has_no_filter_and_no_vel_move() {
 
 #[test]
 fn plan_without_a_boundary_body_has_no_confine() {
-    let dir = Scratch::new("plan_no_confine");
+    let dir = Scratch::new("cli", "plan_no_confine");
     let scene = dir.write(
         "scene.ron",
         &tiny(
@@ -247,7 +223,7 @@ fn plan_without_a_boundary_body_has_no_confine() {
 
 #[test]
 fn run_writes_snapshots_and_a_run_log() {
-    let dir = Scratch::new("run_output");
+    let dir = Scratch::new("cli", "run_output");
     let scene = dir.write("scene.ron", &tiny("()", TANK_AND_FLUID));
     let out = dir.path().join("out");
     let (stdout, _) = sluice_ok(
@@ -303,7 +279,7 @@ fn run_writes_snapshots_and_a_run_log() {
 
 #[test]
 fn run_json_reports_the_fluid_count_plan_reports() {
-    let dir = Scratch::new("run_json");
+    let dir = Scratch::new("cli", "run_json");
     let scene = dir.write("scene.ron", &tiny("()", TANK_AND_FLUID));
     let (fluid, _) = plan_of(dir.path(), &scene);
     let out = dir.path().join("out");
