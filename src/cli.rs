@@ -43,6 +43,10 @@ pub struct ValidateArgs {
     /// Backend of each system, as for `sluice run`.
     #[arg(long, default_value = "cpu")]
     pub backend: String,
+    /// Score runs already in the output folder again instead of redoing them, where
+    /// their scene (with its overrides) and backend are the same.
+    #[arg(long)]
+    pub reuse: bool,
 }
 
 /// The scene and the overrides every command takes.

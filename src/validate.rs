@@ -5,9 +5,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use sluice_engine::output::write_atomic;
 use sluice_engine::scene::{self, Resolution};
+use sluice_engine::state::GaugeLog;
 
 use crate::CliError;
 use crate::cli::ValidateArgs;
@@ -23,6 +24,23 @@ const ARRIVAL_RISE: f64 = 0.005;
 const IMPACT_PA: f64 = 100.0;
 /// The first peak is the maximum over this long after the impact.
 const PEAK_WINDOW_S: f64 = 0.05;
+
+/// What one run leaves in its folder (`record.json`), so that `--reuse` can score it
+/// again without running it: a 6 s run at 100k particles costs hours.
+#[derive(Debug, Deserialize, Serialize)]
+struct RunRecord {
+    /// The scene as run (overrides applied) and the backend: a record is reused only
+    /// when both are the same.
+    scene: String,
+    backend: String,
+    dp: f32,
+    fluid: usize,
+    particles: usize,
+    steps: u64,
+    wall_s: f64,
+    steps_per_s: f64,
+    gauges: GaugeLog,
+}
 
 /// (time s, value Pa).
 pub type Peak = (f64, f64);
@@ -115,8 +133,40 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
             dp: None,
             backend: args.backend.clone(),
         };
-        let done = simulate(&scene, setup, &scene_args, Some(&dir), false, false)?;
-        runs.push(score(&done, &experiment, (lo, hi)));
+        let key = ron::to_string(&scene).map_err(|e| CliError::Other(e.to_string()))?;
+        let record_path = dir.join("record.json");
+        let reused = if args.reuse {
+            read_record(&record_path).filter(|r| r.scene == key && r.backend == args.backend)
+        } else {
+            None
+        };
+        let record = match reused {
+            Some(r) => {
+                eprintln!("validate: reusing {}", record_path.display());
+                r
+            }
+            None => {
+                let done = simulate(&scene, setup, &scene_args, Some(&dir), false, false)?;
+                let s = &done.summary;
+                let record = RunRecord {
+                    scene: key,
+                    backend: args.backend.clone(),
+                    dp: s.dp,
+                    fluid: s.fluid,
+                    particles: s.fluid + s.boundary,
+                    steps: s.steps,
+                    wall_s: s.wall_s,
+                    steps_per_s: s.steps_per_s,
+                    gauges: done.sim.state.gauges.clone(),
+                };
+                let json =
+                    serde_json::to_string(&record).map_err(|e| CliError::Other(e.to_string()))?;
+                write_atomic(&record_path, |w| w.write_all(json.as_bytes()))
+                    .map_err(io_err(&record_path))?;
+                record
+            }
+        };
+        runs.push(score(&record, &experiment, (lo, hi)));
     }
     let report = Report {
         scene: base.name.clone(),
@@ -135,8 +185,15 @@ fn measured_name(gauge: &str) -> &str {
     gauge.strip_suffix("_fluid").unwrap_or(gauge)
 }
 
-fn score(done: &crate::run::Finished, exp: &Experiment, (lo, hi): (f64, f64)) -> RunScore {
-    let log = &done.sim.state.gauges;
+/// A record left by an earlier run, or `None` when there is none or it cannot be read
+/// (then the run is simply done again).
+fn read_record(path: &Path) -> Option<RunRecord> {
+    let text = std::fs::read_to_string(path).ok()?;
+    serde_json::from_str(&text).ok()
+}
+
+fn score(rec: &RunRecord, exp: &Experiment, (lo, hi): (f64, f64)) -> RunScore {
+    let log = &rec.gauges;
     let t_all: Vec<f64> = log.times.clone();
     let range = window(&t_all, lo, hi);
     let t = &t_all[range.clone()];
@@ -190,14 +247,13 @@ fn score(done: &crate::run::Finished, exp: &Experiment, (lo, hi): (f64, f64)) ->
             first_peak: peak,
         });
     }
-    let s = &done.summary;
     RunScore {
-        dp: s.dp,
-        fluid: s.fluid,
-        particles: s.fluid + s.boundary,
-        steps: s.steps,
-        wall_s: s.wall_s,
-        steps_per_s: s.steps_per_s,
+        dp: rec.dp,
+        fluid: rec.fluid,
+        particles: rec.particles,
+        steps: rec.steps,
+        wall_s: rec.wall_s,
+        steps_per_s: rec.steps_per_s,
         gauges,
         series,
     }

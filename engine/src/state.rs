@@ -94,7 +94,7 @@ pub struct SimState {
 }
 
 /// The gauges' time series: one row of values per sample time.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct GaugeLog {
     pub names: Vec<String>,
     pub times: Vec<f64>,
