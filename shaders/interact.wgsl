@@ -3,13 +3,13 @@
 // gathering from its neighbours in the same order as the CPU.
 #include "common/params.wgsl"
 #include "common/physics.wgsl"
+#include "common/neighbours.wgsl"
 
-// Which particles to process: fluid ones are `first .. first + count` (sorted).
 struct Sweep {
-    first: u32,
-    count: u32,
     xsph: u32,
-    reach: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -26,8 +26,9 @@ struct Sweep {
 @group(0) @binding(10) var<storage, read_write> drho: array<f32>;
 @group(0) @binding(11) var<storage, read_write> visc_max: array<f32>;
 @group(0) @binding(12) var<storage, read_write> vel_move: array<f32>;
-// Pairs per fluid particle, indexed from the first one.
-@group(0) @binding(13) var<storage, read_write> pairs: array<u32>;
+@group(0) @binding(13) var<storage, read_write> counters: Counters;
+
+var<workgroup> group_pairs: atomic<u32>;
 
 fn pos_of(i: u32) -> vec3<f32> {
     return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
@@ -37,20 +38,22 @@ fn vel_of(i: u32) -> vec3<f32> {
     return vec3<f32>(vel[3u * i], vel[3u * i + 1u], vel[3u * i + 2u]);
 }
 
-fn lo(c: u32) -> u32 {
-    return select(c - sweep.reach, 0u, c < sweep.reach);
-}
-
-fn hi(c: u32, n: u32) -> u32 {
-    return min(c + sweep.reach, n - 1u);
-}
-
+// Pairs are summed per workgroup, then added once to the step's counter.
 @compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    if (id.x >= sweep.count) {
-        return;
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) li: u32) {
+    let fluid = fluid_range();
+    let a = fluid.x + id.x;
+    if (a < fluid.y) {
+        atomicAdd(&group_pairs, interact(a, fluid.x));
     }
-    let a = sweep.first + id.x;
+    workgroupBarrier();
+    if (li == 0u) {
+        atomicAdd(&counters.pairs, atomicLoad(&group_pairs));
+    }
+}
+
+// Rates of fluid particle `a`; returns its pairs. Fluid particles start at `first`.
+fn interact(a: u32, first: u32) -> u32 {
     let p = params;
     let four_h2 = 4.0 * p.h * p.h;
     let inv_h = 1.0 / p.h;
@@ -61,12 +64,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let pra = press[a] / (rhoa * rhoa);
     let ca = sound_speed(p, rhoa);
 
-    let cell = key[a] % grid.ncells;
-    let cx = cell % grid.dims.x;
-    let cy = (cell / grid.dims.x) % grid.dims.y;
-    let cz = cell / grid.dims.x / grid.dims.y;
-    let x0 = lo(cx);
-    let x1 = hi(cx, grid.dims.x);
+    let block = block_around(key[a]);
 
     var f = vec3<f32>(0.0);
     var d = 0.0;
@@ -76,12 +74,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     // Boundary rows (keys 0..ncells) first, then fluid rows, as the CPU.
     for (var pass_ = 0u; pass_ < 2u; pass_ = pass_ + 1u) {
         let offset = pass_ * grid.ncells;
-        for (var z = lo(cz); z <= hi(cz, grid.dims.z); z = z + 1u) {
-            for (var y = lo(cy); y <= hi(cy, grid.dims.y); y = y + 1u) {
-                let row = grid.dims.x * (y + grid.dims.y * z);
-                let start = cell_begin[offset + row + x0];
-                let end = cell_begin[offset + row + x1 + 1u];
-                for (var b = start; b < end; b = b + 1u) {
+        for (var z = block.z0; z <= block.z1; z = z + 1u) {
+            for (var y = block.y0; y <= block.y1; y = y + 1u) {
+                let row = block_row(block, offset, y, z);
+                for (var b = row.x; b < row.y; b = b + 1u) {
                     let dr = pa - pos_of(b);
                     let r2 = dot(dr, dr);
                     if (!(r2 < four_h2) || b == a) {
@@ -104,7 +100,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
                     }
                     f = f - grad * (p.mass * (prb + pra + pi));
                     d = d + p.mass * dot(vab, grad);
-                    if (sweep.xsph != 0u && b >= sweep.first) {
+                    if (sweep.xsph != 0u && b >= first) {
                         let t2 = t * t;
                         xsph = xsph - vab * (p.kernel_w * t2 * t2 * (2.0 * q + 1.0) * inv_rab);
                     }
@@ -119,11 +115,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     acc[3u * out + 2u] = total.z;
     drho[out] = d;
     visc_max[out] = visc;
-    pairs[id.x] = n;
     if (sweep.xsph != 0u) {
         let v = va + xsph * (2.0 * p.mass * p.xsph_eps);
         vel_move[3u * out] = v.x;
         vel_move[3u * out + 1u] = v.y;
         vel_move[3u * out + 2u] = v.z;
     }
+    return n;
 }

@@ -94,7 +94,8 @@ pub struct GridUniform {
     pub ncells: u32,
     /// Particles to process.
     pub count: u32,
-    pub _pad: u32,
+    /// Cells visited on each side of a particle's cell (`REACH`).
+    pub reach: u32,
 }
 
 impl Grid {
@@ -105,7 +106,7 @@ impl Grid {
             inv_cell: self.inv_cell,
             ncells: self.ncells(),
             count,
-            _pad: 0,
+            reach: REACH,
         }
     }
 }

@@ -109,6 +109,14 @@ pub trait System: Send {
             self.info().name
         )
     }
+
+    /// After a step in which this system ran on the GPU, once the step's counters are
+    /// back on the host (`gpu.last`): where a GPU twin hands the host what it must act
+    /// on (exclusions to log, a dt to check) without a readback of its own.
+    fn finish_gpu(&mut self, state: &mut SimState, gpu: &mut GpuColumns) -> Result<(), StepError> {
+        let _ = (state, gpu);
+        Ok(())
+    }
 }
 
 /// The span for a system: `system_span!("bin", Category::Nl)`.
@@ -218,7 +226,8 @@ impl Pipeline {
 
     /// Runs one step's stages in order (the clock is advanced by the caller).
     pub fn run(&mut self, state: &mut SimState) -> Result<(), StepError> {
-        for stage in &mut self.stages {
+        let mut ran_gpu = Vec::new();
+        for (index, stage) in self.stages.iter_mut().enumerate() {
             if !stage.is_due(state.step, state.time) {
                 continue;
             }
@@ -242,6 +251,10 @@ impl Pipeline {
                     Backend::Cpu => stage.system.run_cpu(state)?,
                     Backend::Gpu => {
                         let gpu = self.gpu.as_mut().expect("a GPU stage has a GPU");
+                        if ran_gpu.is_empty() {
+                            gpu.begin_step();
+                        }
+                        ran_gpu.push(index);
                         stage.system.run_gpu(state, gpu)?
                     }
                 }
@@ -250,6 +263,12 @@ impl Pipeline {
                 for &f in info.writes {
                     gpu.wrote(f, device);
                 }
+            }
+        }
+        if let (Some(gpu), false) = (&mut self.gpu, ran_gpu.is_empty()) {
+            gpu.finish_step(state);
+            for index in ran_gpu {
+                self.stages[index].system.finish_gpu(state, gpu)?;
             }
         }
         Ok(())

@@ -33,9 +33,19 @@ struct Grid {
     inv_cell: f32,
     ncells: u32,
     count: u32,
-    _pad: u32,
+    reach: u32,
+}
+
+// What GPU stages count during a step: the twin of `StepCounters`
+// (`engine/src/gpu/columns.rs`), read back once at the end of the step.
+struct Counters {
+    pairs: atomic<u32>,
+    excluded: atomic<u32>,
+    _pad0: u32,
+    _pad1: u32,
 }
 
 // Particle kinds (`engine/src/particles.rs`, `Kind`).
 const KIND_BOUNDARY: u32 = 0u;
 const KIND_FLUID: u32 = 1u;
+const KIND_EXCLUDED: u32 = 2u;

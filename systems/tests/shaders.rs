@@ -5,7 +5,7 @@ use std::collections::BTreeSet;
 use std::mem::{offset_of, size_of};
 use std::path::Path;
 
-use sluice_engine::gpu::{SHADERS, source};
+use sluice_engine::gpu::{SHADERS, StepCounters, source};
 use sluice_engine::{GridUniform, Params};
 
 fn module(name: &str) -> naga::Module {
@@ -14,10 +14,20 @@ fn module(name: &str) -> naga::Module {
         .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&code)))
 }
 
+/// Every system's shader, with its includes expanded; the shared files under `common/`
+/// may use the bindings of the shaders that include them, so they are checked through
+/// those, and each must be included by one.
 #[test]
 fn every_shader_parses_and_validates() {
     assert!(!SHADERS.is_empty());
-    for (name, _) in SHADERS {
+    for (common, _) in SHADERS.iter().filter(|(n, _)| n.starts_with("common/")) {
+        let line = format!("#include \"{common}\"");
+        assert!(
+            SHADERS.iter().any(|(_, text)| text.contains(&line)),
+            "{common} is included by no shader"
+        );
+    }
+    for (name, _) in SHADERS.iter().filter(|(n, _)| !n.starts_with("common/")) {
         let m = module(name);
         naga::valid::Validator::new(
             naga::valid::ValidationFlags::all(),
@@ -121,7 +131,7 @@ fn params_struct_matches_its_wgsl_twin() {
         ("inv_cell", offset_of!(GridUniform, inv_cell)),
         ("ncells", offset_of!(GridUniform, ncells)),
         ("count", offset_of!(GridUniform, count)),
-        ("_pad", offset_of!(GridUniform, _pad)),
+        ("reach", offset_of!(GridUniform, reach)),
     ];
     let rust: Vec<(String, u32)> = rust
         .iter()
@@ -129,4 +139,18 @@ fn params_struct_matches_its_wgsl_twin() {
         .collect();
     assert_eq!(members, rust);
     assert_eq!(size as usize, size_of::<GridUniform>());
+
+    let (members, size) = layout(&m, "Counters");
+    let rust = [
+        ("pairs", offset_of!(StepCounters, pairs)),
+        ("excluded", offset_of!(StepCounters, excluded)),
+        ("_pad0", offset_of!(StepCounters, _pad0)),
+        ("_pad1", offset_of!(StepCounters, _pad1)),
+    ];
+    let rust: Vec<(String, u32)> = rust
+        .iter()
+        .map(|(n, o)| (n.to_string(), *o as u32))
+        .collect();
+    assert_eq!(members, rust);
+    assert_eq!(size as usize, size_of::<StepCounters>());
 }

@@ -17,11 +17,28 @@ enum Current {
     Both,
 }
 
+/// What GPU stages count during a step (`Counters` in `shaders/common/params.wgsl`),
+/// read back once, at the end of the step, with dt: the only per-step readback of an
+/// all-GPU step.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct StepCounters {
+    /// Interacting pairs (`interact`, `confine`).
+    pub pairs: u32,
+    /// Fluid particles `exclude` marked this step.
+    pub excluded: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
 /// The GPU's copies of the columns and which side is current.
 pub struct GpuColumns {
     pub ctx: GpuContext,
     buffers: HashMap<Field, wgpu::Buffer>,
     current: HashMap<Field, Current>,
+    counters: wgpu::Buffer,
+    /// The counters of the last finished step.
+    pub last: StepCounters,
 }
 
 /// The bytes of a field's host column.
@@ -71,10 +88,82 @@ fn host_bytes_mut(s: &mut SimState, f: Field) -> &mut [u8] {
 
 impl GpuColumns {
     pub fn new(ctx: GpuContext) -> GpuColumns {
+        let counters = super::storage(&ctx, "counters", &[StepCounters::default()]);
         GpuColumns {
             ctx,
             buffers: HashMap::new(),
             current: HashMap::new(),
+            counters,
+            last: StepCounters::default(),
+        }
+    }
+
+    /// The step's counters, which GPU stages add to.
+    pub fn counters(&self) -> &wgpu::Buffer {
+        &self.counters
+    }
+
+    /// Zeroes the counters before a step's first GPU stage (queued, no wait).
+    pub fn begin_step(&mut self) {
+        self.ctx.queue.write_buffer(
+            &self.counters,
+            0,
+            bytemuck::bytes_of(&StepCounters::default()),
+        );
+    }
+
+    /// Reads back, in one transfer, the counters, dt (if the GPU computed it) and the
+    /// number of live particles (if the GPU tabulated the cells), and applies them to
+    /// the host's state: dt for the clock, pairs for the run's statistics, and the live
+    /// count to drop the particles a GPU reorder moved past the end.
+    pub fn finish_step(&mut self, s: &mut SimState) {
+        let _span =
+            tracing::info_span!("download", category = "transfer", field = "counters").entered();
+        let counters = std::mem::size_of::<StepCounters>() as u64;
+        let staging = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("step readback"),
+            size: counters + 8,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
+        encoder.copy_buffer_to_buffer(&self.counters, 0, &staging, 0, counters);
+        let dt_on_device = self.where_(Field::TimeStep) == Current::Device;
+        if dt_on_device {
+            encoder.copy_buffer_to_buffer(self.buffer(Field::TimeStep), 0, &staging, counters, 4);
+        }
+        let live_on_device = self.where_(Field::CellBegin) == Current::Device;
+        if live_on_device {
+            let end = 8 * s.grid.ncells() as u64;
+            encoder.copy_buffer_to_buffer(
+                self.buffer(Field::CellBegin),
+                end,
+                &staging,
+                counters + 4,
+                4,
+            );
+        }
+        self.ctx.queue.submit([encoder.finish()]);
+        let words: Vec<u32> = {
+            let slice = staging.slice(..);
+            slice.map_async(wgpu::MapMode::Read, |_| {});
+            self.ctx
+                .device
+                .poll(wgpu::PollType::wait_indefinitely())
+                .expect("the GPU device was lost while reading back a step");
+            let view = slice
+                .get_mapped_range()
+                .expect("a mapped staging buffer has a mapped range");
+            bytemuck::pod_collect_to_vec(&view)
+        };
+        self.last = *bytemuck::from_bytes(bytemuck::cast_slice(&words[..4]));
+        s.pairs += self.last.pairs as u64;
+        if dt_on_device {
+            s.dt = f32::from_bits(words[4]);
+            self.current.insert(Field::TimeStep, Current::Both);
+        }
+        if live_on_device && (words[5] as usize) < s.particles.len() {
+            s.particles.truncate(words[5] as usize);
         }
     }
 

@@ -11,6 +11,11 @@ pub struct Kernel {
 
 impl Kernel {
     pub fn new(gpu: &GpuContext, shader: &str) -> Kernel {
+        Kernel::entry(gpu, shader, "main")
+    }
+
+    /// A kernel of a shader with several entry points (the passes of one system).
+    pub fn entry(gpu: &GpuContext, shader: &str, entry: &str) -> Kernel {
         let code = source(shader).expect("shaders are embedded at build time");
         let module = gpu
             .device
@@ -24,7 +29,7 @@ impl Kernel {
                 label: Some(shader),
                 layout: None,
                 module: &module,
-                entry_point: Some("main"),
+                entry_point: Some(entry),
                 compilation_options: Default::default(),
                 cache: None,
             });
@@ -33,6 +38,11 @@ impl Kernel {
 
     /// Runs one thread per item over `threads` items, binding `buffers[i]` to binding i.
     pub fn dispatch(&self, gpu: &GpuContext, buffers: &[&wgpu::Buffer], threads: u32) {
+        self.dispatch_groups(gpu, buffers, threads.div_ceil(WORKGROUP).max(1));
+    }
+
+    /// Runs `groups` workgroups, binding `buffers[i]` to binding i.
+    pub fn dispatch_groups(&self, gpu: &GpuContext, buffers: &[&wgpu::Buffer], groups: u32) {
         let entries: Vec<wgpu::BindGroupEntry> = buffers
             .iter()
             .enumerate()
@@ -51,7 +61,7 @@ impl Kernel {
             let mut pass = encoder.begin_compute_pass(&Default::default());
             pass.set_pipeline(&self.pipeline);
             pass.set_bind_group(0, &bind, &[]);
-            pass.dispatch_workgroups(threads.div_ceil(WORKGROUP).max(1), 1, 1);
+            pass.dispatch_workgroups(groups, 1, 1);
         }
         gpu.queue.submit([encoder.finish()]);
     }

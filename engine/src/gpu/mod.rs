@@ -7,7 +7,7 @@ mod kernel;
 mod shader;
 mod transfer;
 
-pub use columns::GpuColumns;
+pub use columns::{GpuColumns, StepCounters};
 pub use context::{GpuContext, GpuError};
 pub use kernel::{Kernel, WORKGROUP};
 pub use shader::{SHADERS, source};

@@ -11,6 +11,10 @@ pub const SHADERS: &[(&str, &str)] = &[
         "common/physics.wgsl",
         include_str!("../../../shaders/common/physics.wgsl"),
     ),
+    (
+        "common/neighbours.wgsl",
+        include_str!("../../../shaders/common/neighbours.wgsl"),
+    ),
     ("bin.wgsl", include_str!("../../../shaders/bin.wgsl")),
     (
         "interact.wgsl",

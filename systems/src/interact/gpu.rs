@@ -1,17 +1,14 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use sluice_engine::SimState;
-use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
-use sluice_engine::grid::REACH;
+use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage, uniform};
 
 /// `Sweep` in `shaders/interact.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct Sweep {
-    first: u32,
-    count: u32,
     xsph: u32,
-    reach: u32,
+    _pad: [u32; 3],
 }
 
 /// What the GPU interaction computed, as host columns (full length).
@@ -42,33 +39,29 @@ impl InteractGpu {
     /// Dispatches over the fluid particles of `s` with its columns in `columns`, in the
     /// shader's binding order, which is the system's declaration order (reads, then
     /// writes): pos, vel, rho, press, key, cell_begin, acc, drho, visc_max, vel_move
-    /// (`None` without XSPH). Returns the pairs counted.
+    /// (`None` without XSPH). The fluid's range comes from `cell_begin` on the GPU; the
+    /// pairs are added to `counters`.
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
         s: &SimState,
         columns: [Option<&wgpu::Buffer>; 10],
-    ) -> u64 {
-        let fluid = s.fluid_range();
+        counters: &wgpu::Buffer,
+    ) {
         let xsph = columns[9].is_some();
         let sweep = Sweep {
-            first: fluid.start as u32,
-            count: fluid.len() as u32,
             xsph: xsph as u32,
-            reach: REACH,
+            _pad: [0; 3],
         };
-        let pairs = storage(gpu, "pairs", &vec![0u32; fluid.len().max(1)]);
         let params = uniform(gpu, "params", &s.params);
         let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
         let sweep = uniform(gpu, "sweep", &sweep);
         let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid, &sweep];
         buffers.extend(columns.iter().map(|c| c.unwrap_or(&self.unused)));
-        buffers.push(&pairs);
-        self.kernel.dispatch(gpu, &buffers, fluid.len() as u32);
-        download::<u32>(gpu, &pairs, fluid.len())
-            .iter()
-            .map(|&x| x as u64)
-            .sum()
+        buffers.push(counters);
+        // Every particle is an upper bound on the fluid ones.
+        self.kernel
+            .dispatch(gpu, &buffers, s.particles.len() as u32);
     }
 
     /// Uploads the state's columns, dispatches and downloads the rates: the GPU twin
@@ -86,7 +79,8 @@ impl InteractGpu {
         let drho = storage(gpu, "drho", &vec![0f32; n]);
         let visc = storage(gpu, "visc_max", &vec![0f32; n]);
         let vel_move = storage(gpu, "vel_move", &vec![Vec3::ZERO; n]);
-        let pairs = self.dispatch(
+        let counters = storage(gpu, "counters", &[StepCounters::default()]);
+        self.dispatch(
             gpu,
             s,
             [
@@ -101,7 +95,9 @@ impl InteractGpu {
                 Some(&visc),
                 xsph.then_some(&vel_move),
             ],
+            &counters,
         );
+        let pairs = download::<StepCounters>(gpu, &counters, 1)[0].pairs as u64;
         GpuRates {
             acc: download(gpu, &acc, n),
             drho: download(gpu, &drho, n),

@@ -104,7 +104,7 @@ impl System for Interact {
             let f = *fields.next().expect("ten declared columns");
             (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f))
         });
-        s.pairs += kernel.dispatch(&g.ctx, s, columns);
+        kernel.dispatch(&g.ctx, s, columns, g.counters());
         Ok(())
     }
 }
