@@ -16,6 +16,30 @@ pub const SHADERS: &[(&str, &str)] = &[
         include_str!("../../../shaders/common/neighbours.wgsl"),
     ),
     ("bin.wgsl", include_str!("../../../shaders/bin.wgsl")),
+    ("sort.wgsl", include_str!("../../../shaders/sort.wgsl")),
+    (
+        "tabulate.wgsl",
+        include_str!("../../../shaders/tabulate.wgsl"),
+    ),
+    ("filter.wgsl", include_str!("../../../shaders/filter.wgsl")),
+    (
+        "confine.wgsl",
+        include_str!("../../../shaders/confine.wgsl"),
+    ),
+    ("probe.wgsl", include_str!("../../../shaders/probe.wgsl")),
+    (
+        "reorder.wgsl",
+        include_str!("../../../shaders/reorder.wgsl"),
+    ),
+    (
+        "integrate.wgsl",
+        include_str!("../../../shaders/integrate.wgsl"),
+    ),
+    ("reduce.wgsl", include_str!("../../../shaders/reduce.wgsl")),
+    (
+        "exclude.wgsl",
+        include_str!("../../../shaders/exclude.wgsl"),
+    ),
     (
         "interact.wgsl",
         include_str!("../../../shaders/interact.wgsl"),

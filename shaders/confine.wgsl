@@ -1,0 +1,3 @@
+// Placeholder until the GPU twin of `confine` lands.
+@compute @workgroup_size(64)
+fn main() {}

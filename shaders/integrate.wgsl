@@ -1,0 +1,3 @@
+// Placeholder until the GPU twin of `integrate` lands.
+@compute @workgroup_size(64)
+fn main() {}
