@@ -1,3 +1,82 @@
-// Placeholder until the GPU twin of `confine` lands.
+// The dynamic boundary's continuity, the GPU twin of `systems/src/confine/cpu.rs`: the
+// density rate and the largest |v_ab . r_ab| / (r^2 + eta^2) of every boundary particle
+// from its fluid neighbours, one thread per particle, in the same order as the CPU.
+#include "common/params.wgsl"
+#include "common/neighbours.wgsl"
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<uniform> grid: Grid;
+@group(0) @binding(2) var<storage, read> pos: array<f32>;
+@group(0) @binding(3) var<storage, read> vel: array<f32>;
+@group(0) @binding(4) var<storage, read> key: array<u32>;
+@group(0) @binding(5) var<storage, read> cell_begin: array<u32>;
+// Outputs, full columns (only the boundary particles' entries are written).
+@group(0) @binding(6) var<storage, read_write> drho: array<f32>;
+@group(0) @binding(7) var<storage, read_write> visc_max: array<f32>;
+@group(0) @binding(8) var<storage, read_write> counters: Counters;
+
+var<workgroup> group_pairs: atomic<u32>;
+
+fn pos_of(i: u32) -> vec3<f32> {
+    return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
+}
+
+fn vel_of(i: u32) -> vec3<f32> {
+    return vec3<f32>(vel[3u * i], vel[3u * i + 1u], vel[3u * i + 2u]);
+}
+
+// Pairs are summed per workgroup, then added once to the step's counter; every thread
+// reaches the barrier, so none returns early.
 @compute @workgroup_size(64)
-fn main() {}
+fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) li: u32) {
+    let boundary = boundary_range();
+    let a = boundary.x + id.x;
+    if (a < boundary.y) {
+        atomicAdd(&group_pairs, confine(a));
+    }
+    workgroupBarrier();
+    if (li == 0u) {
+        // Most workgroups past the boundary's range have nothing to add.
+        let n = atomicLoad(&group_pairs);
+        if (n != 0u) {
+            atomicAdd(&counters.pairs, n);
+        }
+    }
+}
+
+// Rates of boundary particle `a`; returns its pairs (its fluid neighbours).
+fn confine(a: u32) -> u32 {
+    let p = params;
+    let four_h2 = 4.0 * p.h * p.h;
+    let inv_h = 1.0 / p.h;
+    let pa = pos_of(a);
+    let va = vel_of(a);
+    let block = block_around(key[a]);
+
+    var d = 0.0;
+    var visc = 0.0;
+    var n = 0u;
+    // Fluid rows only (keys ncells..2 ncells), z outermost, as the CPU: both ends of a
+    // boundary-boundary pair are fixed, so v_ab = 0.
+    for (var z = block.z0; z <= block.z1; z = z + 1u) {
+        for (var y = block.y0; y <= block.y1; y = y + 1u) {
+            let row = block_row(block, grid.ncells, y, z);
+            for (var b = row.x; b < row.y; b = b + 1u) {
+                let dr = pa - pos_of(b);
+                let r2 = dot(dr, dr);
+                if (!(r2 < four_h2)) {
+                    continue;
+                }
+                n = n + 1u;
+                let t = 1.0 - 0.5 * sqrt(r2) * inv_h;
+                let grad = dr * (p.kernel_f * t * t * t);
+                let vab = va - vel_of(b);
+                visc = max(visc, abs(dot(vab, dr) / (r2 + p.eta2)));
+                d = d + p.mass * dot(vab, grad);
+            }
+        }
+    }
+    drho[a] = d;
+    visc_max[a] = visc;
+    return n;
+}

@@ -1,3 +1,69 @@
-// Placeholder until the GPU twin of `filter` lands.
+// The Shepard density filter, the GPU twin of `systems/src/filter/cpu.rs`, in two passes:
+// `gather` computes every fluid particle's filtered density from its fluid neighbours
+// (self included, in the CPU's order) into `filtered`, and its pressure; `store` then
+// copies the densities into `rho`. Writing `rho` in the first pass would let a thread
+// read a neighbour's already filtered density.
+#include "common/params.wgsl"
+#include "common/physics.wgsl"
+#include "common/neighbours.wgsl"
+
+// `store` binds 0..3 and `gather` all of them: each entry point's bind group is the
+// prefix of bindings it uses.
+@group(0) @binding(0) var<uniform> grid: Grid;
+@group(0) @binding(1) var<storage, read> cell_begin: array<u32>;
+// Full length; only the fluid particles' entries are written and read.
+@group(0) @binding(2) var<storage, read_write> filtered: array<f32>;
+@group(0) @binding(3) var<storage, read_write> rho: array<f32>;
+@group(0) @binding(4) var<uniform> params: Params;
+@group(0) @binding(5) var<storage, read> pos: array<f32>;
+@group(0) @binding(6) var<storage, read> key: array<u32>;
+// No thread reads pressure, so the first pass writes it in place.
+@group(0) @binding(7) var<storage, read_write> press: array<f32>;
+
+fn pos_of(i: u32) -> vec3<f32> {
+    return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
+}
+
 @compute @workgroup_size(64)
-fn main() {}
+fn gather(@builtin(global_invocation_id) id: vec3<u32>) {
+    let fluid = fluid_range();
+    let a = fluid.x + id.x;
+    if (a >= fluid.y) {
+        return;
+    }
+    let p = params;
+    let four_h2 = 4.0 * p.h * p.h;
+    let pa = pos_of(a);
+    let block = block_around(key[a]);
+    var num = 0.0;
+    var den = 0.0;
+    // Fluid rows only (keys ncells..2 ncells), z outermost, as the CPU.
+    for (var z = block.z0; z <= block.z1; z = z + 1u) {
+        for (var y = block.y0; y <= block.y1; y = y + 1u) {
+            let row = block_row(block, grid.ncells, y, z);
+            for (var b = row.x; b < row.y; b = b + 1u) {
+                let dr = pa - pos_of(b);
+                let r2 = dot(dr, dr);
+                if (!(r2 < four_h2)) {
+                    continue;
+                }
+                let w = kernel(p, r2);
+                num = num + w;
+                den = den + w / rho[b];
+            }
+        }
+    }
+    // The mass is common to every term and cancels.
+    let filtered_rho = num / den;
+    filtered[a] = filtered_rho;
+    press[a] = pressure(p, filtered_rho);
+}
+
+@compute @workgroup_size(64)
+fn store(@builtin(global_invocation_id) id: vec3<u32>) {
+    let fluid = fluid_range();
+    let a = fluid.x + id.x;
+    if (a < fluid.y) {
+        rho[a] = filtered[a];
+    }
+}

@@ -1,3 +1,111 @@
-// Placeholder until the GPU twin of `reduce` lands.
+// dt reduction, the GPU twin of `systems/src/reduce/cpu.rs`: the largest |dv/dt| and |v|
+// over fluid particles and |v.r|/(r^2 + eta^2) over the particles' pairs, then the
+// variable time step (PHYSICS.md, "Variable time step"), clamped below by dt_min.
+// Two passes: `partial` reduces a strided share of the particles per workgroup,
+// `finish` (one workgroup) reduces the partials and writes dt.
+#include "common/params.wgsl"
+#include "common/neighbours.wgsl"
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<uniform> grid: Grid;
+@group(0) @binding(2) var<storage, read> cell_begin: array<u32>;
+@group(0) @binding(3) var<storage, read> acc: array<f32>;
+@group(0) @binding(4) var<storage, read> vel: array<f32>;
+@group(0) @binding(5) var<storage, read> visc_max: array<f32>;
+// Per workgroup of `partial`: max |a|^2, max |v|^2, max visc, and 1 if any is not finite.
+@group(0) @binding(6) var<storage, read_write> partials: array<vec4<f32>>;
+// dt is its first word (the time-step field).
+@group(0) @binding(7) var<storage, read_write> dt_buffer: array<f32>;
+
+var<workgroup> shared_max: array<vec4<f32>, 64>;
+
+// Not finite: the exponent bits all set (WGSL may assume no NaN in comparisons).
+fn bad(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) == 0x7f800000u;
+}
+
+fn merge(a: vec4<f32>, b: vec4<f32>) -> vec4<f32> {
+    return vec4<f32>(max(a.xyz, b.xyz), max(a.w, b.w));
+}
+
+// Leaves the maximum of the workgroup's 64 entries in shared_max[0].
+fn reduce_group(li: u32) {
+    for (var stride = 32u; stride > 0u; stride = stride >> 1u) {
+        workgroupBarrier();
+        if (li < stride) {
+            shared_max[li] = merge(shared_max[li], shared_max[li + stride]);
+        }
+    }
+    workgroupBarrier();
+}
+
 @compute @workgroup_size(64)
-fn main() {}
+fn partial(
+    @builtin(global_invocation_id) id: vec3<u32>,
+    @builtin(local_invocation_index) li: u32,
+    @builtin(workgroup_id) wg: vec3<u32>,
+    @builtin(num_workgroups) groups: vec3<u32>,
+) {
+    let fluid = fluid_range();
+    var m = vec4<f32>(0.0);
+    for (var i = id.x; i < fluid.y; i = i + 64u * groups.x) {
+        let v = visc_max[i];
+        var a2 = 0.0;
+        var v2 = 0.0;
+        var broken = bad(v);
+        if (i >= fluid.x) {
+            let j = 3u * i;
+            let a = vec3<f32>(acc[j], acc[j + 1u], acc[j + 2u]);
+            let u = vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]);
+            a2 = dot(a, a);
+            v2 = dot(u, u);
+            broken = broken || bad(a2) || bad(v2);
+        }
+        m = merge(m, vec4<f32>(a2, v2, v, select(0.0, 1.0, broken)));
+    }
+    shared_max[li] = m;
+    reduce_group(li);
+    if (li == 0u) {
+        partials[wg.x] = shared_max[0];
+    }
+}
+
+struct Reduction {
+    groups: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+@group(0) @binding(8) var<uniform> reduction: Reduction;
+
+@compute @workgroup_size(64)
+fn finish(@builtin(local_invocation_index) li: u32) {
+    var m = vec4<f32>(0.0);
+    for (var g = li; g < reduction.groups; g = g + 64u) {
+        m = merge(m, partials[g]);
+    }
+    shared_max[li] = m;
+    reduce_group(li);
+    if (li != 0u) {
+        return;
+    }
+    let r = shared_max[0];
+    let p = params;
+    let max_acc = sqrt(r.x);
+    // sqrt(h / 0) is infinite on the CPU: the force term then never limits dt.
+    var dt_f = 3.4e38;
+    if (max_acc > 0.0) {
+        dt_f = sqrt(p.h / max_acc);
+    }
+    let dt_cv = p.h / (max(p.c0, 10.0 * sqrt(r.y)) + p.h * r.z);
+    var dt = p.cfl * min(dt_f, dt_cv);
+    if (dt < p.dt_min) {
+        dt = p.dt_min;
+    }
+    if (r.w != 0.0) {
+        // A NaN for the host, which then finds the particle at fault.
+        dt = bitcast<f32>(0x7fc00000u);
+    }
+    dt_buffer[0] = dt;
+}

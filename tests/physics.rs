@@ -5,9 +5,8 @@
 
 mod common;
 
-use common::{parse, setup, shipped, simulation, with_threads};
+use common::{parse, setup, shipped, simulation};
 use glam::Vec3;
-use sluice_engine::gpu::{GpuColumns, GpuContext};
 use sluice_engine::{Kind, Simulation};
 
 /// A 2D blob of fluid with no gravity and no walls, stirred by a velocity field.
@@ -197,79 +196,6 @@ fn runs_are_bit_identical_run_after_run_and_across_thread_counts() {
     assert_eq!(one, run(3), "1 and 3 threads differ");
 }
 
-fn run_with(scene: &sluice_engine::scene::Scene, spec: &str, steps: usize) -> Option<Simulation> {
-    let setup = setup(scene);
-    let mut pipeline = sluice_systems::assemble(&setup);
-    sluice_systems::apply_backends(&mut pipeline, spec).unwrap();
-    if pipeline.needs_gpu() {
-        match GpuContext::new() {
-            Ok(gpu) => pipeline.set_gpu(GpuColumns::new(gpu)),
-            Err(e) if std::env::var_os("SLUICE_REQUIRE_GPU").is_some() => {
-                panic!("SLUICE_REQUIRE_GPU is set and {e}")
-            }
-            Err(e) => {
-                println!("SKIPPED mixed pipeline {spec}: {e}");
-                return None;
-            }
-        }
-    }
-    let mut sim = Simulation {
-        state: setup.state,
-        pipeline,
-    };
-    for _ in 0..steps {
-        sim.step().unwrap();
-    }
-    sim.sync();
-    Some(sim)
-}
-
-/// Largest distance between the same particle (by id) in two runs.
-fn largest_gap(a: &Simulation, b: &Simulation) -> (f32, f32) {
-    let index = |s: &Simulation| {
-        let mut v: Vec<(u32, usize)> = s.state.particles.id.iter().copied().zip(0..).collect();
-        v.sort_unstable();
-        v
-    };
-    let (ia, ib) = (index(a), index(b));
-    assert_eq!(ia.len(), ib.len(), "different particle counts");
-    let (pa, pb) = (&a.state.particles, &b.state.particles);
-    let mut gap = (0f32, 0f32);
-    for ((id_a, i), (id_b, j)) in ia.into_iter().zip(ib) {
-        assert_eq!(id_a, id_b);
-        gap.0 = gap.0.max((pa.pos[i] - pb.pos[j]).length());
-        gap.1 = gap.1.max((pa.rho[i] - pb.rho[j]).abs());
-    }
-    gap
-}
-
-#[test]
-fn mixed_pipelines_follow_the_cpu_run() {
-    let scene = shipped("dam_break_2d.ron", 0.01);
-    let steps = 300;
-    let cpu = run_with(&scene, "cpu", steps).unwrap();
-    let dp = cpu.state.params.dp;
-    for spec in ["cpu,interact=gpu", "cpu,bin=gpu,interact=gpu"] {
-        let Some(mixed) = run_with(&scene, spec, steps) else {
-            return;
-        };
-        let (pos, rho) = largest_gap(&cpu, &mixed);
-        // Rounding differs (WGSL's division and square root), so the runs drift apart
-        // slowly; over 300 steps (0.01 s, into the collapse) by far less than dp.
-        assert!(
-            pos < 1e-3 * dp,
-            "{spec}: a particle is {pos} m from its CPU twin"
-        );
-        assert!(rho < 0.01, "{spec}: a density differs by {rho} kg/m^3");
-        assert_eq!(cpu.state.exclusions.len(), mixed.state.exclusions.len());
-        assert_eq!(
-            cpu.state.stats.pairs, mixed.state.stats.pairs,
-            "{spec}: pair counts"
-        );
-        println!("{spec}: largest position gap {pos:e} m, density gap {rho:e}");
-    }
-}
-
 #[test]
 fn a_nan_stops_the_run_naming_the_particle_field_and_step() {
     let mut sim = simulation(&shipped("dam_break_2d.ron", 0.01));
@@ -301,4 +227,13 @@ fn a_nan_stops_the_run_naming_the_particle_field_and_step() {
         text.contains(&format!("particle {id}")) && text.contains("step 50"),
         "{text}"
     );
+}
+
+/// Runs `f` on a rayon pool of `threads` threads.
+pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("thread pool")
+        .install(f)
 }

@@ -26,6 +26,18 @@ pub enum Field {
 }
 
 impl Field {
+    /// 32-bit words per particle: vectors are packed `f32` triples (`Vec3`).
+    pub fn words(self) -> u32 {
+        match self {
+            Field::Position
+            | Field::Velocity
+            | Field::VelocityPrev
+            | Field::Acceleration
+            | Field::MoveVelocity => 3,
+            _ => 1,
+        }
+    }
+
     pub fn as_str(self) -> &'static str {
         match self {
             Field::Position => "pos",

@@ -41,8 +41,8 @@ struct Grid {
 struct Counters {
     pairs: atomic<u32>,
     excluded: atomic<u32>,
-    _pad0: u32,
-    _pad1: u32,
+    bad_boundary: atomic<u32>,
+    _pad: u32,
 }
 
 // Particle kinds (`engine/src/particles.rs`, `Kind`).

@@ -16,21 +16,21 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     p.push(Sort::default(), cpu);
     p.push(Reorder::default(), cpu);
     p.push(Tabulate, cpu);
-    let probe = Probe {
-        heights: setup
+    let probe = Probe::new(
+        setup
             .world
             .query::<&HeightProbe>()
             .iter()
             .cloned()
             .collect(),
-        pressures: setup
+        setup
             .world
             .query::<&PressureProbe>()
             .iter()
             .cloned()
             .collect(),
-        interval: setup.gauge_interval,
-    };
+        setup.gauge_interval,
+    );
     if !probe.heights.is_empty() || !probe.pressures.is_empty() {
         p.push(probe, cpu);
     }
@@ -39,11 +39,11 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     }
     p.push(Interact::new(setup.xsph), cpu);
     if setup.boundary > 0 {
-        p.push(Confine, cpu);
+        p.push(Confine::default(), cpu);
     }
-    p.push(Reduce, cpu);
-    p.push(Integrate { xsph: setup.xsph }, cpu);
-    p.push(Exclude, cpu);
+    p.push(Reduce::default(), cpu);
+    p.push(Integrate::new(setup.xsph), cpu);
+    p.push(Exclude::default(), cpu);
     p
 }
 

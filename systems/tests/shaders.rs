@@ -144,8 +144,8 @@ fn params_struct_matches_its_wgsl_twin() {
     let rust = [
         ("pairs", offset_of!(StepCounters, pairs)),
         ("excluded", offset_of!(StepCounters, excluded)),
-        ("_pad0", offset_of!(StepCounters, _pad0)),
-        ("_pad1", offset_of!(StepCounters, _pad1)),
+        ("bad_boundary", offset_of!(StepCounters, bad_boundary)),
+        ("_pad", offset_of!(StepCounters, _pad)),
     ];
     let rust: Vec<(String, u32)> = rust
         .iter()

@@ -35,12 +35,3 @@ pub fn simulation(scene: &Scene) -> Simulation {
         pipeline,
     }
 }
-
-/// Runs `f` on a rayon pool of `threads` threads.
-pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .expect("thread pool")
-        .install(f)
-}

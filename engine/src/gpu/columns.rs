@@ -27,8 +27,9 @@ pub struct StepCounters {
     pub pairs: u32,
     /// Fluid particles `exclude` marked this step.
     pub excluded: u32,
-    pub _pad0: u32,
-    pub _pad1: u32,
+    /// Boundary particles `exclude` found with a density that is not finite.
+    pub bad_boundary: u32,
+    pub _pad: u32,
 }
 
 /// The GPU's copies of the columns and which side is current.
@@ -162,8 +163,17 @@ impl GpuColumns {
             s.dt = f32::from_bits(words[4]);
             self.current.insert(Field::TimeStep, Current::Both);
         }
-        if live_on_device && (words[5] as usize) < s.particles.len() {
-            s.particles.truncate(words[5] as usize);
+        // The particles a reorder (on either side) moved past the end are dropped on the
+        // host too; a CPU reorder has already done it.
+        let live = if live_on_device {
+            words[5] as usize
+        } else {
+            s.cell_begin
+                .get(2 * s.grid.ncells() as usize)
+                .map_or(s.particles.len(), |&n| n as usize)
+        };
+        if live < s.particles.len() {
+            s.particles.truncate(live);
         }
     }
 

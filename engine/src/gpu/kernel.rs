@@ -43,11 +43,21 @@ impl Kernel {
 
     /// Runs `groups` workgroups, binding `buffers[i]` to binding i.
     pub fn dispatch_groups(&self, gpu: &GpuContext, buffers: &[&wgpu::Buffer], groups: u32) {
-        let entries: Vec<wgpu::BindGroupEntry> = buffers
+        let bound: Vec<(u32, &wgpu::Buffer)> = buffers
             .iter()
             .enumerate()
+            .map(|(i, b)| (i as u32, *b))
+            .collect();
+        self.dispatch_bound(gpu, &bound, groups);
+    }
+
+    /// Runs `groups` workgroups with explicit (binding, buffer) pairs: an entry point
+    /// of a shader with several binds only the bindings it uses.
+    pub fn dispatch_bound(&self, gpu: &GpuContext, bound: &[(u32, &wgpu::Buffer)], groups: u32) {
+        let entries: Vec<wgpu::BindGroupEntry> = bound
+            .iter()
             .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: i as u32,
+                binding: *i,
                 resource: b.as_entire_binding(),
             })
             .collect();

@@ -1,9 +1,13 @@
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
 
 /// Dynamic boundary condition: the density rate of boundary particles from their fluid
 /// neighbours (continuity only; they receive no momentum update). Absent from a scene
 /// without boundary particles.
-pub struct Confine;
+#[derive(Default)]
+pub struct Confine {
+    gpu: Option<super::ConfineGpu>,
+}
 
 static INFO: SystemInfo = SystemInfo {
     name: "confine",
@@ -11,7 +15,6 @@ static INFO: SystemInfo = SystemInfo {
     reads: &[
         Field::Position,
         Field::Velocity,
-        Field::Density,
         Field::CellKey,
         Field::CellBegin,
     ],
@@ -44,6 +47,21 @@ impl System for Confine {
             &mut p.drho[range.clone()],
             &mut p.visc_max[range],
         );
+        Ok(())
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self
+            .gpu
+            .get_or_insert_with(|| super::ConfineGpu::new(&g.ctx));
+        // The twin binds the declared columns in their order.
+        let mut fields = INFO.reads.iter().chain(INFO.writes);
+        let columns = std::array::from_fn(|_| g.buffer(*fields.next().expect("six columns")));
+        kernel.dispatch(&g.ctx, s, columns, g.counters());
         Ok(())
     }
 }

@@ -1,15 +1,27 @@
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{
     Category, Exclusion, Field, Kind, SimState, StepError, System, SystemInfo, system_span,
 };
 
+use super::{BINDINGS, ExcludeGpu};
+
 /// Exclusion of fluid particles that left the domain, left the density range or went
 /// non-finite: marked here, dropped by the next reorder, and every one logged.
-pub struct Exclude;
+#[derive(Default)]
+pub struct Exclude {
+    gpu: Option<ExcludeGpu>,
+}
 
 static INFO: SystemInfo = SystemInfo {
     name: "exclude",
     category: Category::Su,
-    reads: &[Field::Position, Field::Velocity, Field::Density],
+    reads: &[
+        Field::Position,
+        Field::Velocity,
+        Field::Density,
+        Field::CellBegin,
+        Field::Id,
+    ],
     writes: &[Field::Kind],
 };
 
@@ -66,5 +78,28 @@ impl System for Exclude {
             });
         }
         Ok(())
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self.gpu.get_or_insert_with(|| ExcludeGpu::new(&g.ctx));
+        kernel.dispatch(&g.ctx, s, BINDINGS.map(|f| g.buffer(f)), g.counters());
+        Ok(())
+    }
+
+    /// Exclusions are rare: only a step whose counters report one brings the columns
+    /// back, and the CPU's pass (which finds the same particles, already marked on the
+    /// GPU) logs them and applies the limit.
+    fn finish_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        if g.last.excluded == 0 && g.last.bad_boundary == 0 {
+            return Ok(());
+        }
+        for &f in INFO.reads.iter().chain(INFO.writes) {
+            g.to_host(s, f);
+        }
+        self.run_cpu(s)
     }
 }

@@ -1,3 +1,4 @@
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{
     Category, Field, Schedule, SimState, StepError, System, SystemInfo, system_span,
 };
@@ -9,6 +10,7 @@ use crate::neighbours::Columns;
 pub struct Filter {
     every: u32,
     rho: Vec<f32>,
+    gpu: Option<super::FilterGpu>,
 }
 
 impl Filter {
@@ -16,6 +18,7 @@ impl Filter {
         Filter {
             every,
             rho: Vec::new(),
+            gpu: None,
         }
     }
 }
@@ -65,6 +68,25 @@ impl System for Filter {
         );
         p.rho[range.clone()].copy_from_slice(&self.rho);
         super::update_pressure(&s.params, &p.rho[range.clone()], &mut p.press[range]);
+        Ok(())
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self
+            .gpu
+            .get_or_insert_with(|| super::FilterGpu::new(&g.ctx));
+        // The twin takes the columns in the order the system declares them, each once.
+        let mut fields = INFO
+            .reads
+            .iter()
+            .chain(INFO.writes.iter().filter(|f| !INFO.reads.contains(f)));
+        let columns: [&wgpu::Buffer; 5] =
+            std::array::from_fn(|_| g.buffer(*fields.next().expect("five declared columns")));
+        kernel.dispatch(&g.ctx, s, columns);
         Ok(())
     }
 }

@@ -1,12 +1,20 @@
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
 
-use super::Columns;
+use super::{BINDINGS, Columns, IntegrateGpu};
 
 /// Verlet update (an Euler step every N_s steps): positions, velocities and densities
 /// of fluid particles, densities of boundary particles.
 pub struct Integrate {
-    /// Move with the XSPH velocity (`smooth` is in the pipeline).
+    /// Move with the XSPH velocity (`interact` sums it).
     pub xsph: bool,
+    gpu: Option<IntegrateGpu>,
+}
+
+impl Integrate {
+    pub fn new(xsph: bool) -> Integrate {
+        Integrate { xsph, gpu: None }
+    }
 }
 
 const WRITES: &[Field] = &[
@@ -27,6 +35,7 @@ static INFO: SystemInfo = SystemInfo {
         Field::TimeStep,
         Field::Velocity,
         Field::Density,
+        Field::CellBegin,
     ],
     writes: WRITES,
 };
@@ -40,6 +49,7 @@ static INFO_XSPH: SystemInfo = SystemInfo {
         Field::TimeStep,
         Field::Velocity,
         Field::Density,
+        Field::CellBegin,
         Field::MoveVelocity,
     ],
     writes: WRITES,
@@ -90,6 +100,18 @@ impl System for Integrate {
                 },
             );
         }
+        Ok(())
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self.gpu.get_or_insert_with(|| IntegrateGpu::new(&g.ctx));
+        let columns =
+            BINDINGS.map(|f| (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f)));
+        kernel.dispatch(&g.ctx, s, columns);
         Ok(())
     }
 }

@@ -1,4 +1,5 @@
 use rayon::prelude::*;
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::scene::{HeightProbe, PressureProbe};
 use sluice_engine::{
     Category, Field, Schedule, SimState, StepError, System, SystemInfo, system_span,
@@ -12,6 +13,7 @@ pub struct Probe {
     pub heights: Vec<HeightProbe>,
     pub pressures: Vec<PressureProbe>,
     pub interval: f64,
+    gpu: Option<super::ProbeGpu>,
 }
 
 static INFO: SystemInfo = SystemInfo {
@@ -28,6 +30,15 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl Probe {
+    pub fn new(heights: Vec<HeightProbe>, pressures: Vec<PressureProbe>, interval: f64) -> Probe {
+        Probe {
+            heights,
+            pressures,
+            interval,
+            gpu: None,
+        }
+    }
+
     /// Column names: each height gauge, then each pressure gauge twice (eq. 8 from the
     /// boundary particles, and `<name>_fluid`).
     pub fn names(&self) -> Vec<String> {
@@ -87,6 +98,30 @@ impl System for Probe {
                 g.fluid_at,
             ));
         }
+        s.gauges.times.push(s.time);
+        s.gauges.rows.push(row);
+        Ok(())
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        if s.gauges.names.is_empty() {
+            s.gauges.names = self.names();
+        }
+        let twin = self.gpu.get_or_insert_with(|| {
+            super::ProbeGpu::new(&g.ctx, &self.heights, &self.pressures, &s.params)
+        });
+        let columns = [
+            Field::Position,
+            Field::Density,
+            Field::Pressure,
+            Field::CellBegin,
+        ]
+        .map(|f| g.buffer(f));
+        let row = twin.sample(&g.ctx, s, columns);
         s.gauges.times.push(s.time);
         s.gauges.rows.push(row);
         Ok(())

@@ -1,8 +1,14 @@
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Category, Field, Kind, SimState, StepError, System, SystemInfo, system_span};
+
+use super::{BINDINGS, ReduceGpu};
 
 /// dt reduction: the variable time step from the maxima of this step (eqs. of
 /// Monaghan & Kos 1999 in PHYSICS.md), clamped below by `dt_min`.
-pub struct Reduce;
+#[derive(Default)]
+pub struct Reduce {
+    gpu: Option<ReduceGpu>,
+}
 
 static INFO: SystemInfo = SystemInfo {
     name: "reduce",
@@ -12,6 +18,9 @@ static INFO: SystemInfo = SystemInfo {
         Field::Velocity,
         Field::Density,
         Field::ViscMax,
+        Field::CellBegin,
+        Field::Id,
+        Field::Kind,
     ],
     writes: &[Field::TimeStep],
 };
@@ -85,15 +94,58 @@ impl System for Reduce {
                 max_visc: m.visc,
             });
         }
-        let dt = if dt < s.params.dt_min {
-            s.stats.clamped_steps += 1;
-            s.params.dt_min
-        } else {
-            dt
-        };
-        s.stats.dt_min = s.stats.dt_min.min(dt);
-        s.stats.dt_max = s.stats.dt_max.max(dt);
-        s.dt = dt;
+        let clamped = dt < s.params.dt_min;
+        record(s, if clamped { s.params.dt_min } else { dt }, clamped);
         Ok(())
     }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self.gpu.get_or_insert_with(|| ReduceGpu::new(&g.ctx));
+        kernel.dispatch(
+            &g.ctx,
+            s,
+            BINDINGS.map(|f| g.buffer(f)),
+            g.buffer(Field::TimeStep),
+        );
+        Ok(())
+    }
+
+    /// dt is back on the host (`GpuColumns::finish_step`). A NaN means a maximum was not
+    /// finite: the columns come back and the CPU's search names the particle.
+    fn finish_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        let dt = s.dt;
+        if dt.is_finite() && dt > 0.0 {
+            // The shader clamps; a dt equal to a positive dt_min was clamped (or landed
+            // on it exactly, which the count then includes).
+            let clamped = s.params.dt_min > 0.0 && dt == s.params.dt_min;
+            record(s, dt, clamped);
+            return Ok(());
+        }
+        for &f in INFO.reads {
+            g.to_host(s, f);
+        }
+        self.run_cpu(s)?;
+        Err(StepError::NonFiniteDt {
+            step: s.step,
+            time: s.time,
+            dt,
+            max_acc: f32::NAN,
+            max_vel: f32::NAN,
+            max_visc: f32::NAN,
+        })
+    }
+}
+
+/// The step's dt and the run's statistics of it.
+fn record(s: &mut SimState, dt: f32, clamped: bool) {
+    if clamped {
+        s.stats.clamped_steps += 1;
+    }
+    s.stats.dt_min = s.stats.dt_min.min(dt);
+    s.stats.dt_max = s.stats.dt_max.max(dt);
+    s.dt = dt;
 }

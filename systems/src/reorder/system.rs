@@ -1,4 +1,5 @@
 use glam::Vec3;
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
 
 /// Reorder: applies the sort's permutation to every particle column, then drops the
@@ -8,6 +9,7 @@ pub struct Reorder {
     vec3: Vec<Vec3>,
     f32: Vec<f32>,
     u32: Vec<u32>,
+    gpu: Option<super::ReorderGpu>,
 }
 
 static INFO: SystemInfo = SystemInfo {
@@ -52,6 +54,30 @@ impl System for Reorder {
         let excluded_key = 2 * s.grid.ncells();
         let live = p.key.partition_point(|&k| k < excluded_key);
         p.truncate(live);
+        Ok(())
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    /// The excluded particles the sort moved to the end stay in the GPU's columns; the
+    /// host learns how many are live from the step's readback (`GpuColumns::finish_step`)
+    /// and the GPU systems read the live ranges from `cell_begin`.
+    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self
+            .gpu
+            .get_or_insert_with(|| super::ReorderGpu::new(&g.ctx));
+        let n = s.particles.len();
+        for &field in INFO.writes {
+            kernel.permute(
+                &g.ctx,
+                g.buffer(Field::Order),
+                g.buffer(field),
+                n,
+                field.words(),
+            );
+        }
         Ok(())
     }
 }

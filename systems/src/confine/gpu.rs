@@ -1,0 +1,70 @@
+use sluice_engine::SimState;
+use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage, uniform};
+
+/// What the GPU's boundary continuity computed, as host columns (full length).
+pub struct BoundaryRates {
+    pub drho: Vec<f32>,
+    pub visc_max: Vec<f32>,
+    pub pairs: u64,
+}
+
+/// The GPU twin of `confine`: `shaders/confine.wgsl`, one thread per boundary particle.
+pub struct ConfineGpu {
+    kernel: Kernel,
+}
+
+impl ConfineGpu {
+    pub fn new(gpu: &GpuContext) -> ConfineGpu {
+        ConfineGpu {
+            kernel: Kernel::new(gpu, "confine.wgsl"),
+        }
+    }
+
+    /// Dispatches over the boundary particles of `s` with its columns in `columns`, in
+    /// the system's declaration order less the density, which the continuity of a
+    /// boundary particle does not use: pos, vel, key, cell_begin, drho, visc_max. The
+    /// boundary's range comes from `cell_begin` on the GPU; the pairs are added to
+    /// `counters`.
+    pub fn dispatch(
+        &self,
+        gpu: &GpuContext,
+        s: &SimState,
+        columns: [&wgpu::Buffer; 6],
+        counters: &wgpu::Buffer,
+    ) {
+        let params = uniform(gpu, "params", &s.params);
+        let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
+        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid];
+        buffers.extend(columns);
+        buffers.push(counters);
+        // Every particle is an upper bound on the boundary ones.
+        self.kernel
+            .dispatch(gpu, &buffers, s.particles.len() as u32);
+    }
+
+    /// Uploads the state's columns (its rates included, so that what the GPU leaves
+    /// alone stays as the state has it), dispatches and downloads the rates: the GPU
+    /// twin alone, for parity tests.
+    pub fn rates(&self, gpu: &GpuContext, s: &SimState) -> BoundaryRates {
+        let p = &s.particles;
+        let n = p.len();
+        let pos = storage(gpu, "pos", &p.pos);
+        let vel = storage(gpu, "vel", &p.vel);
+        let key = storage(gpu, "key", &p.key);
+        let cell_begin = storage(gpu, "cell_begin", &s.cell_begin);
+        let drho = storage(gpu, "drho", &p.drho);
+        let visc = storage(gpu, "visc_max", &p.visc_max);
+        let counters = storage(gpu, "counters", &[StepCounters::default()]);
+        self.dispatch(
+            gpu,
+            s,
+            [&pos, &vel, &key, &cell_begin, &drho, &visc],
+            &counters,
+        );
+        BoundaryRates {
+            drho: download(gpu, &drho, n),
+            visc_max: download(gpu, &visc, n),
+            pairs: download::<StepCounters>(gpu, &counters, 1)[0].pairs as u64,
+        }
+    }
+}

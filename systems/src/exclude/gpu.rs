@@ -1,0 +1,41 @@
+use sluice_engine::gpu::{GpuContext, Kernel, uniform};
+use sluice_engine::{Field, SimState};
+
+/// The GPU twin of `exclude`: `shaders/exclude.wgsl`, one thread per particle.
+pub struct ExcludeGpu {
+    kernel: Kernel,
+}
+
+/// The columns after the uniforms, in the shader's binding order.
+pub const BINDINGS: [Field; 5] = [
+    Field::CellBegin,
+    Field::Position,
+    Field::Velocity,
+    Field::Density,
+    Field::Kind,
+];
+
+impl ExcludeGpu {
+    pub fn new(gpu: &GpuContext) -> ExcludeGpu {
+        ExcludeGpu {
+            kernel: Kernel::new(gpu, "exclude.wgsl"),
+        }
+    }
+
+    /// Marks on the GPU and adds the counts to `counters`.
+    pub fn dispatch(
+        &self,
+        gpu: &GpuContext,
+        s: &SimState,
+        columns: [&wgpu::Buffer; 5],
+        counters: &wgpu::Buffer,
+    ) {
+        let n = s.particles.len() as u32;
+        let params = uniform(gpu, "params", &s.params);
+        let grid = uniform(gpu, "grid", &s.grid.uniform(n));
+        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid];
+        buffers.extend(columns);
+        buffers.push(counters);
+        self.kernel.dispatch(gpu, &buffers, n);
+    }
+}

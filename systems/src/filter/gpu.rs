@@ -1,0 +1,59 @@
+use sluice_engine::SimState;
+use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
+
+/// The GPU twin of `filter`: `shaders/filter.wgsl`, one thread per fluid particle, in two
+/// passes (gather into a scratch column, then store into the densities).
+pub struct FilterGpu {
+    gather: Kernel,
+    store: Kernel,
+    /// The filtered densities between the passes; kept while the particles fit.
+    scratch: Option<wgpu::Buffer>,
+}
+
+impl FilterGpu {
+    pub fn new(gpu: &GpuContext) -> FilterGpu {
+        FilterGpu {
+            gather: Kernel::entry(gpu, "filter.wgsl", "gather"),
+            store: Kernel::entry(gpu, "filter.wgsl", "store"),
+            scratch: None,
+        }
+    }
+
+    /// Filters the fluid's densities of `s` and updates their pressures, with its columns
+    /// in `columns` in the system's declaration order (each field once): pos, rho, key,
+    /// cell_begin, press. The fluid's range comes from `cell_begin` on the GPU; the other
+    /// entries of rho and press are left as they are.
+    pub fn dispatch(&mut self, gpu: &GpuContext, s: &SimState, columns: [&wgpu::Buffer; 5]) {
+        let [pos, rho, key, cell_begin, press] = columns;
+        let n = s.particles.len();
+        let bytes = (4 * n as u64).max(4);
+        if self.scratch.as_ref().is_none_or(|b| b.size() < bytes) {
+            self.scratch = Some(storage(gpu, "filtered density", &vec![0f32; n]));
+        }
+        let scratch = self.scratch.as_ref().expect("allocated above");
+        let params = uniform(gpu, "params", &s.params);
+        let grid = uniform(gpu, "grid", &s.grid.uniform(n as u32));
+        // Every particle is an upper bound on the fluid ones.
+        self.gather.dispatch(
+            gpu,
+            &[&grid, cell_begin, scratch, rho, &params, pos, key, press],
+            n as u32,
+        );
+        self.store
+            .dispatch(gpu, &[&grid, cell_begin, scratch, rho], n as u32);
+    }
+
+    /// Uploads the state's columns, filters and downloads the whole density and pressure
+    /// columns: the GPU twin alone, for parity tests.
+    pub fn densities(&mut self, gpu: &GpuContext, s: &SimState) -> (Vec<f32>, Vec<f32>) {
+        let p = &s.particles;
+        let n = p.len();
+        let pos = storage(gpu, "pos", &p.pos);
+        let rho = storage(gpu, "rho", &p.rho);
+        let key = storage(gpu, "key", &p.key);
+        let cell_begin = storage(gpu, "cell_begin", &s.cell_begin);
+        let press = storage(gpu, "press", &p.press);
+        self.dispatch(gpu, s, [&pos, &rho, &key, &cell_begin, &press]);
+        (download(gpu, &rho, n), download(gpu, &press, n))
+    }
+}

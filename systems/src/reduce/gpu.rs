@@ -1,0 +1,86 @@
+use bytemuck::{Pod, Zeroable};
+use sluice_engine::gpu::{GpuContext, Kernel, WORKGROUP, uniform};
+use sluice_engine::{Field, SimState};
+
+/// `Reduction` in `shaders/reduce.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Reduction {
+    groups: u32,
+    _pad: [u32; 3],
+}
+
+/// Workgroups of the first pass at most: enough to fill a large GPU, few enough for the
+/// one-workgroup second pass.
+const MAX_GROUPS: u32 = 1024;
+
+/// The GPU twin of `reduce`: `shaders/reduce.wgsl`, a strided pass per workgroup and a
+/// one-workgroup pass that writes dt on the GPU, where `integrate` reads it.
+pub struct ReduceGpu {
+    partial: Kernel,
+    finish: Kernel,
+    partials: wgpu::Buffer,
+}
+
+/// The columns after the uniforms, in the shader's binding order.
+pub const BINDINGS: [Field; 4] = [
+    Field::CellBegin,
+    Field::Acceleration,
+    Field::Velocity,
+    Field::ViscMax,
+];
+
+impl ReduceGpu {
+    pub fn new(gpu: &GpuContext) -> ReduceGpu {
+        ReduceGpu {
+            partial: Kernel::entry(gpu, "reduce.wgsl", "partial"),
+            finish: Kernel::entry(gpu, "reduce.wgsl", "finish"),
+            partials: gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("reduce partials"),
+                size: MAX_GROUPS as u64 * 16,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            }),
+        }
+    }
+
+    /// Writes dt (NaN if any maximum is not finite) to the first word of `dt`.
+    pub fn dispatch(
+        &self,
+        gpu: &GpuContext,
+        s: &SimState,
+        columns: [&wgpu::Buffer; 4],
+        dt: &wgpu::Buffer,
+    ) {
+        let n = s.particles.len() as u32;
+        let groups = n.div_ceil(WORKGROUP).clamp(1, MAX_GROUPS);
+        let params = uniform(gpu, "params", &s.params);
+        let grid = uniform(gpu, "grid", &s.grid.uniform(n));
+        let [cell_begin, acc, vel, visc] = columns;
+        self.partial.dispatch_bound(
+            gpu,
+            &[
+                (1, &grid),
+                (2, cell_begin),
+                (3, acc),
+                (4, vel),
+                (5, visc),
+                (6, &self.partials),
+            ],
+            groups,
+        );
+        let reduction = uniform(
+            gpu,
+            "reduction",
+            &Reduction {
+                groups,
+                _pad: [0; 3],
+            },
+        );
+        self.finish.dispatch_bound(
+            gpu,
+            &[(0, &params), (6, &self.partials), (7, dt), (8, &reduction)],
+            1,
+        );
+    }
+}

@@ -1,0 +1,181 @@
+use bytemuck::{Pod, Zeroable};
+use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
+
+/// `Radix` in `shaders/sort.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Radix {
+    count: u32,
+    tiles: u32,
+    shift: u32,
+    flags: u32,
+    len: u32,
+    blocks: u32,
+    _pad: [u32; 2],
+}
+
+/// Keys a workgroup counts and scatters (`TILE` in the shader).
+const TILE: u32 = 256;
+/// Bits of a digit; `RADIX` = 2^DIGIT_BITS digits (`RADIX` in the shader).
+const DIGIT_BITS: u32 = 8;
+const RADIX: u32 = 1 << DIGIT_BITS;
+/// Histogram entries a scan workgroup covers (`BLOCK` in the shader).
+const BLOCK: u32 = 1024;
+/// `FIRST` and `WRITE_KEYS` in the shader.
+const FIRST: u32 = 1;
+const WRITE_KEYS: u32 = 2;
+
+/// Digit passes for keys below `nkeys`: enough 8-bit digits for the largest key, and at
+/// least one, which writes the identity when every key is 0.
+fn passes(nkeys: u32) -> u32 {
+    let bits = u32::BITS - nkeys.saturating_sub(1).leading_zeros();
+    bits.div_ceil(DIGIT_BITS).max(1)
+}
+
+/// The scratch buffers of a sort of up to `capacity` keys.
+struct Scratch {
+    capacity: usize,
+    /// Keys in the order of the previous pass (ping-pong).
+    keys: [wgpu::Buffer; 2],
+    /// The index ping-pong partner of the output order.
+    index: wgpu::Buffer,
+    /// Per-tile digit counts, then their exclusive scan.
+    hist: wgpu::Buffer,
+    /// Per-block sums of `hist`, then their exclusive scan.
+    sums: wgpu::Buffer,
+}
+
+impl Scratch {
+    fn new(gpu: &GpuContext, capacity: usize) -> Scratch {
+        let tiles = (capacity as u32).div_ceil(TILE);
+        let len = RADIX * tiles;
+        let buffer = |label: &str, words: u32| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 4 * words.max(4) as u64,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
+        };
+        Scratch {
+            capacity,
+            keys: [
+                buffer("sort keys a", capacity as u32),
+                buffer("sort keys b", capacity as u32),
+            ],
+            index: buffer("sort index", capacity as u32),
+            hist: buffer("sort histogram", len),
+            sums: buffer("sort block sums", len.div_ceil(BLOCK)),
+        }
+    }
+}
+
+/// The GPU twin of `sort`: `shaders/sort.wgsl`, a stable LSD radix sort, five
+/// dispatches for each 8-bit digit the keys need (one pass below 2^8 keys, two below
+/// 2^16, three below 2^24).
+pub struct SortGpu {
+    count: Kernel,
+    scan_reduce: Kernel,
+    scan_blocks: Kernel,
+    scan_down: Kernel,
+    scatter: Kernel,
+    scratch: Option<Scratch>,
+}
+
+impl SortGpu {
+    pub fn new(gpu: &GpuContext) -> SortGpu {
+        let entry = |name| Kernel::entry(gpu, "sort.wgsl", name);
+        SortGpu {
+            count: entry("count"),
+            scan_reduce: entry("scan_reduce"),
+            scan_blocks: entry("scan_blocks"),
+            scan_down: entry("scan_down"),
+            scatter: entry("scatter"),
+            scratch: None,
+        }
+    }
+
+    /// Writes into `order` (at least `n` u32s) the stable permutation that sorts the
+    /// first `n` entries of `keys` (all below `nkeys`), with the columns already on the
+    /// GPU. `keys` is only read.
+    pub fn dispatch(
+        &mut self,
+        gpu: &GpuContext,
+        n: usize,
+        nkeys: u32,
+        keys: &wgpu::Buffer,
+        order: &wgpu::Buffer,
+    ) {
+        if n == 0 {
+            return;
+        }
+        let tiles = (n as u32).div_ceil(TILE);
+        let len = RADIX * tiles;
+        let blocks = len.div_ceil(BLOCK);
+        let most = gpu.device.limits().max_compute_workgroups_per_dimension;
+        assert!(
+            tiles <= most,
+            "sort: {n} keys need {tiles} workgroups, more than this adapter's {most}"
+        );
+        if self.scratch.as_ref().is_none_or(|s| s.capacity < n) {
+            self.scratch = Some(Scratch::new(gpu, n));
+        }
+        let scratch = self.scratch.as_ref().expect("allocated above");
+        let passes = passes(nkeys);
+        for pass in 0..passes {
+            let last = pass + 1 == passes;
+            let mut flags = if last { 0 } else { WRITE_KEYS };
+            if pass == 0 {
+                flags |= FIRST;
+            }
+            let radix = uniform(
+                gpu,
+                "radix",
+                &Radix {
+                    count: n as u32,
+                    tiles,
+                    shift: DIGIT_BITS * pass,
+                    flags,
+                    len,
+                    blocks,
+                    _pad: [0; 2],
+                },
+            );
+            let keys_in = if pass == 0 {
+                keys
+            } else {
+                &scratch.keys[(pass as usize - 1) % 2]
+            };
+            let keys_out = &scratch.keys[pass as usize % 2];
+            // The last pass writes `order`, so the passes before alternate back from it.
+            let (index_in, index_out) = if (passes - 1 - pass).is_multiple_of(2) {
+                (&scratch.index, order)
+            } else {
+                (order, &scratch.index)
+            };
+            let (hist, sums) = (&scratch.hist, &scratch.sums);
+            self.count
+                .dispatch_groups(gpu, &[&radix, keys_in, hist], tiles);
+            self.scan_reduce
+                .dispatch_groups(gpu, &[&radix, hist, sums], blocks);
+            self.scan_blocks.dispatch_groups(gpu, &[&radix, sums], 1);
+            self.scan_down
+                .dispatch_groups(gpu, &[&radix, hist, sums], blocks);
+            self.scatter.dispatch_groups(
+                gpu,
+                &[&radix, keys_in, hist, index_in, keys_out, index_out],
+                tiles,
+            );
+        }
+    }
+
+    /// The permutation `sort` computes on the CPU, from keys uploaded here: the GPU twin
+    /// alone, for parity tests.
+    pub fn order(&mut self, gpu: &GpuContext, keys: &[u32], nkeys: u32) -> Vec<u32> {
+        let n = keys.len();
+        let key = storage(gpu, "key", keys);
+        let order = storage(gpu, "order", &vec![0u32; n]);
+        self.dispatch(gpu, n, nkeys, &key, &order);
+        download(gpu, &order, n)
+    }
+}
