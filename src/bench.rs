@@ -18,8 +18,10 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
             .arg(&args.scene.scene)
             .args(["--no-output", "--json"])
             .arg(format!("--end-time={}", args.end_time))
-            .arg(format!("--threads={threads}"))
-            .arg(format!("--backend={}", args.scene.backend));
+            .arg(format!("--threads={threads}"));
+        if let Some(backend) = &args.scene.backend {
+            cmd.arg(format!("--backend={backend}"));
+        }
         if let Some(dp) = args.scene.dp {
             cmd.arg(format!("--dp={dp}"));
         }

@@ -41,8 +41,8 @@ pub struct ValidateArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Backend of each system, as for `sluice run`.
-    #[arg(long, default_value = "cpu")]
-    pub backend: String,
+    #[arg(long)]
+    pub backend: Option<String>,
     /// Score runs already in the output folder again instead of redoing them, where
     /// their scene (with its overrides) and backend are the same.
     #[arg(long)]
@@ -58,9 +58,32 @@ pub struct SceneArgs {
     #[arg(long)]
     pub dp: Option<f32>,
     /// Backend of each system: a default, then system=backend overrides
-    /// (`cpu`, `gpu`, `cpu,interact=gpu`).
-    #[arg(long, default_value = "cpu")]
-    pub backend: String,
+    /// (`cpu`, `gpu`, `cpu,interact=gpu`); replaces the scene's `backend` (default: the
+    /// scene's, else all on the CPU).
+    #[arg(long)]
+    pub backend: Option<String>,
+}
+
+/// The backends a run uses: the command line's, else the scene's, else the CPU's.
+pub fn backend_spec(cli: Option<&str>, scene: &sluice_engine::scene::Scene) -> String {
+    cli.or(scene.backend.as_deref()).unwrap_or("cpu").to_owned()
+}
+
+/// Sets the pipeline's backends from `backend_spec`; a bad spec is a usage error that
+/// names where it came from (the option, or the scene file's `backend` field).
+pub fn apply_backends(
+    pipeline: &mut sluice_engine::Pipeline,
+    cli: Option<&str>,
+    scene: &sluice_engine::scene::Scene,
+    path: &std::path::Path,
+) -> Result<(), crate::CliError> {
+    let spec = backend_spec(cli, scene);
+    sluice_systems::apply_backends(pipeline, &spec).map_err(|e| {
+        crate::CliError::Usage(match cli {
+            Some(_) => format!("--backend {spec}: {e}"),
+            None => format!("{}: field `backend` is \"{spec}\": {e}", path.display()),
+        })
+    })
 }
 
 #[derive(Args, Clone)]

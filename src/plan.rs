@@ -6,7 +6,7 @@ use crate::run::load_setup;
 pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
     let (scene, setup) = load_setup(args)?;
     let mut pipeline = sluice_systems::assemble(&setup);
-    sluice_systems::apply_backends(&mut pipeline, &args.backend).map_err(CliError::Usage)?;
+    crate::cli::apply_backends(&mut pipeline, args.backend.as_deref(), &scene, &args.scene)?;
     println!(
         "scene {} ({}D): {} fluid + {} boundary particles, dp = {}, h = {:.6}, c0 = {:.3}",
         scene.name,

@@ -29,11 +29,16 @@ pub fn load_setup(args: &SceneArgs) -> Result<(Scene, Setup), CliError> {
     Ok((scene, setup))
 }
 
-/// The scene's pipeline with the backends `spec` asks for, and a GPU if any needs one.
-pub fn assemble(setup: &Setup, spec: &str) -> Result<sluice_engine::Pipeline, CliError> {
+/// The scene's pipeline with the backends it and the command line ask for, and a GPU if
+/// any system needs one.
+pub fn assemble(
+    setup: &Setup,
+    scene: &Scene,
+    args: &SceneArgs,
+) -> Result<sluice_engine::Pipeline, CliError> {
     let mut pipeline = sluice_systems::assemble(setup);
     pipeline.check_order().map_err(CliError::Other)?;
-    sluice_systems::apply_backends(&mut pipeline, spec).map_err(CliError::Usage)?;
+    crate::cli::apply_backends(&mut pipeline, args.backend.as_deref(), scene, &args.scene)?;
     if pipeline.needs_gpu() {
         let gpu = GpuContext::new().map_err(|e| CliError::Other(e.to_string()))?;
         pipeline.set_gpu(GpuColumns::new(gpu));
@@ -128,7 +133,7 @@ pub fn simulate(
     profile.reset();
 
     let scene_path = &args.scene;
-    let pipeline = assemble(&setup, &args.backend)?;
+    let pipeline = assemble(&setup, scene, args)?;
     let (fluid, boundary) = (setup.fluid, setup.boundary);
     let mut sim = Simulation {
         state: setup.state,

@@ -134,9 +134,10 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
             backend: args.backend.clone(),
         };
         let key = ron::to_string(&scene).map_err(|e| CliError::Other(e.to_string()))?;
+        let backend = crate::cli::backend_spec(args.backend.as_deref(), &scene);
         let record_path = dir.join("record.json");
         let reused = if args.reuse {
-            read_record(&record_path).filter(|r| r.scene == key && r.backend == args.backend)
+            read_record(&record_path).filter(|r| r.scene == key && r.backend == backend)
         } else {
             None
         };
@@ -150,7 +151,7 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
                 let s = &done.summary;
                 let record = RunRecord {
                     scene: key,
-                    backend: args.backend.clone(),
+                    backend,
                     dp: s.dp,
                     fluid: s.fluid,
                     particles: s.fluid + s.boundary,

@@ -15,7 +15,7 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     p.push(Bin::default(), cpu);
     p.push(Sort::default(), cpu);
     p.push(Reorder::default(), cpu);
-    p.push(Tabulate, cpu);
+    p.push(Tabulate::default(), cpu);
     let probe = Probe::new(
         setup
             .world
@@ -53,22 +53,20 @@ pub fn apply_backends(p: &mut Pipeline, spec: &str) -> Result<(), String> {
     let parse = |s: &str| match s.trim() {
         "cpu" => Ok(Backend::Cpu),
         "gpu" => Ok(Backend::Gpu),
-        other => Err(format!(
-            "--backend: `{other}` is not a backend (expected cpu or gpu)"
-        )),
+        other => Err(format!("`{other}` is not a backend (expected cpu or gpu)")),
     };
     let mut parts = spec.split(',');
     let default = parse(parts.next().unwrap_or("cpu"))?;
     let mut overrides = Vec::new();
     for part in parts {
-        let (name, backend) = part.split_once('=').ok_or_else(|| {
-            format!("--backend: `{part}` should be system=backend, as in interact=gpu")
-        })?;
+        let (name, backend) = part
+            .split_once('=')
+            .ok_or_else(|| format!("`{part}` should be system=backend, as in interact=gpu"))?;
         let name = name.trim();
         if !p.contains(name) {
             let names: Vec<&str> = p.stages().iter().map(|s| s.system.info().name).collect();
             return Err(format!(
-                "--backend: this scene's pipeline has no system `{name}` (it has {})",
+                "this scene's pipeline has no system `{name}` (it has {})",
                 names.join(", ")
             ));
         }
@@ -90,8 +88,7 @@ pub fn apply_backends(p: &mut Pipeline, spec: &str) -> Result<(), String> {
         Ok(())
     } else {
         Err(format!(
-            "--backend {spec}: no GPU twin yet for {}; run those on the CPU \
-             (for example --backend cpu,bin=gpu,interact=gpu)",
+            "no GPU twin for {}; run those on the CPU",
             missing.join(", ")
         ))
     }

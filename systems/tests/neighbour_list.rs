@@ -76,7 +76,7 @@ fn build_list(s: &mut SimState) {
     Bin::default().run_cpu(s).unwrap();
     Sort::default().run_cpu(s).unwrap();
     Reorder::default().run_cpu(s).unwrap();
-    Tabulate.run_cpu(s).unwrap();
+    Tabulate::default().run_cpu(s).unwrap();
 }
 
 #[test]

@@ -22,6 +22,10 @@ pub struct Scene {
     #[serde(default)]
     pub gauges: Gauges,
     pub run: Run,
+    /// Where each system runs, as for `--backend` (which replaces it): a default, then
+    /// `system=backend` overrides, `"gpu,interact=cpu"`. None: all on the CPU.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub backend: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]

@@ -2,7 +2,10 @@ use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
 
 /// Cell begin/end: the first sorted index of every key.
-pub struct Tabulate;
+#[derive(Default)]
+pub struct Tabulate {
+    gpu: Option<super::TabulateGpu>,
+}
 
 static INFO: SystemInfo = SystemInfo {
     name: "tabulate",
@@ -29,10 +32,11 @@ impl System for Tabulate {
         true
     }
 
-    /// `Tabulate` is a unit struct (its callers build it as a value), so it has nowhere
-    /// to keep its kernel and builds it on every call.
     fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
-        super::TabulateGpu::new(&g.ctx).dispatch(
+        let kernel = self
+            .gpu
+            .get_or_insert_with(|| super::TabulateGpu::new(&g.ctx));
+        kernel.dispatch(
             &g.ctx,
             s.particles.len(),
             s.cell_begin.len(),

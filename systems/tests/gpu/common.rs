@@ -51,7 +51,9 @@ pub fn moving_state(text: &str, steps: usize) -> sluice_engine::SimState {
     sluice_systems::reorder::Reorder::default()
         .run_cpu(&mut s)
         .unwrap();
-    sluice_systems::tabulate::Tabulate.run_cpu(&mut s).unwrap();
+    sluice_systems::tabulate::Tabulate::default()
+        .run_cpu(&mut s)
+        .unwrap();
     s
 }
 
