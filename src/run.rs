@@ -41,6 +41,9 @@ pub fn assemble(
     crate::cli::apply_backends(&mut pipeline, args.backend.as_deref(), scene, &args.scene)?;
     if pipeline.needs_gpu() {
         let gpu = GpuContext::new().map_err(|e| CliError::Other(e.to_string()))?;
+        let particles = setup.fluid + setup.boundary;
+        gpu.check_fits(particles, setup.state.grid.nkeys() as usize)
+            .map_err(|e| CliError::Other(e.to_string()))?;
         pipeline.set_gpu(GpuColumns::new(gpu));
     }
     Ok(pipeline)

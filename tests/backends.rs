@@ -101,6 +101,25 @@ fn compare(name: &str, scene: &Scene, steps: usize, pos_bound: f32, rho_bound: f
             "{name}, {spec}: pair counts {a} and {b}"
         );
         assert_eq!(cpu.state.step, other.state.step);
+        let (g, h) = (&cpu.state.gauges, &other.state.gauges);
+        assert_eq!(
+            (&g.names, g.rows.len()),
+            (&h.names, h.rows.len()),
+            "{spec}: gauges"
+        );
+        assert!(
+            g.names.is_empty() || g.rows.len() > 10,
+            "{name}: too few samples"
+        );
+        for (row_cpu, row) in g.rows.iter().zip(&h.rows) {
+            for ((name, a), b) in g.names.iter().zip(row_cpu).zip(row) {
+                // Heights are found on a dp/4 scan and pressures are kernel sums.
+                assert!(
+                    (a - b).abs() <= 1e-3 * a.abs().max(1.0),
+                    "{name}, {spec}: gauge reads {a} on the CPU and {b}"
+                );
+            }
+        }
         let dt_gap = (cpu.state.time - other.state.time).abs();
         assert!(
             dt_gap < 1e-6 * cpu.state.time,
@@ -127,7 +146,11 @@ fn dam_break_3d_agrees_on_every_pipeline() {
         domain: (min: [-0.05, -0.05, -0.05], max: [0.85, 0.35, 0.6]), resolution: Dp(0.025),
         bodies: [Tank(min: [0.0, 0.0, 0.0], max: [0.8, 0.3, 0.5]),
         Solid(min: [0.5, 0.1, 0.0], max: [0.6, 0.2, 0.1]),
-        Fluid(min: [0.0, 0.0, 0.0], max: [0.25, 0.3, 0.3])], run: (end_time: 1.0))",
+        Fluid(min: [0.0, 0.0, 0.0], max: [0.25, 0.3, 0.3])],
+        gauges: (interval: 0.0005,
+            heights: [(name: \"H\", from: Some(0.0), at: [0.1, 0.15])],
+            pressures: [(name: \"P\", at: [0.0, 0.15, 0.05], normal: [1.0, 0.0, 0.0])]),
+        run: (end_time: 1.0))",
     );
     compare("3D dam break", &scene, 200, 1e-5, 0.01);
 }

@@ -302,3 +302,36 @@ fn run_json_reports_the_fluid_count_plan_reports() {
     assert!(v["steps"].as_u64().unwrap() > 0, "{v}");
     assert!(v["pips"].as_f64().unwrap() > 0.0, "{v}");
 }
+
+/// A scene whose cell table is over the adapter's storage-binding limit (lavapipe's is
+/// 128 MiB: a 3 m cube at dp 0.005 has 83 million cell keys) is refused before the run
+/// with the limit named, and no panic.
+#[test]
+fn a_scene_too_large_for_the_gpu_names_the_limit() {
+    let dir = Scratch::new("cli", "too_large");
+    let scene = dir.write(
+        "big.ron",
+        "Scene(name: \"big\", dimension: 3,
+            domain: (min: [0.0, 0.0, 0.0], max: [3.0, 3.0, 3.0]), resolution: Dp(0.005),
+            bodies: [Fluid(min: [0.0, 0.0, 0.0], max: [0.05, 0.05, 0.05])],
+            run: (end_time: 0.001))",
+    );
+    let out = Command::new(BIN)
+        .args(["run".as_ref(), scene.as_os_str(), "--backend=gpu".as_ref()])
+        .arg("--no-output")
+        .env("WGPU_BACKEND", "vulkan")
+        .stdin(Stdio::null())
+        .output()
+        .expect("start sluice");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
+        println!("SKIPPED a_scene_too_large_for_the_gpu_names_the_limit: {stderr}");
+        return;
+    }
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("too large for the GPU adapter") && stderr.contains("limit max_"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}

@@ -6,6 +6,7 @@ use std::mem::{offset_of, size_of};
 use std::path::Path;
 
 use sluice_engine::gpu::{SHADERS, StepCounters, source};
+use sluice_engine::scene;
 use sluice_engine::{GridUniform, Params};
 
 fn module(name: &str) -> naga::Module {
@@ -60,13 +61,39 @@ fn shaders_folder_holds_exactly_the_embedded_shaders() {
         on_disk, embedded,
         "shaders/ and engine/src/gpu/shader.rs disagree"
     );
-    // One shader per system with a GPU twin, named after it.
-    for system in ["bin", "interact"] {
-        assert!(
-            embedded.contains(&format!("{system}.wgsl")),
-            "no shaders/{system}.wgsl"
-        );
-    }
+}
+
+/// A scene that needs every system: boundaries, Shepard, XSPH and gauges.
+const FULL: &str = "Scene(name: \"full\", dimension: 2,
+    domain: (min: [-0.05, -0.05], max: [1.05, 0.8]), resolution: Dp(0.02),
+    bodies: [Tank(min: [0.0, 0.0], max: [1.0, 0.6]), Fluid(min: [0.0, 0.0], max: [0.3, 0.2])],
+    gauges: (heights: [(name: \"H\", at: [0.5])],
+        pressures: [(name: \"P\", at: [1.0, 0.05], normal: [-1.0, 0.0])]),
+    run: (end_time: 0.1))";
+
+/// Every system of the full pipeline has a GPU twin and a shader named after it, and
+/// every shader outside `common/` is some system's: removing either fails here.
+#[test]
+fn every_system_has_a_gpu_twin_and_its_own_shader() {
+    let path = Path::new("full.ron");
+    let setup = scene::build(&scene::parse(path, FULL).unwrap(), path).unwrap();
+    let pipeline = sluice_systems::assemble(&setup);
+    let names: BTreeSet<String> = pipeline
+        .stages()
+        .iter()
+        .map(|s| {
+            let name = s.system.info().name;
+            assert!(s.system.has_gpu(), "`{name}` has no GPU twin");
+            format!("{name}.wgsl")
+        })
+        .collect();
+    assert!(names.len() >= 11, "the full pipeline has {names:?}");
+    let shaders: BTreeSet<String> = SHADERS
+        .iter()
+        .map(|(n, _)| n.to_string())
+        .filter(|n| !n.starts_with("common/"))
+        .collect();
+    assert_eq!(names, shaders, "systems and their shaders differ");
 }
 
 /// (name, offset) of every member of a WGSL struct, and its size.

@@ -12,9 +12,68 @@ pub enum GpuError {
         if found.is_empty() { "none".to_owned() } else { found.join(", ") }
     )]
     NoAdapter { reason: String, found: Vec<String> },
+    #[error(
+        "the scene is too large for the GPU adapter {adapter}: {what} needs {needs}, over its \
+         limit {limit_name} = {limit}; use a coarser dp, or --backend cpu"
+    )]
+    TooLarge {
+        adapter: String,
+        what: &'static str,
+        needs: u64,
+        limit_name: &'static str,
+        limit: u64,
+    },
 }
 
 impl GpuContext {
+    /// Checks a scene's columns and dispatches against the adapter's limits before a run
+    /// starts, so that a scene too large fails with the limit named rather than with a
+    /// validation error mid-run.
+    pub fn check_fits(&self, particles: usize, nkeys: usize) -> Result<(), GpuError> {
+        let limits = self.device.limits();
+        let binding = (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size);
+        let groups = limits.max_compute_workgroups_per_dimension as u64;
+        let per_group = super::WORKGROUP as u64;
+        let checks = [
+            (
+                "a vector column (bytes, 12 a particle)",
+                12 * particles as u64,
+                "max_storage_buffer_binding_size",
+                binding,
+            ),
+            (
+                "the cell table (bytes, 4 a cell key)",
+                4 * (nkeys as u64 + 1),
+                "max_storage_buffer_binding_size",
+                binding,
+            ),
+            (
+                "one thread per particle (workgroups)",
+                (particles as u64).div_ceil(per_group),
+                "max_compute_workgroups_per_dimension",
+                groups,
+            ),
+            (
+                "one thread per cell key (workgroups)",
+                (nkeys as u64 + 1).div_ceil(per_group),
+                "max_compute_workgroups_per_dimension",
+                groups,
+            ),
+        ];
+        for (what, needs, limit_name, limit) in checks {
+            if needs > limit {
+                return Err(GpuError::TooLarge {
+                    adapter: self.info.name.clone(),
+                    what,
+                    needs,
+                    limit_name,
+                    limit,
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Opens the first high-performance adapter (`WGPU_BACKEND` may narrow the search),
     /// asking for the adapter's own limits: wgpu's defaults allow only 8 storage buffers
     /// per stage.
