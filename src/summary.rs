@@ -42,6 +42,10 @@ pub struct Summary {
     pub first_exclusions: Vec<(u32, f64, String)>,
     pub categories: Vec<Share>,
     pub systems: Vec<Share>,
+    /// GPU time (timestamp queries) of the systems that ran on the GPU, by category and
+    /// by system; empty without GPU systems or timestamps.
+    pub gpu_categories: Vec<Share>,
+    pub gpu_systems: Vec<Share>,
     pub peak_rss_bytes: Option<u64>,
     pub bytes_per_particle: Option<f64>,
 }
@@ -99,6 +103,12 @@ impl Summary {
                 .collect(),
             categories: to_shares(profile.by_category()),
             systems: to_shares(rows.iter().map(|r| (r.name.to_owned(), r.total)).collect()),
+            gpu_categories: to_shares(profile.gpu_by_category()),
+            gpu_systems: to_shares(
+                rows.iter()
+                    .filter_map(|r| r.gpu.map(|g| (r.name.to_owned(), g)))
+                    .collect(),
+            ),
             peak_rss_bytes: peak,
             bytes_per_particle: peak.map(|b| b as f64 / (fluid + boundary) as f64),
         }
@@ -154,6 +164,17 @@ impl Summary {
             let _ = write!(t, " {} {:.1}%", c.name, c.percent);
         }
         let _ = writeln!(t);
+        if !self.gpu_systems.is_empty() {
+            let _ = write!(t, "  gpu time   ");
+            for c in &self.gpu_categories {
+                let _ = write!(t, " {} {:.3} s ({:.1}%)", c.name, c.seconds, c.percent);
+            }
+            let _ = write!(t, ";");
+            for c in &self.gpu_systems {
+                let _ = write!(t, " {} {:.1}%", c.name, c.percent);
+            }
+            let _ = writeln!(t);
+        }
         if let (Some(b), Some(per)) = (self.peak_rss_bytes, self.bytes_per_particle) {
             let _ = write!(
                 t,

@@ -335,3 +335,53 @@ fn a_scene_too_large_for_the_gpu_names_the_limit() {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
+
+/// An all-GPU run reports the GPU time of every system from timestamp queries, and it is
+/// less than the run's wall time (lavapipe has timestamps; an adapter without them, or
+/// no adapter, is reported as SKIPPED).
+#[test]
+fn an_all_gpu_run_reports_each_systems_gpu_time() {
+    let dir = Scratch::new("cli", "gpu_time");
+    let scene = dir.write("scene.ron", &tiny("()", TANK_AND_FLUID));
+    let out = Command::new(BIN)
+        .args(["run".as_ref(), scene.as_os_str()])
+        .args(["--backend=gpu", "--no-output", "--json"])
+        .env("WGPU_BACKEND", "vulkan")
+        .stdin(Stdio::null())
+        .output()
+        .expect("start sluice");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
+        println!("SKIPPED an_all_gpu_run_reports_each_systems_gpu_time: {stderr}");
+        return;
+    }
+    assert!(out.status.success(), "{stderr}");
+    let v: serde_json::Value =
+        serde_json::from_slice(&out.stdout).expect("one JSON summary on stdout");
+    let gpu = v["gpu_systems"].as_array().expect("gpu_systems");
+    if gpu.is_empty() {
+        println!("SKIPPED an_all_gpu_run_reports_each_systems_gpu_time: no timestamp queries");
+        return;
+    }
+    let names: Vec<&str> = gpu.iter().map(|s| s["name"].as_str().unwrap()).collect();
+    for system in [
+        "bin",
+        "sort",
+        "reorder",
+        "tabulate",
+        "interact",
+        "reduce",
+        "integrate",
+    ] {
+        assert!(
+            names.contains(&system),
+            "no GPU time for {system}: {names:?}"
+        );
+    }
+    let total: f64 = gpu.iter().map(|s| s["seconds"].as_f64().unwrap()).sum();
+    let wall = v["wall_s"].as_f64().unwrap();
+    assert!(
+        total > 0.0 && total < wall,
+        "GPU time {total} s, wall {wall} s"
+    );
+}

@@ -5,9 +5,9 @@
 
 mod common;
 
-use common::{parse, setup, shipped, simulation};
+use common::{parse, shipped, simulation};
 use glam::Vec3;
-use sluice_engine::{Kind, Simulation};
+use sluice_engine::Kind;
 
 /// A 2D blob of fluid with no gravity and no walls, stirred by a velocity field.
 fn free_blob() -> sluice_engine::Simulation {

@@ -19,6 +19,9 @@ pub struct Row {
     pub category: String,
     pub count: u64,
     pub total: Duration,
+    /// GPU time of its passes (timestamp queries), for a system that ran on the GPU
+    /// on an adapter that has them; `total` is then the host's time to submit and wait.
+    pub gpu: Option<Duration>,
 }
 
 /// The figures gathered so far; cheap to clone, shared with the layer.
@@ -65,10 +68,58 @@ impl Profile {
                 category: category.to_owned(),
                 count: 1,
                 total: elapsed,
+                gpu: None,
             }),
         }
     }
+
+    fn add_gpu(&self, name: &str, elapsed: Duration) {
+        let mut rows = self.rows.lock().expect("profile lock");
+        if let Some(r) = rows.iter_mut().find(|r| r.name == name) {
+            *r.gpu.get_or_insert(Duration::ZERO) += elapsed;
+        }
+    }
+
+    /// GPU time per category, over the systems that have one.
+    pub fn gpu_by_category(&self) -> Vec<(String, Duration)> {
+        let mut out: Vec<(String, Duration)> = Vec::new();
+        for r in self.rows() {
+            let Some(gpu) = r.gpu else { continue };
+            match out.iter_mut().find(|(c, _)| *c == r.category) {
+                Some((_, t)) => *t += gpu,
+                None => out.push((r.category.clone(), gpu)),
+            }
+        }
+        out
+    }
 }
+
+/// The GPU time events of `sluice_engine::gpu::Timer`: `system` and `ns`.
+#[derive(Default)]
+struct GpuTimeVisitor {
+    system: Option<String>,
+    ns: Option<u64>,
+}
+
+impl Visit for GpuTimeVisitor {
+    fn record_str(&mut self, field: &Field, value: &str) {
+        if field.name() == "system" {
+            self.system = Some(value.to_owned());
+        }
+    }
+
+    fn record_u64(&mut self, field: &Field, value: u64) {
+        if field.name() == "ns" {
+            self.ns = Some(value);
+        }
+    }
+
+    fn record_debug(&mut self, _: &Field, _: &dyn std::fmt::Debug) {}
+}
+
+/// The target of the events that carry a GPU system's time (fields `system`, the span
+/// name, and `ns`), which `sluice_engine::gpu::Timer` emits once per step and system.
+pub const GPU_TIME_TARGET: &str = "sluice::gpu_time";
 
 pub struct ProfileLayer {
     profile: Profile,
@@ -120,6 +171,17 @@ where
                 category,
                 entered: None,
             });
+        }
+    }
+
+    fn on_event(&self, event: &tracing::Event<'_>, _: Context<'_, S>) {
+        if event.metadata().target() != GPU_TIME_TARGET {
+            return;
+        }
+        let mut visitor = GpuTimeVisitor::default();
+        event.record(&mut visitor);
+        if let (Some(system), Some(ns)) = (visitor.system, visitor.ns) {
+            self.profile.add_gpu(&system, Duration::from_nanos(ns));
         }
     }
 

@@ -121,9 +121,10 @@ impl GpuColumns {
         let _span =
             tracing::info_span!("download", category = "transfer", field = "counters").entered();
         let counters = std::mem::size_of::<StepCounters>() as u64;
+        let timestamps = self.ctx.timer.as_ref().map_or(0, |t| t.bytes());
         let staging = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("step readback"),
-            size: counters + 8,
+            size: counters + 8 + timestamps,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -144,6 +145,10 @@ impl GpuColumns {
                 4,
             );
         }
+        let timed = match &self.ctx.timer {
+            Some(t) => t.copy_out(&mut encoder, &staging, counters + 8),
+            None => Vec::new(),
+        };
         self.ctx.queue.submit([encoder.finish()]);
         let words: Vec<u32> = {
             let slice = staging.slice(..);
@@ -158,6 +163,15 @@ impl GpuColumns {
             bytemuck::pod_collect_to_vec(&view)
         };
         self.last = *bytemuck::from_bytes(bytemuck::cast_slice(&words[..4]));
+        if let Some(timer) = &self.ctx.timer
+            && !timed.is_empty()
+        {
+            let ticks: Vec<u64> = words[6..]
+                .chunks_exact(2)
+                .map(|w| w[0] as u64 | (w[1] as u64) << 32)
+                .collect();
+            timer.report(&timed, &ticks);
+        }
         s.pairs += self.last.pairs as u64;
         if dt_on_device {
             s.dt = f32::from_bits(words[4]);

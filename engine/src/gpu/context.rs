@@ -3,6 +3,8 @@ pub struct GpuContext {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
+    /// Timestamps around every pass, where the adapter has timestamp queries.
+    pub timer: Option<super::Timer>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -31,7 +33,9 @@ impl GpuContext {
     /// validation error mid-run.
     pub fn check_fits(&self, particles: usize, nkeys: usize) -> Result<(), GpuError> {
         let limits = self.device.limits();
-        let binding = (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size);
+        let binding = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size);
         let groups = limits.max_compute_workgroups_per_dimension as u64;
         let per_group = super::WORKGROUP as u64;
         let checks = [
@@ -99,8 +103,10 @@ impl GpuContext {
             reason: e.to_string(),
             found: found(),
         })?;
+        let timestamps = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("sluice"),
+            required_features: timestamps,
             required_limits: adapter.limits(),
             ..Default::default()
         }))
@@ -108,10 +114,12 @@ impl GpuContext {
             reason: e.to_string(),
             found: found(),
         })?;
+        let timer = (!timestamps.is_empty()).then(|| super::Timer::new(&device, &queue));
         Ok(GpuContext {
             device,
             queue,
             info: adapter.get_info(),
+            timer,
         })
     }
 }

@@ -5,10 +5,12 @@ mod columns;
 mod context;
 mod kernel;
 mod shader;
+mod timer;
 mod transfer;
 
 pub use columns::{GpuColumns, StepCounters};
 pub use context::{GpuContext, GpuError};
 pub use kernel::{Kernel, WORKGROUP};
 pub use shader::{SHADERS, source};
+pub use timer::Timer;
 pub use transfer::{download, storage, uniform};
