@@ -4,6 +4,7 @@
 // the counts with dt and, only when one is not zero, fetches the columns to log who and
 // why.
 #include "common/params.wgsl"
+#include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -15,11 +16,6 @@
 @group(0) @binding(6) var<storage, read_write> kind: array<u32>;
 @group(0) @binding(7) var<storage, read_write> counters: Counters;
 
-// Not finite: the exponent bits all set (WGSL may assume no NaN in comparisons).
-fn bad(x: f32) -> bool {
-    return (bitcast<u32>(x) & 0x7f800000u) == 0x7f800000u;
-}
-
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
@@ -29,7 +25,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let d = rho[i];
     if (i < fluid.x) {
-        if (bad(d)) {
+        if (not_finite(d)) {
             atomicAdd(&counters.bad_boundary, 1u);
         }
         return;
@@ -37,7 +33,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let j = 3u * i;
     let r = vec3<f32>(pos[j], pos[j + 1u], pos[j + 2u]);
     let v = vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]);
-    let broken = bad(r.x) || bad(r.y) || bad(r.z) || bad(v.x) || bad(v.y) || bad(v.z) || bad(d);
+    let broken = not_finite(r.x) || not_finite(r.y) || not_finite(r.z) || not_finite(v.x) || not_finite(v.y) || not_finite(v.z) || not_finite(d);
     let outside = any(r < params.domain_min.xyz) || any(r > params.domain_max.xyz);
     let out_of_range = d < params.rho_min || d > params.rho_max;
     if (broken || outside || out_of_range) {

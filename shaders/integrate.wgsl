@@ -48,6 +48,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let dt = dt_buffer[0];
+    // A non-finite dt stops the run at the end of the step (`reduce`): leave the state
+    // as it was, so that the host's search finds the particle at fault, not everyone.
+    if (not_finite(dt)) {
+        return;
+    }
     let euler = step.euler != 0u;
     let is_fluid = i >= fluid.x;
     if (is_fluid) {

@@ -4,6 +4,7 @@
 // Two passes: `partial` reduces a strided share of the particles per workgroup,
 // `finish` (one workgroup) reduces the partials and writes dt.
 #include "common/params.wgsl"
+#include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -18,11 +19,6 @@
 @group(0) @binding(7) var<storage, read_write> dt_buffer: array<f32>;
 
 var<workgroup> shared_max: array<vec4<f32>, 64>;
-
-// Not finite: the exponent bits all set (WGSL may assume no NaN in comparisons).
-fn bad(x: f32) -> bool {
-    return (bitcast<u32>(x) & 0x7f800000u) == 0x7f800000u;
-}
 
 fn merge(a: vec4<f32>, b: vec4<f32>) -> vec4<f32> {
     return vec4<f32>(max(a.xyz, b.xyz), max(a.w, b.w));
@@ -52,14 +48,14 @@ fn partial(
         let v = visc_max[i];
         var a2 = 0.0;
         var v2 = 0.0;
-        var broken = bad(v);
+        var broken = not_finite(v);
         if (i >= fluid.x) {
             let j = 3u * i;
             let a = vec3<f32>(acc[j], acc[j + 1u], acc[j + 2u]);
             let u = vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]);
             a2 = dot(a, a);
             v2 = dot(u, u);
-            broken = broken || bad(a2) || bad(v2);
+            broken = broken || not_finite(a2) || not_finite(v2);
         }
         m = merge(m, vec4<f32>(a2, v2, v, select(0.0, 1.0, broken)));
     }

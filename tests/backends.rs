@@ -174,3 +174,51 @@ fn exclusions_agree_on_every_pipeline() {
     );
     compare("spill", &scene, 300, 1e-4, 0.05);
 }
+
+/// A NaN velocity stops an all-GPU run, as it stops a CPU one, with the same diagnosis:
+/// the step, the particle and the field (the GPU's dt comes back NaN, and the columns
+/// follow it for the CPU's search).
+#[test]
+fn a_nan_is_diagnosed_alike_on_every_pipeline() {
+    let scene = shipped("dam_break_2d.ron", 0.01);
+    let mut errors = Vec::new();
+    for spec in ["cpu", "gpu", "gpu,interact=cpu"] {
+        let mut sim = simulation(&scene);
+        sluice_systems::apply_backends(&mut sim.pipeline, spec).unwrap();
+        if sim.pipeline.needs_gpu() {
+            match GpuContext::new() {
+                Ok(gpu) => sim.pipeline.set_gpu(GpuColumns::new(gpu)),
+                Err(e) if std::env::var_os("SLUICE_REQUIRE_GPU").is_some() => {
+                    panic!("SLUICE_REQUIRE_GPU is set and {e}")
+                }
+                Err(e) => {
+                    println!("SKIPPED pipeline {spec}: {e}");
+                    return;
+                }
+            }
+        }
+        let p = &mut sim.state.particles;
+        let i = (0..p.len())
+            .filter(|&i| p.kind[i] == sluice_engine::Kind::FLUID)
+            .nth(100)
+            .unwrap();
+        let id = p.id[i];
+        p.vel[i].y = f32::NAN;
+        let err = sim.step().expect_err("a NaN velocity must stop the run");
+        match &err {
+            sluice_engine::StepError::NonFinite {
+                step,
+                id: got,
+                field,
+                ..
+            } => assert_eq!(
+                (*step, *got, *field),
+                (0, id, sluice_engine::Field::Velocity),
+                "{spec}: {err}"
+            ),
+            other => panic!("{spec}: expected a non-finite diagnosis, got {other}"),
+        }
+        errors.push(err.to_string());
+    }
+    assert!(errors.windows(2).all(|w| w[0] == w[1]), "{errors:#?}");
+}

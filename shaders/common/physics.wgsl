@@ -36,3 +36,9 @@ fn sound_speed(p: Params, rho: f32) -> f32 {
     let x = rho * p.inv_rho0;
     return p.c0 * x * x * x;
 }
+
+// Not finite (NaN or infinite): the exponent bits all set. A comparison would not do:
+// WGSL lets implementations assume that no value is NaN.
+fn not_finite(x: f32) -> bool {
+    return (bitcast<u32>(x) & 0x7f800000u) == 0x7f800000u;
+}
