@@ -1,4 +1,4 @@
-use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
+use sluice_engine::scene::Setup;
 use sluice_engine::{Backend, Pipeline};
 
 use crate::{
@@ -16,21 +16,7 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     p.push(Sort::default(), cpu);
     p.push(Reorder::default(), cpu);
     p.push(Tabulate::default(), cpu);
-    let probe = Probe::new(
-        setup
-            .world
-            .query::<&HeightProbe>()
-            .iter()
-            .cloned()
-            .collect(),
-        setup
-            .world
-            .query::<&PressureProbe>()
-            .iter()
-            .cloned()
-            .collect(),
-        setup.gauge_interval,
-    );
+    let probe = Probe::from_setup(setup);
     if !probe.heights.is_empty() || !probe.pressures.is_empty() {
         p.push(probe, cpu);
     }

@@ -51,13 +51,7 @@ impl System for Filter {
     fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
         let range = s.fluid_range();
         let p = &mut s.particles;
-        let cols = Columns {
-            pos: &p.pos,
-            vel: &p.vel,
-            rho: &p.rho,
-            press: &p.press,
-            key: &p.key,
-        };
+        let cols = Columns::of(p);
         super::filter(
             &s.params,
             &s.grid,

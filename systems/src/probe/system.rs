@@ -1,6 +1,6 @@
 use rayon::prelude::*;
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::scene::{HeightProbe, PressureProbe};
+use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
 use sluice_engine::{
     Category, Field, Schedule, SimState, StepError, System, SystemInfo, system_span,
 };
@@ -30,6 +30,23 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl Probe {
+    /// The gauges of a built scene (its `HeightProbe` and `PressureProbe` entities).
+    pub fn from_setup(setup: &Setup) -> Probe {
+        let heights = setup
+            .world
+            .query::<&HeightProbe>()
+            .iter()
+            .cloned()
+            .collect();
+        let pressures = setup
+            .world
+            .query::<&PressureProbe>()
+            .iter()
+            .cloned()
+            .collect();
+        Probe::new(heights, pressures, setup.gauge_interval)
+    }
+
     pub fn new(heights: Vec<HeightProbe>, pressures: Vec<PressureProbe>, interval: f64) -> Probe {
         Probe {
             heights,
@@ -69,13 +86,7 @@ impl System for Probe {
             s.gauges.names = self.names();
         }
         let p = &s.particles;
-        let c = Columns {
-            pos: &p.pos,
-            vel: &p.vel,
-            rho: &p.rho,
-            press: &p.press,
-            key: &p.key,
-        };
+        let c = Columns::of(p);
         let top = s.params.domain_max[s.params.dim as usize - 1];
         let mut row: Vec<f32> = self
             .heights

@@ -23,13 +23,7 @@ fn filter_agrees_on_cpu_and_gpu() {
         let s = moving_state(text, 300);
         let fluid = s.fluid_range();
         let p = &s.particles;
-        let cols = sluice_systems::neighbours::Columns {
-            pos: &p.pos,
-            vel: &p.vel,
-            rho: &p.rho,
-            press: &p.press,
-            key: &p.key,
-        };
+        let cols = sluice_systems::neighbours::Columns::of(p);
         let mut rho = Vec::new();
         filter(
             &s.params,

@@ -32,21 +32,7 @@ const GAUGES_3D: &str = "(interval: 0.001, heights: [
 fn probe(text: &str) -> Probe {
     let path = std::path::Path::new("parity.ron");
     let setup = scene::build(&scene::parse(path, text).unwrap(), path).unwrap();
-    Probe::new(
-        setup
-            .world
-            .query::<&HeightProbe>()
-            .iter()
-            .cloned()
-            .collect(),
-        setup
-            .world
-            .query::<&PressureProbe>()
-            .iter()
-            .cloned()
-            .collect(),
-        setup.gauge_interval,
-    )
+    Probe::from_setup(&setup)
 }
 
 /// The row a fresh sample of `s` appends, and the state after it.
