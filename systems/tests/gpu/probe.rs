@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::scene::{self, HeightProbe, PressureProbe};
+use sluice_engine::scene;
 use sluice_engine::{SimState, System};
 use sluice_systems::probe::{Probe, ProbeGpu};
 
