@@ -11,9 +11,9 @@ use sluice_engine::gpu::{GpuColumns, GpuContext};
 use sluice_engine::scene::Scene;
 use sluice_engine::{Backend, Simulation};
 
-/// Runs `steps` steps with the backends of `spec`; `None` (after a SKIPPED line) when
-/// the pipeline needs a GPU and there is none, unless SLUICE_REQUIRE_GPU is set.
-fn run_with(scene: &Scene, spec: &str, steps: usize) -> Option<Simulation> {
+/// The scene's simulation with the backends of `spec`; `None` (after a SKIPPED line)
+/// when the pipeline needs a GPU and there is none, unless SLUICE_REQUIRE_GPU is set.
+fn with_backends(scene: &Scene, spec: &str) -> Option<Simulation> {
     let mut sim = simulation(scene);
     sluice_systems::apply_backends(&mut sim.pipeline, spec).unwrap();
     if sim.pipeline.needs_gpu() {
@@ -28,6 +28,12 @@ fn run_with(scene: &Scene, spec: &str, steps: usize) -> Option<Simulation> {
             }
         }
     }
+    Some(sim)
+}
+
+/// Runs `steps` steps with the backends of `spec` (`None` as for `with_backends`).
+fn run_with(scene: &Scene, spec: &str, steps: usize) -> Option<Simulation> {
+    let mut sim = with_backends(scene, spec)?;
     for _ in 0..steps {
         sim.step().unwrap_or_else(|e| panic!("{spec}: {e}"));
     }
@@ -183,20 +189,9 @@ fn a_nan_is_diagnosed_alike_on_every_pipeline() {
     let scene = shipped("dam_break_2d.ron", 0.01);
     let mut errors = Vec::new();
     for spec in ["cpu", "gpu", "gpu,interact=cpu"] {
-        let mut sim = simulation(&scene);
-        sluice_systems::apply_backends(&mut sim.pipeline, spec).unwrap();
-        if sim.pipeline.needs_gpu() {
-            match GpuContext::new() {
-                Ok(gpu) => sim.pipeline.set_gpu(GpuColumns::new(gpu)),
-                Err(e) if std::env::var_os("SLUICE_REQUIRE_GPU").is_some() => {
-                    panic!("SLUICE_REQUIRE_GPU is set and {e}")
-                }
-                Err(e) => {
-                    println!("SKIPPED pipeline {spec}: {e}");
-                    return;
-                }
-            }
-        }
+        let Some(mut sim) = with_backends(&scene, spec) else {
+            return;
+        };
         let p = &mut sim.state.particles;
         let i = (0..p.len())
             .filter(|&i| p.kind[i] == sluice_engine::Kind::FLUID)

@@ -303,6 +303,25 @@ fn run_json_reports_the_fluid_count_plan_reports() {
     assert!(v["pips"].as_f64().unwrap() > 0.0, "{v}");
 }
 
+/// `sluice run SCENE --backend=gpu --no-output` plus `extra`: its output and stderr, or
+/// `None` (after a SKIPPED line) without an adapter, unless SLUICE_REQUIRE_GPU is set.
+fn run_on_gpu(scene: &Path, extra: &[&str], test: &str) -> Option<(Output, String)> {
+    let out = Command::new(BIN)
+        .args(["run".as_ref(), scene.as_os_str()])
+        .args(["--backend=gpu", "--no-output"])
+        .args(extra)
+        .env("WGPU_BACKEND", "vulkan")
+        .stdin(Stdio::null())
+        .output()
+        .expect("start sluice");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
+        println!("SKIPPED {test}: {stderr}");
+        return None;
+    }
+    Some((out, stderr))
+}
+
 /// A scene whose cell table is over the adapter's storage-binding limit (lavapipe's is
 /// 128 MiB: a 3 m cube at dp 0.005 has 83 million cell keys) is refused before the run
 /// with the limit named, and no panic.
@@ -316,18 +335,11 @@ fn a_scene_too_large_for_the_gpu_names_the_limit() {
             bodies: [Fluid(min: [0.0, 0.0, 0.0], max: [0.05, 0.05, 0.05])],
             run: (end_time: 0.001))",
     );
-    let out = Command::new(BIN)
-        .args(["run".as_ref(), scene.as_os_str(), "--backend=gpu".as_ref()])
-        .arg("--no-output")
-        .env("WGPU_BACKEND", "vulkan")
-        .stdin(Stdio::null())
-        .output()
-        .expect("start sluice");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
-        println!("SKIPPED a_scene_too_large_for_the_gpu_names_the_limit: {stderr}");
+    let Some((out, stderr)) =
+        run_on_gpu(&scene, &[], "a_scene_too_large_for_the_gpu_names_the_limit")
+    else {
         return;
-    }
+    };
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(
         stderr.contains("too large for the GPU adapter") && stderr.contains("limit max_"),
@@ -343,18 +355,13 @@ fn a_scene_too_large_for_the_gpu_names_the_limit() {
 fn an_all_gpu_run_reports_each_systems_gpu_time() {
     let dir = Scratch::new("cli", "gpu_time");
     let scene = dir.write("scene.ron", &tiny("()", TANK_AND_FLUID));
-    let out = Command::new(BIN)
-        .args(["run".as_ref(), scene.as_os_str()])
-        .args(["--backend=gpu", "--no-output", "--json"])
-        .env("WGPU_BACKEND", "vulkan")
-        .stdin(Stdio::null())
-        .output()
-        .expect("start sluice");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
-        println!("SKIPPED an_all_gpu_run_reports_each_systems_gpu_time: {stderr}");
+    let Some((out, stderr)) = run_on_gpu(
+        &scene,
+        &["--json"],
+        "an_all_gpu_run_reports_each_systems_gpu_time",
+    ) else {
         return;
-    }
+    };
     assert!(out.status.success(), "{stderr}");
     let v: serde_json::Value =
         serde_json::from_slice(&out.stdout).expect("one JSON summary on stdout");
