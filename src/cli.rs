@@ -15,10 +15,22 @@ pub enum Command {
     Run(RunArgs),
     /// Print the pipeline a scene assembles, without running it.
     Plan(SceneArgs),
-    /// Time a scene with several thread counts: steps/s, PIPS, peak memory.
+    /// Time a scene at several particle counts, pipelines and thread counts: steps/s,
+    /// PIPS, speed-up over the CPU, peak memory. `--backend cpu,gpu,gpu,interact=cpu`
+    /// lists pipelines (an override belongs to the default before it).
     Bench(BenchArgs),
     /// Run a scene with gauges and score them against a measured experiment.
     Validate(ValidateArgs),
+    /// Compare two profiles (`sluice run --profile`): per-system ratios, B over A.
+    ProfileDiff(DiffArgs),
+}
+
+#[derive(Args)]
+pub struct DiffArgs {
+    /// The reference profile.json.
+    pub a: PathBuf,
+    /// The profile.json compared with it.
+    pub b: PathBuf,
 }
 
 #[derive(Args)]
@@ -105,18 +117,50 @@ pub struct RunArgs {
     /// Print the summary as one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Write a profile of the run here: profile.json, profile.md, breakdown.svg,
+    /// systems.svg and a Chrome trace (trace.json).
+    #[arg(long)]
+    pub profile: Option<PathBuf>,
+    /// Steps the Chrome trace keeps, from the first timed step.
+    #[arg(long, default_value_t = 200)]
+    pub trace_steps: u64,
+    /// Run this many timed steps instead of to the end time.
+    #[arg(long)]
+    pub steps: Option<u64>,
+    /// Steps run before timing starts (their time, pairs and profile are dropped).
+    #[arg(long, default_value_t = 0)]
+    pub warmup: u64,
+    /// Install no profiling layer (to measure what the layer costs).
+    #[arg(long, hide = true)]
+    pub no_profiler: bool,
 }
 
 #[derive(Args)]
 pub struct BenchArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// Simulated time to run each case for, seconds.
-    #[arg(long, default_value_t = 0.1)]
-    pub end_time: f64,
-    /// Thread counts to compare, comma separated.
-    #[arg(long, value_delimiter = ',', default_value = "1,2")]
+    /// Particle counts to reach by choosing dp, comma separated (`10k,100k,1M`;
+    /// default: the scene's resolution).
+    #[arg(long, value_delimiter = ',')]
+    pub particles: Vec<String>,
+    /// Timed steps of each case.
+    #[arg(long, default_value_t = 20)]
+    pub steps: u64,
+    /// Steps run before timing starts.
+    #[arg(long, default_value_t = 3)]
+    pub warmup: u64,
+    /// Thread counts to compare, comma separated (default: all cores).
+    #[arg(long, value_delimiter = ',')]
     pub threads: Vec<usize>,
+    /// Runs of each case; the fastest counts.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: u32,
+    /// Also run each case without the profiling layer and report what it costs.
+    #[arg(long)]
+    pub overhead: bool,
+    /// Write bench.json, bench.md and bench.svg here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Write the results as JSON here as well.
     #[arg(long)]
     pub json: Option<PathBuf>,

@@ -2,8 +2,10 @@
 
 mod bench;
 mod cli;
+mod diff;
 mod memory;
 mod plan;
+mod profile;
 mod run;
 mod summary;
 mod validate;
@@ -20,6 +22,7 @@ fn main() -> ExitCode {
         cli::Command::Plan(args) => plan::plan(&args),
         cli::Command::Bench(args) => bench::bench(&args),
         cli::Command::Validate(args) => validate::validate(&args),
+        cli::Command::ProfileDiff(args) => diff::profile_diff(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -49,14 +49,23 @@ pub fn assemble(
     Ok(pipeline)
 }
 
-/// Installs the profiling layer as the global subscriber (once per process).
+/// Installs the profiling layer as the global subscriber (once per process: a later
+/// call returns the installed layer's profile).
 pub fn install_profiler() -> Profile {
     let (layer, profile) = ProfileLayer::new();
     let subscriber = tracing_subscriber::registry().with(layer);
     // A second call in one process keeps the first subscriber; so does its profile.
-    let _ = tracing::subscriber::set_global_default(subscriber);
-    profile
+    match tracing::subscriber::set_global_default(subscriber) {
+        Ok(()) => {
+            let _ = PROFILE.set(profile.clone());
+            profile
+        }
+        Err(_) => PROFILE.get().cloned().unwrap_or(profile),
+    }
 }
+
+/// The profile of the installed layer, for later runs in the same process.
+static PROFILE: std::sync::OnceLock<Profile> = std::sync::OnceLock::new();
 
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -87,12 +96,32 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
         }
         scene.run.end_time = t;
     }
+    if args.steps == Some(0) {
+        return Err(CliError::Usage(
+            "--steps is 0: expected at least one step to time".to_owned(),
+        ));
+    }
     if let Some(out) = &args.out {
         scene.run.output = Some(out.clone());
     }
+    if let Some(dir) = &args.profile {
+        prepare_output(dir)?;
+    }
     let out_dir = scene.output_dir();
     let output = (!args.no_output).then_some(out_dir.as_path());
-    let done = simulate(&scene, setup, &args.scene, output, true, args.json)?;
+    let options = Options {
+        output,
+        snapshots: true,
+        quiet: args.json,
+        steps: args.steps,
+        warmup: args.warmup,
+        profiler: !args.no_profiler || args.profile.is_some(),
+        trace_steps: args.profile.as_ref().map(|_| args.trace_steps),
+    };
+    let done = simulate(&scene, setup, &args.scene, &options)?;
+    if let Some(dir) = &args.profile {
+        crate::profile::write(dir, &done, &args.scene.scene)?;
+    }
     if args.json {
         println!(
             "{}",
@@ -107,33 +136,75 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
                 done.snapshots
             );
         }
+        if let Some(dir) = &args.profile {
+            println!("profile: {}", dir.display());
+        }
     }
     Ok(())
 }
 
-/// A run that reached its end time.
+/// How `simulate` runs a scene.
+pub struct Options<'a> {
+    /// Gauges and the run log go here (nothing is written without it).
+    pub output: Option<&'a Path>,
+    /// VTK snapshots too, every output interval.
+    pub snapshots: bool,
+    /// No progress display.
+    pub quiet: bool,
+    /// Stop after this many timed steps instead of at the end time.
+    pub steps: Option<u64>,
+    /// Steps run before the clock, the pair count and the profile start.
+    pub warmup: u64,
+    /// Whether the profiling layer is installed.
+    pub profiler: bool,
+    /// Keep a Chrome trace of this many steps.
+    pub trace_steps: Option<u64>,
+}
+
+impl Options<'_> {
+    /// To the end time, with gauges and the run log in `output`, no snapshots.
+    pub fn records(output: Option<&Path>) -> Options<'_> {
+        Options {
+            output,
+            snapshots: false,
+            quiet: false,
+            steps: None,
+            warmup: 0,
+            profiler: true,
+            trace_steps: None,
+        }
+    }
+}
+
+/// A run that reached its end (time, or step count).
 pub struct Finished {
     pub sim: Simulation,
     pub summary: Summary,
     pub snapshots: usize,
+    pub profile: Profile,
+    pub warmup_steps: u64,
 }
 
-/// Runs a built scene to its end time: gauges and the run log go to `output` (nothing
-/// is written without one), VTK snapshots too if `snapshots`; `quiet` drops the
-/// progress display.
+/// Runs a built scene as `options` say.
 pub fn simulate(
     scene: &Scene,
     setup: Setup,
     args: &SceneArgs,
-    output: Option<&Path>,
-    snapshots_on: bool,
-    quiet: bool,
+    options: &Options,
 ) -> Result<Finished, CliError> {
+    let output = options.output;
     if let Some(dir) = output {
         prepare_output(dir)?;
     }
-    let profile = install_profiler();
+    let profile = if options.profiler {
+        install_profiler()
+    } else {
+        Profile::default()
+    };
     profile.reset();
+    if let Some(steps) = options.trace_steps {
+        profile.record_trace(steps);
+    }
 
     let scene_path = &args.scene;
     let pipeline = assemble(&setup, scene, args)?;
@@ -160,8 +231,9 @@ pub fn simulate(
         let Some(dir) = output else {
             return Ok(());
         };
+        let _span = tracing::info_span!("write", category = "output").entered();
         sim.sync();
-        let name = if snapshots_on {
+        let name = if options.snapshots {
             let name = format!("snap_{snapshots:05}.vtk");
             let path = dir.join(&name);
             write_snapshot(&path, &sim.state.particles, sim.state.time)
@@ -190,14 +262,32 @@ pub fn simulate(
     snapshot(&mut sim, &mut log)?;
     let mut next_output = interval;
 
-    let progress = Progress::new(end, quiet);
-    let start = Instant::now();
-    while sim.state.time < end {
+    let progress = Progress::new(end, options.quiet);
+    let mut start = Instant::now();
+    let mut from = Counted::default();
+    let last_step = options.steps.map(|n| n + options.warmup);
+    loop {
+        let more = match last_step {
+            Some(n) => sim.state.step < n,
+            None => sim.state.time < end,
+        };
+        if !more {
+            break;
+        }
         if let Err(e) = sim.step() {
             progress.finish();
             log.push(format!("error: {e}"));
             log.flush()?;
             return Err(e.into());
+        }
+        if options.warmup > 0 && sim.state.step == options.warmup {
+            sim.sync();
+            profile.reset();
+            from = Counted {
+                steps: sim.state.step,
+                pairs: sim.state.stats.pairs,
+            };
+            start = Instant::now();
         }
         if sim.state.time >= next_output {
             snapshot(&mut sim, &mut log)?;
@@ -208,14 +298,23 @@ pub fn simulate(
     sim.sync();
     let wall = start.elapsed();
     progress.finish();
-    let summary = Summary::new(scene, &sim, fluid, boundary, wall, &profile);
+    let summary = Summary::new(scene, &sim, fluid, boundary, wall, &profile, from);
     log.push(summary.to_text());
     log.flush()?;
     Ok(Finished {
         sim,
         summary,
         snapshots,
+        profile,
+        warmup_steps: from.steps,
     })
+}
+
+/// The step and pair counts at which timing began (after a warm-up).
+#[derive(Clone, Copy, Default)]
+pub struct Counted {
+    pub steps: u64,
+    pub pairs: u64,
 }
 
 /// The run log, rewritten whole (atomically) at every snapshot.

@@ -8,6 +8,7 @@ use sluice_engine::scene::Scene;
 use sluice_profiling::{Profile, shares};
 
 use crate::memory::peak_rss;
+use crate::run::Counted;
 
 #[derive(Serialize)]
 pub struct Share {
@@ -25,7 +26,9 @@ pub struct Summary {
     pub fluid: usize,
     pub boundary: usize,
     pub threads: usize,
+    /// Timed steps, after `warmup_steps`.
     pub steps: u64,
+    pub warmup_steps: u64,
     pub simulated_s: f64,
     pub wall_s: f64,
     pub steps_per_s: f64,
@@ -58,8 +61,11 @@ impl Summary {
         boundary: usize,
         wall: Duration,
         profile: &Profile,
+        from: Counted,
     ) -> Summary {
         let s = &sim.state;
+        let steps = s.step - from.steps;
+        let pairs = s.stats.pairs - from.pairs;
         let wall_s = wall.as_secs_f64();
         let mut by_reason = BTreeMap::new();
         for e in &s.exclusions {
@@ -84,12 +90,13 @@ impl Summary {
             fluid,
             boundary,
             threads: rayon::current_num_threads(),
-            steps: s.step,
+            steps,
+            warmup_steps: from.steps,
             simulated_s: s.time,
             wall_s,
-            steps_per_s: s.step as f64 / wall_s,
-            pairs_per_step: s.stats.pairs as f64 / s.step.max(1) as f64,
-            pips: s.stats.pairs as f64 / wall_s,
+            steps_per_s: steps as f64 / wall_s,
+            pairs_per_step: pairs as f64 / steps.max(1) as f64,
+            pips: pairs as f64 / wall_s,
             dt_min: s.stats.dt_min,
             dt_max: s.stats.dt_max,
             clamped_steps: s.stats.clamped_steps,
@@ -130,8 +137,16 @@ impl Summary {
         );
         let _ = writeln!(
             t,
-            "  steps       {} over {:.4} s simulated in {:.2} s wall ({} threads)",
-            self.steps, self.simulated_s, self.wall_s, self.threads
+            "  steps       {} over {:.4} s simulated in {:.2} s wall ({} threads){}",
+            self.steps,
+            self.simulated_s,
+            self.wall_s,
+            self.threads,
+            if self.warmup_steps > 0 {
+                format!(", after {} warm-up steps", self.warmup_steps)
+            } else {
+                String::new()
+            }
         );
         let _ = writeln!(
             t,

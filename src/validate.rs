@@ -12,7 +12,7 @@ use sluice_engine::state::GaugeLog;
 
 use crate::CliError;
 use crate::cli::ValidateArgs;
-use crate::run::simulate;
+use crate::run::{Options, simulate};
 use crate::validation::{
     DryLevel, Experiment, amplitude_factor, arrival_time, first_peak, interpolate, phase_factor,
     plot_scatter, plot_series, window,
@@ -147,7 +147,7 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
                 r
             }
             None => {
-                let done = simulate(&scene, setup, &scene_args, Some(&dir), false, false)?;
+                let done = simulate(&scene, setup, &scene_args, &Options::records(Some(&dir)))?;
                 let s = &done.summary;
                 let record = RunRecord {
                     scene: key,

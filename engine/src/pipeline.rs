@@ -192,6 +192,10 @@ impl Pipeline {
         self.stages.iter().any(|s| s.backend == Backend::Gpu)
     }
 
+    pub fn gpu(&self) -> Option<&GpuColumns> {
+        self.gpu.as_ref()
+    }
+
     pub fn set_gpu(&mut self, gpu: GpuColumns) {
         self.gpu = Some(gpu);
     }

@@ -10,7 +10,9 @@ pub struct Simulation {
 }
 
 impl Simulation {
+    /// One step inside the `step` span, whose time the profiler takes as the step's.
     pub fn step(&mut self) -> Result<(), StepError> {
+        let _span = tracing::info_span!("step", step = self.state.step).entered();
         self.pipeline.run(&mut self.state)?;
         self.state.advance();
         Ok(())

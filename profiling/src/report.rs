@@ -1,0 +1,312 @@
+use std::fmt::Write;
+
+use serde::{Deserialize, Serialize};
+
+use crate::profile::Profile;
+use crate::stats::Stats;
+
+/// The category of the output written between steps: its rows lie outside the steps.
+pub const OUTPUT: &str = "output";
+
+/// Categories in the order reports list them; any other follows in first-seen order.
+const ORDER: &[&str] = &["NL", "PI", "SU", "transfer", OUTPUT];
+
+/// What the run was: filled by the caller, which knows the scene.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneFigures {
+    pub name: String,
+    pub file: String,
+    pub dimension: u32,
+    pub dp: f64,
+    pub h: f64,
+    pub fluid: u64,
+    pub boundary: u64,
+    pub particles: u64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Adapter {
+    pub name: String,
+    pub backend: String,
+    pub device_type: String,
+    pub driver: String,
+    /// Whether GPU systems were timed by timestamp queries.
+    pub timestamps: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Machine {
+    pub os: String,
+    pub arch: String,
+    pub cpu: String,
+    pub cores: usize,
+    /// Worker threads of the run.
+    pub threads: usize,
+    pub adapter: Option<Adapter>,
+}
+
+impl Machine {
+    /// This machine, as the OS describes it.
+    pub fn this(threads: usize, adapter: Option<Adapter>) -> Machine {
+        Machine {
+            os: std::env::consts::OS.to_owned(),
+            arch: std::env::consts::ARCH.to_owned(),
+            cpu: cpu_model().unwrap_or_else(|| "unknown".to_owned()),
+            cores: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            threads,
+            adapter,
+        }
+    }
+}
+
+fn cpu_model() -> Option<String> {
+    let text = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    text.lines()
+        .find(|l| l.starts_with("model name"))
+        .and_then(|l| l.split_once(':'))
+        .map(|(_, v)| v.trim().to_owned())
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunFigures {
+    /// Timed steps (after any warm-up).
+    pub steps: u64,
+    pub warmup_steps: u64,
+    pub simulated_s: f64,
+    pub wall_s: f64,
+    pub steps_per_s: f64,
+    pub pairs_per_step: f64,
+    /// Particle interactions per second (DualSPHysics' count).
+    pub pips: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CategoryRow {
+    pub name: String,
+    /// Host time per step.
+    pub host: Stats,
+    /// Percent of the timed wall (steps plus the output between them).
+    pub share_pct: f64,
+    /// GPU time per step of the category's GPU systems, where timestamps exist.
+    pub gpu: Option<Stats>,
+    /// Percent of all GPU time.
+    pub gpu_share_pct: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SystemRow {
+    pub name: String,
+    pub category: String,
+    /// `cpu` or `gpu` for a system; `host` for transfers and output.
+    pub backend: String,
+    /// Times it ran.
+    pub runs: u64,
+    pub host: Stats,
+    pub share_pct: f64,
+    pub gpu: Option<Stats>,
+    pub gpu_share_pct: Option<f64>,
+}
+
+/// A profiled run, as `profile.json` holds it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub sluice_version: String,
+    pub scene: SceneFigures,
+    pub machine: Machine,
+    pub run: RunFigures,
+    /// Wall time of each whole step.
+    pub step: Stats,
+    pub categories: Vec<CategoryRow>,
+    pub systems: Vec<SystemRow>,
+}
+
+fn rank(category: &str) -> usize {
+    ORDER
+        .iter()
+        .position(|c| *c == category)
+        .unwrap_or(ORDER.len())
+}
+
+impl Report {
+    /// The report of `profile`; `backend_of` gives a system's backend by name (`None`
+    /// for a span that is not a system).
+    pub fn new(
+        profile: &Profile,
+        scene: SceneFigures,
+        machine: Machine,
+        run: RunFigures,
+        backend_of: impl Fn(&str) -> Option<String>,
+    ) -> Report {
+        let inner = profile.lock();
+        let step = Stats::of(&inner.steps);
+        let output: f64 = inner
+            .rows
+            .iter()
+            .filter(|r| r.category == OUTPUT)
+            .map(|r| r.total.as_secs_f64())
+            .sum();
+        let wall = step.total_s + output;
+        let gpu_all: f64 = inner
+            .rows
+            .iter()
+            .filter_map(|r| r.gpu)
+            .map(|g| g.as_secs_f64())
+            .sum();
+        let pct = |s: f64, of: f64| if of > 0.0 { 100.0 * s / of } else { 0.0 };
+        let systems = inner
+            .rows
+            .iter()
+            .map(|r| {
+                let gpu = r.gpu_stats();
+                SystemRow {
+                    name: r.name.to_owned(),
+                    category: r.category.clone(),
+                    backend: backend_of(r.name).unwrap_or_else(|| "host".to_owned()),
+                    runs: r.count,
+                    host: r.stats(),
+                    share_pct: pct(r.total.as_secs_f64(), wall),
+                    gpu_share_pct: gpu.as_ref().map(|g| pct(g.total_s, gpu_all)),
+                    gpu,
+                }
+            })
+            .collect();
+        let mut categories: Vec<CategoryRow> = inner
+            .categories
+            .iter()
+            .map(|c| {
+                let host = Stats::of(&c.host);
+                let gpu = (!c.gpu.is_empty()).then(|| Stats::of(&c.gpu));
+                CategoryRow {
+                    name: c.name.clone(),
+                    share_pct: pct(host.total_s, wall),
+                    gpu_share_pct: gpu.as_ref().map(|g| pct(g.total_s, gpu_all)),
+                    host,
+                    gpu,
+                }
+            })
+            .collect();
+        categories.sort_by_key(|c| rank(&c.name));
+        Report {
+            sluice_version: env!("CARGO_PKG_VERSION").to_owned(),
+            scene,
+            machine,
+            run,
+            step,
+            categories,
+            systems,
+        }
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a report serialises")
+    }
+
+    pub fn from_json(text: &str) -> Result<Report, serde_json::Error> {
+        serde_json::from_str(text)
+    }
+
+    pub fn system(&self, name: &str) -> Option<&SystemRow> {
+        self.systems.iter().find(|s| s.name == name)
+    }
+
+    /// The same figures as tables, for a person.
+    pub fn to_markdown(&self) -> String {
+        let mut t = String::new();
+        let s = &self.scene;
+        let r = &self.run;
+        let m = &self.machine;
+        let _ = writeln!(t, "# Profile: {} ({}D)\n", s.name, s.dimension);
+        let _ = writeln!(
+            t,
+            "- scene: `{}`, dp = {} m, h = {:.6} m",
+            s.file, s.dp, s.h
+        );
+        let _ = writeln!(
+            t,
+            "- particles: {} fluid + {} boundary = {}",
+            s.fluid, s.boundary, s.particles
+        );
+        let _ = writeln!(
+            t,
+            "- machine: {} ({} cores, {} threads), {} {}",
+            m.cpu, m.cores, m.threads, m.os, m.arch
+        );
+        if let Some(a) = &m.adapter {
+            let _ = writeln!(
+                t,
+                "- GPU: {} ({}, {}, driver {}), timestamps {}",
+                a.name,
+                a.backend,
+                a.device_type,
+                a.driver,
+                if a.timestamps { "on" } else { "off" }
+            );
+        }
+        let _ = writeln!(
+            t,
+            "- run: {} steps after {} warm-up, {:.4} s simulated in {:.2} s wall: {:.2} steps/s, {:.3e} PIPS ({:.0} pairs/step)",
+            r.steps,
+            r.warmup_steps,
+            r.simulated_s,
+            r.wall_s,
+            r.steps_per_s,
+            r.pips,
+            r.pairs_per_step
+        );
+        let ms = |x: f64| x * 1e3;
+        let _ = writeln!(
+            t,
+            "- step: mean {:.3} ms, median {:.3} ms, p95 {:.3} ms, max {:.3} ms\n",
+            ms(self.step.mean_s),
+            ms(self.step.median_s),
+            ms(self.step.p95_s),
+            ms(self.step.max_s)
+        );
+        let gpu_col = |g: &Option<Stats>, share: Option<f64>| match (g, share) {
+            (Some(g), Some(p)) => format!("{:.3} | {:.1}%", ms(g.mean_s), p),
+            _ => "- | -".to_owned(),
+        };
+        let _ = writeln!(t, "## By category\n");
+        let _ = writeln!(
+            t,
+            "| category | total s | share | mean ms/step | median ms | p95 ms | GPU mean ms | GPU share |"
+        );
+        let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
+        for c in &self.categories {
+            let _ = writeln!(
+                t,
+                "| {} | {:.3} | {:.1}% | {:.3} | {:.3} | {:.3} | {} |",
+                c.name,
+                c.host.total_s,
+                c.share_pct,
+                ms(c.host.mean_s),
+                ms(c.host.median_s),
+                ms(c.host.p95_s),
+                gpu_col(&c.gpu, c.gpu_share_pct)
+            );
+        }
+        let _ = writeln!(t, "\n## By system\n");
+        let _ = writeln!(
+            t,
+            "| system | category | backend | runs | total s | share | mean ms | median ms | p95 ms | GPU mean ms | GPU share |"
+        );
+        let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|");
+        for x in &self.systems {
+            let _ = writeln!(
+                t,
+                "| {} | {} | {} | {} | {:.3} | {:.1}% | {:.3} | {:.3} | {:.3} | {} |",
+                x.name,
+                x.category,
+                x.backend,
+                x.runs,
+                x.host.total_s,
+                x.share_pct,
+                ms(x.host.mean_s),
+                ms(x.host.median_s),
+                ms(x.host.p95_s),
+                gpu_col(&x.gpu, x.gpu_share_pct)
+            );
+        }
+        t
+    }
+}

@@ -1,0 +1,86 @@
+//! `sluice run --profile DIR`: the run's profile as JSON, tables, charts and a trace.
+
+use std::path::Path;
+
+use sluice_engine::output::write_atomic;
+use sluice_profiling::{Adapter, Machine, Report, RunFigures, SceneFigures};
+
+use crate::CliError;
+use crate::run::Finished;
+
+/// The report of a finished run.
+pub fn report(done: &Finished, scene_file: &Path) -> Report {
+    let s = &done.summary;
+    let params = &done.sim.state.params;
+    let pipeline = &done.sim.pipeline;
+    let adapter = pipeline.gpu().map(|g| Adapter {
+        name: g.ctx.info.name.clone(),
+        backend: format!("{:?}", g.ctx.info.backend),
+        device_type: format!("{:?}", g.ctx.info.device_type),
+        driver: format!("{} {}", g.ctx.info.driver, g.ctx.info.driver_info)
+            .trim()
+            .to_owned(),
+        timestamps: g.ctx.timer.is_some(),
+    });
+    let backend_of = |name: &str| {
+        pipeline
+            .stages()
+            .iter()
+            .find(|st| st.system.info().name == name)
+            .map(|st| st.backend.to_string())
+    };
+    Report::new(
+        &done.profile,
+        SceneFigures {
+            name: s.scene.clone(),
+            file: scene_file.display().to_string(),
+            dimension: s.dimension,
+            dp: f64::from(params.dp),
+            h: f64::from(params.h),
+            fluid: s.fluid as u64,
+            boundary: s.boundary as u64,
+            particles: (s.fluid + s.boundary) as u64,
+        },
+        Machine::this(s.threads, adapter),
+        RunFigures {
+            steps: s.steps,
+            warmup_steps: done.warmup_steps,
+            simulated_s: s.simulated_s,
+            wall_s: s.wall_s,
+            steps_per_s: s.steps_per_s,
+            pairs_per_step: s.pairs_per_step,
+            pips: s.pips,
+        },
+        backend_of,
+    )
+}
+
+/// Writes profile.json, profile.md, breakdown.svg, systems.svg and trace.json into
+/// `dir`, each whole or not at all.
+pub fn write(dir: &Path, done: &Finished, scene_file: &Path) -> Result<(), CliError> {
+    let report = report(done, scene_file);
+    let chart = |what: &str, svg: Result<String, String>| {
+        svg.map_err(|e| CliError::Other(format!("cannot draw the {what} chart: {e}")))
+    };
+    let mut files = vec![
+        ("profile.json", report.to_json()),
+        ("profile.md", report.to_markdown()),
+        (
+            "breakdown.svg",
+            chart("breakdown", sluice_profiling::breakdown_svg(&report))?,
+        ),
+        (
+            "systems.svg",
+            chart("systems", sluice_profiling::systems_svg(&report))?,
+        ),
+    ];
+    if let Some(trace) = done.profile.chrome_trace() {
+        files.push(("trace.json", trace));
+    }
+    for (name, text) in files {
+        let path = dir.join(name);
+        write_atomic(&path, |w| w.write_all(text.as_bytes()))
+            .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+    }
+    Ok(())
+}
