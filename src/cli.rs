@@ -130,6 +130,10 @@ pub struct RunArgs {
     /// Steps run before timing starts (their time, pairs and profile are dropped).
     #[arg(long, default_value_t = 0)]
     pub warmup: u64,
+    /// Continue the earlier run whose output folder this is, from its last complete
+    /// snapshot (its checkpoint.bin), writing on into that folder (or --out).
+    #[arg(long)]
+    pub restart: Option<PathBuf>,
     /// Install no profiling layer (to measure what the layer costs).
     #[arg(long, hide = true)]
     pub no_profiler: bool,

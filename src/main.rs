@@ -6,6 +6,7 @@ mod diff;
 mod memory;
 mod plan;
 mod profile;
+mod restart;
 mod run;
 mod summary;
 mod validate;

@@ -4,7 +4,7 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressStyle};
 use sluice_engine::gpu::{GpuColumns, GpuContext};
-use sluice_engine::output::{write_atomic, write_snapshot};
+use sluice_engine::output::{Checkpoint, write_atomic, write_snapshot};
 use sluice_engine::scene::{self, Resolution, Scene, Setup};
 use sluice_engine::{SceneError, Simulation};
 use sluice_profiling::{Profile, ProfileLayer};
@@ -101,6 +101,19 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
             "--steps is 0: expected at least one step to time".to_owned(),
         ));
     }
+    let resume = match &args.restart {
+        Some(dir) => {
+            if args.no_output {
+                return Err(CliError::Usage(
+                    "--restart with --no-output: a restart writes on into the run's folder"
+                        .to_owned(),
+                ));
+            }
+            scene.run.output = Some(dir.clone());
+            Some(crate::restart::load(dir, &scene, &args.scene.scene)?)
+        }
+        None => None,
+    };
     if let Some(out) = &args.out {
         scene.run.output = Some(out.clone());
     }
@@ -117,8 +130,9 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
         warmup: args.warmup,
         profiler: !args.no_profiler || args.profile.is_some(),
         trace_steps: args.profile.as_ref().map(|_| args.trace_steps),
+        resume,
     };
-    let done = simulate(&scene, setup, &args.scene, &options)?;
+    let done = simulate(&scene, setup, &args.scene, options)?;
     if let Some(dir) = &args.profile {
         crate::profile::write(dir, &done, &args.scene.scene)?;
     }
@@ -159,6 +173,8 @@ pub struct Options<'a> {
     pub profiler: bool,
     /// Keep a Chrome trace of this many steps.
     pub trace_steps: Option<u64>,
+    /// Go on from this checkpoint of an earlier run of the same scene.
+    pub resume: Option<Checkpoint>,
 }
 
 impl Options<'_> {
@@ -172,6 +188,7 @@ impl Options<'_> {
             warmup: 0,
             profiler: true,
             trace_steps: None,
+            resume: None,
         }
     }
 }
@@ -190,7 +207,7 @@ pub fn simulate(
     scene: &Scene,
     setup: Setup,
     args: &SceneArgs,
-    options: &Options,
+    mut options: Options,
 ) -> Result<Finished, CliError> {
     let output = options.output;
     if let Some(dir) = output {
@@ -214,6 +231,18 @@ pub fn simulate(
         pipeline,
     };
     let mut log = RunLog::new(output);
+    let fingerprint = crate::restart::fingerprint(scene);
+    let resume = options.resume.take();
+    let resumed = resume.is_some();
+    let mut snapshots = 0usize;
+    if let Some(checkpoint) = resume {
+        snapshots = crate::restart::resume(&mut sim, checkpoint, scene_path)?;
+        log.reopen();
+        log.push(format!(
+            "restart from the checkpoint at step {}, t = {:.6} s",
+            sim.state.step, sim.state.time
+        ));
+    }
     log.push(format!(
         "scene {} ({}D) from {}: {fluid} fluid + {boundary} boundary particles, dp = {}, h = {}, c0 = {}",
         scene.name,
@@ -226,46 +255,56 @@ pub fn simulate(
 
     let end = scene.run.end_time;
     let interval = scene.run.output_interval;
-    let mut snapshots = 0usize;
-    let mut snapshot = |sim: &mut Simulation, log: &mut RunLog| -> Result<(), CliError> {
-        let Some(dir) = output else {
-            return Ok(());
+    let checkpointed = std::cell::Cell::new(u64::MAX);
+    let mut snapshot =
+        |sim: &mut Simulation, log: &mut RunLog, vtk: bool| -> Result<(), CliError> {
+            let Some(dir) = output else {
+                return Ok(());
+            };
+            let _span = tracing::info_span!("write", category = "output").entered();
+            sim.sync();
+            let name = if options.snapshots && vtk {
+                let name = format!("snap_{snapshots:05}.vtk");
+                let path = dir.join(&name);
+                write_snapshot(&path, &sim.state.particles, sim.state.time)
+                    .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+                snapshots += 1;
+                name
+            } else {
+                "no snapshot".to_owned()
+            };
+            if !sim.state.gauges.names.is_empty() {
+                let path = dir.join("gauges.csv");
+                write_atomic(&path, |w| sim.state.gauges.write_csv(w))
+                    .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+            }
+            crate::restart::save(dir, sim, &fingerprint, snapshots)?;
+            checkpointed.set(sim.state.step);
+            let s = &sim.state;
+            log.push(format!(
+                "t = {:.6} s, step {}, dt = {:.3e} s, {name}, {} particles, {} excluded",
+                s.time,
+                s.step,
+                s.dt,
+                s.particles.len(),
+                s.exclusions.len()
+            ));
+            log.flush()
         };
-        let _span = tracing::info_span!("write", category = "output").entered();
-        sim.sync();
-        let name = if options.snapshots {
-            let name = format!("snap_{snapshots:05}.vtk");
-            let path = dir.join(&name);
-            write_snapshot(&path, &sim.state.particles, sim.state.time)
-                .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
-            snapshots += 1;
-            name
-        } else {
-            "no snapshot".to_owned()
-        };
-        let s = &sim.state;
-        if !s.gauges.names.is_empty() {
-            let path = dir.join("gauges.csv");
-            write_atomic(&path, |w| s.gauges.write_csv(w))
-                .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
-        }
-        log.push(format!(
-            "t = {:.6} s, step {}, dt = {:.3e} s, {name}, {} particles, {} excluded",
-            s.time,
-            s.step,
-            s.dt,
-            s.particles.len(),
-            s.exclusions.len()
-        ));
-        log.flush()
-    };
-    snapshot(&mut sim, &mut log)?;
-    let mut next_output = interval;
+    if !resumed {
+        snapshot(&mut sim, &mut log, true)?;
+    }
+    let mut next_output = ((sim.state.time / interval).floor() + 1.0) * interval;
 
-    let progress = Progress::new(end, options.quiet);
+    let progress = Progress::new(&sim, end, options.quiet);
     let mut start = Instant::now();
-    let mut from = Counted::default();
-    let last_step = options.steps.map(|n| n + options.warmup);
+    let first = sim.state.step;
+    let mut from = Counted {
+        steps: first,
+        pairs: sim.state.stats.pairs,
+        first,
+    };
+    let last_step = options.steps.map(|n| first + n + options.warmup);
     loop {
         let more = match last_step {
             Some(n) => sim.state.step < n,
@@ -280,17 +319,18 @@ pub fn simulate(
             log.flush()?;
             return Err(e.into());
         }
-        if options.warmup > 0 && sim.state.step == options.warmup {
+        if options.warmup > 0 && sim.state.step == first + options.warmup {
             sim.sync();
             profile.reset();
             from = Counted {
                 steps: sim.state.step,
                 pairs: sim.state.stats.pairs,
+                first,
             };
             start = Instant::now();
         }
         if sim.state.time >= next_output {
-            snapshot(&mut sim, &mut log)?;
+            snapshot(&mut sim, &mut log, true)?;
             next_output = ((sim.state.time / interval).floor() + 1.0) * interval;
         }
         progress.update(&sim, start.elapsed());
@@ -298,6 +338,10 @@ pub fn simulate(
     sim.sync();
     let wall = start.elapsed();
     progress.finish();
+    // The end state too, so a later restart can take the run further.
+    if checkpointed.get() != sim.state.step {
+        snapshot(&mut sim, &mut log, false)?;
+    }
     let summary = Summary::new(scene, &sim, fluid, boundary, wall, &profile, from);
     log.push(summary.to_text());
     log.flush()?;
@@ -306,15 +350,18 @@ pub fn simulate(
         summary,
         snapshots,
         profile,
-        warmup_steps: from.steps,
+        warmup_steps: from.steps - first,
     })
 }
 
-/// The step and pair counts at which timing began (after a warm-up).
+/// The step and pair counts at which timing began: after a restart's checkpoint and
+/// any warm-up.
 #[derive(Clone, Copy, Default)]
 pub struct Counted {
     pub steps: u64,
     pub pairs: u64,
+    /// The step this process began at: 0, or a restart's.
+    pub first: u64,
 }
 
 /// The run log, rewritten whole (atomically) at every snapshot.
@@ -328,6 +375,17 @@ impl RunLog {
         RunLog {
             path: dir.map(|d| d.join("run.log")),
             text: String::new(),
+        }
+    }
+
+    /// Goes on from the run log already in the folder (a restart).
+    fn reopen(&mut self) {
+        if let Some(text) = self
+            .path
+            .as_ref()
+            .and_then(|p| std::fs::read_to_string(p).ok())
+        {
+            self.text = text;
         }
     }
 
@@ -350,11 +408,13 @@ struct Progress {
     bar: Option<ProgressBar>,
     end: f64,
     quiet: bool,
+    /// The step the run began (or restarted) at.
+    first_step: u64,
     next_line: std::cell::Cell<f64>,
 }
 
 impl Progress {
-    fn new(end: f64, quiet: bool) -> Progress {
+    fn new(sim: &Simulation, end: f64, quiet: bool) -> Progress {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let bar = ProgressBar::new(1_000_000);
             bar.set_style(
@@ -366,13 +426,16 @@ impl Progress {
             bar,
             end,
             quiet,
-            next_line: std::cell::Cell::new(0.1 * end),
+            first_step: sim.state.step,
+            next_line: std::cell::Cell::new(
+                ((10.0 * sim.state.time / end).floor() + 1.0) * 0.1 * end,
+            ),
         }
     }
 
     fn update(&self, sim: &Simulation, wall: Duration) {
         let s = &sim.state;
-        let rate = s.step as f64 / wall.as_secs_f64().max(1e-9);
+        let rate = (s.step - self.first_step) as f64 / wall.as_secs_f64().max(1e-9);
         let msg = format!(
             "t = {:.4}/{} s, step {}, {:.1} steps/s",
             s.time, self.end, s.step, rate

@@ -29,6 +29,8 @@ pub struct Summary {
     /// Timed steps, after `warmup_steps`.
     pub steps: u64,
     pub warmup_steps: u64,
+    /// The step the run began at: 0, or the step of the checkpoint it restarted from.
+    pub first_step: u64,
     pub simulated_s: f64,
     pub wall_s: f64,
     pub steps_per_s: f64,
@@ -91,7 +93,8 @@ impl Summary {
             boundary,
             threads: rayon::current_num_threads(),
             steps,
-            warmup_steps: from.steps,
+            warmup_steps: from.steps - from.first,
+            first_step: from.first,
             simulated_s: s.time,
             wall_s,
             steps_per_s: steps as f64 / wall_s,
@@ -142,10 +145,11 @@ impl Summary {
             self.simulated_s,
             self.wall_s,
             self.threads,
-            if self.warmup_steps > 0 {
-                format!(", after {} warm-up steps", self.warmup_steps)
-            } else {
-                String::new()
+            match (self.first_step, self.warmup_steps) {
+                (0, 0) => String::new(),
+                (0, w) => format!(", after {w} warm-up steps"),
+                (f, 0) => format!(", restarted at step {f}"),
+                (f, w) => format!(", restarted at step {f}, after {w} warm-up steps"),
             }
         );
         let _ = writeln!(

@@ -147,7 +147,7 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
                 r
             }
             None => {
-                let done = simulate(&scene, setup, &scene_args, &Options::records(Some(&dir)))?;
+                let done = simulate(&scene, setup, &scene_args, Options::records(Some(&dir)))?;
                 let s = &done.summary;
                 let record = RunRecord {
                     scene: key,

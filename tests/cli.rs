@@ -241,12 +241,15 @@ fn run_writes_snapshots_and_a_run_log() {
 
     let mut snapshots = Vec::new();
     let mut log = false;
+    let mut checkpoint = false;
     for entry in std::fs::read_dir(&out).expect("the output folder") {
         let entry = entry.unwrap();
         assert!(entry.file_type().unwrap().is_file(), "{entry:?}");
         let name = entry.file_name().into_string().unwrap();
         if name == "run.log" {
             log = true;
+        } else if name == "checkpoint.bin" {
+            checkpoint = true;
         } else if let Some(n) = name
             .strip_prefix("snap_")
             .and_then(|s| s.strip_suffix(".vtk"))
@@ -263,6 +266,7 @@ fn run_writes_snapshots_and_a_run_log() {
         }
     }
     assert!(log, "no run.log");
+    assert!(checkpoint, "no checkpoint.bin");
     snapshots.sort_unstable();
     // t = 0, 0.005 and 0.01 at least.
     assert!(snapshots.len() >= 3, "{snapshots:?}");

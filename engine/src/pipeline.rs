@@ -135,6 +135,16 @@ pub struct Stage {
 }
 
 impl Stage {
+    /// Simulated time of the next run of a `Schedule::Period` stage: part of a
+    /// checkpoint, since it depends on when the stage last ran.
+    pub fn next_due(&self) -> f64 {
+        self.next_due
+    }
+
+    pub fn set_next_due(&mut self, t: f64) {
+        self.next_due = t;
+    }
+
     /// Whether the stage runs this step (and, if so, when it runs next).
     fn is_due(&mut self, step: u64, time: f64) -> bool {
         match self.system.schedule() {

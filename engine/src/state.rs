@@ -8,7 +8,7 @@ use crate::grid::Grid;
 use crate::params::Params;
 use crate::particles::Particles;
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
 pub enum ExclusionReason {
     /// Left the domain box; the position it was found at.
     OutOfDomain([f32; 3]),
@@ -40,7 +40,7 @@ impl fmt::Display for ExclusionReason {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct Exclusion {
     pub id: u32,
     pub step: u64,
@@ -49,7 +49,7 @@ pub struct Exclusion {
 }
 
 /// Counters gathered over a run, for its summary.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct RunStats {
     /// Interacting pairs over all steps, counted as DualSPHysics does (see `interact`).
     pub pairs: u64,

@@ -2,7 +2,9 @@
 //! place, so an interrupted run leaves whole files or none.
 
 mod atomic;
+mod checkpoint;
 mod vtk;
 
 pub use atomic::write_atomic;
+pub use checkpoint::{Checkpoint, CheckpointError, Context, Header, write_checkpoint};
 pub use vtk::write_snapshot;

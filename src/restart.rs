@@ -1,0 +1,129 @@
+//! `sluice run --restart DIR`: checkpoints written beside the snapshots, and a run
+//! that goes on from the last one.
+
+use std::path::Path;
+
+use sluice_engine::Simulation;
+use sluice_engine::output::{Checkpoint, Context, write_atomic, write_checkpoint};
+use sluice_engine::scene::Scene;
+
+use crate::CliError;
+
+const FILE: &str = "checkpoint.bin";
+
+/// The scene as a restart must find it again: everything but where it stops, where
+/// it writes and which backends run it (a run may go on further, elsewhere, or on
+/// another device).
+pub fn fingerprint(scene: &Scene) -> String {
+    let mut s = scene.clone();
+    s.run.end_time = 0.0;
+    s.run.output = None;
+    s.backend = None;
+    ron::to_string(&s).expect("a scene serialises")
+}
+
+/// Writes `dir/checkpoint.bin` for the state `sim` is in now.
+pub fn save(
+    dir: &Path,
+    sim: &Simulation,
+    fingerprint: &str,
+    snapshots: usize,
+) -> Result<(), CliError> {
+    let context = Context {
+        scene: fingerprint,
+        next_due: sim
+            .pipeline
+            .stages()
+            .iter()
+            .map(|st| (st.system.info().name.to_owned(), st.next_due()))
+            .collect(),
+        snapshots,
+    };
+    let path = dir.join(FILE);
+    write_atomic(&path, |w| write_checkpoint(w, &sim.state, context))
+        .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))
+}
+
+/// Reads the checkpoint of the run in `dir` and checks that it was made from `scene`.
+pub fn load(dir: &Path, scene: &Scene, scene_path: &Path) -> Result<Checkpoint, CliError> {
+    let path = dir.join(FILE);
+    if !path.exists() {
+        return Err(CliError::Usage(format!(
+            "--restart {}: no {FILE} there (a run writes one with each snapshot; was it \
+             run with --no-output, or into another folder?)",
+            dir.display()
+        )));
+    }
+    let checkpoint =
+        Checkpoint::read(&path).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
+    let ours = fingerprint(scene);
+    let theirs = &checkpoint.header.scene;
+    if *theirs != ours {
+        let at = ours
+            .bytes()
+            .zip(theirs.bytes())
+            .position(|(a, b)| a != b)
+            .unwrap_or(ours.len().min(theirs.len()));
+        let around = |s: &str| {
+            let lo = s.floor_char_boundary(at.saturating_sub(40));
+            let hi = s.ceil_char_boundary((at + 40).min(s.len()));
+            s[lo..hi].to_owned()
+        };
+        return Err(CliError::Usage(format!(
+            "--restart {}: the checkpoint was written by another scene than {} (with this \
+             run's overrides); they first differ here:\n  checkpoint: ...{}...\n  this run:   ...{}...",
+            dir.display(),
+            scene_path.display(),
+            around(theirs),
+            around(&ours)
+        )));
+    }
+    Ok(checkpoint)
+}
+
+/// Puts `checkpoint` into a freshly assembled simulation of its scene; returns the
+/// number of snapshots written before it.
+pub fn resume(
+    sim: &mut Simulation,
+    checkpoint: Checkpoint,
+    scene_path: &Path,
+) -> Result<usize, CliError> {
+    let names: Vec<&str> = sim
+        .pipeline
+        .stages()
+        .iter()
+        .map(|st| st.system.info().name)
+        .collect();
+    let saved: Vec<&str> = checkpoint
+        .header
+        .next_due
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .collect();
+    if names != saved {
+        return Err(CliError::Usage(format!(
+            "--restart: the checkpoint's pipeline ({}) is not the one {} assembles now ({})",
+            saved.join(", "),
+            scene_path.display(),
+            names.join(", ")
+        )));
+    }
+    if checkpoint.header.particles > sim.state.particles.len() {
+        return Err(CliError::Usage(format!(
+            "--restart: the checkpoint holds {} particles, more than the scene's {}",
+            checkpoint.header.particles,
+            sim.state.particles.len()
+        )));
+    }
+    for (stage, (_, due)) in sim
+        .pipeline
+        .stages_mut()
+        .iter_mut()
+        .zip(&checkpoint.header.next_due)
+    {
+        stage.set_next_due(*due);
+    }
+    let snapshots = checkpoint.header.snapshots;
+    checkpoint.restore(&mut sim.state);
+    Ok(snapshots)
+}

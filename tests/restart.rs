@@ -1,0 +1,200 @@
+//! `sluice run --restart`: a run killed midway, restarted from its last checkpoint,
+//! ends in the state of the run that was never interrupted: bit for bit on the CPU,
+//! within the parity bound on the GPU.
+
+use std::path::Path;
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+mod scratch;
+
+use scratch::Scratch;
+use sluice_engine::output::Checkpoint;
+
+const BIN: &str = env!("CARGO_BIN_EXE_sluice");
+
+const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dam_break_2d.ron");
+
+fn sluice(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .env("WGPU_BACKEND", "vulkan")
+        .stdin(Stdio::null())
+        .output()
+        .expect("start sluice")
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = sluice(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "sluice {args:?}: {stderr}");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+fn p(path: &Path) -> &str {
+    path.to_str().expect("utf-8 path")
+}
+
+fn snapshot_lines(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("run.log"))
+        .map(|t| t.lines().filter(|l| l.contains("snap_")).count())
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_killed_run_restarts_and_ends_bit_identical() {
+    let dir = Scratch::new("restart", "killed");
+    let whole = dir.path().join("whole");
+    let killed = dir.path().join("killed");
+    let common = ["--dp=0.01", "--end-time=0.6", "--threads=2"];
+    let mut args = vec!["run", SCENE, "--out", p(&whole)];
+    args.extend(common);
+    ok(&args);
+
+    // The same run, killed once a few snapshots are out.
+    let mut child = Command::new(BIN)
+        .args(["run", SCENE, "--out", p(&killed)])
+        .args(common)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start sluice");
+    let start = Instant::now();
+    while snapshot_lines(&killed) < 6 {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no snapshots from the run"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    child.kill().expect("kill the run");
+    child.wait().expect("reap the run");
+    let log = std::fs::read_to_string(killed.join("run.log")).unwrap();
+    assert!(
+        !log.contains("run summary"),
+        "the run ended before it was killed:\n{log}"
+    );
+    let at = Checkpoint::read(&killed.join("checkpoint.bin"))
+        .expect("the last checkpoint is whole")
+        .header
+        .step;
+
+    let mut args = vec!["run", SCENE, "--restart", p(&killed)];
+    args.extend(common);
+    let out = ok(&args);
+    assert!(out.contains(&format!("restarted at step {at}")), "{out}");
+
+    let a = std::fs::read(whole.join("checkpoint.bin")).unwrap();
+    let b = std::fs::read(killed.join("checkpoint.bin")).unwrap();
+    let end = Checkpoint::read(&whole.join("checkpoint.bin"))
+        .unwrap()
+        .header;
+    assert!(
+        end.step > at && end.time >= 0.6,
+        "{} {}",
+        end.step,
+        end.time
+    );
+    assert!(
+        a == b,
+        "the restarted run's end state differs from the whole run's"
+    );
+    // Every snapshot is there, and the last is the same file.
+    let last = format!("snap_{:05}.vtk", end.snapshots - 1);
+    assert_eq!(
+        std::fs::read(whole.join(&last)).unwrap(),
+        std::fs::read(killed.join(&last)).unwrap(),
+        "{last}"
+    );
+    let log = std::fs::read_to_string(killed.join("run.log")).unwrap();
+    assert!(
+        log.contains(&format!("restart from the checkpoint at step {at}")),
+        "{log}"
+    );
+}
+
+/// On the GPU the restarted run ends within the parity bound of the whole one.
+#[test]
+fn a_gpu_run_restarts_within_the_parity_bound() {
+    let dir = Scratch::new("restart", "gpu");
+    let probe = sluice(&["run", SCENE, "--backend=gpu", "--no-output", "--steps=1"]);
+    let stderr = String::from_utf8_lossy(&probe.stderr);
+    if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
+        println!("SKIPPED a_gpu_run_restarts_within_the_parity_bound: {stderr}");
+        return;
+    }
+    let (whole, part) = (dir.path().join("whole"), dir.path().join("part"));
+    let gpu = ["--dp=0.01", "--backend=gpu"];
+    let run = |out: &Path, end: &str, restart: bool| {
+        let mut args = vec!["run", SCENE, end];
+        args.extend(gpu);
+        args.extend([if restart { "--restart" } else { "--out" }, p(out)]);
+        ok(&args);
+    };
+    run(&whole, "--end-time=0.1", false);
+    run(&part, "--end-time=0.05", false);
+    run(&part, "--end-time=0.1", true);
+    let a = Checkpoint::read(&whole.join("checkpoint.bin")).unwrap();
+    let b = Checkpoint::read(&part.join("checkpoint.bin")).unwrap();
+    assert_eq!(a.header.step, b.header.step);
+    assert_eq!(a.id, b.id, "same particles in the same order");
+    let gap = a
+        .pos
+        .iter()
+        .zip(&b.pos)
+        .map(|(x, y)| (*x - *y).length())
+        .fold(0.0f32, f32::max);
+    assert!(gap < 1e-5, "positions differ by {gap} m");
+    let rho = a
+        .rho
+        .iter()
+        .zip(&b.rho)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0f32, f32::max);
+    assert!(rho < 0.01, "densities differ by {rho}");
+}
+
+#[test]
+fn a_restart_refuses_another_scene_a_missing_and_a_broken_checkpoint() {
+    let dir = Scratch::new("restart", "refusals");
+    let run = dir.path().join("run");
+    ok(&[
+        "run",
+        SCENE,
+        "--dp=0.02",
+        "--end-time=0.02",
+        "--out",
+        p(&run),
+    ]);
+
+    let refused = |args: &[&str], words: &[&str]| {
+        let out = sluice(args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+        for w in words {
+            assert!(stderr.contains(w), "{args:?}: expected {w:?} in {stderr}");
+        }
+    };
+    refused(
+        &["run", SCENE, "--dp=0.01", "--restart", p(&run)],
+        &["another scene", "Dp(0.02)", "Dp(0.01)"],
+    );
+    refused(
+        &["run", SCENE, "--restart", p(dir.path())],
+        &["no checkpoint.bin"],
+    );
+    let file = run.join("checkpoint.bin");
+    let bytes = std::fs::read(&file).unwrap();
+    std::fs::write(&file, &bytes[..bytes.len() / 2]).unwrap();
+    refused(
+        &["run", SCENE, "--dp=0.02", "--restart", p(&run)],
+        &["checkpoint.bin"],
+    );
+    dir.write("run/checkpoint.bin", "not a checkpoint at all");
+    refused(
+        &["run", SCENE, "--dp=0.02", "--restart", p(&run)],
+        &["not a Sluice checkpoint"],
+    );
+}
