@@ -23,6 +23,33 @@ pub enum Command {
     Validate(ValidateArgs),
     /// Compare two profiles (`sluice run --profile`): per-system ratios, B over A.
     ProfileDiff(DiffArgs),
+    /// Run the stability suite: every case of a manifest, each against its expected
+    /// outcome (exit status 1 if any differs).
+    Stress(StressArgs),
+}
+
+#[derive(Args)]
+pub struct StressArgs {
+    /// The suite's manifest (RON); scene paths in it are relative to its folder.
+    #[arg(long, default_value = "scenes/stress/suite.ron")]
+    pub manifest: PathBuf,
+    /// Run each case at its full size instead of its CI size.
+    #[arg(long)]
+    pub full: bool,
+    /// Backend of each system, as for `sluice run`; replaces every case scene's own.
+    #[arg(long)]
+    pub backend: Option<String>,
+    /// Write report.md, report.json and each case's energy.csv (and the files of the
+    /// cases that write snapshots) here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run only these cases, comma separated (a check across cases runs only if all of
+    /// its cases do).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 #[derive(Args)]
@@ -59,6 +86,10 @@ pub struct ValidateArgs {
     /// their scene (with its overrides) and backend are the same.
     #[arg(long)]
     pub reuse: bool,
+    /// Go on from the checkpoint of a run that stopped before its end (killed, or out
+    /// of time) instead of starting it again, where its scene is the same.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// The scene and the overrides every command takes.

@@ -8,6 +8,7 @@ mod plan;
 mod profile;
 mod restart;
 mod run;
+mod stress;
 mod summary;
 mod validate;
 mod validation;
@@ -24,6 +25,7 @@ fn main() -> ExitCode {
         cli::Command::Bench(args) => bench::bench(&args),
         cli::Command::Validate(args) => validate::validate(&args),
         cli::Command::ProfileDiff(args) => diff::profile_diff(&args),
+        cli::Command::Stress(args) => stress::stress(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

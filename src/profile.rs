@@ -35,8 +35,8 @@ pub fn report(done: &Finished, scene_file: &Path) -> Report {
             name: s.scene.clone(),
             file: scene_file.display().to_string(),
             dimension: s.dimension,
-            dp: f64::from(params.dp),
-            h: f64::from(params.h),
+            dp: shortest(params.dp),
+            h: shortest(params.h),
             fluid: s.fluid as u64,
             boundary: s.boundary as u64,
             particles: (s.fluid + s.boundary) as u64,
@@ -53,6 +53,11 @@ pub fn report(done: &Finished, scene_file: &Path) -> Report {
         },
         backend_of,
     )
+}
+
+/// The f64 that prints as the f32 does (0.02, not 0.019999999552965164).
+fn shortest(x: f32) -> f64 {
+    x.to_string().parse().unwrap_or(f64::from(x))
 }
 
 /// Writes profile.json, profile.md, breakdown.svg, systems.svg and trace.json into

@@ -28,6 +28,7 @@ pub fn save(
     sim: &Simulation,
     fingerprint: &str,
     snapshots: usize,
+    wall_s: f64,
 ) -> Result<(), CliError> {
     let context = Context {
         scene: fingerprint,
@@ -38,6 +39,7 @@ pub fn save(
             .map(|st| (st.system.info().name.to_owned(), st.next_due()))
             .collect(),
         snapshots,
+        wall_s,
     };
     let path = dir.join(FILE);
     write_atomic(&path, |w| write_checkpoint(w, &sim.state, context))
@@ -58,7 +60,10 @@ pub fn load(dir: &Path, scene: &Scene, scene_path: &Path) -> Result<Checkpoint, 
         Checkpoint::read(&path).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
     let ours = fingerprint(scene);
     let theirs = &checkpoint.header.scene;
-    if *theirs != ours {
+    // As scenes, not text: a field the model gained since (with its default) is no
+    // difference.
+    let same = ron::from_str::<Scene>(theirs).is_ok_and(|s| fingerprint(&s) == ours);
+    if !same {
         let at = ours
             .bytes()
             .zip(theirs.bytes())
@@ -82,12 +87,12 @@ pub fn load(dir: &Path, scene: &Scene, scene_path: &Path) -> Result<Checkpoint, 
 }
 
 /// Puts `checkpoint` into a freshly assembled simulation of its scene; returns the
-/// number of snapshots written before it.
+/// number of snapshots written before it and the wall seconds it had cost.
 pub fn resume(
     sim: &mut Simulation,
     checkpoint: Checkpoint,
     scene_path: &Path,
-) -> Result<usize, CliError> {
+) -> Result<(usize, f64), CliError> {
     let names: Vec<&str> = sim
         .pipeline
         .stages()
@@ -123,7 +128,7 @@ pub fn resume(
     {
         stage.set_next_due(*due);
     }
-    let snapshots = checkpoint.header.snapshots;
+    let done = (checkpoint.header.snapshots, checkpoint.header.wall_s);
     checkpoint.restore(&mut sim.state);
-    Ok(snapshots)
+    Ok(done)
 }

@@ -200,6 +200,8 @@ pub struct Finished {
     pub snapshots: usize,
     pub profile: Profile,
     pub warmup_steps: u64,
+    /// Wall seconds of the whole run, over its restarts, output included.
+    pub total_wall_s: f64,
 }
 
 /// Runs a built scene as `options` say.
@@ -235,8 +237,9 @@ pub fn simulate(
     let resume = options.resume.take();
     let resumed = resume.is_some();
     let mut snapshots = 0usize;
+    let mut wall_before = 0.0;
     if let Some(checkpoint) = resume {
-        snapshots = crate::restart::resume(&mut sim, checkpoint, scene_path)?;
+        (snapshots, wall_before) = crate::restart::resume(&mut sim, checkpoint, scene_path)?;
         log.reopen();
         log.push(format!(
             "restart from the checkpoint at step {}, t = {:.6} s",
@@ -256,6 +259,7 @@ pub fn simulate(
     let end = scene.run.end_time;
     let interval = scene.run.output_interval;
     let checkpointed = std::cell::Cell::new(u64::MAX);
+    let began = Instant::now();
     let mut snapshot =
         |sim: &mut Simulation, log: &mut RunLog, vtk: bool| -> Result<(), CliError> {
             let Some(dir) = output else {
@@ -278,7 +282,8 @@ pub fn simulate(
                 write_atomic(&path, |w| sim.state.gauges.write_csv(w))
                     .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
             }
-            crate::restart::save(dir, sim, &fingerprint, snapshots)?;
+            let wall_s = wall_before + began.elapsed().as_secs_f64();
+            crate::restart::save(dir, sim, &fingerprint, snapshots, wall_s)?;
             checkpointed.set(sim.state.step);
             let s = &sim.state;
             log.push(format!(
@@ -351,6 +356,7 @@ pub fn simulate(
         snapshots,
         profile,
         warmup_steps: from.steps - first,
+        total_wall_s: wall_before + began.elapsed().as_secs_f64(),
     })
 }
 

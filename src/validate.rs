@@ -7,7 +7,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 use sluice_engine::output::write_atomic;
-use sluice_engine::scene::{self, Resolution};
+use sluice_engine::scene::{self, Resolution, Scene};
 use sluice_engine::state::GaugeLog;
 
 use crate::CliError;
@@ -137,7 +137,12 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
         let backend = crate::cli::backend_spec(args.backend.as_deref(), &scene);
         let record_path = dir.join("record.json");
         let reused = if args.reuse {
-            read_record(&record_path).filter(|r| r.scene == key && r.backend == backend)
+            // Compared as scenes, not text, so a field added to the model since (with
+            // its default) does not make an old record a stranger.
+            read_record(&record_path).filter(|r| {
+                ron::from_str::<Scene>(&r.scene).is_ok_and(|old| old == scene)
+                    && r.backend == backend
+            })
         } else {
             None
         };
@@ -147,17 +152,33 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
                 r
             }
             None => {
-                let done = simulate(&scene, setup, &scene_args, Options::records(Some(&dir)))?;
+                let mut options = Options::records(Some(&dir));
+                if args.resume && dir.join("checkpoint.bin").exists() {
+                    match crate::restart::load(&dir, &scene, &args.scene) {
+                        Ok(checkpoint) => {
+                            eprintln!(
+                                "validate: going on from the checkpoint at t = {:.4} s in {}",
+                                checkpoint.header.time,
+                                dir.display()
+                            );
+                            options.resume = Some(checkpoint);
+                        }
+                        Err(e) => eprintln!("validate: starting afresh: {e}"),
+                    }
+                }
+                let done = simulate(&scene, setup, &scene_args, options)?;
                 let s = &done.summary;
+                // Over the whole run, its restarts included.
+                let steps = done.sim.state.step;
                 let record = RunRecord {
                     scene: key,
                     backend,
                     dp: s.dp,
                     fluid: s.fluid,
                     particles: s.fluid + s.boundary,
-                    steps: s.steps,
-                    wall_s: s.wall_s,
-                    steps_per_s: s.steps_per_s,
+                    steps,
+                    wall_s: done.total_wall_s,
+                    steps_per_s: steps as f64 / done.total_wall_s,
                     gauges: done.sim.state.gauges.clone(),
                 };
                 let json =

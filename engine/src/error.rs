@@ -76,6 +76,20 @@ pub enum StepError {
         last_id: u32,
         last_reason: String,
     },
+    #[error(
+        "step {step}, t = {time:.6} s: the scheme's time step {dt:e} s is below run.dt_min = \
+         {dt_min:e} s; {clamped} steps have been clamped, more than the scene's limit of \
+         {limit} (run.max_clamped_steps)"
+    )]
+    TooManyClamped {
+        step: u64,
+        time: f64,
+        /// The step the scheme asked for, before the clamp raised it to `dt_min`.
+        dt: f32,
+        dt_min: f32,
+        clamped: u64,
+        limit: u64,
+    },
     #[error("step {step}, t = {time:.6} s: {kind} particle {id} has {field} = {value}")]
     NonFinite {
         step: u64,

@@ -52,11 +52,11 @@ impl InjectedField {
     }
 }
 
-/// Where an injection stands, shared between its stage and the runner.
+/// Where an injection stands, shared between its stage and the runner: 0 (the
+/// default) while pending, then `DONE` or `NOT_LIVE`.
 #[derive(Clone, Default)]
 pub struct Status(Arc<AtomicU8>);
 
-const PENDING: u8 = 0;
 const DONE: u8 = 1;
 const NOT_LIVE: u8 = 2;
 

@@ -123,6 +123,10 @@ pub struct Bound {
     pub min: Option<f64>,
     #[serde(default)]
     pub max: Option<f64>,
+    /// Only the samples (or steps, for `DtMin`) up to this simulated time: a bound on
+    /// one phase of a run (a dam break's collapse, before its impact).
+    #[serde(default)]
+    pub until: Option<f64>,
 }
 
 /// What a case's run measures (see `measure.rs` for how each is taken).
@@ -137,12 +141,16 @@ pub enum Metric {
     /// (largest E - first E) / first E, E the fluid's kinetic plus potential energy
     /// (heights from the domain's floor).
     EnergyGain,
+    /// Largest |E - first E| / first E: gains and losses alike.
+    EnergyChange,
     /// Relative error of the mean particle pressure at mid-depth against rho0 g d, at
     /// the end of the run.
     PressureErrorMid,
     /// The same in the lowest fluid row.
     PressureErrorBottom,
     Excluded,
+    /// Excluded particles over the fluid particles the run started with.
+    ExcludedShare,
     ExcludedOutOfDomain,
     ExcludedDensity,
     ExcludedNonFinite,
@@ -211,7 +219,10 @@ fn validate(suite: &Suite, path: &Path) -> Result<(), SceneError> {
     let mut names = BTreeSet::new();
     for (i, case) in suite.cases.iter().enumerate() {
         let at = |f: &str| format!("cases[{i}].{f}");
-        if case.name.is_empty() || case.name.contains(|c: char| !c.is_ascii_graphic() || c == '/')
+        if case.name.is_empty()
+            || case
+                .name
+                .contains(|c: char| !c.is_ascii_graphic() || c == '/')
         {
             return Err(invalid(
                 path,
@@ -293,6 +304,26 @@ fn validate(suite: &Suite, path: &Path) -> Result<(), SceneError> {
                 && lo > hi
             {
                 return Err(invalid(path, field, (lo, hi), "expected min <= max"));
+            }
+            if let Some(t) = b.until {
+                if !b.metric.is_sampled() {
+                    return Err(invalid(
+                        path,
+                        format!("{field}.until"),
+                        t,
+                        "expected None: only a measure taken over the run (DensityVariation, \
+                         SpeedOverC0, ComDriftOverDp, EnergyGain, EnergyChange, DtMin) has \
+                         a phase to bound",
+                    ));
+                }
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(invalid(
+                        path,
+                        format!("{field}.until"),
+                        t,
+                        "expected Some(t) with t > 0 in seconds, or None",
+                    ));
+                }
             }
         }
     }

@@ -42,7 +42,10 @@ impl Writer {
     /// Writes into `dir`, or into a temporary folder removed with the writer.
     pub fn new(dir: Option<PathBuf>, interval: f64) -> Result<Writer, CliError> {
         let fail = |d: &Path, e: std::io::Error| {
-            CliError::Other(format!("{}: cannot write the case's output: {e}", d.display()))
+            CliError::Other(format!(
+                "{}: cannot write the case's output: {e}",
+                d.display()
+            ))
         };
         let (dir, temp) = match dir {
             Some(d) => {
@@ -88,7 +91,10 @@ impl Writer {
             let path = self.dir.join("gauges.csv");
             write_atomic(&path, |w| s.gauges.write_csv(w))
                 .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
-            self.gauge_rows = Some((s.gauges.rows.len(), s.gauges.times.last().copied().unwrap_or(0.0)));
+            self.gauge_rows = Some((
+                s.gauges.rows.len(),
+                s.gauges.times.last().copied().unwrap_or(0.0),
+            ));
         }
         self.next = ((s.time / self.interval).floor() + 1.0) * self.interval;
         Ok(())
@@ -99,7 +105,11 @@ impl Writer {
         let problem = self
             .snapshots
             .iter()
-            .find_map(|s| check_snapshot(s).err().map(|e| format!("{}: {e}", s.path.display())))
+            .find_map(|s| {
+                check_snapshot(s)
+                    .err()
+                    .map(|e| format!("{}: {e}", s.path.display()))
+            })
             .or_else(|| {
                 let (rows, last) = self.gauge_rows?;
                 let path = self.dir.join("gauges.csv");
@@ -137,17 +147,20 @@ fn check_snapshot(s: &Snapshot) -> Result<(), String> {
     if title != format!("sluice t={}", s.time) {
         return Err(format!("title {title:?}, written at t = {}", s.time));
     }
-    let points = (0..3)
-        .map(|_| line(&bytes, &mut at))
-        .collect::<Result<Vec<_>, _>>()?;
-    if points[2] != format!("POINTS {} float", s.particles) {
+    let points = loop {
+        let l = line(&bytes, &mut at)?;
+        if l.starts_with("POINTS ") {
+            break l;
+        }
+    };
+    if points != format!("POINTS {} float", s.particles) {
         return Err(format!(
-            "{:?} where {} points were written",
-            points[2], s.particles
+            "{points:?} where {} points were written",
+            s.particles
         ));
     }
-    // The ids are the last array: 4 bytes each, big-endian, then a newline.
-    let tail = format!("SCALARS id unsigned\nLOOKUP_TABLE default\n");
+    // The ids are the last array: 4 bytes each, big-endian.
+    let tail = "SCALARS id unsigned_int 1\nLOOKUP_TABLE default\n";
     let start = bytes
         .windows(tail.len())
         .rposition(|w| w == tail.as_bytes())

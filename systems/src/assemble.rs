@@ -27,7 +27,7 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     if setup.boundary > 0 {
         p.push(Confine::default(), cpu);
     }
-    p.push(Reduce::default(), cpu);
+    p.push(Reduce::with_clamp_limit(setup.max_clamped_steps), cpu);
     p.push(Integrate::new(setup.xsph), cpu);
     p.push(Exclude::default(), cpu);
     p

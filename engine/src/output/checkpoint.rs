@@ -37,6 +37,9 @@ pub struct Header {
     pub next_due: Vec<(String, f64)>,
     /// Snapshots written so far.
     pub snapshots: usize,
+    /// Wall seconds the run had taken to get here, over all its restarts: what a
+    /// result cost is the sum.
+    pub wall_s: f64,
     pub particles: usize,
 }
 
@@ -84,6 +87,7 @@ pub struct Context<'a> {
     pub scene: &'a str,
     pub next_due: Vec<(String, f64)>,
     pub snapshots: usize,
+    pub wall_s: f64,
 }
 
 /// Writes the persistent state of `s`.
@@ -94,6 +98,7 @@ pub fn write_checkpoint(w: &mut dyn Write, s: &SimState, context: Context) -> st
         scene: context.scene.to_owned(),
         next_due: context.next_due,
         snapshots: context.snapshots,
+        wall_s: context.wall_s,
         step: s.step,
         time: s.time,
         dt: s.dt,

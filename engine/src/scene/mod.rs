@@ -6,7 +6,10 @@ mod load;
 mod model;
 mod validate;
 
-pub use build::{BoundaryBody, FluidBlock, HeightProbe, PressureProbe, Setup, build};
+pub use build::{
+    BoundaryBody, FluidBlock, Footprint, HeightProbe, MAX_CELLS, MAX_LATTICE_POINTS, PressureProbe,
+    Setup, build, check,
+};
 pub use load::{load, parse};
 pub use model::{
     Body, BoxSpec, Gauges, HeightGauge, Physics, PressureGauge, Resolution, Run, Scene,

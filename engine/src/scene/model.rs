@@ -99,8 +99,14 @@ pub enum Resolution {
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub enum Body {
-    /// A block of fluid at rest, filled on the lattice of spacing dp.
-    Fluid { min: Vec<f32>, max: Vec<f32> },
+    /// A block of fluid, filled on the lattice of spacing dp; at rest unless `velocity`
+    /// gives it a speed (an impact that starts at full speed, with no run-up).
+    Fluid {
+        min: Vec<f32>,
+        max: Vec<f32>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<Vec<f32>>,
+    },
     /// Boundary walls of a tank with an open top: the floor and the side walls, on the
     /// box's faces and `layers` deep outwards.
     Tank {
@@ -117,6 +123,14 @@ pub enum Body {
         #[serde(default = "one")]
         layers: u32,
     },
+    /// Fluid particles at the given points, off the lattice and on top of whatever
+    /// else is there: the degenerate layouts (two particles at one point, particles on
+    /// cell faces and domain edges, a lone particle) that a lattice never makes.
+    Points {
+        positions: Vec<Vec<f32>>,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        velocity: Option<Vec<f32>>,
+    },
 }
 
 fn one() -> u32 {
@@ -129,21 +143,37 @@ impl Body {
             Body::Fluid { .. } => "Fluid",
             Body::Tank { .. } => "Tank",
             Body::Solid { .. } => "Solid",
+            Body::Points { .. } => "Points",
         }
     }
 
-    pub fn bounds(&self) -> (&[f32], &[f32]) {
+    /// The body's box; `None` for `Points`, which has none.
+    pub fn bounds(&self) -> Option<(&[f32], &[f32])> {
         match self {
-            Body::Fluid { min, max }
+            Body::Fluid { min, max, .. }
             | Body::Tank { min, max, .. }
-            | Body::Solid { min, max, .. } => (min, max),
+            | Body::Solid { min, max, .. } => Some((min, max)),
+            Body::Points { .. } => None,
+        }
+    }
+
+    /// Whether the body makes fluid particles (else boundary ones).
+    pub fn is_fluid(&self) -> bool {
+        matches!(self, Body::Fluid { .. } | Body::Points { .. })
+    }
+
+    /// The initial velocity of a fluid body's particles, if it has one.
+    pub fn velocity(&self) -> Option<&[f32]> {
+        match self {
+            Body::Fluid { velocity, .. } | Body::Points { velocity, .. } => velocity.as_deref(),
+            Body::Tank { .. } | Body::Solid { .. } => None,
         }
     }
 
     /// Layers of boundary particles (0 for fluid).
     pub fn layers(&self) -> u32 {
         match self {
-            Body::Fluid { .. } => 0,
+            Body::Fluid { .. } | Body::Points { .. } => 0,
             Body::Tank { layers, .. } | Body::Solid { layers, .. } => *layers,
         }
     }
@@ -214,6 +244,11 @@ pub struct Run {
     /// The run fails once more than this share of the fluid has been excluded.
     #[serde(default = "default_max_excluded_fraction")]
     pub max_excluded_fraction: f64,
+    /// The run fails once more steps than this have had their dt raised to `dt_min`:
+    /// a few clamped steps ride out a transient, many mean the scheme is being forced
+    /// past its stable step. None: no limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_clamped_steps: Option<u64>,
 }
 
 fn default_output_interval() -> f64 {

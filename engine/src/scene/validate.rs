@@ -110,9 +110,15 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     }
     for (i, body) in scene.bodies.iter().enumerate() {
         let field = format!("bodies[{i}] ({})", body.kind_name());
-        let (min, max) = body.bounds();
+        if let Some(v) = body.velocity() {
+            check_vector(path, &format!("{field}.velocity"), v, dim)?;
+        }
+        let Some((min, max)) = body.bounds() else {
+            check_points(path, &field, body, scene)?;
+            continue;
+        };
         check_box(path, &field, min, max, dim)?;
-        if !matches!(body, super::model::Body::Fluid { .. }) && !(1..=16).contains(&body.layers()) {
+        if !body.is_fluid() && !(1..=16).contains(&body.layers()) {
             return Err(invalid(
                 path,
                 format!("{field}.layers"),
@@ -134,11 +140,7 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
             }
         }
     }
-    if !scene
-        .bodies
-        .iter()
-        .any(|b| matches!(b, super::model::Body::Fluid { .. }))
-    {
+    if !scene.bodies.iter().any(|b| b.is_fluid()) {
         return Err(invalid(
             path,
             "bodies",
@@ -200,6 +202,15 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
             "expected at least 1",
         ));
     }
+    // Finite bounds: the shaders may assume no float is infinite (WGSL allows it).
+    if !(p.rho_min.is_finite() && p.rho_max.is_finite()) {
+        return Err(invalid(
+            path,
+            "physics.rho_min/rho_max",
+            (p.rho_min, p.rho_max),
+            "expected finite densities",
+        ));
+    }
     if !(p.rho_min < p.rho0 && p.rho0 < p.rho_max) {
         return Err(invalid(
             path,
@@ -210,12 +221,21 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     }
 
     let g = &scene.gauges;
-    if !g.is_empty() {
-        positive(path, "gauges.interval", g.interval)?;
-    }
+    // Checked with no gauges too: a value the scene gives should be one it could use.
+    positive(path, "gauges.interval", g.interval)?;
     let mut names = std::collections::BTreeSet::new();
     for (i, h) in g.heights.iter().enumerate() {
         check_vector(path, &format!("gauges.heights[{i}].at"), &h.at, dim - 1)?;
+        if let Some(z) = h.from
+            && !z.is_finite()
+        {
+            return Err(invalid(
+                path,
+                format!("gauges.heights[{i}].from"),
+                h.from,
+                "expected Some(z) with a finite z, or None",
+            ));
+        }
         if !names.insert(h.name.as_str()) {
             return Err(invalid(
                 path,
@@ -233,6 +253,16 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
             &p.normal,
             dim,
         )?;
+        if let Some(d) = p.offset
+            && !d.is_finite()
+        {
+            return Err(invalid(
+                path,
+                format!("gauges.pressures[{i}].offset"),
+                p.offset,
+                "expected Some(d) with a finite d, or None",
+            ));
+        }
         let len = p.normal.iter().map(|x| x * x).sum::<f32>().sqrt();
         if (len - 1.0).abs() > 1e-3 {
             return Err(invalid(
@@ -292,6 +322,56 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
             r.max_excluded_fraction,
             "expected a share between 0 and 1",
         ));
+    }
+    // Without a floor under dt no step is ever clamped, and a limit on them would be a
+    // check that cannot fire.
+    if r.max_clamped_steps.is_some() && r.dt_min == 0.0 {
+        return Err(invalid(
+            path,
+            "run.max_clamped_steps",
+            r.max_clamped_steps,
+            "expected a run.dt_min > 0 to count clamped steps against (or None)",
+        ));
+    }
+    Ok(())
+}
+
+/// A `Points` body: at least one position, each with the scene's dimension, finite
+/// and inside the domain (its faces included).
+fn check_points(
+    path: &Path,
+    field: &str,
+    body: &super::model::Body,
+    scene: &Scene,
+) -> Result<(), SceneError> {
+    let super::model::Body::Points { positions, .. } = body else {
+        return Ok(());
+    };
+    let dim = scene.dimension as usize;
+    if positions.is_empty() {
+        return Err(invalid(
+            path,
+            format!("{field}.positions"),
+            "[]",
+            "expected at least one position",
+        ));
+    }
+    for (j, p) in positions.iter().enumerate() {
+        let at = format!("{field}.positions[{j}]");
+        check_vector(path, &at, p, dim)?;
+        if let Some(a) =
+            (0..dim).find(|&a| p[a] < scene.domain.min[a] || p[a] > scene.domain.max[a])
+        {
+            return Err(invalid(
+                path,
+                at,
+                p,
+                format!(
+                    "expected a point inside the domain {:?}..{:?} (axis {a})",
+                    scene.domain.min, scene.domain.max
+                ),
+            ));
+        }
     }
     Ok(())
 }

@@ -1,6 +1,10 @@
+use std::cell::Cell;
+
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, WORKGROUP, uniform};
-use sluice_engine::{Field, SimState};
+use sluice_engine::gpu::{GpuContext, Kernel, WORKGROUP, download, uniform};
+use sluice_engine::{Field, Params, SimState};
+
+use super::Maxima;
 
 /// `Reduction` in `shaders/reduce.wgsl`.
 #[repr(C)]
@@ -20,6 +24,8 @@ pub struct ReduceGpu {
     partial: Kernel,
     finish: Kernel,
     partials: wgpu::Buffer,
+    /// Workgroups of the last `partial` pass: how many of `partials` are its own.
+    groups: Cell<u32>,
 }
 
 /// The columns after the uniforms, in the shader's binding order.
@@ -38,10 +44,30 @@ impl ReduceGpu {
             partials: gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("reduce partials"),
                 size: MAX_GROUPS as u64 * 16,
-                usage: wgpu::BufferUsages::STORAGE,
+                // Copied out only to diagnose a step (`unclamped_dt`).
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
                 mapped_at_creation: false,
             }),
+            groups: Cell::new(0),
         }
+    }
+
+    /// The dt the last dispatch found before its clamp to dt_min, from the maxima its
+    /// first pass left: the shader writes only the clamped dt, and by the end of the
+    /// step `integrate` has changed the velocities the maxima were taken over.
+    pub fn unclamped_dt(&self, gpu: &GpuContext, params: &Params) -> f32 {
+        let partials: Vec<[f32; 4]> = download(gpu, &self.partials, self.groups.get() as usize);
+        let m = partials.iter().fold([0f32; 4], |m, p| {
+            [m[0].max(p[0]), m[1].max(p[1]), m[2].max(p[2]), 0.0]
+        });
+        super::time_step(
+            params,
+            &Maxima {
+                acc: m[0].sqrt(),
+                vel: m[1].sqrt(),
+                visc: m[2],
+            },
+        )
     }
 
     /// Writes dt (NaN if any maximum is not finite) to the first word of `dt`.
@@ -54,6 +80,7 @@ impl ReduceGpu {
     ) {
         let n = s.particles.len() as u32;
         let groups = n.div_ceil(WORKGROUP).clamp(1, MAX_GROUPS);
+        self.groups.set(groups);
         let params = uniform(gpu, "params", &s.params);
         let grid = uniform(gpu, "grid", &s.grid.uniform(n));
         let [cell_begin, acc, vel, visc] = columns;

@@ -8,6 +8,35 @@ use super::{BINDINGS, ReduceGpu};
 #[derive(Default)]
 pub struct Reduce {
     gpu: Option<ReduceGpu>,
+    /// `run.max_clamped_steps`: enforced here, where a clamp is known to have happened,
+    /// on the CPU and after a GPU step alike.
+    max_clamped: Option<u64>,
+}
+
+impl Reduce {
+    /// With the scene's limit on clamped steps (None: no limit).
+    pub fn with_clamp_limit(max_clamped: Option<u64>) -> Reduce {
+        Reduce {
+            gpu: None,
+            max_clamped,
+        }
+    }
+
+    /// Fails once more steps have been clamped than the scene allows; `unclamped` gives
+    /// the dt the scheme asked for at this step, for the message.
+    fn enforce(&self, s: &SimState, unclamped: impl FnOnce() -> f32) -> Result<(), StepError> {
+        match self.max_clamped {
+            Some(limit) if s.stats.clamped_steps > limit => Err(StepError::TooManyClamped {
+                step: s.step,
+                time: s.time,
+                dt: unclamped(),
+                dt_min: s.params.dt_min,
+                clamped: s.stats.clamped_steps,
+                limit,
+            }),
+            _ => Ok(()),
+        }
+    }
 }
 
 static INFO: SystemInfo = SystemInfo {
@@ -96,7 +125,7 @@ impl System for Reduce {
         }
         let clamped = dt < s.params.dt_min;
         record(s, if clamped { s.params.dt_min } else { dt }, clamped);
-        Ok(())
+        self.enforce(s, || dt)
     }
 
     fn has_gpu(&self) -> bool {
@@ -123,7 +152,8 @@ impl System for Reduce {
             // on it exactly, which the count then includes).
             let clamped = s.params.dt_min > 0.0 && dt == s.params.dt_min;
             record(s, dt, clamped);
-            return Ok(());
+            let kernel = self.gpu.as_ref().expect("finish_gpu follows run_gpu");
+            return self.enforce(s, || kernel.unclamped_dt(&g.ctx, &s.params));
         }
         for &f in INFO.reads {
             g.to_host(s, f);
