@@ -3,44 +3,19 @@
 //! category, round-trips through its JSON, and the bench reaches the counts asked for.
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
 
+mod command;
 mod scratch;
+
+use command::{p, sluice, sluice_ok};
 
 use scratch::Scratch;
 use sluice_profiling::Report;
-
-const BIN: &str = env!("CARGO_BIN_EXE_sluice");
 
 fn scene_path(name: &str) -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenes")
         .join(name)
-}
-
-fn sluice(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .env("WGPU_BACKEND", "vulkan")
-        .stdin(Stdio::null())
-        .output()
-        .expect("start sluice")
-}
-
-fn sluice_ok(args: &[&str]) -> String {
-    let out = sluice(args);
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success(),
-        "sluice {args:?} failed:\n{stdout}\n{stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    stdout
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().expect("utf-8 path")
 }
 
 /// Profiles `scene` for `steps` steps after a warm-up of 5, with `extra` options.

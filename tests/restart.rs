@@ -3,37 +3,17 @@
 //! within the parity bound on the GPU.
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod command;
 mod scratch;
 
+use command::{BIN, p, sluice, sluice_ok};
 use scratch::Scratch;
 use sluice_engine::output::Checkpoint;
 
-const BIN: &str = env!("CARGO_BIN_EXE_sluice");
-
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dam_break_2d.ron");
-
-fn sluice(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .env("WGPU_BACKEND", "vulkan")
-        .stdin(Stdio::null())
-        .output()
-        .expect("start sluice")
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = sluice(args);
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "sluice {args:?}: {stderr}");
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn p(path: &Path) -> &str {
-    path.to_str().expect("utf-8 path")
-}
 
 fn snapshot_lines(dir: &Path) -> usize {
     std::fs::read_to_string(dir.join("run.log"))
@@ -49,7 +29,7 @@ fn a_killed_run_restarts_and_ends_bit_identical() {
     let common = ["--dp=0.01", "--end-time=0.6", "--threads=2"];
     let mut args = vec!["run", SCENE, "--out", p(&whole)];
     args.extend(common);
-    ok(&args);
+    sluice_ok(&args);
 
     // The same run, killed once a few snapshots are out.
     let mut child = Command::new(BIN)
@@ -82,24 +62,19 @@ fn a_killed_run_restarts_and_ends_bit_identical() {
 
     let mut args = vec!["run", SCENE, "--restart", p(&killed)];
     args.extend(common);
-    let out = ok(&args);
+    let out = sluice_ok(&args);
     assert!(out.contains(&format!("restarted at step {at}")), "{out}");
 
-    let a = std::fs::read(whole.join("checkpoint.bin")).unwrap();
-    let b = std::fs::read(killed.join("checkpoint.bin")).unwrap();
-    let end = Checkpoint::read(&whole.join("checkpoint.bin"))
-        .unwrap()
-        .header;
+    let a = Checkpoint::read(&whole.join("checkpoint.bin")).unwrap();
+    let b = Checkpoint::read(&killed.join("checkpoint.bin")).unwrap();
+    let end = a.header.clone();
     assert!(
         end.step > at && end.time >= 0.6,
         "{} {}",
         end.step,
         end.time
     );
-    assert!(
-        a == b,
-        "the restarted run's end state differs from the whole run's"
-    );
+    same_bits(&a, &b);
     // Every snapshot is there, and the last is the same file.
     let last = format!("snap_{:05}.vtk", end.snapshots - 1);
     assert_eq!(
@@ -112,6 +87,34 @@ fn a_killed_run_restarts_and_ends_bit_identical() {
         log.contains(&format!("restart from the checkpoint at step {at}")),
         "{log}"
     );
+}
+
+/// Asserts two checkpoints hold the same state to the bit (all but the wall time each
+/// run took).
+fn same_bits(a: &Checkpoint, b: &Checkpoint) {
+    let bits = |c: &Checkpoint| -> Vec<Vec<u8>> {
+        vec![
+            bytemuck::cast_slice(&c.pos).to_vec(),
+            bytemuck::cast_slice(&c.vel).to_vec(),
+            bytemuck::cast_slice(&c.vel_prev).to_vec(),
+            bytemuck::cast_slice(&c.rho).to_vec(),
+            bytemuck::cast_slice(&c.rho_prev).to_vec(),
+            bytemuck::cast_slice(&c.press).to_vec(),
+            bytemuck::cast_slice(&c.kind).to_vec(),
+            bytemuck::cast_slice(&c.id).to_vec(),
+        ]
+    };
+    let names = [
+        "pos", "vel", "vel_prev", "rho", "rho_prev", "press", "kind", "id",
+    ];
+    for ((x, y), name) in bits(a).iter().zip(bits(b)).zip(names) {
+        assert!(*x == y, "column {name} differs from the whole run's");
+    }
+    let (mut ha, mut hb) = (a.header.clone(), b.header.clone());
+    assert!(ha.wall_s > 0.0 && hb.wall_s > 0.0);
+    (ha.wall_s, hb.wall_s) = (0.0, 0.0);
+    assert_eq!(ha.time.to_bits(), hb.time.to_bits());
+    assert_eq!(ha, hb, "clock, counters, exclusions or gauges differ");
 }
 
 /// On the GPU the restarted run ends within the parity bound of the whole one.
@@ -130,7 +133,7 @@ fn a_gpu_run_restarts_within_the_parity_bound() {
         let mut args = vec!["run", SCENE, end];
         args.extend(gpu);
         args.extend([if restart { "--restart" } else { "--out" }, p(out)]);
-        ok(&args);
+        sluice_ok(&args);
     };
     run(&whole, "--end-time=0.1", false);
     run(&part, "--end-time=0.05", false);
@@ -159,7 +162,7 @@ fn a_gpu_run_restarts_within_the_parity_bound() {
 fn a_restart_refuses_another_scene_a_missing_and_a_broken_checkpoint() {
     let dir = Scratch::new("restart", "refusals");
     let run = dir.path().join("run");
-    ok(&[
+    sluice_ok(&[
         "run",
         SCENE,
         "--dp=0.02",

@@ -89,64 +89,24 @@ const FIELD_NAMES: &[&str] = &[
     "max_clamped_steps",
 ];
 
-/// Identifiers a rename may put in place of another: every field and variant the format
-/// knows, so that a rename often yields a different valid scene rather than an error.
-const VOCABULARY: &[&str] = &[
-    "Scene",
-    "Some",
-    "None",
-    "true",
-    "false",
-    "inf",
-    "NaN",
-    "Dp",
-    "Particles",
-    "Fluid",
-    "Tank",
-    "Solid",
-    "Points",
-    "positions",
-    "velocity",
-    "max_clamped_steps",
-    "name",
-    "dimension",
-    "domain",
-    "resolution",
-    "physics",
-    "bodies",
-    "gauges",
-    "run",
-    "backend",
-    "min",
-    "max",
-    "layers",
-    "coef_h",
-    "h",
-    "rho0",
-    "coef_sound",
-    "sound_speed",
-    "h_swl",
-    "alpha",
-    "cfl",
-    "gravity",
-    "shepard_every",
-    "xsph",
-    "euler_every",
-    "rho_min",
-    "rho_max",
-    "interval",
-    "heights",
-    "pressures",
-    "at",
-    "from",
-    "normal",
-    "offset",
-    "end_time",
-    "output_interval",
-    "output",
-    "dt_min",
-    "max_excluded_fraction",
-];
+/// The literals the format knows besides its field and variant names.
+const LITERALS: &[&str] = &["Scene", "Some", "None", "true", "false", "inf", "NaN"];
+
+/// An identifier a rename may put in place of another: any field, variant or literal
+/// the format knows, so that a rename often yields a different valid scene rather than
+/// an error.
+fn vocabulary(rng: &mut StdRng) -> &'static str {
+    let all = [TOP_LEVEL, FIELD_NAMES, LITERALS];
+    let n: usize = all.iter().map(|a| a.len()).sum();
+    let mut i = rng.random_range(0..n);
+    for words in all {
+        if i < words.len() {
+            return words[i];
+        }
+        i -= words.len();
+    }
+    unreachable!("i < n")
+}
 
 /// Numbers at the edges: zeros, signs, f32's limits and past them, u32 and u64 limits,
 /// the non-finite floats as RON spells them, and numbers RON does not accept.
@@ -587,7 +547,7 @@ fn mutate(rng: &mut StdRng, text: &str) -> (&'static str, String) {
                     }
                     1 => format!("{name}s"),
                     2 => name.to_uppercase(),
-                    _ => pick(rng, VOCABULARY).unwrap().to_string(),
+                    _ => vocabulary(rng).to_string(),
                 };
                 ("rename", splice(text, t.start, t.end, &with))
             })
