@@ -182,7 +182,8 @@ fn the_ci_suite_turns_out_as_its_manifest_expects() {
 /// unless SLUICE_REQUIRE_GPU is set.
 #[test]
 fn the_diagnosing_cases_turn_out_alike_on_the_gpu() {
-    let only = "nan_velocity,nan_density,nan_position,clamp_limit,spill_limit";
+    // In the manifest's order, which the report keeps.
+    let only = "spill_limit,nan_velocity,nan_density,nan_position,clamp_limit";
     let gpu_dir = Scratch::new("stress", "gpu");
     let (out, report) = stress(&gpu_dir, &manifest(), &["--backend", "gpu", "--only", only]);
     let (stdout, stderr) = text(&out);

@@ -148,17 +148,28 @@ fn row(c: &CaseReport) -> [String; 12] {
         format!("{} + {}", c.fluid, c.boundary),
         c.steps.to_string(),
         opt(c.metrics["DensityVariation"]),
-        format!(
-            "{} / {} / {}",
-            opt(c.energy_first),
-            opt(c.energy_last),
-            opt(c.energy_max)
-        ),
+        [c.energy_first, c.energy_last, c.energy_max]
+            .map(|e| e.map_or("-".to_owned(), fmt_energy))
+            .join(" / "),
         excluded,
         opt(c.dt_min.map(f64::from)),
         c.clamped_steps.to_string(),
         format!("{:.1}", c.wall_s),
     ]
+}
+
+/// An energy to 6 significant digits: its changes are small beside it.
+fn fmt_energy(e: f64) -> String {
+    let magnitude = e.abs().log10().floor();
+    if e == 0.0 || !(-2.0..6.0).contains(&magnitude) {
+        return format!("{e:.5e}");
+    }
+    format!("{e:.*}", (5.0 - magnitude) as usize)
+}
+
+/// A Markdown table cell: a `|` in it would end the cell.
+fn cell(text: &str) -> String {
+    text.replace('|', "\\|")
 }
 
 /// The details of a case: what it is, its diagnosis, its bounds, what differed.
@@ -268,10 +279,12 @@ impl SuiteReport {
             "Stress suite `{}`, {} size, backend `{}`.\n\n",
             self.manifest, self.size, self.backend
         );
-        let _ = writeln!(out, "| {} |", HEADER.join(" | "));
+        let header: Vec<String> = HEADER.iter().map(|h| cell(h)).collect();
+        let _ = writeln!(out, "| {} |", header.join(" | "));
         let _ = writeln!(out, "|{}", "---|".repeat(HEADER.len()));
         for c in &self.cases {
-            let _ = writeln!(out, "| {} |", row(c).join(" | "));
+            let cells: Vec<String> = row(c).iter().map(|c| cell(c)).collect();
+            let _ = writeln!(out, "| {} |", cells.join(" | "));
         }
         out.push('\n');
         for c in &self.cases {

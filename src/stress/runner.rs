@@ -9,7 +9,7 @@ use std::time::Instant;
 use sluice_engine::{Simulation, StepError};
 
 use super::inject::{Inject, Status};
-use super::manifest::{Case, InjectedField, Particle, Size};
+use super::manifest::{Case, InjectedField, Injection, Particle, Size};
 use super::measure::{Column, Sample, hydrostatic_errors, sample};
 use super::outputs::{Writer, Written};
 use crate::CliError;
@@ -93,41 +93,17 @@ pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, CliError> {
         pipeline,
     };
 
-    let mut inject = None;
-    if let Some(inj) = &case.inject {
-        let id = match inj.particle {
-            // Fluid ids follow the boundary ones, in the order the bodies make them.
-            Particle::Fluid(n) if (n as usize) < fluid => boundary as u32 + n,
-            Particle::Fluid(n) => {
-                return Err(CliError::Usage(format!(
-                    "stress case {}: inject.particle is Fluid({n}), but the scene has {fluid} \
-                     fluid particles at dp = {}",
-                    case.name, sim.state.params.dp
-                )));
-            }
-            Particle::Id(id) => id,
-        };
-        let stage = Inject {
-            step: inj.step,
-            id,
-            field: inj.field,
-            status: Status::default(),
-        };
-        let status = stage.status.clone();
-        if inj.step == 0 {
-            stage.apply(&mut sim.state);
-        } else {
-            sim.pipeline.push(stage, sluice_engine::Backend::Cpu);
-        }
-        inject = Some((inj, id, status));
-    }
-
-    let mut writer = match case.write {
-        true => Some(Writer::new(
+    let inject = match &case.inject {
+        Some(inj) => Some(prepare(case, inj, &mut sim, fluid, boundary)?),
+        None => None,
+    };
+    let mut writer = if case.write {
+        Some(Writer::new(
             config.out.map(|d| case_dir(d, case)),
             scene.run.output_interval,
-        )?),
-        false => None,
+        )?)
+    } else {
+        None
     };
     let column = Column::of(&sim.state);
     let mut samples = vec![sample(&sim.state)];
@@ -215,6 +191,43 @@ pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, CliError> {
         written: writer.as_ref().map(Writer::verify),
         pressure_error,
     })
+}
+
+/// Sets up a case's injection: done now for step 0 (there is no step before it), else
+/// by a stage at the end of the pipeline. Returns it with the particle's id and the
+/// stage's status.
+fn prepare(
+    case: &Case,
+    inj: &Injection,
+    sim: &mut Simulation,
+    fluid: usize,
+    boundary: usize,
+) -> Result<(Injection, u32, Status), CliError> {
+    let id = match inj.particle {
+        // Fluid ids follow the boundary ones, in the order the bodies make them.
+        Particle::Fluid(n) if (n as usize) < fluid => boundary as u32 + n,
+        Particle::Fluid(n) => {
+            return Err(CliError::Usage(format!(
+                "stress case {}: inject.particle is Fluid({n}), but the scene has {fluid} \
+                 fluid particles at dp = {}",
+                case.name, sim.state.params.dp
+            )));
+        }
+        Particle::Id(id) => id,
+    };
+    let stage = Inject {
+        step: inj.step,
+        id,
+        field: inj.field,
+        status: Status::default(),
+    };
+    let status = stage.status.clone();
+    if inj.step == 0 {
+        stage.apply(&mut sim.state);
+    } else {
+        sim.pipeline.push(stage, sluice_engine::Backend::Cpu);
+    }
+    Ok((*inj, id, status))
 }
 
 /// Where a case's files go under the suite's `--out`.
