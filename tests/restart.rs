@@ -94,14 +94,14 @@ fn a_killed_run_restarts_and_ends_bit_identical() {
 fn same_bits(a: &Checkpoint, b: &Checkpoint) {
     let bits = |c: &Checkpoint| -> Vec<Vec<u8>> {
         vec![
-            bytemuck::cast_slice(&c.pos).to_vec(),
-            bytemuck::cast_slice(&c.vel).to_vec(),
-            bytemuck::cast_slice(&c.vel_prev).to_vec(),
-            bytemuck::cast_slice(&c.rho).to_vec(),
-            bytemuck::cast_slice(&c.rho_prev).to_vec(),
-            bytemuck::cast_slice(&c.press).to_vec(),
-            bytemuck::cast_slice(&c.kind).to_vec(),
-            bytemuck::cast_slice(&c.id).to_vec(),
+            bytemuck::cast_slice(&c.particles.pos).to_vec(),
+            bytemuck::cast_slice(&c.particles.vel).to_vec(),
+            bytemuck::cast_slice(&c.particles.vel_prev).to_vec(),
+            bytemuck::cast_slice(&c.particles.rho).to_vec(),
+            bytemuck::cast_slice(&c.particles.rho_prev).to_vec(),
+            bytemuck::cast_slice(&c.particles.press).to_vec(),
+            bytemuck::cast_slice(&c.particles.kind).to_vec(),
+            bytemuck::cast_slice(&c.particles.id).to_vec(),
         ]
     };
     let names = [
@@ -141,18 +141,23 @@ fn a_gpu_run_restarts_within_the_parity_bound() {
     let a = Checkpoint::read(&whole.join("checkpoint.bin")).unwrap();
     let b = Checkpoint::read(&part.join("checkpoint.bin")).unwrap();
     assert_eq!(a.header.step, b.header.step);
-    assert_eq!(a.id, b.id, "same particles in the same order");
+    assert_eq!(
+        a.particles.id, b.particles.id,
+        "same particles in the same order"
+    );
     let gap = a
+        .particles
         .pos
         .iter()
-        .zip(&b.pos)
+        .zip(&b.particles.pos)
         .map(|(x, y)| (*x - *y).length())
         .fold(0.0f32, f32::max);
     assert!(gap < 1e-5, "positions differ by {gap} m");
     let rho = a
+        .particles
         .rho
         .iter()
-        .zip(&b.rho)
+        .zip(&b.particles.rho)
         .map(|(x, y)| (x - y).abs())
         .fold(0.0f32, f32::max);
     assert!(rho < 0.01, "densities differ by {rho}");

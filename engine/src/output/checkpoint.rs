@@ -14,7 +14,7 @@ use std::path::Path;
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
 
-use crate::particles::{Kind, Particles};
+use crate::particles::Particles;
 use crate::state::{Exclusion, GaugeLog, RunStats, SimState};
 
 const MAGIC: &[u8; 8] = b"SLUICECK";
@@ -46,14 +46,8 @@ pub struct Header {
 /// A checkpoint read back.
 pub struct Checkpoint {
     pub header: Header,
-    pub pos: Vec<Vec3>,
-    pub vel: Vec<Vec3>,
-    pub vel_prev: Vec<Vec3>,
-    pub rho: Vec<f32>,
-    pub rho_prev: Vec<f32>,
-    pub press: Vec<f32>,
-    pub kind: Vec<Kind>,
-    pub id: Vec<u32>,
+    /// The persistent columns; those a step rewrites are empty until `restore`.
+    pub particles: Particles,
 }
 
 /// Why a checkpoint could not be read; the caller names the file.
@@ -167,7 +161,7 @@ impl Checkpoint {
             return Err(CheckpointError::Version(header.version));
         }
         let n = header.particles;
-        Ok(Checkpoint {
+        let particles = Particles {
             pos: column(&mut r, "pos", n, limit)?,
             vel: column(&mut r, "vel", n, limit)?,
             vel_prev: column(&mut r, "vel_prev", n, limit)?,
@@ -176,32 +170,27 @@ impl Checkpoint {
             press: column(&mut r, "press", n, limit)?,
             kind: column(&mut r, "kind", n, limit)?,
             id: column(&mut r, "id", n, limit)?,
-            header,
-        })
+            ..Particles::default()
+        };
+        Ok(Checkpoint { header, particles })
     }
 
     /// Puts the checkpoint's particles, clock and logs into `s`, a state built from
     /// the same scene; the columns a step rewrites are sized to match and zeroed.
     pub fn restore(self, s: &mut SimState) {
         let n = self.header.particles;
+        let xsph = !s.particles.vel_move.is_empty();
         s.particles = Particles {
-            pos: self.pos,
-            vel: self.vel,
-            vel_prev: self.vel_prev,
-            rho: self.rho,
-            rho_prev: self.rho_prev,
-            press: self.press,
-            kind: self.kind,
-            id: self.id,
             key: vec![0; n],
             acc: vec![Vec3::ZERO; n],
             drho: vec![0.0; n],
             visc_max: vec![0.0; n],
-            vel_move: if s.particles.vel_move.is_empty() {
-                Vec::new()
-            } else {
+            vel_move: if xsph {
                 vec![Vec3::ZERO; n]
+            } else {
+                Vec::new()
             },
+            ..self.particles
         };
         let h = self.header;
         s.step = h.step;
