@@ -79,7 +79,9 @@ pub struct ValidateArgs {
     /// Output folder (default: the scene's output folder + /validation).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Backend of each system, as for `sluice run`.
+    /// Backend of each system, as for `sluice run`; several pipelines, as for `sluice
+    /// bench` (`cpu,gpu,gpu,interact=cpu`), run every resolution on each and compare
+    /// them in one table.
     #[arg(long)]
     pub backend: Option<String>,
     /// Score runs already in the output folder again instead of redoing them, where

@@ -11,6 +11,7 @@ use sluice_engine::scene::{self, Resolution, Scene};
 use sluice_engine::state::GaugeLog;
 
 use crate::CliError;
+use crate::bench::backend_list;
 use crate::cli::ValidateArgs;
 use crate::run::{Options, simulate};
 use crate::validation::{
@@ -62,6 +63,8 @@ pub struct GaugeScore {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct RunScore {
+    /// The pipeline it ran on (`cpu`, `gpu`, `gpu,interact=cpu`...).
+    pub backend: String,
     pub dp: f32,
     pub fluid: usize,
     pub particles: usize,
@@ -110,8 +113,16 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
     } else {
         args.dp.iter().map(|&d| Some(d)).collect()
     };
+    // Several pipelines make the error-against-cost table compare them, run by run.
+    let pipelines: Vec<Option<String>> = match args.backend.as_deref() {
+        None => vec![None],
+        spec => backend_list(spec)?.into_iter().map(Some).collect(),
+    };
     let mut runs = Vec::new();
-    for dp in dps {
+    for (pipeline, dp) in pipelines
+        .iter()
+        .flat_map(|b| dps.iter().map(move |&dp| (b, dp)))
+    {
         let mut scene = base.clone();
         if let Some(dp) = dp {
             if !(dp.is_finite() && dp > 0.0) {
@@ -122,19 +133,19 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
         scene.run.end_time = args.end_time.unwrap_or(hi);
         let setup = scene::build(&scene, &args.scene)?;
         let dp = setup.state.params.dp;
-        let dir = out.join(format!("dp_{dp}"));
+        let backend = crate::cli::backend_spec(pipeline.as_deref(), &scene);
+        let dir = out.join(run_folder(dp, &backend));
         eprintln!(
-            "validate: dp = {dp}, {} particles, to t = {} s",
+            "validate: dp = {dp}, {} particles, {backend} pipeline, to t = {} s",
             setup.fluid + setup.boundary,
             scene.run.end_time
         );
         let scene_args = crate::cli::SceneArgs {
             scene: args.scene.clone(),
             dp: None,
-            backend: args.backend.clone(),
+            backend: pipeline.clone(),
         };
         let key = ron::to_string(&scene).map_err(|e| CliError::Other(e.to_string()))?;
-        let backend = crate::cli::backend_spec(args.backend.as_deref(), &scene);
         let record_path = dir.join("record.json");
         let reused = if args.reuse {
             // Compared as scenes, not text, so a field added to the model since (with
@@ -200,6 +211,16 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
     println!("{}", table(&report));
     println!("output: {}", out.display());
     Ok(())
+}
+
+/// A run's folder: `dp_0.02` on the CPU pipeline, `dp_0.02-gpu+interact-cpu` on
+/// another, so runs of several pipelines sit side by side.
+fn run_folder(dp: f32, backend: &str) -> String {
+    if backend == "cpu" {
+        format!("dp_{dp}")
+    } else {
+        format!("dp_{dp}-{}", backend.replace(',', "+").replace('=', "-"))
+    }
 }
 
 /// The experiment's column for a gauge: `P1_fluid` is compared with `P1` too.
@@ -270,6 +291,7 @@ fn score(rec: &RunRecord, exp: &Experiment, (lo, hi): (f64, f64)) -> RunScore {
         });
     }
     RunScore {
+        backend: rec.backend.clone(),
         dp: rec.dp,
         fluid: rec.fluid,
         particles: rec.particles,
@@ -299,9 +321,9 @@ pub fn table(r: &Report) -> String {
     );
     let _ = writeln!(
         t,
-        "| dp | particles | wall s | steps | gauge | A_F | P_F | arrival or impact (num / exp) s | first peak (num / exp) |"
+        "| pipeline | dp | particles | wall s | steps | gauge | A_F | P_F | arrival or impact (num / exp) s | first peak (num / exp) |"
     );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|");
     for run in &r.runs {
         for g in &run.gauges {
             let arrival = g
@@ -313,12 +335,32 @@ pub fn table(r: &Report) -> String {
                 .map_or("".into(), |(n, e)| format!("{} / {}", peak(n), peak(e)));
             let _ = writeln!(
                 t,
-                "| {} | {} | {:.1} | {} | {} | {:.3} | {:.3} | {arrival} | {first} |",
-                run.dp, run.particles, run.wall_s, run.steps, g.gauge, g.a_f, g.p_f
+                "| {} | {} | {} | {:.1} | {} | {} | {:.3} | {:.3} | {arrival} | {first} |",
+                run.backend, run.dp, run.particles, run.wall_s, run.steps, g.gauge, g.a_f, g.p_f
             );
         }
     }
     t
+}
+
+/// The pipelines of a report's runs, each once, in the order they ran.
+fn pipelines(report: &Report) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for run in &report.runs {
+        if !out.contains(&run.backend) {
+            out.push(run.backend.clone());
+        }
+    }
+    out
+}
+
+/// A run's name on a chart: its dp, and its pipeline where the report has several.
+fn label(report: &Report, run: &RunScore) -> String {
+    if pipelines(report).len() > 1 {
+        format!("{} dp {}", run.backend, run.dp)
+    } else {
+        format!("dp {}", run.dp)
+    }
 }
 
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
@@ -354,7 +396,7 @@ fn write_outputs(out: &Path, report: &Report, exp: &Experiment) -> Result<(), Cl
         for run in &report.runs {
             if let Some((_, t, v)) = run.series.iter().find(|(n, _, _)| n == name) {
                 lines.push((
-                    format!("dp {} ({} particles)", run.dp, run.particles),
+                    format!("{} ({} particles)", label(report, run), run.particles),
                     t.clone(),
                     v.clone(),
                 ));
@@ -388,14 +430,15 @@ fn write_outputs(out: &Path, report: &Report, exp: &Experiment) -> Result<(), Cl
             (r.particles as f64, g.p_f)
         }),
     ];
+    let pipelines = pipelines(report);
     for (file, x, y, pick) in charts {
-        let points: Vec<(String, Vec<(f64, f64)>)> = first
-            .gauges
-            .iter()
-            .map(|g| {
+        let mut points: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+        for g in &first.gauges {
+            for backend in &pipelines {
                 let pts = report
                     .runs
                     .iter()
+                    .filter(|r| &r.backend == backend)
                     .filter_map(|r| {
                         r.gauges
                             .iter()
@@ -403,9 +446,14 @@ fn write_outputs(out: &Path, report: &Report, exp: &Experiment) -> Result<(), Cl
                             .map(|h| pick(r, h))
                     })
                     .collect();
-                (g.gauge.clone(), pts)
-            })
-            .collect();
+                let name = if pipelines.len() > 1 {
+                    format!("{} {backend}", g.gauge)
+                } else {
+                    g.gauge.clone()
+                };
+                points.push((name, pts));
+            }
+        }
         let refs: Vec<(&str, &[(f64, f64)])> = points
             .iter()
             .map(|(n, p)| (n.as_str(), p.as_slice()))

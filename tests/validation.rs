@@ -2,10 +2,11 @@
 //! issue's bars on the 2D centre-line slice (6,700 fluid particles), and the 3D scene
 //! itself at about 4,800 fluid particles, both over the first second.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_sluice");
+use std::path::{Path, PathBuf};
+
+use command::{p, sluice_ok};
 
 fn score<'a>(run: &'a serde_json::Value, gauge: &str) -> &'a serde_json::Value {
     run["gauges"]
@@ -25,31 +26,47 @@ fn pair(g: &serde_json::Value, field: &str) -> (f64, f64) {
     (num, v[1].as_f64().expect("measured value"))
 }
 
-/// Runs `sluice validate` on a shipped scene over 0-1 s; its run's scores and the output
-/// folder (removed by the caller once the plots are checked).
-fn validate(scene: &str, dp: &str) -> (serde_json::Value, PathBuf) {
+/// Runs `sluice validate` on a shipped scene over `0,end` s with `extra` options; the
+/// report and the output folder (removed by the caller once the plots are checked).
+fn validate_report(
+    scene: &str,
+    dp: &str,
+    end: &str,
+    extra: &[&str],
+) -> (serde_json::Value, PathBuf) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let out = std::env::temp_dir().join(format!(
-        "sluice-validation-{}-{}",
+        "sluice-validation-{}-{}-{}",
         std::process::id(),
-        scene.replace(['/', '.'], "_")
+        scene.replace(['/', '.'], "_"),
+        extra.join("_").replace([',', '='], "_")
     ));
-    let result = Command::new(BIN)
-        .current_dir(root)
-        .env("WGPU_BACKEND", "vulkan")
-        .args(["validate", scene, "--experiment"])
-        .arg(root.join("../shared/data/spheric_test2/test_case_2_exp_data.dat"))
-        .args(["--dp", dp, "--window", "0,1", "--out"])
-        .arg(&out)
-        .output()
-        .expect("start sluice");
-    assert!(
-        result.status.success(),
-        "{}",
-        String::from_utf8_lossy(&result.stderr)
-    );
+    let experiment = root.join("../shared/data/spheric_test2/test_case_2_exp_data.dat");
+    let scene = root.join(scene);
+    let window = format!("0,{end}");
+    let mut args = vec![
+        "validate",
+        p(&scene),
+        "--experiment",
+        p(&experiment),
+        "--dp",
+        dp,
+        "--window",
+        &window,
+        "--out",
+        p(&out),
+    ];
+    args.extend_from_slice(extra);
+    sluice_ok(&args);
     let json = std::fs::read_to_string(out.join("validation.json")).expect("validation.json");
     let report: serde_json::Value = serde_json::from_str(&json).expect("valid JSON");
+    (report, out)
+}
+
+/// Runs `sluice validate` on a shipped scene over 0-1 s; its run's scores and the output
+/// folder.
+fn validate(scene: &str, dp: &str) -> (serde_json::Value, PathBuf) {
+    let (report, out) = validate_report(scene, dp, "1", &[]);
     let run = report["runs"][0].clone();
     assert!(
         run["fluid"].as_u64().unwrap() < 10_000,
@@ -122,4 +139,65 @@ fn coarse_3d_dam_break_follows_the_experiment_over_the_first_second() {
     assert!((p1 - 0.40).abs() <= 0.05, "P1 impact at {p1} s");
     let h4 = score(&run, "H4")["a_f"].as_f64().unwrap();
     assert!((h4 - 1.0).abs() < 0.1, "A_F of H4 over 0-1 s is {h4}");
+}
+
+/// Two pipelines in one validation: each resolution runs on both, in folders of their
+/// own, and the gauges (the GPU's `gauge` system against the CPU's) score alike, up to
+/// the parity of two runs that differ in float rounding over 2,000 steps.
+#[test]
+fn validation_compares_pipelines_run_by_run() {
+    let (report, out) = validate_report(
+        "scenes/spheric_test2_2d.ron",
+        "0.02",
+        "0.45",
+        &["--backend", "cpu,gpu"],
+    );
+    let runs = report["runs"].as_array().expect("runs");
+    let backends: Vec<&str> = runs
+        .iter()
+        .map(|r| r["backend"].as_str().unwrap())
+        .collect();
+    assert_eq!(backends, ["cpu", "gpu"]);
+    for folder in ["dp_0.02", "dp_0.02-gpu"] {
+        assert!(out.join(folder).join("record.json").is_file(), "{folder}");
+    }
+    let table = std::fs::read_to_string(out.join("validation.md")).expect("validation.md");
+    assert!(
+        table.contains("| cpu | 0.02 |") && table.contains("| gpu | 0.02 |"),
+        "{table}"
+    );
+    std::fs::remove_dir_all(&out).ok();
+    let (cpu, gpu) = (&runs[0], &runs[1]);
+    assert_eq!(cpu["particles"], gpu["particles"]);
+    // Heights integrate mass over a column and agree to 1e-3; eq. 8 pressures sample
+    // the impact's spikes, where a rounding-level difference moves a peak by a sample
+    // (2.7% on P2's P_F on lavapipe), so their bound is relative.
+    for (gauge, bound) in [
+        ("H2", 0.005),
+        ("H3", 0.005),
+        ("H4", 0.005),
+        ("P1", 0.05),
+        ("P2", 0.05),
+    ] {
+        let (c, g) = (score(cpu, gauge), score(gpu, gauge));
+        for field in ["a_f", "p_f"] {
+            let (a, b) = (c[field].as_f64().unwrap(), g[field].as_f64().unwrap());
+            assert!(
+                (a - b).abs() <= bound * a.abs().max(1.0),
+                "{gauge} {field}: cpu {a}, gpu {b}"
+            );
+        }
+    }
+    for (gauge, field) in [("H3", "arrival"), ("H2", "arrival"), ("P1", "impact")] {
+        let (c, g) = (
+            pair(score(cpu, gauge), field),
+            pair(score(gpu, gauge), field),
+        );
+        assert!(
+            (c.0 - g.0).abs() <= 0.003,
+            "{gauge} {field}: cpu {} s, gpu {} s",
+            c.0,
+            g.0
+        );
+    }
 }

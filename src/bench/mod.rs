@@ -5,4 +5,4 @@ mod cases;
 mod plot;
 mod target;
 
-pub use cases::bench;
+pub use cases::{backend_list, bench};
