@@ -1,6 +1,6 @@
 //! The SPHERIC Test 2 validation at coarse resolutions through `sluice validate`: the
 //! issue's bars on the 2D centre-line slice (6,700 fluid particles), and the 3D scene
-//! itself at about 4,800 fluid particles, both over the first second.
+//! itself at 5,016 fluid particles, both over the first second.
 
 mod command;
 
