@@ -8,24 +8,15 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+mod launch;
 mod scratch;
 
+use launch::{BIN, sluice_in};
 use scratch::Scratch;
 
-const BIN: &str = env!("CARGO_BIN_EXE_sluice");
-
-/// Runs the binary in `cwd` (so a default `out/<name>` never lands in the repository)
-/// and returns (exit code, stderr). A backtrace is asked for, so that a panic, were there
-/// one, could not go unseen.
+/// Runs the binary in `cwd`: (exit code, stderr).
 fn sluice(cwd: &Path, args: &[&std::ffi::OsStr]) -> (i32, String) {
-    let out = Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .env("WGPU_BACKEND", "vulkan")
-        .env("RUST_BACKTRACE", "1")
-        .stdin(Stdio::null())
-        .output()
-        .expect("start sluice");
+    let out = sluice_in(cwd, args);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     let code = out
         .status

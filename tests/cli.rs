@@ -2,24 +2,19 @@
 //! writes its snapshots and run log and prints its summary (text or JSON).
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 
+mod launch;
 mod scratch;
 
+use launch::sluice_in;
 use scratch::Scratch;
 
-const BIN: &str = env!("CARGO_BIN_EXE_sluice");
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 /// Runs the binary in `cwd`; fails the test unless it exits 0. Returns (stdout, stderr).
 fn sluice_ok(cwd: &Path, args: &[&std::ffi::OsStr]) -> (String, String) {
-    let out: Output = Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .env("WGPU_BACKEND", "vulkan")
-        .stdin(Stdio::null())
-        .output()
-        .expect("start sluice");
+    let out: Output = sluice_in(cwd, args);
     let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     assert!(
@@ -310,14 +305,14 @@ fn run_json_reports_the_fluid_count_plan_reports() {
 /// `sluice run SCENE --backend=gpu --no-output` plus `extra`: its output and stderr, or
 /// `None` (after a SKIPPED line) without an adapter, unless SLUICE_REQUIRE_GPU is set.
 fn run_on_gpu(scene: &Path, extra: &[&str], test: &str) -> Option<(Output, String)> {
-    let out = Command::new(BIN)
-        .args(["run".as_ref(), scene.as_os_str()])
-        .args(["--backend=gpu", "--no-output"])
-        .args(extra)
-        .env("WGPU_BACKEND", "vulkan")
-        .stdin(Stdio::null())
-        .output()
-        .expect("start sluice");
+    let mut args: Vec<&std::ffi::OsStr> = vec!["run".as_ref(), scene.as_os_str()];
+    args.extend(
+        ["--backend=gpu", "--no-output"]
+            .iter()
+            .chain(extra)
+            .map(|a| std::ffi::OsStr::new(*a)),
+    );
+    let out = sluice_in(Path::new("."), &args);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
     if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
         println!("SKIPPED {test}: {stderr}");

@@ -5,6 +5,7 @@
 use std::path::Path;
 
 mod command;
+mod launch;
 mod scratch;
 
 use command::{p, sluice, sluice_ok};

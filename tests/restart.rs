@@ -7,9 +7,11 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod command;
+mod launch;
 mod scratch;
 
-use command::{BIN, p, sluice, sluice_ok};
+use command::{p, sluice, sluice_ok};
+use launch::BIN;
 use scratch::Scratch;
 use sluice_engine::output::Checkpoint;
 

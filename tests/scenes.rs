@@ -4,6 +4,7 @@
 //! each other's runs).
 
 mod command;
+mod launch;
 
 use std::path::Path;
 

@@ -4,28 +4,18 @@
 //! command, and a broken manifest or scene field is a user's error naming the field.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 
+mod launch;
 mod scratch;
 
+use launch::sluice_in;
 use scratch::Scratch;
 
-const BIN: &str = env!("CARGO_BIN_EXE_sluice");
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 fn manifest() -> PathBuf {
     Path::new(ROOT).join("scenes/stress/suite.ron")
-}
-
-fn sluice(cwd: &Path, args: &[&std::ffi::OsStr]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .current_dir(cwd)
-        .env("WGPU_BACKEND", "vulkan")
-        .env("RUST_BACKTRACE", "1")
-        .stdin(Stdio::null())
-        .output()
-        .expect("start sluice")
 }
 
 fn text(out: &Output) -> (String, String) {
@@ -46,7 +36,7 @@ fn stress(dir: &Scratch, manifest: &Path, extra: &[&str]) -> (Output, Option<ser
         out_dir.as_os_str(),
     ];
     args.extend(extra.iter().map(std::ffi::OsStr::new));
-    let out = sluice(dir.path(), &args);
+    let out = sluice_in(dir.path(), &args);
     let report = std::fs::read_to_string(out_dir.join("report.json"))
         .ok()
         .map(|t| serde_json::from_str(&t).expect("report.json is JSON"));
@@ -389,7 +379,7 @@ fn the_suites_scene_fields_are_validated() {
     ];
     for (text, piece) in cases {
         let path = dir.write("scene.ron", &text);
-        let out = sluice(dir.path(), &["plan".as_ref(), path.as_os_str()]);
+        let out = sluice_in(dir.path(), &["plan".as_ref(), path.as_os_str()]);
         assert_user_error(&out, &[&format!("{}: ", path.display()), piece]);
     }
     // Valid, they build: two points at one place are two more fluid particles than the
@@ -399,7 +389,7 @@ fn the_suites_scene_fields_are_validated() {
             "scene.ron",
             &scene(bodies, ", dt_min: 1e-6, max_clamped_steps: Some(0)"),
         );
-        let out = sluice(dir.path(), &["plan".as_ref(), path.as_os_str()]);
+        let out = sluice_in(dir.path(), &["plan".as_ref(), path.as_os_str()]);
         let (stdout, stderr) = text(&out);
         assert!(out.status.success(), "{stderr}");
         let first = stdout.lines().next().unwrap().to_owned();

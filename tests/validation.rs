@@ -3,6 +3,7 @@
 //! itself at 5,016 fluid particles, both over the first second.
 
 mod command;
+mod launch;
 
 use std::path::{Path, PathBuf};
 

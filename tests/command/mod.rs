@@ -1,18 +1,14 @@
-//! Running the `sluice` binary from a test.
+//! Running the `sluice` binary from a test in its own folder, checked. Needs
+//! `mod launch;` beside `mod command;` in the test crate.
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::Output;
 
-pub const BIN: &str = env!("CARGO_BIN_EXE_sluice");
+use crate::launch::sluice_in;
 
-/// Runs `sluice args` (Vulkan only, so no GL probe's noise), with no input.
+/// Runs `sluice args` in the test's folder.
 pub fn sluice(args: &[&str]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .env("WGPU_BACKEND", "vulkan")
-        .stdin(Stdio::null())
-        .output()
-        .expect("start sluice")
+    sluice_in(Path::new("."), args)
 }
 
 /// Runs `sluice args`; fails the test unless it exits 0 without a panic. Its stdout.
