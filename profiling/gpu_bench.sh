@@ -24,5 +24,5 @@ done
 "$bin" bench scenes/spheric_test2.ron --particles 10k,100k,1M --backend cpu,gpu \
     --steps 20 --warmup 3 --out "$out/scaling" > "$out/scaling.txt" 2>&1
 "$bin" validate scenes/spheric_test2.ron \
-    --experiment ../shared/data/spheric_test2/test_case_2_exp_data.dat \
+    --experiment scenes/data/spheric_test2/test_case_2_exp_data.dat \
     --dp 0.02 --window 0,6 --backend gpu --out "$out/validation" > "$out/validation.txt" 2>&1

@@ -7,6 +7,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod command;
+mod golden;
 mod launch;
 mod scratch;
 
@@ -77,6 +78,7 @@ fn a_killed_run_restarts_and_ends_bit_identical() {
         end.time
     );
     same_bits(&a, &b);
+    golden::assert_golden("restart_end", &whole.join("checkpoint.bin"));
     // Every snapshot is there, and the last is the same file.
     let last = format!("snap_{:05}.vtk", end.snapshots - 1);
     assert_eq!(

@@ -42,7 +42,7 @@ fn validate_report(
         scene.replace(['/', '.'], "_"),
         extra.join("_").replace([',', '='], "_")
     ));
-    let experiment = root.join("../shared/data/spheric_test2/test_case_2_exp_data.dat");
+    let experiment = root.join("scenes/data/spheric_test2/test_case_2_exp_data.dat");
     let scene = root.join(scene);
     let window = format!("0,{end}");
     let mut args = vec![

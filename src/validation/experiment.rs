@@ -1,5 +1,5 @@
 //! The measured SPHERIC Test 2 signals (Kleefsman et al. 2005), read from the text
-//! export that AQUAgpusph ships (`shared/data/spheric_test2/`).
+//! export that AQUAgpusph ships (`scenes/data/spheric_test2/`).
 
 use std::path::{Path, PathBuf};
 
@@ -154,7 +154,7 @@ mod tests {
 
     const DATA: &str = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../shared/data/spheric_test2/test_case_2_exp_data.dat"
+        "/scenes/data/spheric_test2/test_case_2_exp_data.dat"
     );
 
     fn row(t: f64) -> String {

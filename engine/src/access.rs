@@ -1,0 +1,231 @@
+//! What a system may touch: a view of the state built from its declaration.
+//!
+//! A system's `run_cpu` gets a [`View`], not the state: read-only access to the fields it
+//! declares it reads, mutable access to those it declares it writes, and nothing else. The
+//! GPU residency tracker decides which copy of a field is current from the same
+//! declaration, so a system that reached past it would read stale data on a mixed
+//! pipeline without any error; through the view it fails at once, naming the system and
+//! the field. Every run of every system goes through a view, so the whole test suite
+//! checks every declaration against its code.
+
+use std::cell::Cell;
+use std::ops::Range;
+
+use glam::Vec3;
+
+use crate::field::Field;
+use crate::grid::Grid;
+use crate::params::Params;
+use crate::particles::Kind;
+use crate::pipeline::SystemInfo;
+use crate::state::{Exclusion, GaugeLog, RunStats, SimState};
+
+enum Slot<'a, T> {
+    Absent,
+    Read(&'a T),
+    Write(&'a mut T),
+}
+
+/// One field of a view, as its system declared it: absent, readable or writable.
+pub struct Access<'a, T> {
+    system: &'static str,
+    field: Field,
+    slot: Slot<'a, T>,
+    used: Cell<Use>,
+}
+
+/// How a system used a field during one run: what an audit compares with its declaration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Use {
+    pub read: bool,
+    pub written: bool,
+}
+
+impl<'a, T> Access<'a, T> {
+    fn new(info: &SystemInfo, field: Field, value: &'a mut T) -> Access<'a, T> {
+        let slot = if info.writes.contains(&field) {
+            Slot::Write(value)
+        } else if info.reads.contains(&field) {
+            Slot::Read(value)
+        } else {
+            Slot::Absent
+        };
+        Access {
+            system: info.name,
+            field,
+            slot,
+            used: Cell::new(Use::default()),
+        }
+    }
+
+    /// The field, for a system that declares it read or written.
+    ///
+    /// # Panics
+    /// If the system declares neither: its declaration and its code disagree.
+    #[track_caller]
+    pub fn get(&self) -> &T {
+        self.used.set(Use {
+            read: true,
+            ..self.used.get()
+        });
+        match &self.slot {
+            Slot::Read(v) => v,
+            Slot::Write(v) => v,
+            Slot::Absent => panic!(
+                "system `{}` reads `{}`, which it does not declare (add it to its reads)",
+                self.system, self.field
+            ),
+        }
+    }
+
+    /// The field, mutably, for a system that declares it written.
+    ///
+    /// # Panics
+    /// If the system does not declare it among its writes.
+    #[track_caller]
+    pub fn get_mut(&mut self) -> &mut T {
+        self.used.set(Use {
+            written: true,
+            ..self.used.get()
+        });
+        match &mut self.slot {
+            Slot::Write(v) => v,
+            Slot::Read(_) | Slot::Absent => panic!(
+                "system `{}` writes `{}`, which it does not declare (add it to its writes)",
+                self.system, self.field
+            ),
+        }
+    }
+
+    pub fn field(&self) -> Field {
+        self.field
+    }
+
+    /// How the field was used so far.
+    pub fn used(&self) -> Use {
+        self.used.get()
+    }
+}
+
+/// The state as one system may see it. The clock, the constants and the cell ranges are
+/// open to every system (none writes them); every particle column and every log is an
+/// [`Access`] built from the system's declaration.
+pub struct View<'a> {
+    pub params: &'a Params,
+    pub grid: &'a Grid,
+    pub step: u64,
+    pub time: f64,
+    euler_every: u32,
+    /// Fluid particles the scene began with, and the fraction of them that may be
+    /// excluded before the run stops.
+    pub fluid_initial: usize,
+    pub max_excluded_fraction: f64,
+    /// Particles in the store when the view was made.
+    pub len: usize,
+    pub pos: Access<'a, Vec<Vec3>>,
+    pub vel: Access<'a, Vec<Vec3>>,
+    pub vel_prev: Access<'a, Vec<Vec3>>,
+    pub rho: Access<'a, Vec<f32>>,
+    pub rho_prev: Access<'a, Vec<f32>>,
+    pub press: Access<'a, Vec<f32>>,
+    pub kind: Access<'a, Vec<Kind>>,
+    pub id: Access<'a, Vec<u32>>,
+    pub key: Access<'a, Vec<u32>>,
+    pub acc: Access<'a, Vec<Vec3>>,
+    pub drho: Access<'a, Vec<f32>>,
+    pub visc_max: Access<'a, Vec<f32>>,
+    pub vel_move: Access<'a, Vec<Vec3>>,
+    pub order: Access<'a, Vec<u32>>,
+    pub cell_begin: Access<'a, Vec<u32>>,
+    pub dt: Access<'a, f32>,
+    pub pairs: Access<'a, u64>,
+    pub stats: Access<'a, RunStats>,
+    pub exclusions: Access<'a, Vec<Exclusion>>,
+    pub gauges: Access<'a, GaugeLog>,
+}
+
+impl<'a> View<'a> {
+    /// The view of `s` that `info` declares.
+    pub fn new(info: &SystemInfo, s: &'a mut SimState) -> View<'a> {
+        let len = s.particles.len();
+        let p = &mut s.particles;
+        View {
+            params: &s.params,
+            grid: &s.grid,
+            step: s.step,
+            time: s.time,
+            euler_every: s.euler_every,
+            fluid_initial: s.fluid_initial,
+            max_excluded_fraction: s.max_excluded_fraction,
+            len,
+            pos: Access::new(info, Field::Position, &mut p.pos),
+            vel: Access::new(info, Field::Velocity, &mut p.vel),
+            vel_prev: Access::new(info, Field::VelocityPrev, &mut p.vel_prev),
+            rho: Access::new(info, Field::Density, &mut p.rho),
+            rho_prev: Access::new(info, Field::DensityPrev, &mut p.rho_prev),
+            press: Access::new(info, Field::Pressure, &mut p.press),
+            kind: Access::new(info, Field::Kind, &mut p.kind),
+            id: Access::new(info, Field::Id, &mut p.id),
+            key: Access::new(info, Field::CellKey, &mut p.key),
+            acc: Access::new(info, Field::Acceleration, &mut p.acc),
+            drho: Access::new(info, Field::DensityRate, &mut p.drho),
+            visc_max: Access::new(info, Field::ViscMax, &mut p.visc_max),
+            vel_move: Access::new(info, Field::MoveVelocity, &mut p.vel_move),
+            order: Access::new(info, Field::Order, &mut s.order),
+            cell_begin: Access::new(info, Field::CellBegin, &mut s.cell_begin),
+            dt: Access::new(info, Field::TimeStep, &mut s.dt),
+            pairs: Access::new(info, Field::Pairs, &mut s.pairs),
+            stats: Access::new(info, Field::Stats, &mut s.stats),
+            exclusions: Access::new(info, Field::Exclusions, &mut s.exclusions),
+            gauges: Access::new(info, Field::Gauges, &mut s.gauges),
+        }
+    }
+
+    /// Verlet's two chains are recoupled by an Euler step every N_s steps (see
+    /// `SimState::is_euler_step`).
+    pub fn is_euler_step(&self) -> bool {
+        self.step.is_multiple_of(self.euler_every as u64)
+    }
+
+    /// Sorted indices of the boundary particles (from the cell table, which must be
+    /// declared read).
+    pub fn boundary_range(&self) -> Range<usize> {
+        0..self.cell_begin.get()[self.grid.ncells() as usize] as usize
+    }
+
+    /// Sorted indices of the fluid particles (from the cell table).
+    pub fn fluid_range(&self) -> Range<usize> {
+        let n = self.grid.ncells() as usize;
+        let c = self.cell_begin.get();
+        c[n] as usize..c[2 * n] as usize
+    }
+
+    /// How the system used each field in this run, for an audit of its declaration.
+    pub fn uses(&self) -> Vec<(Field, Use)> {
+        fn u<T>(a: &Access<'_, T>) -> (Field, Use) {
+            (a.field(), a.used())
+        }
+        vec![
+            u(&self.pos),
+            u(&self.vel),
+            u(&self.vel_prev),
+            u(&self.rho),
+            u(&self.rho_prev),
+            u(&self.press),
+            u(&self.kind),
+            u(&self.id),
+            u(&self.key),
+            u(&self.acc),
+            u(&self.drho),
+            u(&self.visc_max),
+            u(&self.vel_move),
+            u(&self.order),
+            u(&self.cell_begin),
+            u(&self.dt),
+            u(&self.pairs),
+            u(&self.stats),
+            u(&self.exclusions),
+            u(&self.gauges),
+        ]
+    }
+}
