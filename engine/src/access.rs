@@ -58,6 +58,15 @@ impl<'a, T> Access<'a, T> {
         }
     }
 
+    fn read_only(field: Field, value: &'a T) -> Access<'a, T> {
+        Access {
+            system: "inspect",
+            field,
+            slot: Slot::Read(value),
+            used: Cell::new(Use::default()),
+        }
+    }
+
     /// The field, for a system that declares it read or written.
     ///
     /// # Panics
@@ -178,6 +187,42 @@ impl<'a> View<'a> {
             stats: Access::new(info, Field::Stats, &mut s.stats),
             exclusions: Access::new(info, Field::Exclusions, &mut s.exclusions),
             gauges: Access::new(info, Field::Gauges, &mut s.gauges),
+        }
+    }
+
+    /// Every field of `s`, read-only: for code outside a pipeline (a test driving a GPU
+    /// twin alone) that needs what a stage would see.
+    pub fn of(s: &'a SimState) -> View<'a> {
+        let p = &s.particles;
+        View {
+            params: &s.params,
+            grid: &s.grid,
+            step: s.step,
+            time: s.time,
+            euler_every: s.euler_every,
+            fluid_initial: s.fluid_initial,
+            max_excluded_fraction: s.max_excluded_fraction,
+            len: p.len(),
+            pos: Access::read_only(Field::Position, &p.pos),
+            vel: Access::read_only(Field::Velocity, &p.vel),
+            vel_prev: Access::read_only(Field::VelocityPrev, &p.vel_prev),
+            rho: Access::read_only(Field::Density, &p.rho),
+            rho_prev: Access::read_only(Field::DensityPrev, &p.rho_prev),
+            press: Access::read_only(Field::Pressure, &p.press),
+            kind: Access::read_only(Field::Kind, &p.kind),
+            id: Access::read_only(Field::Id, &p.id),
+            key: Access::read_only(Field::CellKey, &p.key),
+            acc: Access::read_only(Field::Acceleration, &p.acc),
+            drho: Access::read_only(Field::DensityRate, &p.drho),
+            visc_max: Access::read_only(Field::ViscMax, &p.visc_max),
+            vel_move: Access::read_only(Field::MoveVelocity, &p.vel_move),
+            order: Access::read_only(Field::Order, &s.order),
+            cell_begin: Access::read_only(Field::CellBegin, &s.cell_begin),
+            dt: Access::read_only(Field::TimeStep, &s.dt),
+            pairs: Access::read_only(Field::Pairs, &s.pairs),
+            stats: Access::read_only(Field::Stats, &s.stats),
+            exclusions: Access::read_only(Field::Exclusions, &s.exclusions),
+            gauges: Access::read_only(Field::Gauges, &s.gauges),
         }
     }
 

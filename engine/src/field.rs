@@ -1,7 +1,8 @@
-//! Names of the particle fields, so systems can declare what they read and write.
+//! Names of what a step reads and writes, so systems can declare it.
 //!
-//! The executor uses the declarations to check the order of a pipeline and, once systems
-//! run on more than one device, to know where each field's current copy lives.
+//! The executor builds each system's view from its declaration (`access.rs`), checks the
+//! order of a pipeline with it, and, on a mixed pipeline, knows from it where each
+//! field's current copy lives.
 
 use std::fmt;
 
@@ -23,6 +24,15 @@ pub enum Field {
     ViscMax,
     MoveVelocity,
     TimeStep,
+    /// Interacting pairs counted this step (host only: GPU twins add to the step's
+    /// counters, which the executor reads back).
+    Pairs,
+    /// The run's counters: dt range, clamped steps (host only).
+    Stats,
+    /// The log of excluded particles (host only).
+    Exclusions,
+    /// The gauges' time series (host only).
+    Gauges,
 }
 
 impl Field {
@@ -36,6 +46,15 @@ impl Field {
             | Field::MoveVelocity => 3,
             _ => 1,
         }
+    }
+
+    /// Whether the field has a GPU copy: the particle columns, the cell tables and dt do;
+    /// the logs and counters live on the host alone.
+    pub fn on_gpu(self) -> bool {
+        !matches!(
+            self,
+            Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges
+        )
     }
 
     pub fn as_str(self) -> &'static str {
@@ -56,6 +75,10 @@ impl Field {
             Field::ViscMax => "visc_max",
             Field::MoveVelocity => "vel_move",
             Field::TimeStep => "dt",
+            Field::Pairs => "pairs",
+            Field::Stats => "stats",
+            Field::Exclusions => "exclusions",
+            Field::Gauges => "gauges",
         }
     }
 }

@@ -5,6 +5,31 @@
 
 use crate::params::Params;
 
+/// q = r / h as the pair loops compute it: one multiplication by 1/h, hoisted out of
+/// the loop. (`kernel` divides, as the filter and the gauges always have; the two differ
+/// by a rounding, so each caller keeps its own and its results stay bit-identical.)
+#[inline(always)]
+pub fn q_of(r2: f32, inv_h: f32) -> f32 {
+    r2.sqrt() * inv_h
+}
+
+/// Wendland C2 kernel W(q) for q = r/h < 2 (the caller has tested r < 2h). It is also
+/// the XSPH weight.
+#[inline(always)]
+pub fn wendland(p: &Params, q: f32) -> f32 {
+    let t = 1.0 - 0.5 * q;
+    let t2 = t * t;
+    p.kernel_w * t2 * t2 * (2.0 * q + 1.0)
+}
+
+/// F(q) with grad_a W_ab = r_ab F, for q = r/h < 2: the 1/r is folded in, so r -> 0 is
+/// well defined.
+#[inline(always)]
+pub fn gradient_factor(p: &Params, q: f32) -> f32 {
+    let t = 1.0 - 0.5 * q;
+    p.kernel_f * t * t * t
+}
+
 /// Wendland C2 kernel W(r, h) from r^2 (0 beyond 2h).
 #[inline(always)]
 pub fn kernel(p: &Params, r2: f32) -> f32 {
@@ -12,20 +37,17 @@ pub fn kernel(p: &Params, r2: f32) -> f32 {
     if q >= 2.0 {
         return 0.0;
     }
-    let t = 1.0 - 0.5 * q;
-    let t2 = t * t;
-    p.kernel_w * t2 * t2 * (2.0 * q + 1.0)
+    wendland(p, q)
 }
 
-/// F(r) with grad_a W_ab = r_ab F(r): the 1/r is folded in, so r -> 0 is well defined.
+/// F(r) from r^2 (0 beyond 2h): `gradient_factor` with its reach tested.
 #[inline(always)]
 pub fn kernel_gradient_factor(p: &Params, r2: f32) -> f32 {
     let q = r2.sqrt() / p.h;
     if q >= 2.0 {
         return 0.0;
     }
-    let t = 1.0 - 0.5 * q;
-    p.kernel_f * t * t * t
+    gradient_factor(p, q)
 }
 
 /// Tait equation of state, gamma = 7.

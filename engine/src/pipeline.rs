@@ -5,6 +5,7 @@
 
 use std::fmt;
 
+use crate::access::{Use, View};
 use crate::error::StepError;
 use crate::field::Field;
 use crate::gpu::GpuColumns;
@@ -82,6 +83,17 @@ pub struct SystemInfo {
     pub writes: &'static [Field],
 }
 
+/// What a GPU twin's step left for the host once the step's counters are back.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Finish {
+    /// Nothing more to do.
+    Done,
+    /// The host must look at the result (an exclusion to log, a non-finite value to
+    /// diagnose): the executor brings the system's fields to the host and calls
+    /// `finish_on_host`.
+    OnHost,
+}
+
 pub trait System: Send {
     fn info(&self) -> &'static SystemInfo;
 
@@ -93,7 +105,8 @@ pub trait System: Send {
         Schedule::EveryStep
     }
 
-    fn run_cpu(&mut self, state: &mut SimState) -> Result<(), StepError>;
+    /// The CPU twin, on the view of the state that `info()` declares.
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError>;
 
     /// Whether the system has a GPU twin (`run_gpu`).
     fn has_gpu(&self) -> bool {
@@ -101,9 +114,10 @@ pub trait System: Send {
     }
 
     /// Runs the GPU twin on the columns `gpu` holds; the executor has made every field the
-    /// system reads or writes current on the GPU. Only called when `has_gpu` is true.
-    fn run_gpu(&mut self, state: &mut SimState, gpu: &mut GpuColumns) -> Result<(), StepError> {
-        let _ = (state, gpu);
+    /// system reads or writes current on the GPU. `v` holds the host-side fields the system
+    /// declares (the constants, the logs). Only called when `has_gpu` is true.
+    fn run_gpu(&mut self, v: &mut View, gpu: &mut GpuColumns) -> Result<(), StepError> {
+        let _ = (v, gpu);
         unreachable!(
             "{} has no GPU twin; the pipeline's assembly checks",
             self.info().name
@@ -112,10 +126,17 @@ pub trait System: Send {
 
     /// After a step in which this system ran on the GPU, once the step's counters are
     /// back on the host (`gpu.last`): where a GPU twin hands the host what it must act
-    /// on (exclusions to log, a dt to check) without a readback of its own.
-    fn finish_gpu(&mut self, state: &mut SimState, gpu: &mut GpuColumns) -> Result<(), StepError> {
-        let _ = (state, gpu);
-        Ok(())
+    /// on (a dt to record) without a readback of its own, or asks for one.
+    fn finish_gpu(&mut self, v: &mut View, gpu: &GpuColumns) -> Result<Finish, StepError> {
+        let _ = (v, gpu);
+        Ok(Finish::Done)
+    }
+
+    /// After `finish_gpu` asked for it, on host copies of every field the system
+    /// declares: by default the CPU twin runs again there, to log or diagnose what the
+    /// GPU found.
+    fn finish_on_host(&mut self, v: &mut View) -> Result<(), StepError> {
+        self.run_cpu(v)
     }
 }
 
@@ -132,6 +153,8 @@ pub struct Stage {
     pub backend: Backend,
     /// Simulated time of the next run, for `Schedule::Period`.
     next_due: f64,
+    /// How the system used each field over its CPU runs so far.
+    uses: Vec<(Field, Use)>,
 }
 
 impl Stage {
@@ -143,6 +166,28 @@ impl Stage {
 
     pub fn set_next_due(&mut self, t: f64) {
         self.next_due = t;
+    }
+
+    /// How the system used each field over its CPU runs so far: every field it declares
+    /// should show up here, read or written as declared.
+    pub fn uses(&self) -> &[(Field, Use)] {
+        &self.uses
+    }
+
+    /// Runs the CPU twin on its view, and notes how it used each field.
+    fn run_cpu(&mut self, state: &mut SimState) -> Result<(), StepError> {
+        let mut view = View::new(self.system.info(), state);
+        let result = self.system.run_cpu(&mut view);
+        let uses = view.uses();
+        if self.uses.is_empty() {
+            self.uses = uses;
+        } else {
+            for ((_, total), (_, this)) in self.uses.iter_mut().zip(uses) {
+                total.read |= this.read;
+                total.written |= this.written;
+            }
+        }
+        result
     }
 
     /// Whether the stage runs this step (and, if so, when it runs next).
@@ -178,6 +223,10 @@ const PERSISTENT: &[Field] = &[
     Field::Pressure,
     Field::Kind,
     Field::Id,
+    Field::Pairs,
+    Field::Stats,
+    Field::Exclusions,
+    Field::Gauges,
 ];
 
 impl Pipeline {
@@ -186,6 +235,7 @@ impl Pipeline {
             system: Box::new(system),
             backend,
             next_due: 0.0,
+            uses: Vec::new(),
         });
     }
 
@@ -250,7 +300,7 @@ impl Pipeline {
             // Writes are read-modify-write (a system may write part of a column), so
             // both what a stage reads and what it writes must be current on its side.
             if let Some(gpu) = &mut self.gpu {
-                for &f in info.reads.iter().chain(info.writes) {
+                for &f in on_gpu(info.reads.iter().chain(info.writes)) {
                     if device {
                         gpu.to_device(state, f);
                     } else {
@@ -262,19 +312,22 @@ impl Pipeline {
                 let span = stage.system.span();
                 let _entered = span.enter();
                 match stage.backend {
-                    Backend::Cpu => stage.system.run_cpu(state)?,
+                    Backend::Cpu => stage.run_cpu(state)?,
                     Backend::Gpu => {
                         let gpu = self.gpu.as_mut().expect("a GPU stage has a GPU");
                         if ran_gpu.is_empty() {
                             gpu.begin_step();
                         }
                         ran_gpu.push(index);
-                        stage.system.run_gpu(state, gpu)?
+                        stage.system.run_gpu(&mut View::new(info, state), gpu)?
                     }
                 }
             }
+            // A system that drops particles (a reorder) drops them from the columns it
+            // writes; the executor keeps every other column the same length.
+            state.particles.truncate(state.particles.pos.len());
             if let Some(gpu) = &mut self.gpu {
-                for &f in info.writes {
+                for &f in on_gpu(info.writes.iter()) {
                     gpu.wrote(f, device);
                 }
             }
@@ -282,9 +335,32 @@ impl Pipeline {
         if let (Some(gpu), false) = (&mut self.gpu, ran_gpu.is_empty()) {
             gpu.finish_step(state);
             for index in ran_gpu {
-                self.stages[index].system.finish_gpu(state, gpu)?;
+                let system = &mut self.stages[index].system;
+                let info = system.info();
+                if system.finish_gpu(&mut View::new(info, state), gpu)? == Finish::OnHost {
+                    for &f in on_gpu(info.reads.iter().chain(info.writes)) {
+                        gpu.to_host(state, f);
+                    }
+                    system.finish_on_host(&mut View::new(info, state))?;
+                    for &f in on_gpu(info.writes.iter()) {
+                        gpu.wrote(f, false);
+                    }
+                }
             }
         }
         Ok(())
     }
+}
+
+/// The fields of a declaration that have a GPU copy to keep current.
+fn on_gpu<'a>(fields: impl Iterator<Item = &'a Field>) -> impl Iterator<Item = &'a Field> {
+    fields.filter(|f| f.on_gpu())
+}
+
+/// Runs one system's CPU twin on `s` through its view, outside any pipeline: for tests
+/// and tools that drive a system alone.
+pub fn run_alone(system: &mut dyn System, s: &mut SimState) -> Result<(), StepError> {
+    let result = system.run_cpu(&mut View::new(system.info(), s));
+    s.particles.truncate(s.particles.pos.len());
+    result
 }

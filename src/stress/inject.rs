@@ -10,7 +10,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, Ordering};
 
 use sluice_engine::{
-    Category, Field, Kind, Schedule, SimState, StepError, System, SystemInfo, system_span,
+    Category, Field, Kind, Schedule, SimState, StepError, System, SystemInfo, View, system_span,
 };
 
 use super::manifest::InjectedField;
@@ -83,14 +83,18 @@ pub struct Inject {
 impl Inject {
     /// Writes the NaN now, into the host's columns.
     pub fn apply(&self, s: &mut SimState) {
-        let p = &mut s.particles;
-        let found = (0..p.len()).find(|&i| p.id[i] == self.id && p.kind[i] == Kind::FLUID);
+        self.apply_to(&mut View::new(self.field.info(), s));
+    }
+
+    fn apply_to(&self, v: &mut View) {
+        let (id, kind) = (v.id.get(), v.kind.get());
+        let found = (0..v.len).find(|&i| id[i] == self.id && kind[i] == Kind::FLUID);
         let state = match found {
             Some(i) => {
                 match self.field {
-                    InjectedField::Position => p.pos[i].x = f32::NAN,
-                    InjectedField::Velocity => p.vel[i].x = f32::NAN,
-                    InjectedField::Density => p.rho[i] = f32::NAN,
+                    InjectedField::Position => v.pos.get_mut()[i].x = f32::NAN,
+                    InjectedField::Velocity => v.vel.get_mut()[i].x = f32::NAN,
+                    InjectedField::Density => v.rho.get_mut()[i] = f32::NAN,
                 }
                 DONE
             }
@@ -118,9 +122,9 @@ impl System for Inject {
         }
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        if s.step + 1 == self.step && !self.status.done() {
-            self.apply(s);
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        if v.step + 1 == self.step && !self.status.done() {
+            self.apply_to(v);
         }
         Ok(())
     }

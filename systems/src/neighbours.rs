@@ -65,28 +65,6 @@ pub fn cell_of(grid: &Grid, key: u32) -> [u32; 3] {
     grid.unlinear(key % grid.ncells())
 }
 
-/// The sorted particle columns the pair loops read.
-pub struct Columns<'a> {
-    pub pos: &'a [Vec3],
-    pub vel: &'a [Vec3],
-    pub rho: &'a [f32],
-    pub press: &'a [f32],
-    pub key: &'a [u32],
-}
-
-impl Columns<'_> {
-    /// All of a particle store's columns (where nothing is being written alongside).
-    pub fn of(p: &sluice_engine::Particles) -> Columns<'_> {
-        Columns {
-            pos: &p.pos,
-            vel: &p.vel,
-            rho: &p.rho,
-            press: &p.press,
-            key: &p.key,
-        }
-    }
-}
-
 /// The `(b, r_ab, r^2)` of every `b` in `start..end` closer to `pa` than
 /// `sqrt(radius2)`, in ascending order. A NaN position is never a hit.
 ///

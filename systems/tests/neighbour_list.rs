@@ -73,10 +73,10 @@ fn scatter(s: &mut SimState, n: usize, seed: u64) {
 }
 
 fn build_list(s: &mut SimState) {
-    Bin::default().run_cpu(s).unwrap();
-    Sort::default().run_cpu(s).unwrap();
-    Reorder::default().run_cpu(s).unwrap();
-    Tabulate::default().run_cpu(s).unwrap();
+    sluice_engine::run_alone(&mut Bin::default(), s).unwrap();
+    sluice_engine::run_alone(&mut Sort::default(), s).unwrap();
+    sluice_engine::run_alone(&mut Reorder::default(), s).unwrap();
+    sluice_engine::run_alone(&mut Tabulate::default(), s).unwrap();
 }
 
 #[test]

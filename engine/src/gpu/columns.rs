@@ -62,6 +62,9 @@ fn host_bytes(s: &SimState, f: Field) -> &[u8] {
         Field::Order => bytemuck::cast_slice(&s.order),
         Field::CellBegin => bytemuck::cast_slice(&s.cell_begin),
         Field::TimeStep => bytemuck::bytes_of(&s.dt),
+        Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges => {
+            unreachable!("`{f}` has no GPU copy")
+        }
     }
 }
 
@@ -84,6 +87,9 @@ fn host_bytes_mut(s: &mut SimState, f: Field) -> &mut [u8] {
         Field::Order => bytemuck::cast_slice_mut(&mut s.order),
         Field::CellBegin => bytemuck::cast_slice_mut(&mut s.cell_begin),
         Field::TimeStep => bytemuck::bytes_of_mut(&mut s.dt),
+        Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges => {
+            unreachable!("`{f}` has no GPU copy")
+        }
     }
 }
 
@@ -205,9 +211,14 @@ impl GpuColumns {
         if self.where_(f) != Current::Host {
             return;
         }
+        self.upload(f, host_bytes(s, f));
+    }
+
+    /// Uploads `bytes` as the GPU copy of `f` (in a "transfer" span), growing its buffer
+    /// to fit: for a GPU twin that resized the host column it writes.
+    pub fn upload(&mut self, f: Field, bytes: &[u8]) {
         let _span =
             tracing::info_span!("upload", category = "transfer", field = f.as_str()).entered();
-        let bytes = host_bytes(s, f);
         // Buffers are at least 16 bytes: wgpu refuses empty ones, and a column of no
         // particles still binds.
         let size = (bytes.len() as u64).max(16).next_multiple_of(4);

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
 
 /// Cell binning: the sort key of every particle from its cell and kind.
 #[derive(Default)]
@@ -23,9 +23,8 @@ impl System for Bin {
         system_span!("bin", INFO.category)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        let p = &mut s.particles;
-        super::bin(&s.grid, &p.pos, &p.kind, &mut p.key);
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        super::bin(v.grid, v.pos.get(), v.kind.get(), v.key.get_mut());
         Ok(())
     }
 
@@ -33,12 +32,12 @@ impl System for Bin {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| super::BinGpu::new(&g.ctx));
         kernel.dispatch(
             &g.ctx,
-            &s.grid,
-            s.particles.len(),
+            v.grid,
+            v.len,
             g.buffer(Field::Position),
             g.buffer(Field::Kind),
             g.buffer(Field::CellKey),

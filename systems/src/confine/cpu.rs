@@ -1,7 +1,16 @@
+use glam::Vec3;
 use rayon::prelude::*;
+use sluice_engine::physics::{gradient_factor, q_of};
 use sluice_engine::{Grid, Params};
 
-use crate::neighbours::{Columns, cell_of, hits, rows};
+use crate::neighbours::{cell_of, hits, rows};
+
+/// The sorted particle columns the boundary's pair loop reads.
+pub struct Columns<'a> {
+    pub pos: &'a [Vec3],
+    pub vel: &'a [Vec3],
+    pub key: &'a [u32],
+}
 
 /// Continuity (eq. 3) for boundary particles `0..drho.len()` over their fluid
 /// neighbours; returns the pairs seen (fluid neighbours, as DualSPHysics counts them).
@@ -16,7 +25,7 @@ pub fn confine(
 ) -> u64 {
     let four_h2 = 4.0 * p.h * p.h;
     let inv_h = 1.0 / p.h;
-    let (kf, m, eta2) = (p.kernel_f, p.mass, p.eta2);
+    let (m, eta2) = (p.mass, p.eta2);
     let ncells = grid.ncells();
     drho.par_iter_mut()
         .zip(visc_max.par_iter_mut())
@@ -30,8 +39,7 @@ pub fn confine(
             for (start, end) in rows(grid, cell_begin, cell, ncells) {
                 for (b, dr, r2) in hits(c.pos, start, end, pa, four_h2) {
                     pairs += 1;
-                    let t = 1.0 - 0.5 * r2.sqrt() * inv_h;
-                    let grad = dr * (kf * t * t * t);
+                    let grad = dr * gradient_factor(p, q_of(r2, inv_h));
                     let vab = va - c.vel[b];
                     visc = visc.max((vab.dot(dr) / (r2 + eta2)).abs());
                     d += m * vab.dot(grad);

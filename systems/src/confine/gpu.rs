@@ -1,5 +1,5 @@
-use sluice_engine::SimState;
 use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage, uniform};
+use sluice_engine::{SimState, View};
 
 /// What the GPU's boundary continuity computed, as host columns (full length).
 pub struct BoundaryRates {
@@ -28,18 +28,17 @@ impl ConfineGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        s: &SimState,
+        v: &View,
         columns: [&wgpu::Buffer; 6],
         counters: &wgpu::Buffer,
     ) {
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
+        let params = uniform(gpu, "params", v.params);
+        let grid = uniform(gpu, "grid", &v.grid.uniform(v.len as u32));
         let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid];
         buffers.extend(columns);
         buffers.push(counters);
         // Every particle is an upper bound on the boundary ones.
-        self.kernel
-            .dispatch(gpu, &buffers, s.particles.len() as u32);
+        self.kernel.dispatch(gpu, &buffers, v.len as u32);
     }
 
     /// Uploads the state's columns (its rates included, so that what the GPU leaves
@@ -57,7 +56,7 @@ impl ConfineGpu {
         let counters = storage(gpu, "counters", &[StepCounters::default()]);
         self.dispatch(
             gpu,
-            s,
+            &View::of(s),
             [&pos, &vel, &key, &cell_begin, &drho, &visc],
             &counters,
         );

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
 
 /// Dynamic boundary condition: the density rate of boundary particles from their fluid
 /// neighbours (continuity only; they receive no momentum update). Absent from a scene
@@ -18,7 +18,7 @@ static INFO: SystemInfo = SystemInfo {
         Field::CellKey,
         Field::CellBegin,
     ],
-    writes: &[Field::DensityRate, Field::ViscMax],
+    writes: &[Field::DensityRate, Field::ViscMax, Field::Pairs],
 };
 
 impl System for Confine {
@@ -30,22 +30,19 @@ impl System for Confine {
         system_span!("confine", INFO.category)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        let range = s.boundary_range();
-        let p = &mut s.particles;
-        s.pairs += super::confine(
-            &s.params,
-            &s.grid,
-            &s.cell_begin,
-            &crate::neighbours::Columns {
-                pos: &p.pos,
-                vel: &p.vel,
-                rho: &p.rho,
-                press: &p.press,
-                key: &p.key,
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let range = v.boundary_range();
+        *v.pairs.get_mut() += super::confine(
+            v.params,
+            v.grid,
+            v.cell_begin.get(),
+            &super::Columns {
+                pos: v.pos.get(),
+                vel: v.vel.get(),
+                key: v.key.get(),
             },
-            &mut p.drho[range.clone()],
-            &mut p.visc_max[range],
+            &mut v.drho.get_mut()[range.clone()],
+            &mut v.visc_max.get_mut()[range],
         );
         Ok(())
     }
@@ -54,14 +51,14 @@ impl System for Confine {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::ConfineGpu::new(&g.ctx));
         // The twin binds the declared columns in their order.
-        let mut fields = INFO.reads.iter().chain(INFO.writes);
+        let mut fields = INFO.reads.iter().chain(INFO.writes).filter(|f| f.on_gpu());
         let columns = std::array::from_fn(|_| g.buffer(*fields.next().expect("six columns")));
-        kernel.dispatch(&g.ctx, s, columns, g.counters());
+        kernel.dispatch(&g.ctx, v, columns, g.counters());
         Ok(())
     }
 }

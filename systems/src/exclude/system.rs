@@ -1,6 +1,6 @@
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{
-    Category, Exclusion, Field, Kind, SimState, StepError, System, SystemInfo, system_span,
+    Category, Exclusion, Field, Finish, Kind, StepError, System, SystemInfo, View, system_span,
 };
 
 use super::{BINDINGS, ExcludeGpu};
@@ -21,8 +21,9 @@ static INFO: SystemInfo = SystemInfo {
         Field::Density,
         Field::CellBegin,
         Field::Id,
+        Field::TimeStep,
     ],
-    writes: &[Field::Kind],
+    writes: &[Field::Kind, Field::Exclusions],
 };
 
 impl System for Exclude {
@@ -34,44 +35,45 @@ impl System for Exclude {
         system_span!("exclude", INFO.category)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        let (fluid, boundary) = (s.fluid_range(), s.boundary_range());
-        let p = &mut s.particles;
-        let time = s.time + s.dt as f64;
-        if let Some(i) = boundary.clone().find(|&i| !p.rho[i].is_finite()) {
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let (fluid, boundary) = (v.fluid_range(), v.boundary_range());
+        let time = v.time + *v.dt.get() as f64;
+        let (rho, id) = (v.rho.get(), v.id.get());
+        if let Some(i) = boundary.clone().find(|&i| !rho[i].is_finite()) {
             return Err(StepError::NonFinite {
-                step: s.step,
+                step: v.step,
                 time,
-                id: p.id[i],
+                id: id[i],
                 kind: "boundary",
                 field: Field::Density,
-                value: p.rho[i].to_string(),
+                value: rho[i].to_string(),
             });
         }
         let found = super::exclude(
-            &s.params,
-            &p.pos[fluid.clone()],
-            &p.vel[fluid.clone()],
-            &p.rho[fluid.clone()],
+            v.params,
+            &v.pos.get()[fluid.clone()],
+            &v.vel.get()[fluid.clone()],
+            &rho[fluid.clone()],
         );
+        let (kind, exclusions) = (v.kind.get_mut(), v.exclusions.get_mut());
         for (i, reason) in found {
             let i = fluid.start + i;
-            p.kind[i] = Kind::EXCLUDED;
-            s.exclusions.push(Exclusion {
-                id: p.id[i],
-                step: s.step,
+            kind[i] = Kind::EXCLUDED;
+            exclusions.push(Exclusion {
+                id: id[i],
+                step: v.step,
                 time,
                 reason,
             });
         }
-        let limit = s.max_excluded_fraction;
-        if s.exclusions.len() as f64 > limit * s.fluid_initial as f64 {
-            let last = s.exclusions.last().expect("over a limit >= 0 means some");
+        let limit = v.max_excluded_fraction;
+        if exclusions.len() as f64 > limit * v.fluid_initial as f64 {
+            let last = exclusions.last().expect("over a limit >= 0 means some");
             return Err(StepError::TooManyExcluded {
-                step: s.step,
+                step: v.step,
                 time,
-                excluded: s.exclusions.len(),
-                fluid: s.fluid_initial,
+                excluded: exclusions.len(),
+                fluid: v.fluid_initial,
                 limit,
                 last_id: last.id,
                 last_reason: last.reason.to_string(),
@@ -84,22 +86,20 @@ impl System for Exclude {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| ExcludeGpu::new(&g.ctx));
-        kernel.dispatch(&g.ctx, s, BINDINGS.map(|f| g.buffer(f)), g.counters());
+        kernel.dispatch(&g.ctx, v, BINDINGS.map(|f| g.buffer(f)), g.counters());
         Ok(())
     }
 
     /// Exclusions are rare: only a step whose counters report one brings the columns
     /// back, and the CPU's pass (which finds the same particles, already marked on the
-    /// GPU) logs them and applies the limit.
-    fn finish_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
-        if g.last.excluded == 0 && g.last.bad_boundary == 0 {
-            return Ok(());
-        }
-        for &f in INFO.reads.iter().chain(INFO.writes) {
-            g.to_host(s, f);
-        }
-        self.run_cpu(s)
+    /// GPU) logs them and applies the limit (`finish_on_host`).
+    fn finish_gpu(&mut self, _: &mut View, g: &GpuColumns) -> Result<Finish, StepError> {
+        Ok(if g.last.excluded == 0 && g.last.bad_boundary == 0 {
+            Finish::Done
+        } else {
+            Finish::OnHost
+        })
     }
 }

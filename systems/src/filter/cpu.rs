@@ -1,10 +1,18 @@
 use std::ops::Range;
 
+use glam::Vec3;
 use rayon::prelude::*;
 use sluice_engine::physics::{kernel, pressure};
 use sluice_engine::{Grid, Params};
 
-use crate::neighbours::{Columns, cell_of, hits, rows};
+use crate::neighbours::{cell_of, hits, rows};
+
+/// The sorted particle columns the filter reads.
+pub struct Columns<'a> {
+    pub pos: &'a [Vec3],
+    pub rho: &'a [f32],
+    pub key: &'a [u32],
+}
 
 /// Shepard: rho_a = sum_b m W_ab / sum_b (m / rho_b) W_ab over fluid neighbours, self
 /// included, for the fluid particles `fluid`; the new densities go to `out`.

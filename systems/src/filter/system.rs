@@ -1,9 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{
-    Category, Field, Schedule, SimState, StepError, System, SystemInfo, system_span,
-};
-
-use crate::neighbours::Columns;
+use sluice_engine::{Category, Field, Schedule, StepError, System, SystemInfo, View, system_span};
 
 /// Shepard density filter, every N_f steps: re-normalises the fluid densities (and so
 /// their pressures). Absent when the scene switches it off.
@@ -48,20 +44,24 @@ impl System for Filter {
         Schedule::Every(self.every)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        let range = s.fluid_range();
-        let p = &mut s.particles;
-        let cols = Columns::of(p);
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let range = v.fluid_range();
+        let cols = super::Columns {
+            pos: v.pos.get(),
+            rho: v.rho.get(),
+            key: v.key.get(),
+        };
         super::filter(
-            &s.params,
-            &s.grid,
-            &s.cell_begin,
+            v.params,
+            v.grid,
+            v.cell_begin.get(),
             &cols,
             range.clone(),
             &mut self.rho,
         );
-        p.rho[range.clone()].copy_from_slice(&self.rho);
-        super::update_pressure(&s.params, &p.rho[range.clone()], &mut p.press[range]);
+        let rho = &mut v.rho.get_mut()[range.clone()];
+        rho.copy_from_slice(&self.rho);
+        super::update_pressure(v.params, rho, &mut v.press.get_mut()[range]);
         Ok(())
     }
 
@@ -69,7 +69,7 @@ impl System for Filter {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::FilterGpu::new(&g.ctx));
@@ -80,7 +80,7 @@ impl System for Filter {
             .chain(INFO.writes.iter().filter(|f| !INFO.reads.contains(f)));
         let columns: [&wgpu::Buffer; 5] =
             std::array::from_fn(|_| g.buffer(*fields.next().expect("five declared columns")));
-        kernel.dispatch(&g.ctx, s, columns);
+        kernel.dispatch(&g.ctx, v, columns);
         Ok(())
     }
 }

@@ -1,6 +1,6 @@
 use bytemuck::{Pod, Zeroable};
 use sluice_engine::gpu::{GpuContext, Kernel, storage, uniform};
-use sluice_engine::{Field, SimState};
+use sluice_engine::{Field, View};
 
 /// `Step` in `shaders/integrate.wgsl`.
 #[repr(C)]
@@ -43,18 +43,17 @@ impl IntegrateGpu {
 
     /// Dispatches over every particle with `columns` in `BINDINGS` order (`None` for
     /// `MoveVelocity` without XSPH).
-    pub fn dispatch(&self, gpu: &GpuContext, s: &SimState, columns: [Option<&wgpu::Buffer>; 11]) {
+    pub fn dispatch(&self, gpu: &GpuContext, v: &View, columns: [Option<&wgpu::Buffer>; 11]) {
         let step = Step {
-            euler: s.is_euler_step() as u32,
+            euler: v.is_euler_step() as u32,
             xsph: columns[4].is_some() as u32,
             _pad: [0; 2],
         };
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
+        let params = uniform(gpu, "params", v.params);
+        let grid = uniform(gpu, "grid", &v.grid.uniform(v.len as u32));
         let step = uniform(gpu, "step", &step);
         let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid, &step];
         buffers.extend(columns.iter().map(|c| c.unwrap_or(&self.unused)));
-        self.kernel
-            .dispatch(gpu, &buffers, s.particles.len() as u32);
+        self.kernel.dispatch(gpu, &buffers, v.len as u32);
     }
 }

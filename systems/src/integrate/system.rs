@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
 
 use super::{BINDINGS, Columns, IntegrateGpu};
 
@@ -64,39 +64,35 @@ impl System for Integrate {
         system_span!("integrate", INFO.category)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        let euler = s.is_euler_step();
-        let (fluid, boundary) = (s.fluid_range(), s.boundary_range());
-        let p = &mut s.particles;
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let euler = v.is_euler_step();
+        let (fluid, boundary) = (v.fluid_range(), v.boundary_range());
+        let dt = *v.dt.get();
+        let acc = &v.acc.get()[fluid.clone()];
         let move_vel = if self.xsph {
-            &p.vel_move[fluid.clone()]
+            &v.vel_move.get()[fluid.clone()]
         } else {
-            &p.vel[fluid.clone()]
+            &v.vel.get()[fluid.clone()]
         };
-        super::advance_positions(
-            s.dt,
-            &mut p.pos[fluid.clone()],
-            move_vel,
-            &p.acc[fluid.clone()],
-        );
+        super::advance_positions(dt, &mut v.pos.get_mut()[fluid.clone()], move_vel, acc);
         super::advance_velocities(
-            s.dt,
+            dt,
             euler,
-            &mut p.vel[fluid.clone()],
-            &mut p.vel_prev[fluid.clone()],
-            &p.acc[fluid.clone()],
+            &mut v.vel.get_mut()[fluid.clone()],
+            &mut v.vel_prev.get_mut()[fluid.clone()],
+            acc,
         );
-        for (range, floor) in [(fluid, None), (boundary, Some(s.params.rho0))] {
+        for (range, floor) in [(fluid, None), (boundary, Some(v.params.rho0))] {
             super::advance_densities(
-                &s.params,
-                s.dt,
+                v.params,
+                dt,
                 euler,
                 floor,
                 Columns {
-                    rho: &mut p.rho[range.clone()],
-                    rho_prev: &mut p.rho_prev[range.clone()],
-                    press: &mut p.press[range.clone()],
-                    drho: &p.drho[range],
+                    rho: &mut v.rho.get_mut()[range.clone()],
+                    rho_prev: &mut v.rho_prev.get_mut()[range.clone()],
+                    press: &mut v.press.get_mut()[range.clone()],
+                    drho: &v.drho.get()[range],
                 },
             );
         }
@@ -107,11 +103,11 @@ impl System for Integrate {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| IntegrateGpu::new(&g.ctx));
         let columns =
             BINDINGS.map(|f| (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f)));
-        kernel.dispatch(&g.ctx, s, columns);
+        kernel.dispatch(&g.ctx, v, columns);
         Ok(())
     }
 }

@@ -1,9 +1,18 @@
 use glam::Vec3;
 use rayon::prelude::*;
-use sluice_engine::physics::sound_speed;
+use sluice_engine::physics::{gradient_factor, q_of, sound_speed, wendland};
 use sluice_engine::{Grid, Params};
 
-use crate::neighbours::{Columns, cell_of, hits, rows};
+use crate::neighbours::{cell_of, hits, rows};
+
+/// The sorted particle columns the pair loop reads.
+pub struct Columns<'a> {
+    pub pos: &'a [Vec3],
+    pub vel: &'a [Vec3],
+    pub rho: &'a [f32],
+    pub press: &'a [f32],
+    pub key: &'a [u32],
+}
 
 /// What the loop writes for the fluid particles.
 pub struct Rates<'a> {
@@ -41,23 +50,23 @@ pub fn interact(
     c: &Columns,
     first: usize,
     out: Rates,
-    state: &mut Vec<[f32; 2]>,
+    pressure_terms: &mut Vec<[f32; 2]>,
 ) -> u64 {
     // P / rho^2 and the sound speed of every particle, once: each is read by ~170 pairs.
-    state.clear();
-    state.par_extend(
+    pressure_terms.clear();
+    pressure_terms.par_extend(
         c.rho
             .par_iter()
             .zip(c.press.par_iter())
             .map(|(&rho, &press)| [press / (rho * rho), sound_speed(p, rho)]),
     );
-    let state = &state[..];
+    let terms = &pressure_terms[..];
     let fluid = out.acc.par_iter_mut().zip(out.drho.par_iter_mut());
     let fluid = fluid.zip(out.visc_max.par_iter_mut()).enumerate();
     if out.vel_move.is_empty() {
         fluid
             .map(|(i, ((acc, drho), visc_max))| {
-                let s = particle::<false>(p, grid, cell_begin, c, state, first, first + i);
+                let s = particle::<false>(p, grid, cell_begin, c, terms, first, first + i);
                 (*acc, *drho, *visc_max) = (s.acc, s.drho, s.visc_max);
                 s.pairs
             })
@@ -66,7 +75,7 @@ pub fn interact(
         fluid
             .zip(out.vel_move.par_iter_mut())
             .map(|((i, ((acc, drho), visc_max)), vel_move)| {
-                let s = particle::<true>(p, grid, cell_begin, c, state, first, first + i);
+                let s = particle::<true>(p, grid, cell_begin, c, terms, first, first + i);
                 (*acc, *drho, *visc_max, *vel_move) = (s.acc, s.drho, s.visc_max, s.vel_move);
                 s.pairs
             })
@@ -80,16 +89,16 @@ fn particle<const XSPH: bool>(
     grid: &Grid,
     cell_begin: &[u32],
     c: &Columns,
-    state: &[[f32; 2]],
+    terms: &[[f32; 2]],
     first_fluid: usize,
     a: usize,
 ) -> Sums {
     let four_h2 = 4.0 * p.h * p.h;
     let inv_h = 1.0 / p.h;
-    let (kf, kw, m, eta2) = (p.kernel_f, p.kernel_w, p.mass, p.eta2);
+    let (m, eta2) = (p.mass, p.eta2);
     let visc_k = -p.alpha * p.h;
     let (pa, va, rhoa) = (c.pos[a], c.vel[a], c.rho[a]);
-    let [pra, ca] = state[a];
+    let [pra, ca] = terms[a];
     let mut f = Vec3::ZERO;
     let mut d = 0.0f32;
     let mut visc = 0.0f32;
@@ -104,11 +113,10 @@ fn particle<const XSPH: bool>(
                 continue;
             }
             pairs += 1;
-            let q = r2.sqrt() * inv_h;
-            let t = 1.0 - 0.5 * q;
-            let grad = dr * (kf * t * t * t);
+            let q = q_of(r2, inv_h);
+            let grad = dr * gradient_factor(p, q);
             let rhob = c.rho[b];
-            let [prb, cb] = state[b];
+            let [prb, cb] = terms[b];
             let vab = va - c.vel[b];
             let dvr = vab.dot(dr);
             let dvr_r2 = dvr / (r2 + eta2);
@@ -125,8 +133,7 @@ fn particle<const XSPH: bool>(
             // XSPH over fluid neighbours only (sorted after every boundary particle):
             // the walls' zero velocity would drag the fluid along them.
             if XSPH && b >= first_fluid {
-                let t2 = t * t;
-                xsph -= vab * (kw * t2 * t2 * (2.0 * q + 1.0) * inv_rab);
+                xsph -= vab * (wendland(p, q) * inv_rab);
             }
         }
     }

@@ -1,7 +1,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use sluice_engine::SimState;
 use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage, uniform};
+use sluice_engine::{SimState, View};
 
 /// `Sweep` in `shaders/interact.wgsl`.
 #[repr(C)]
@@ -44,7 +44,7 @@ impl InteractGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        s: &SimState,
+        v: &View,
         columns: [Option<&wgpu::Buffer>; 10],
         counters: &wgpu::Buffer,
     ) {
@@ -53,15 +53,14 @@ impl InteractGpu {
             xsph: xsph as u32,
             _pad: [0; 3],
         };
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
+        let params = uniform(gpu, "params", v.params);
+        let grid = uniform(gpu, "grid", &v.grid.uniform(v.len as u32));
         let sweep = uniform(gpu, "sweep", &sweep);
         let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid, &sweep];
         buffers.extend(columns.iter().map(|c| c.unwrap_or(&self.unused)));
         buffers.push(counters);
         // Every particle is an upper bound on the fluid ones.
-        self.kernel
-            .dispatch(gpu, &buffers, s.particles.len() as u32);
+        self.kernel.dispatch(gpu, &buffers, v.len as u32);
     }
 
     /// Uploads the state's columns, dispatches and downloads the rates: the GPU twin
@@ -82,7 +81,7 @@ impl InteractGpu {
         let counters = storage(gpu, "counters", &[StepCounters::default()]);
         self.dispatch(
             gpu,
-            s,
+            &View::of(s),
             [
                 Some(&pos),
                 Some(&vel),

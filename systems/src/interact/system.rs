@@ -1,13 +1,13 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
 
 /// Interaction: momentum (pressure, artificial viscosity, gravity) and continuity for
 /// every fluid particle, against fluid and boundary neighbours; and the XSPH velocity
 /// when the scene has XSPH on.
 pub struct Interact {
     pub xsph: bool,
-    /// Per-particle P / rho^2 and sound speed, rebuilt every step.
-    state: Vec<[f32; 2]>,
+    /// Each particle's P / rho^2 and sound speed, computed once a step for all its pairs.
+    pressure_terms: Vec<[f32; 2]>,
     gpu: Option<super::InteractGpu>,
 }
 
@@ -15,7 +15,7 @@ impl Interact {
     pub fn new(xsph: bool) -> Interact {
         Interact {
             xsph,
-            state: Vec::new(),
+            pressure_terms: Vec::new(),
             gpu: None,
         }
     }
@@ -34,7 +34,12 @@ static INFO: SystemInfo = SystemInfo {
     name: "interact",
     category: Category::Pi,
     reads: READS,
-    writes: &[Field::Acceleration, Field::DensityRate, Field::ViscMax],
+    writes: &[
+        Field::Acceleration,
+        Field::DensityRate,
+        Field::ViscMax,
+        Field::Pairs,
+    ],
 };
 
 static INFO_XSPH: SystemInfo = SystemInfo {
@@ -46,6 +51,7 @@ static INFO_XSPH: SystemInfo = SystemInfo {
         Field::DensityRate,
         Field::ViscMax,
         Field::MoveVelocity,
+        Field::Pairs,
     ],
 };
 
@@ -58,34 +64,33 @@ impl System for Interact {
         system_span!("interact", INFO.category)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        let range = s.fluid_range();
-        let p = &mut s.particles;
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let range = v.fluid_range();
         let out = super::Rates {
-            acc: &mut p.acc[range.clone()],
-            drho: &mut p.drho[range.clone()],
-            visc_max: &mut p.visc_max[range.clone()],
+            acc: &mut v.acc.get_mut()[range.clone()],
+            drho: &mut v.drho.get_mut()[range.clone()],
+            visc_max: &mut v.visc_max.get_mut()[range.clone()],
             vel_move: if self.xsph {
-                &mut p.vel_move[range.clone()]
+                &mut v.vel_move.get_mut()[range.clone()]
             } else {
                 &mut []
             },
         };
-        let cols = crate::neighbours::Columns {
-            pos: &p.pos,
-            vel: &p.vel,
-            rho: &p.rho,
-            press: &p.press,
-            key: &p.key,
+        let cols = super::Columns {
+            pos: v.pos.get(),
+            vel: v.vel.get(),
+            rho: v.rho.get(),
+            press: v.press.get(),
+            key: v.key.get(),
         };
-        s.pairs += super::interact(
-            &s.params,
-            &s.grid,
-            &s.cell_begin,
+        *v.pairs.get_mut() += super::interact(
+            v.params,
+            v.grid,
+            v.cell_begin.get(),
             &cols,
             range.start,
             out,
-            &mut self.state,
+            &mut self.pressure_terms,
         );
         Ok(())
     }
@@ -94,17 +99,21 @@ impl System for Interact {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::InteractGpu::new(&g.ctx));
         // The shader binds the columns in the order the system declares them.
-        let mut fields = INFO_XSPH.reads.iter().chain(INFO_XSPH.writes);
+        let mut fields = INFO_XSPH
+            .reads
+            .iter()
+            .chain(INFO_XSPH.writes)
+            .filter(|f| f.on_gpu());
         let columns: [Option<&wgpu::Buffer>; 10] = std::array::from_fn(|_| {
             let f = *fields.next().expect("ten declared columns");
             (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f))
         });
-        kernel.dispatch(&g.ctx, s, columns, g.counters());
+        kernel.dispatch(&g.ctx, v, columns, g.counters());
         Ok(())
     }
 }

@@ -2,7 +2,14 @@ use glam::Vec3;
 use sluice_engine::physics::kernel;
 use sluice_engine::{Grid, Params};
 
-use crate::neighbours::{Columns, hits, rows};
+use crate::neighbours::{hits, rows};
+
+/// The sorted particle columns the gauges read.
+pub struct Columns<'a> {
+    pub pos: &'a [Vec3],
+    pub rho: &'a [f32],
+    pub press: &'a [f32],
+}
 
 /// Sums `f(b, W_pb)` over the particles of one kind (key offset 0: boundary, ncells:
 /// fluid) within 2h of a point.

@@ -2,7 +2,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
 use sluice_engine::scene::{HeightProbe, PressureProbe};
-use sluice_engine::{Params, SimState};
+use sluice_engine::{Params, SimState, View};
 
 /// `Setup` in `shaders/probe.wgsl`.
 #[repr(C)]
@@ -121,9 +121,9 @@ impl ProbeGpu {
     /// One sample of `s` with its columns already on the GPU (pos, rho, press,
     /// cell_begin): the row `run_cpu` appends. The particle ranges come from
     /// `cell_begin` on the GPU; the row is the only readback.
-    pub fn sample(&self, gpu: &GpuContext, s: &SimState, columns: [&wgpu::Buffer; 4]) -> Vec<f32> {
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
+    pub fn sample(&self, gpu: &GpuContext, v: &View, columns: [&wgpu::Buffer; 4]) -> Vec<f32> {
+        let params = uniform(gpu, "params", v.params);
+        let grid = uniform(gpu, "grid", &v.grid.uniform(v.len as u32));
         let [pos, rho, press, cell_begin] = columns;
         let buffers = [
             &self.setup,
@@ -151,6 +151,6 @@ impl ProbeGpu {
         let rho = storage(gpu, "rho", &p.rho);
         let press = storage(gpu, "press", &p.press);
         let cell_begin = storage(gpu, "cell_begin", &s.cell_begin);
-        self.sample(gpu, s, [&pos, &rho, &press, &cell_begin])
+        self.sample(gpu, &View::of(s), [&pos, &rho, &press, &cell_begin])
     }
 }

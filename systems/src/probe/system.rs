@@ -1,11 +1,7 @@
 use rayon::prelude::*;
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
-use sluice_engine::{
-    Category, Field, Schedule, SimState, StepError, System, SystemInfo, system_span,
-};
-
-use crate::neighbours::Columns;
+use sluice_engine::{Category, Field, Schedule, StepError, System, SystemInfo, View, system_span};
 
 /// Gauges: water heights (eq. 5) and wall pressures (eq. 8, and fluid-side) sampled
 /// every gauge interval into the state's gauge log. Absent from a scene without gauges.
@@ -23,10 +19,9 @@ static INFO: SystemInfo = SystemInfo {
         Field::Position,
         Field::Density,
         Field::Pressure,
-        Field::CellKey,
         Field::CellBegin,
     ],
-    writes: &[],
+    writes: &[Field::Gauges],
 };
 
 impl Probe {
@@ -81,36 +76,24 @@ impl System for Probe {
         Schedule::Period(self.interval)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        if s.gauges.names.is_empty() {
-            s.gauges.names = self.names();
-        }
-        let p = &s.particles;
-        let c = Columns::of(p);
-        let top = s.params.domain_max[s.params.dim as usize - 1];
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let (p, grid, cell_begin) = (v.params, v.grid, v.cell_begin.get());
+        let c = super::Columns {
+            pos: v.pos.get(),
+            rho: v.rho.get(),
+            press: v.press.get(),
+        };
+        let top = p.domain_max[p.dim as usize - 1];
         let mut row: Vec<f32> = self
             .heights
             .par_iter()
-            .map(|g| super::height(&s.params, &s.grid, &s.cell_begin, &c, g.at, top))
+            .map(|g| super::height(p, grid, cell_begin, &c, g.at, top))
             .collect();
         for g in &self.pressures {
-            row.push(super::boundary_pressure(
-                &s.params,
-                &s.grid,
-                &s.cell_begin,
-                &c,
-                g.at,
-            ));
-            row.push(super::fluid_pressure(
-                &s.params,
-                &s.grid,
-                &s.cell_begin,
-                &c,
-                g.fluid_at,
-            ));
+            row.push(super::boundary_pressure(p, grid, cell_begin, &c, g.at));
+            row.push(super::fluid_pressure(p, grid, cell_begin, &c, g.fluid_at));
         }
-        s.gauges.times.push(s.time);
-        s.gauges.rows.push(row);
+        self.append(v, row);
         Ok(())
     }
 
@@ -118,12 +101,9 @@ impl System for Probe {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
-        if s.gauges.names.is_empty() {
-            s.gauges.names = self.names();
-        }
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let twin = self.gpu.get_or_insert_with(|| {
-            super::ProbeGpu::new(&g.ctx, &self.heights, &self.pressures, &s.params)
+            super::ProbeGpu::new(&g.ctx, &self.heights, &self.pressures, v.params)
         });
         let columns = [
             Field::Position,
@@ -132,9 +112,20 @@ impl System for Probe {
             Field::CellBegin,
         ]
         .map(|f| g.buffer(f));
-        let row = twin.sample(&g.ctx, s, columns);
-        s.gauges.times.push(s.time);
-        s.gauges.rows.push(row);
+        let row = twin.sample(&g.ctx, v, columns);
+        self.append(v, row);
         Ok(())
+    }
+}
+
+impl Probe {
+    /// Appends one sample to the gauge log (naming its columns on the first).
+    fn append(&self, v: &mut View, row: Vec<f32>) {
+        let log = v.gauges.get_mut();
+        if log.names.is_empty() {
+            log.names = self.names();
+        }
+        log.times.push(v.time);
+        log.rows.push(row);
     }
 }

@@ -2,7 +2,7 @@ use std::cell::Cell;
 
 use bytemuck::{Pod, Zeroable};
 use sluice_engine::gpu::{GpuContext, Kernel, WORKGROUP, download, uniform};
-use sluice_engine::{Field, Params, SimState};
+use sluice_engine::{Field, Params, View};
 
 use super::Maxima;
 
@@ -74,15 +74,15 @@ impl ReduceGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        s: &SimState,
+        v: &View,
         columns: [&wgpu::Buffer; 4],
         dt: &wgpu::Buffer,
     ) {
-        let n = s.particles.len() as u32;
+        let n = v.len as u32;
         let groups = n.div_ceil(WORKGROUP).clamp(1, MAX_GROUPS);
         self.groups.set(groups);
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(n));
+        let params = uniform(gpu, "params", v.params);
+        let grid = uniform(gpu, "grid", &v.grid.uniform(n));
         let [cell_begin, acc, vel, visc] = columns;
         self.partial.dispatch_bound(
             gpu,

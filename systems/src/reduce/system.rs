@@ -1,5 +1,8 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, Kind, SimState, StepError, System, SystemInfo, system_span};
+use sluice_engine::state::RunStats;
+use sluice_engine::{
+    Category, Field, Finish, Kind, Params, StepError, System, SystemInfo, View, system_span,
+};
 
 use super::{BINDINGS, ReduceGpu};
 
@@ -24,14 +27,15 @@ impl Reduce {
 
     /// Fails once more steps have been clamped than the scene allows; `unclamped` gives
     /// the dt the scheme asked for at this step, for the message.
-    fn enforce(&self, s: &SimState, unclamped: impl FnOnce() -> f32) -> Result<(), StepError> {
+    fn enforce(&self, v: &View, unclamped: impl FnOnce() -> f32) -> Result<(), StepError> {
+        let clamped = v.stats.get().clamped_steps;
         match self.max_clamped {
-            Some(limit) if s.stats.clamped_steps > limit => Err(StepError::TooManyClamped {
-                step: s.step,
-                time: s.time,
+            Some(limit) if clamped > limit => Err(StepError::TooManyClamped {
+                step: v.step,
+                time: v.time,
                 dt: unclamped(),
-                dt_min: s.params.dt_min,
-                clamped: s.stats.clamped_steps,
+                dt_min: v.params.dt_min,
+                clamped,
                 limit,
             }),
             _ => Ok(()),
@@ -51,7 +55,7 @@ static INFO: SystemInfo = SystemInfo {
         Field::Id,
         Field::Kind,
     ],
-    writes: &[Field::TimeStep],
+    writes: &[Field::TimeStep, Field::Stats],
 };
 
 impl System for Reduce {
@@ -63,26 +67,23 @@ impl System for Reduce {
         system_span!("reduce", INFO.category)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        let fluid = s.fluid_range();
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let fluid = v.fluid_range();
         let all = 0..fluid.end;
-        let p = &s.particles;
-        let m = super::maxima(
-            &p.acc[fluid.clone()],
-            &p.vel[fluid.clone()],
-            &p.visc_max[all],
-        );
+        let (acc, vel, visc_max) = (v.acc.get(), v.vel.get(), v.visc_max.get());
+        let m = super::maxima(&acc[fluid.clone()], &vel[fluid.clone()], &visc_max[all]);
         if !m.is_finite() {
+            let (rho, kind) = (v.rho.get(), v.kind.get());
             // Name the particle at fault, which is what a user can act on: a non-finite
             // state (velocity, density) is the source, and its neighbours' accelerations
             // only caught it within the step; look for it first.
             let (i, field, value) = fluid
                 .clone()
                 .find_map(|i| {
-                    if !p.vel[i].is_finite() {
-                        Some((i, Field::Velocity, format!("{}", p.vel[i])))
-                    } else if !p.rho[i].is_finite() {
-                        Some((i, Field::Density, format!("{}", p.rho[i])))
+                    if !vel[i].is_finite() {
+                        Some((i, Field::Velocity, format!("{}", vel[i])))
+                    } else if !rho[i].is_finite() {
+                        Some((i, Field::Density, format!("{}", rho[i])))
                     } else {
                         None
                     }
@@ -90,20 +91,20 @@ impl System for Reduce {
                 .or_else(|| {
                     fluid
                         .clone()
-                        .find(|&i| !p.acc[i].is_finite())
-                        .map(|i| (i, Field::Acceleration, format!("{}", p.acc[i])))
+                        .find(|&i| !acc[i].is_finite())
+                        .map(|i| (i, Field::Acceleration, format!("{}", acc[i])))
                 })
                 .or_else(|| {
                     (0..fluid.end)
-                        .find(|&i| !p.visc_max[i].is_finite())
-                        .map(|i| (i, Field::ViscMax, format!("{}", p.visc_max[i])))
+                        .find(|&i| !visc_max[i].is_finite())
+                        .map(|i| (i, Field::ViscMax, format!("{}", visc_max[i])))
                 })
                 .unwrap_or((fluid.start, Field::TimeStep, "?".into()));
             return Err(StepError::NonFinite {
-                step: s.step,
-                time: s.time,
-                id: p.id[i],
-                kind: if p.kind[i] == Kind::BOUNDARY {
+                step: v.step,
+                time: v.time,
+                id: v.id.get()[i],
+                kind: if kind[i] == Kind::BOUNDARY {
                     "boundary"
                 } else {
                     "fluid"
@@ -112,31 +113,32 @@ impl System for Reduce {
                 value,
             });
         }
-        let dt = super::time_step(&s.params, &m);
+        let dt = super::time_step(v.params, &m);
         if !dt.is_finite() || dt <= 0.0 {
             return Err(StepError::NonFiniteDt {
-                step: s.step,
-                time: s.time,
+                step: v.step,
+                time: v.time,
                 dt,
                 max_acc: m.acc,
                 max_vel: m.vel,
                 max_visc: m.visc,
             });
         }
-        let clamped = dt < s.params.dt_min;
-        record(s, if clamped { s.params.dt_min } else { dt }, clamped);
-        self.enforce(s, || dt)
+        let clamped = dt < v.params.dt_min;
+        let dt_min = v.params.dt_min;
+        record(v, if clamped { dt_min } else { dt }, clamped);
+        self.enforce(v, || dt)
     }
 
     fn has_gpu(&self) -> bool {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| ReduceGpu::new(&g.ctx));
         kernel.dispatch(
             &g.ctx,
-            s,
+            v,
             BINDINGS.map(|f| g.buffer(f)),
             g.buffer(Field::TimeStep),
         );
@@ -144,24 +146,29 @@ impl System for Reduce {
     }
 
     /// dt is back on the host (`GpuColumns::finish_step`). A NaN means a maximum was not
-    /// finite: the columns come back and the CPU's search names the particle.
-    fn finish_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
-        let dt = s.dt;
-        if dt.is_finite() && dt > 0.0 {
-            // The shader clamps; a dt equal to a positive dt_min was clamped (or landed
-            // on it exactly, which the count then includes).
-            let clamped = s.params.dt_min > 0.0 && dt == s.params.dt_min;
-            record(s, dt, clamped);
-            let kernel = self.gpu.as_ref().expect("finish_gpu follows run_gpu");
-            return self.enforce(s, || kernel.unclamped_dt(&g.ctx, &s.params));
+    /// finite: the columns come back and the CPU's search names the particle
+    /// (`finish_on_host`).
+    fn finish_gpu(&mut self, v: &mut View, g: &GpuColumns) -> Result<Finish, StepError> {
+        let dt = *v.dt.get();
+        if !(dt.is_finite() && dt > 0.0) {
+            return Ok(Finish::OnHost);
         }
-        for &f in INFO.reads {
-            g.to_host(s, f);
-        }
-        self.run_cpu(s)?;
+        // The shader clamps; a dt equal to a positive dt_min was clamped (or landed on it
+        // exactly, which the count then includes).
+        let clamped = v.params.dt_min > 0.0 && dt == v.params.dt_min;
+        record(v, dt, clamped);
+        let kernel = self.gpu.as_ref().expect("finish_gpu follows run_gpu");
+        let params: &Params = v.params;
+        self.enforce(v, || kernel.unclamped_dt(&g.ctx, params))?;
+        Ok(Finish::Done)
+    }
+
+    fn finish_on_host(&mut self, v: &mut View) -> Result<(), StepError> {
+        let dt = *v.dt.get();
+        self.run_cpu(v)?;
         Err(StepError::NonFiniteDt {
-            step: s.step,
-            time: s.time,
+            step: v.step,
+            time: v.time,
             dt,
             max_acc: f32::NAN,
             max_vel: f32::NAN,
@@ -171,11 +178,12 @@ impl System for Reduce {
 }
 
 /// The step's dt and the run's statistics of it.
-fn record(s: &mut SimState, dt: f32, clamped: bool) {
+fn record(v: &mut View, dt: f32, clamped: bool) {
+    let stats: &mut RunStats = v.stats.get_mut();
     if clamped {
-        s.stats.clamped_steps += 1;
+        stats.clamped_steps += 1;
     }
-    s.stats.dt_min = s.stats.dt_min.min(dt);
-    s.stats.dt_max = s.stats.dt_max.max(dt);
-    s.dt = dt;
+    stats.dt_min = stats.dt_min.min(dt);
+    stats.dt_max = stats.dt_max.max(dt);
+    *v.dt.get_mut() = dt;
 }

@@ -1,6 +1,6 @@
 use glam::Vec3;
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
 
 /// Reorder: applies the sort's permutation to every particle column, then drops the
 /// excluded particles the sort moved to the end.
@@ -38,22 +38,31 @@ impl System for Reorder {
         system_span!("reorder", INFO.category)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        let p = &mut s.particles;
-        let order = &s.order;
-        super::permute(&mut p.pos, order, &mut self.vec3);
-        super::permute(&mut p.vel, order, &mut self.vec3);
-        super::permute(&mut p.vel_prev, order, &mut self.vec3);
-        super::permute(&mut p.rho, order, &mut self.f32);
-        super::permute(&mut p.rho_prev, order, &mut self.f32);
-        super::permute(&mut p.press, order, &mut self.f32);
-        super::permute(&mut p.id, order, &mut self.u32);
-        super::permute(&mut p.key, order, &mut self.u32);
-        let kinds = bytemuck::cast_slice_mut::<_, u32>(&mut p.kind);
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let order = v.order.get();
+        super::permute(v.pos.get_mut(), order, &mut self.vec3);
+        super::permute(v.vel.get_mut(), order, &mut self.vec3);
+        super::permute(v.vel_prev.get_mut(), order, &mut self.vec3);
+        super::permute(v.rho.get_mut(), order, &mut self.f32);
+        super::permute(v.rho_prev.get_mut(), order, &mut self.f32);
+        super::permute(v.press.get_mut(), order, &mut self.f32);
+        super::permute(v.id.get_mut(), order, &mut self.u32);
+        super::permute(v.key.get_mut(), order, &mut self.u32);
+        let kinds = bytemuck::cast_slice_mut::<_, u32>(v.kind.get_mut());
         super::permute_slice(kinds, order, &mut self.u32);
-        let excluded_key = 2 * s.grid.ncells();
-        let live = p.key.partition_point(|&k| k < excluded_key);
-        p.truncate(live);
+        // The excluded particles sort last and leave the columns reorder writes; the
+        // executor shortens the others (the per-step rates) to match.
+        let excluded_key = 2 * v.grid.ncells();
+        let live = v.key.get().partition_point(|&k| k < excluded_key);
+        v.pos.get_mut().truncate(live);
+        v.vel.get_mut().truncate(live);
+        v.vel_prev.get_mut().truncate(live);
+        v.rho.get_mut().truncate(live);
+        v.rho_prev.get_mut().truncate(live);
+        v.press.get_mut().truncate(live);
+        v.kind.get_mut().truncate(live);
+        v.id.get_mut().truncate(live);
+        v.key.get_mut().truncate(live);
         Ok(())
     }
 
@@ -64,11 +73,11 @@ impl System for Reorder {
     /// The excluded particles the sort moved to the end stay in the GPU's columns; the
     /// host learns how many are live from the step's readback (`GpuColumns::finish_step`)
     /// and the GPU systems read the live ranges from `cell_begin`.
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::ReorderGpu::new(&g.ctx));
-        let n = s.particles.len();
+        let n = v.len;
         for &field in INFO.writes {
             kernel.permute(
                 &g.ctx,

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
 
 /// Sort by cell: the stable permutation that orders particles by key.
 #[derive(Default)]
@@ -24,12 +24,12 @@ impl System for Sort {
         system_span!("sort", INFO.category)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::sort(
-            &s.particles.key,
-            s.grid.nkeys(),
+            v.key.get(),
+            v.grid.nkeys(),
             &mut self.counts,
-            &mut s.order,
+            v.order.get_mut(),
         );
         Ok(())
     }
@@ -38,26 +38,26 @@ impl System for Sort {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
-        let n = s.particles.len();
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
+        let n = v.len;
+        let order = v.order.get_mut();
         // The executor sized the GPU's order from the host's column, which is empty
         // before the first sort and too long after exclusions; a download copies back as
         // many entries as the host column holds, so it must hold n. Its contents are
         // stale either way once the GPU writes the order.
-        if s.order.len() != n {
-            s.order.resize(n, 0);
+        if order.len() != n {
+            order.resize(n, 0);
             if g.buffer(Field::Order).size() < 4 * n as u64 {
-                // Marking the resized host column as written makes `to_device` allocate
-                // a buffer of its new size (one upload, on the first step only).
-                g.wrote(Field::Order, false);
-                g.to_device(s, Field::Order);
+                // One upload of the resized column allocates a buffer of its new size
+                // (on the first step only).
+                g.upload(Field::Order, bytemuck::cast_slice(order));
             }
         }
         let kernel = self.gpu.get_or_insert_with(|| super::SortGpu::new(&g.ctx));
         kernel.dispatch(
             &g.ctx,
             n,
-            s.grid.nkeys(),
+            v.grid.nkeys(),
             g.buffer(Field::CellKey),
             g.buffer(Field::Order),
         );

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, SimState, StepError, System, SystemInfo, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
 
 /// Cell begin/end: the first sorted index of every key.
 #[derive(Default)]
@@ -23,8 +23,8 @@ impl System for Tabulate {
         system_span!("tabulate", INFO.category)
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        super::tabulate(&s.particles.key, &mut s.cell_begin);
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        super::tabulate(v.key.get(), v.cell_begin.get_mut());
         Ok(())
     }
 
@@ -32,14 +32,14 @@ impl System for Tabulate {
         true
     }
 
-    fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::TabulateGpu::new(&g.ctx));
         kernel.dispatch(
             &g.ctx,
-            s.particles.len(),
-            s.cell_begin.len(),
+            v.len,
+            v.cell_begin.get().len(),
             g.buffer(Field::CellKey),
             g.buffer(Field::CellBegin),
         );

@@ -44,16 +44,10 @@ pub fn moving_state(text: &str, steps: usize) -> sluice_engine::SimState {
         sim.step().unwrap();
     }
     let mut s = sim.state;
-    sluice_systems::bin::Bin::default().run_cpu(&mut s).unwrap();
-    sluice_systems::sort::Sort::default()
-        .run_cpu(&mut s)
-        .unwrap();
-    sluice_systems::reorder::Reorder::default()
-        .run_cpu(&mut s)
-        .unwrap();
-    sluice_systems::tabulate::Tabulate::default()
-        .run_cpu(&mut s)
-        .unwrap();
+    sluice_engine::run_alone(&mut sluice_systems::bin::Bin::default(), &mut s).unwrap();
+    sluice_engine::run_alone(&mut sluice_systems::sort::Sort::default(), &mut s).unwrap();
+    sluice_engine::run_alone(&mut sluice_systems::reorder::Reorder::default(), &mut s).unwrap();
+    sluice_engine::run_alone(&mut sluice_systems::tabulate::Tabulate::default(), &mut s).unwrap();
     s
 }
 

@@ -63,13 +63,18 @@ fn probe_samples_the_same_gauges_on_cpu_and_gpu() {
         let text = with_gauges(scene, gauges);
         let s = moving_state(&text, steps);
         let mut probe = probe(&text);
-        let (cpu_state, cpu) = sample(&s, |s| probe.run_cpu(s).unwrap());
+        let (cpu_state, cpu) = sample(&s, |s| sluice_engine::run_alone(&mut probe, s).unwrap());
         for &f in probe.info().reads {
             // This scene's columns replace the last one's.
             g.wrote(f, false);
             g.to_device(&s, f);
         }
-        let (gpu_state, gpu) = sample(&s, |s| probe.run_gpu(s, &mut g).unwrap());
+        let (gpu_state, gpu) = sample(&s, |s| {
+            let info = probe.info();
+            probe
+                .run_gpu(&mut sluice_engine::View::new(info, s), &mut g)
+                .unwrap()
+        });
         assert_eq!(gpu_state.gauges.names, cpu_state.gauges.names, "{name}");
         assert_eq!(gpu_state.gauges.times, cpu_state.gauges.times, "{name}");
         assert_eq!(gpu.len(), cpu.len(), "{name}: row length");

@@ -121,7 +121,7 @@ fn sort_gives_the_cpu_permutation_on_a_moving_scene() {
         for (x, v) in p.pos.iter_mut().zip(&p.vel) {
             *x += *v * 0.01;
         }
-        Bin::default().run_cpu(&mut s).unwrap();
+        sluice_engine::run_alone(&mut Bin::default(), &mut s).unwrap();
         let keys = s.particles.key.clone();
         assert!(
             cpu_order(&keys, nkeys)
