@@ -1,7 +1,8 @@
 //! The SPH systems, one module per system, each named by one verb. A module holds the
-//! system's declaration (`system.rs`: name, category, the fields it reads and writes)
-//! and its CPU twin (`cpu.rs`, rayon), a pure function over particle columns that the
-//! GPU twin will mirror and be tested against.
+//! system's declaration (`system.rs`: name, category, the fields it reads and writes,
+//! which are all its code can reach, through the executor's `View`), its CPU twin
+//! (`cpu.rs`, rayon) and its GPU twin (`gpu.rs`, `shaders/<verb>.wgsl`), which the
+//! parity tests hold to the CPU's results.
 
 mod assemble;
 pub mod neighbours;

@@ -19,7 +19,10 @@ impl Scratch {
         &self.0
     }
 
-    #[allow(dead_code, reason = "a test crate that shares this module may write no file")]
+    #[allow(
+        dead_code,
+        reason = "a test crate that shares this module may write no file"
+    )]
     pub fn write(&self, name: &str, text: &str) -> PathBuf {
         let path = self.0.join(name);
         std::fs::write(&path, text).expect("write the scene");

@@ -1,0 +1,176 @@
+//! A system's declaration is its access: the view hands it what it declares and nothing
+//! else. These tests plant systems whose code and declaration disagree and show that a
+//! run names them, and audit every shipped system over real steps: each field it
+//! declares, it uses as declared (a write it never makes would move columns between the
+//! host and the GPU for nothing).
+
+use std::path::Path;
+
+use sluice_engine::{
+    Category, Field, Pipeline, SimState, StepError, System, SystemInfo, View, scene, system_span,
+};
+
+/// Declares that it reads positions, then reads velocities too.
+struct ReadsUndeclared;
+
+static READS_UNDECLARED: SystemInfo = SystemInfo {
+    name: "planted",
+    category: Category::Su,
+    reads: &[Field::Position],
+    writes: &[],
+};
+
+impl System for ReadsUndeclared {
+    fn info(&self) -> &'static SystemInfo {
+        &READS_UNDECLARED
+    }
+
+    fn span(&self) -> tracing::Span {
+        system_span!("planted", Category::Su)
+    }
+
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let moving = v.vel.get().iter().filter(|u| u.length() > 0.0).count();
+        assert!(moving <= v.pos.get().len());
+        Ok(())
+    }
+}
+
+/// Declares that it reads densities, then writes them.
+struct WritesReadOnly;
+
+static WRITES_READ_ONLY: SystemInfo = SystemInfo {
+    name: "planted",
+    category: Category::Su,
+    reads: &[Field::Density],
+    writes: &[],
+};
+
+impl System for WritesReadOnly {
+    fn info(&self) -> &'static SystemInfo {
+        &WRITES_READ_ONLY
+    }
+
+    fn span(&self) -> tracing::Span {
+        system_span!("planted", Category::Su)
+    }
+
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        v.rho.get_mut().iter_mut().for_each(|r| *r *= 1.0);
+        Ok(())
+    }
+}
+
+const DAM: &str = "Scene(name: \"access\", dimension: 2,
+    domain: (min: [-0.05, -0.05], max: [1.65, 1.2]), resolution: Dp(0.02),
+    bodies: [Tank(min: [0.0, 0.0], max: [1.6, 0.7]), Fluid(min: [0.0, 0.0], max: [0.4, 0.3])],
+    PHYSICS run: (end_time: 1.0))";
+
+fn state(text: &str) -> (SimState, Pipeline) {
+    let path = Path::new("access.ron");
+    let setup = scene::build(&scene::parse(path, text).expect("parses"), path).expect("builds");
+    let pipeline = sluice_systems::assemble(&setup);
+    pipeline.check_order().expect("ordered");
+    (setup.state, pipeline)
+}
+
+/// The panic message of one step of a pipeline with `planted` at its end.
+fn planted_panic(planted: impl System + 'static) -> String {
+    let (mut s, mut pipeline) = state(&DAM.replace("PHYSICS", ""));
+    pipeline.push(planted, sluice_engine::Backend::Cpu);
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pipeline.run(&mut s)));
+    let payload = caught.expect_err("the planted system's step panics");
+    payload
+        .downcast_ref::<String>()
+        .cloned()
+        .unwrap_or_default()
+}
+
+#[test]
+fn a_read_outside_the_declaration_is_caught_and_named() {
+    let message = planted_panic(ReadsUndeclared);
+    assert!(
+        message.contains("system `planted` reads `vel`, which it does not declare"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_write_to_a_field_declared_read_is_caught_and_named() {
+    let message = planted_panic(WritesReadOnly);
+    assert!(
+        message.contains("system `planted` writes `rho`, which it does not declare"),
+        "{message}"
+    );
+}
+
+/// Fields a system reads only to name the particle at fault when a step fails: declared,
+/// so that they are current on the host then, but untouched by a step that succeeds.
+const DIAGNOSIS: &[(&str, Field)] = &[
+    ("reduce", Field::Density),
+    ("reduce", Field::Id),
+    ("reduce", Field::Kind),
+];
+
+/// Every system of a pipeline, over `steps` steps, used every field it declares: read
+/// what it declares read, wrote what it declares written.
+fn audit(text: &str, steps: usize) -> Vec<&'static str> {
+    let (mut s, mut pipeline) = state(text);
+    for _ in 0..steps {
+        pipeline.run(&mut s).expect("a step");
+        s.advance();
+    }
+    let mut audited = Vec::new();
+    let mut unused = Vec::new();
+    for stage in pipeline.stages() {
+        let info = stage.system.info();
+        let used = |f: Field| {
+            stage
+                .uses()
+                .iter()
+                .find(|(g, _)| *g == f)
+                .map(|(_, u)| *u)
+                .unwrap_or_else(|| panic!("`{}` never ran in {steps} steps", info.name))
+        };
+        for &f in info.writes {
+            if !used(f).written {
+                unused.push(format!("`{}` never writes `{f}`", info.name));
+            }
+        }
+        for &f in info.reads.iter().filter(|f| !info.writes.contains(f)) {
+            if !used(f).read && !DIAGNOSIS.contains(&(info.name, f)) {
+                unused.push(format!("`{}` never reads `{f}`", info.name));
+            }
+        }
+        audited.push(info.name);
+    }
+    assert!(unused.is_empty(), "declared but unused: {unused:?}");
+    audited
+}
+
+#[test]
+fn every_system_uses_exactly_what_it_declares() {
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+    let gauged = std::fs::read_to_string(scenes.join("spheric_test2_2d.ron"))
+        .expect("the 2D slice")
+        .replace("Dp(0.01)", "Dp(0.04)");
+    let all = audit(&gauged, 40);
+    for name in [
+        "bin",
+        "sort",
+        "reorder",
+        "tabulate",
+        "probe",
+        "filter",
+        "interact",
+        "confine",
+        "reduce",
+        "integrate",
+        "exclude",
+    ] {
+        assert!(all.contains(&name), "{name} not in {all:?}");
+    }
+    // Without XSPH and the filter, interact and integrate declare less.
+    let plain = DAM.replace("PHYSICS", "physics: (xsph: None, shepard_every: None),");
+    audit(&plain, 5);
+}
