@@ -148,6 +148,22 @@ macro_rules! system_span {
     };
 }
 
+/// `info` and `span` of a system with one declaration, inside its `impl System`:
+/// `declared!("bin", INFO);`. The name is given again because tracing needs span names
+/// at compile time; a test checks it is the declaration's.
+#[macro_export]
+macro_rules! declared {
+    ($name:literal, $info:expr) => {
+        fn info(&self) -> &'static $crate::SystemInfo {
+            &$info
+        }
+
+        fn span(&self) -> tracing::Span {
+            $crate::system_span!($name, $info.category)
+        }
+    };
+}
+
 pub struct Stage {
     pub system: Box<dyn System>,
     pub backend: Backend,

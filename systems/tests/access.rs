@@ -174,3 +174,21 @@ fn every_system_uses_exactly_what_it_declares() {
     let plain = DAM.replace("PHYSICS", "physics: (xsph: None, shepard_every: None),");
     audit(&plain, 5);
 }
+
+/// The span each system opens carries its declared name: the profile's rows are the
+/// systems' names.
+#[test]
+fn every_span_is_named_after_its_system() {
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+    let gauged =
+        std::fs::read_to_string(scenes.join("spheric_test2_2d.ron")).expect("the 2D slice");
+    let (_, pipeline) = state(&gauged.replace("Dp(0.01)", "Dp(0.05)"));
+    tracing::subscriber::with_default(tracing_subscriber::registry(), || {
+        for stage in pipeline.stages() {
+            let info = stage.system.info();
+            let span = stage.system.span();
+            let name = span.metadata().map(|m| m.name());
+            assert_eq!(name, Some(info.name), "{}", info.name);
+        }
+    });
+}

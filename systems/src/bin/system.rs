@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
 /// Cell binning: the sort key of every particle from its cell and kind.
 #[derive(Default)]
@@ -15,13 +15,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Bin {
-    fn info(&self) -> &'static SystemInfo {
-        &INFO
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("bin", INFO.category)
-    }
+    sluice_engine::declared!("bin", INFO);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::bin(v.grid, v.pos.get(), v.kind.get(), v.key.get_mut());

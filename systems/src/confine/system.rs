@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
 /// Dynamic boundary condition: the density rate of boundary particles from their fluid
 /// neighbours (continuity only; they receive no momentum update). Absent from a scene
@@ -22,13 +22,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Confine {
-    fn info(&self) -> &'static SystemInfo {
-        &INFO
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("confine", INFO.category)
-    }
+    sluice_engine::declared!("confine", INFO);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let range = v.boundary_range();

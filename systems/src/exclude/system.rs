@@ -1,6 +1,6 @@
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{
-    Category, Exclusion, Field, Finish, Kind, StepError, System, SystemInfo, View, system_span,
+    Category, Exclusion, Field, Finish, Kind, StepError, System, SystemInfo, View,
 };
 
 use super::{BINDINGS, ExcludeGpu};
@@ -27,13 +27,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Exclude {
-    fn info(&self) -> &'static SystemInfo {
-        &INFO
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("exclude", INFO.category)
-    }
+    sluice_engine::declared!("exclude", INFO);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let (fluid, boundary) = (v.fluid_range(), v.boundary_range());

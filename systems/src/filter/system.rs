@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, Schedule, StepError, System, SystemInfo, View, system_span};
+use sluice_engine::{Category, Field, Schedule, StepError, System, SystemInfo, View};
 
 /// Shepard density filter, every N_f steps: re-normalises the fluid densities (and so
 /// their pressures). Absent when the scene switches it off.
@@ -32,13 +32,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Filter {
-    fn info(&self) -> &'static SystemInfo {
-        &INFO
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("filter", INFO.category)
-    }
+    sluice_engine::declared!("filter", INFO);
 
     fn schedule(&self) -> Schedule {
         Schedule::Every(self.every)

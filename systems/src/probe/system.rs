@@ -1,7 +1,7 @@
 use rayon::prelude::*;
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
-use sluice_engine::{Category, Field, Schedule, StepError, System, SystemInfo, View, system_span};
+use sluice_engine::{Category, Field, Schedule, StepError, System, SystemInfo, View};
 
 /// Gauges: water heights (eq. 5) and wall pressures (eq. 8, and fluid-side) sampled
 /// every gauge interval into the state's gauge log. Absent from a scene without gauges.
@@ -64,13 +64,7 @@ impl Probe {
 }
 
 impl System for Probe {
-    fn info(&self) -> &'static SystemInfo {
-        &INFO
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("probe", INFO.category)
-    }
+    sluice_engine::declared!("probe", INFO);
 
     fn schedule(&self) -> Schedule {
         Schedule::Period(self.interval)

@@ -1,8 +1,6 @@
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::state::RunStats;
-use sluice_engine::{
-    Category, Field, Finish, Kind, Params, StepError, System, SystemInfo, View, system_span,
-};
+use sluice_engine::{Category, Field, Finish, Kind, Params, StepError, System, SystemInfo, View};
 
 use super::{BINDINGS, ReduceGpu};
 
@@ -59,13 +57,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Reduce {
-    fn info(&self) -> &'static SystemInfo {
-        &INFO
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("reduce", INFO.category)
-    }
+    sluice_engine::declared!("reduce", INFO);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let fluid = v.fluid_range();

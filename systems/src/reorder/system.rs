@@ -1,6 +1,6 @@
 use glam::Vec3;
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
 /// Reorder: applies the sort's permutation to every particle column, then drops the
 /// excluded particles the sort moved to the end.
@@ -30,13 +30,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Reorder {
-    fn info(&self) -> &'static SystemInfo {
-        &INFO
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("reorder", INFO.category)
-    }
+    sluice_engine::declared!("reorder", INFO);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let order = v.order.get();

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
 /// Sort by cell: the stable permutation that orders particles by key.
 #[derive(Default)]
@@ -16,13 +16,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Sort {
-    fn info(&self) -> &'static SystemInfo {
-        &INFO
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("sort", INFO.category)
-    }
+    sluice_engine::declared!("sort", INFO);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::sort(

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
 /// Cell begin/end: the first sorted index of every key.
 #[derive(Default)]
@@ -15,13 +15,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Tabulate {
-    fn info(&self) -> &'static SystemInfo {
-        &INFO
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("tabulate", INFO.category)
-    }
+    sluice_engine::declared!("tabulate", INFO);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::tabulate(v.key.get(), v.cell_begin.get_mut());
