@@ -153,77 +153,54 @@ pub struct View<'a> {
     pub gauges: Access<'a, GaugeLog>,
 }
 
+/// A view of every field of `$s`, each made by `$make(args.., field, &[mut] value)`: the one
+/// list of which field is which, for both constructors.
+macro_rules! view {
+    ($s:ident, $make:path, ($($arg:expr),*), $($m:tt)?) => {{
+        let p = & $($m)? $s.particles;
+        View {
+            params: &$s.params,
+            grid: &$s.grid,
+            step: $s.step,
+            time: $s.time,
+            euler_every: $s.euler_every,
+            fluid_initial: $s.fluid_initial,
+            max_excluded_fraction: $s.max_excluded_fraction,
+            len: p.pos.len(),
+            pos: $make($($arg,)* Field::Position, & $($m)? p.pos),
+            vel: $make($($arg,)* Field::Velocity, & $($m)? p.vel),
+            vel_prev: $make($($arg,)* Field::VelocityPrev, & $($m)? p.vel_prev),
+            rho: $make($($arg,)* Field::Density, & $($m)? p.rho),
+            rho_prev: $make($($arg,)* Field::DensityPrev, & $($m)? p.rho_prev),
+            press: $make($($arg,)* Field::Pressure, & $($m)? p.press),
+            kind: $make($($arg,)* Field::Kind, & $($m)? p.kind),
+            id: $make($($arg,)* Field::Id, & $($m)? p.id),
+            key: $make($($arg,)* Field::CellKey, & $($m)? p.key),
+            acc: $make($($arg,)* Field::Acceleration, & $($m)? p.acc),
+            drho: $make($($arg,)* Field::DensityRate, & $($m)? p.drho),
+            visc_max: $make($($arg,)* Field::ViscMax, & $($m)? p.visc_max),
+            vel_move: $make($($arg,)* Field::MoveVelocity, & $($m)? p.vel_move),
+            order: $make($($arg,)* Field::Order, & $($m)? $s.order),
+            cell_begin: $make($($arg,)* Field::CellBegin, & $($m)? $s.cell_begin),
+            dt: $make($($arg,)* Field::TimeStep, & $($m)? $s.dt),
+            pairs: $make($($arg,)* Field::Pairs, & $($m)? $s.pairs),
+            stats: $make($($arg,)* Field::Stats, & $($m)? $s.stats),
+            exclusions: $make($($arg,)* Field::Exclusions, & $($m)? $s.exclusions),
+            gauges: $make($($arg,)* Field::Gauges, & $($m)? $s.gauges),
+        }
+    }};
+}
+
 impl<'a> View<'a> {
     /// The view of `s` that `info` declares.
     pub fn new(info: &SystemInfo, s: &'a mut SimState) -> View<'a> {
-        let len = s.particles.len();
-        let p = &mut s.particles;
-        View {
-            params: &s.params,
-            grid: &s.grid,
-            step: s.step,
-            time: s.time,
-            euler_every: s.euler_every,
-            fluid_initial: s.fluid_initial,
-            max_excluded_fraction: s.max_excluded_fraction,
-            len,
-            pos: Access::new(info, Field::Position, &mut p.pos),
-            vel: Access::new(info, Field::Velocity, &mut p.vel),
-            vel_prev: Access::new(info, Field::VelocityPrev, &mut p.vel_prev),
-            rho: Access::new(info, Field::Density, &mut p.rho),
-            rho_prev: Access::new(info, Field::DensityPrev, &mut p.rho_prev),
-            press: Access::new(info, Field::Pressure, &mut p.press),
-            kind: Access::new(info, Field::Kind, &mut p.kind),
-            id: Access::new(info, Field::Id, &mut p.id),
-            key: Access::new(info, Field::CellKey, &mut p.key),
-            acc: Access::new(info, Field::Acceleration, &mut p.acc),
-            drho: Access::new(info, Field::DensityRate, &mut p.drho),
-            visc_max: Access::new(info, Field::ViscMax, &mut p.visc_max),
-            vel_move: Access::new(info, Field::MoveVelocity, &mut p.vel_move),
-            order: Access::new(info, Field::Order, &mut s.order),
-            cell_begin: Access::new(info, Field::CellBegin, &mut s.cell_begin),
-            dt: Access::new(info, Field::TimeStep, &mut s.dt),
-            pairs: Access::new(info, Field::Pairs, &mut s.pairs),
-            stats: Access::new(info, Field::Stats, &mut s.stats),
-            exclusions: Access::new(info, Field::Exclusions, &mut s.exclusions),
-            gauges: Access::new(info, Field::Gauges, &mut s.gauges),
-        }
+        view!(s, Access::new, (info), mut)
     }
 
     /// Every field of `s`, read-only: for code outside a pipeline (a test driving a GPU
     /// twin alone) that needs what a stage would see.
     pub fn of(s: &'a SimState) -> View<'a> {
-        let p = &s.particles;
-        View {
-            params: &s.params,
-            grid: &s.grid,
-            step: s.step,
-            time: s.time,
-            euler_every: s.euler_every,
-            fluid_initial: s.fluid_initial,
-            max_excluded_fraction: s.max_excluded_fraction,
-            len: p.len(),
-            pos: Access::read_only(Field::Position, &p.pos),
-            vel: Access::read_only(Field::Velocity, &p.vel),
-            vel_prev: Access::read_only(Field::VelocityPrev, &p.vel_prev),
-            rho: Access::read_only(Field::Density, &p.rho),
-            rho_prev: Access::read_only(Field::DensityPrev, &p.rho_prev),
-            press: Access::read_only(Field::Pressure, &p.press),
-            kind: Access::read_only(Field::Kind, &p.kind),
-            id: Access::read_only(Field::Id, &p.id),
-            key: Access::read_only(Field::CellKey, &p.key),
-            acc: Access::read_only(Field::Acceleration, &p.acc),
-            drho: Access::read_only(Field::DensityRate, &p.drho),
-            visc_max: Access::read_only(Field::ViscMax, &p.visc_max),
-            vel_move: Access::read_only(Field::MoveVelocity, &p.vel_move),
-            order: Access::read_only(Field::Order, &s.order),
-            cell_begin: Access::read_only(Field::CellBegin, &s.cell_begin),
-            dt: Access::read_only(Field::TimeStep, &s.dt),
-            pairs: Access::read_only(Field::Pairs, &s.pairs),
-            stats: Access::read_only(Field::Stats, &s.stats),
-            exclusions: Access::read_only(Field::Exclusions, &s.exclusions),
-            gauges: Access::read_only(Field::Gauges, &s.gauges),
-        }
+        view!(s, Access::read_only, (),)
     }
 
     /// Verlet's two chains are recoupled by an Euler step every N_s steps (see

@@ -32,7 +32,7 @@ pub const DAM_3D: &str = "Scene(name: \"p3\", dimension: 3,
 
 /// A scene's state after `steps` CPU steps, with its neighbour list rebuilt.
 pub fn moving_state(text: &str, steps: usize) -> sluice_engine::SimState {
-    use sluice_engine::{Simulation, System, scene};
+    use sluice_engine::{Simulation, scene};
     let path = std::path::Path::new("parity.ron");
     let setup = scene::build(&scene::parse(path, text).unwrap(), path).unwrap();
     let pipeline = sluice_systems::assemble(&setup);

@@ -19,7 +19,11 @@ fn confine_agrees_on_cpu_and_gpu() {
         s.particles.visc_max.fill(sentinel);
         let boundary = s.boundary_range();
         let p = &s.particles;
-        let cols = sluice_systems::neighbours::Columns::of(p);
+        let cols = sluice_systems::confine::Columns {
+            pos: &p.pos,
+            vel: &p.vel,
+            key: &p.key,
+        };
         let n = boundary.len();
         let (mut drho, mut visc) = (vec![0.0; n], vec![0.0; n]);
         let pairs = confine(

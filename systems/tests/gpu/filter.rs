@@ -23,7 +23,11 @@ fn filter_agrees_on_cpu_and_gpu() {
         let s = moving_state(text, 300);
         let fluid = s.fluid_range();
         let p = &s.particles;
-        let cols = sluice_systems::neighbours::Columns::of(p);
+        let cols = sluice_systems::filter::Columns {
+            pos: &p.pos,
+            rho: &p.rho,
+            key: &p.key,
+        };
         let mut rho = Vec::new();
         filter(
             &s.params,

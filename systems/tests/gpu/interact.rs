@@ -11,7 +11,13 @@ fn interact_agrees_on_cpu_and_gpu() {
         let s = moving_state(text, 300);
         let fluid = s.fluid_range();
         let p = &s.particles;
-        let cols = sluice_systems::neighbours::Columns::of(p);
+        let cols = sluice_systems::interact::Columns {
+            pos: &p.pos,
+            vel: &p.vel,
+            rho: &p.rho,
+            press: &p.press,
+            key: &p.key,
+        };
         let n = fluid.len();
         let (mut acc, mut drho, mut visc, mut vel_move) = (
             vec![Vec3::ZERO; n],

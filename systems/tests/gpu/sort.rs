@@ -1,7 +1,7 @@
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sluice_engine::gpu::{GpuColumns, GpuContext};
-use sluice_engine::{SimState, Simulation, System, scene};
+use sluice_engine::{SimState, Simulation, scene};
 use sluice_systems::bin::Bin;
 use sluice_systems::sort::{SortGpu, sort};
 
