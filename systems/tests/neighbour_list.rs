@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use sluice_engine::{Kind, SimState, System, scene};
+use sluice_engine::{Kind, SimState, scene};
 use sluice_systems::neighbours::{hits, rows};
 use sluice_systems::{bin::Bin, reorder::Reorder, sort::Sort, tabulate::Tabulate};
 
