@@ -1,12 +1,13 @@
-//! Checks that a parsed scene describes something that can run, before any particle is
-//! made. Every error names the field, its value and what was expected.
+//! The rules on the scene's own fields, each field alone or against the others, before
+//! anything is derived from them. Every error names the field, its value and what was
+//! expected.
 
 use std::path::Path;
 
-use super::model::{Resolution, Scene};
 use crate::error::SceneError;
+use crate::scene::model::{Body, Resolution, Scene};
 
-pub(super) fn invalid(
+pub(in crate::scene) fn invalid(
     path: &Path,
     field: impl Into<String>,
     value: impl std::fmt::Debug,
@@ -68,7 +69,7 @@ fn positive<T: Into<f64> + std::fmt::Debug + Copy>(
     }
 }
 
-pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
+pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     if scene.dimension != 2 && scene.dimension != 3 {
         return Err(invalid(
             path,
@@ -338,13 +339,8 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
 
 /// A `Points` body: at least one position, each with the scene's dimension, finite
 /// and inside the domain (its faces included).
-fn check_points(
-    path: &Path,
-    field: &str,
-    body: &super::model::Body,
-    scene: &Scene,
-) -> Result<(), SceneError> {
-    let super::model::Body::Points { positions, .. } = body else {
+fn check_points(path: &Path, field: &str, body: &Body, scene: &Scene) -> Result<(), SceneError> {
+    let Body::Points { positions, .. } = body else {
         return Ok(());
     };
     let dim = scene.dimension as usize;
