@@ -1,6 +1,7 @@
 use crate::CliError;
 use crate::cli::SceneArgs;
 use crate::run::load_setup;
+use sluice_engine::scene::SceneBody;
 
 /// `sluice plan`: the pipeline, one system a line, as it would run.
 pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
@@ -17,6 +18,22 @@ pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
         setup.state.params.h,
         setup.state.params.c0,
     );
+    let mut bodies: Vec<&SceneBody> = setup.world.query::<&SceneBody>().iter().collect();
+    bodies.sort_by_key(|b| b.index);
+    let dim = scene.dimension as usize;
+    for b in bodies {
+        println!(
+            "body {} ({:?}): {:?}..{:?}, {} particles (ids {}..{}), {} wall faces",
+            b.index,
+            b.shape,
+            &b.min.to_array()[..dim],
+            &b.max.to_array()[..dim],
+            b.particles(),
+            b.ids.start,
+            b.ids.end,
+            b.faces.len(),
+        );
+    }
     println!(
         "{:<3} {:<10} {:<4} {:<7} {:<15} {:<40} writes",
         "#", "system", "cat", "backend", "when", "reads"

@@ -57,9 +57,10 @@ struct Row {
     writes: Vec<String>,
 }
 
-/// The plan's fluid count and its rows, cut by the header's column positions.
+/// The plan's fluid count and its rows, cut by the header's column positions (the
+/// bodies' lines left out).
 fn parse_plan(stdout: &str) -> (usize, Vec<Row>) {
-    let mut lines = stdout.lines();
+    let mut lines = stdout.lines().filter(|l| !l.starts_with("body "));
     let first = lines.next().expect("a scene line");
     let fluid = first
         .split(": ")
@@ -116,6 +117,29 @@ fn parse_plan(stdout: &str) -> (usize, Vec<Row>) {
 fn plan_of(cwd: &Path, scene: &Path) -> (usize, Vec<Row>) {
     let (stdout, _) = sluice_ok(cwd, &["plan".as_ref(), scene.as_os_str()]);
     parse_plan(&stdout)
+}
+
+#[test]
+fn plan_of_the_dam_break_lists_its_bodies_with_their_particles_and_faces() {
+    let args = ["plan".as_ref(), "scenes/dam_break_2d.ron".as_ref()];
+    let (stdout, _) = sluice_ok(Path::new(ROOT), &args);
+    let bodies: Vec<&str> = stdout.lines().filter(|l| l.starts_with("body ")).collect();
+    assert_eq!(bodies.len(), 2, "{stdout}");
+    assert!(bodies[0].starts_with("body 0 (Tank)"), "{stdout}");
+    assert!(bodies[0].ends_with(", 3 wall faces"), "{stdout}");
+    assert!(bodies[1].starts_with("body 1 (Fluid)"), "{stdout}");
+    assert!(bodies[1].ends_with(", 0 wall faces"), "{stdout}");
+    let particles = |l: &str| -> usize {
+        let before = l.split(" particles").next().unwrap();
+        before.rsplit(' ').next().unwrap().parse().unwrap()
+    };
+    let first = stdout.lines().next().unwrap();
+    let count = |what: &str| -> usize {
+        let before = first.split(what).next().unwrap();
+        before.rsplit(' ').next().unwrap().parse().unwrap()
+    };
+    assert_eq!(particles(bodies[0]), count(" boundary particles"), "{stdout}");
+    assert_eq!(particles(bodies[1]), count(" fluid + "), "{stdout}");
 }
 
 #[test]

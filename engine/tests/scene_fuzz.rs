@@ -14,7 +14,9 @@ use std::time::{Duration, Instant};
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use sluice_engine::scene::{self, Footprint, HeightProbe, PressureProbe, Scene, Setup};
+use sluice_engine::scene::{
+    self, Footprint, HeightProbe, PressureProbe, Scene, SceneBody, Setup,
+};
 use sluice_engine::{Kind, SceneError};
 
 const SEED: u64 = 0x51_0C_E5_EE_D0;
@@ -853,6 +855,22 @@ fn check_setup(scene: &Scene, footprint: &Footprint, setup: &Setup) -> Result<()
     }
     if n as u64 > footprint.lattice_points {
         return Err(format!("{n} particles, over the footprint {footprint:?}"));
+    }
+    // The lattice stage counts without placing a particle; the build must make exactly
+    // what it counted, body by body.
+    if (setup.fluid, setup.boundary) != (footprint.fluid, footprint.boundary) {
+        return Err(format!(
+            "built {} fluid + {} boundary, the lattice counted {footprint:?}",
+            setup.fluid, setup.boundary
+        ));
+    }
+    let mut built = vec![None; scene.bodies.len()];
+    for b in setup.world.query::<&SceneBody>().iter() {
+        built[b.index] = Some(b.particles());
+    }
+    let counted: Vec<Option<usize>> = footprint.per_body.iter().copied().map(Some).collect();
+    if built != counted {
+        return Err(format!("bodies built {built:?}, counted {counted:?}"));
     }
     let xsph_len = if setup.xsph { n } else { 0 };
     let lengths = [

@@ -145,7 +145,7 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
     }
     for p in &args.particles {
         let target = parse_count(p)?;
-        let (dp, _) = dp_for(&scene, &args.scene.scene, base_dp, target)?;
+        let (dp, _) = dp_for(&scene, &args.scene.scene, target)?;
         sizes.push((Some(target), dp));
     }
     let threads: Vec<usize> = if args.threads.is_empty() {

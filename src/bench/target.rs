@@ -1,5 +1,7 @@
 //! Particle counts asked for as `10k`, `1M` or `250000`, reached by choosing dp.
 
+use std::path::Path;
+
 use sluice_engine::scene::{self, Resolution, Scene};
 
 use crate::CliError;
@@ -20,33 +22,15 @@ pub fn parse_count(text: &str) -> Result<u64, CliError> {
     }
 }
 
-/// The dp whose scene has about `target` particles (fluid and boundary), found by
-/// rebuilding the scene: the count goes as dp^-dim in the bulk, but walls and lattice
-/// rounding make one guess a few percent off, so a few corrections follow.
-pub fn dp_for(
-    scene: &Scene,
-    path: &std::path::Path,
-    start_dp: f32,
-    target: u64,
-) -> Result<(f32, u64), CliError> {
-    let dim = f64::from(scene.dimension);
-    let count = |dp: f32| -> Result<u64, CliError> {
-        let mut s = scene.clone();
-        s.resolution = Resolution::Dp(dp);
-        let setup = scene::build(&s, path)?;
-        Ok((setup.fluid + setup.boundary) as u64)
-    };
-    let mut dp = start_dp;
-    let mut n = count(dp)?;
-    for _ in 0..4 {
-        let rel = n as f64 / target as f64;
-        if (rel - 1.0).abs() < 0.01 {
-            break;
-        }
-        dp = (f64::from(dp) * rel.powf(1.0 / dim)) as f32;
-        n = count(dp)?;
-    }
-    Ok((dp, n))
+/// The dp at which the scene has about `target` particles (fluid and boundary), and the
+/// count it has there: the loader's rule for `Resolution::Particles`, so that a bench
+/// case and a scene asking for the same count run at the same dp. The lattice stage
+/// counts without building.
+pub fn dp_for(scene: &Scene, path: &Path, target: u64) -> Result<(f32, usize), CliError> {
+    let mut s = scene.clone();
+    s.resolution = Resolution::Particles(target);
+    let footprint = scene::check(&s, path)?;
+    Ok((footprint.dp, footprint.particles()))
 }
 
 #[cfg(test)]
@@ -61,5 +45,29 @@ mod tests {
         assert!(parse_count("ten").is_err());
         assert!(parse_count("0").is_err());
         assert!(parse_count("-5k").is_err());
+    }
+
+    fn shipped(name: &str) -> (Scene, std::path::PathBuf) {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
+        (scene::load(&path).expect("a shipped scene loads"), path)
+    }
+
+    #[test]
+    fn the_bench_and_the_loader_pick_the_same_dp_for_a_count() {
+        for (name, target) in [
+            ("dam_break_2d.ron", 2_000),
+            ("still_water.ron", 5_000),
+            ("spheric_test2.ron", 20_000),
+        ] {
+            let (scene, path) = shipped(name);
+            let (dp, count) = dp_for(&scene, &path, target).unwrap();
+            let mut asked = scene.clone();
+            asked.resolution = Resolution::Particles(target);
+            let setup = scene::build(&asked, &path).unwrap();
+            assert_eq!(setup.state.params.dp, dp, "{name} at {target}");
+            assert_eq!(setup.fluid + setup.boundary, count, "{name} at {target}");
+            let off = (count as f64 / target as f64 - 1.0).abs();
+            assert!(off < 0.05, "{name}: {count} particles for {target}");
+        }
     }
 }

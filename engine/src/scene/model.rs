@@ -92,7 +92,8 @@ pub struct BoxSpec {
 pub enum Resolution {
     /// Initial particle spacing, metres.
     Dp(f32),
-    /// Target number of fluid particles: dp = (fluid volume / n)^(1/dim).
+    /// Target number of particles, fluid and boundary together: the dp at which the
+    /// lattice holds about n (`scene::dp_for_count`, the rule the bench uses too).
     Particles(u64),
 }
 

@@ -13,7 +13,7 @@ use super::model::Scene;
 use crate::error::SceneError;
 
 /// What a valid scene asks of the builder, known before any particle is placed.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Footprint {
     pub dp: f32,
     pub h: f32,
@@ -22,7 +22,9 @@ pub struct Footprint {
     pub lattice_points: u64,
     /// Cells of the neighbour-list grid.
     pub cells: u64,
-    /// The particles the build will make.
+    /// The particles the build will make: of each body, in the scene's order, and in
+    /// all.
+    pub per_body: Vec<usize>,
     pub fluid: usize,
     pub boundary: usize,
 }
@@ -50,6 +52,7 @@ impl Prepared {
             h: self.geometry.h,
             lattice_points: self.placement.lattice_points,
             cells: self.geometry.cells,
+            per_body: self.counts.per_body.clone(),
             fluid: self.counts.fluid,
             boundary: self.counts.boundary,
         }
