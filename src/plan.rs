@@ -18,7 +18,8 @@ pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
         setup.state.params.h,
         setup.state.params.c0,
     );
-    let mut bodies: Vec<&SceneBody> = setup.world.query::<&SceneBody>().iter().collect();
+    let mut query = setup.world.query::<&SceneBody>();
+    let mut bodies: Vec<&SceneBody> = query.iter().collect();
     bodies.sort_by_key(|b| b.index);
     let dim = scene.dimension as usize;
     for b in bodies {

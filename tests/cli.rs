@@ -138,7 +138,11 @@ fn plan_of_the_dam_break_lists_its_bodies_with_their_particles_and_faces() {
         let before = first.split(what).next().unwrap();
         before.rsplit(' ').next().unwrap().parse().unwrap()
     };
-    assert_eq!(particles(bodies[0]), count(" boundary particles"), "{stdout}");
+    assert_eq!(
+        particles(bodies[0]),
+        count(" boundary particles"),
+        "{stdout}"
+    );
     assert_eq!(particles(bodies[1]), count(" fluid + "), "{stdout}");
 }
 

@@ -19,7 +19,9 @@ fn the_lattice_counts_what_the_build_makes_for_every_shipped_scene() {
     for path in scenes {
         let name = path.display();
         let base = scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let own = scene::check(&base, &path).unwrap_or_else(|e| panic!("{e}")).dp;
+        let own = scene::check(&base, &path)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .dp;
         for scale in [1.0, 1.37, 2.0, 3.1] {
             let mut s = base.clone();
             s.resolution = Resolution::Dp(own * scale);
@@ -54,6 +56,10 @@ fn a_particle_count_resolves_to_the_dp_the_shared_rule_gives() {
             scene::dp_for_count(&s, &path, target).unwrap()
         );
         let off = (footprint.particles() as f64 / target as f64 - 1.0).abs();
-        assert!(off < 0.01, "{} particles for {target}", footprint.particles());
+        assert!(
+            off < 0.01,
+            "{} particles for {target}",
+            footprint.particles()
+        );
     }
 }

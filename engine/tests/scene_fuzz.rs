@@ -14,9 +14,7 @@ use std::time::{Duration, Instant};
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use sluice_engine::scene::{
-    self, Footprint, HeightProbe, PressureProbe, Scene, SceneBody, Setup,
-};
+use sluice_engine::scene::{self, Footprint, HeightProbe, PressureProbe, Scene, SceneBody, Setup};
 use sluice_engine::{Kind, SceneError};
 
 const SEED: u64 = 0x51_0C_E5_EE_D0;

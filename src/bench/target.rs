@@ -48,7 +48,9 @@ mod tests {
     }
 
     fn shipped(name: &str) -> (Scene, std::path::PathBuf) {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(name);
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name);
         (scene::load(&path).expect("a shipped scene loads"), path)
     }
 

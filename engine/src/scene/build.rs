@@ -200,7 +200,7 @@ impl<'a> Start<'a> {
         let g = &prepared.geometry;
         Start {
             prepared,
-            reach: (2.0 * g.h / g.dp).ceil() as i64 + 1,
+            reach: (g.support() / g.dp).ceil() as i64 + 1,
         }
     }
 

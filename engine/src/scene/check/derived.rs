@@ -226,10 +226,10 @@ pub(in crate::scene) fn params(p: &Params, scene: &Scene, path: &Path) -> Result
         ));
     }
     if !fine(p.tait_b) {
-        let (field, value) = match phys.sound_speed {
-            Some(c) => ("physics.sound_speed", c),
-            None => ("physics.coef_sound", phys.coef_sound),
-        };
+        let (field, value) = set_by(
+            ("physics.sound_speed", phys.sound_speed),
+            ("physics.coef_sound", phys.coef_sound),
+        );
         return Err(invalid(
             path,
             field,
@@ -242,10 +242,7 @@ pub(in crate::scene) fn params(p: &Params, scene: &Scene, path: &Path) -> Result
         ));
     }
     if !(fine(p.kernel_w) && p.kernel_f.is_finite() && p.kernel_f < 0.0 && fine(p.eta2)) {
-        let (field, value) = match phys.h {
-            Some(h) => ("physics.h", h),
-            None => ("physics.coef_h", phys.coef_h),
-        };
+        let (field, value) = set_by(("physics.h", phys.h), ("physics.coef_h", phys.coef_h));
         return Err(invalid(
             path,
             field,
@@ -258,6 +255,18 @@ pub(in crate::scene) fn params(p: &Params, scene: &Scene, path: &Path) -> Result
         ));
     }
     Ok(())
+}
+
+/// The field that sets a derived value, and its value: the value itself where the scene
+/// gives it, else the coefficient it is derived with.
+fn set_by(
+    given: (&'static str, Option<f32>),
+    coefficient: (&'static str, f32),
+) -> (&'static str, f32) {
+    match given {
+        (field, Some(v)) => (field, v),
+        (_, None) => coefficient,
+    }
 }
 
 pub(in crate::scene) fn probe_point(

@@ -56,6 +56,38 @@ fn check_box(
     Ok(())
 }
 
+/// An optional number, named `x` in the message, that must be finite where given.
+fn finite_if_given(path: &Path, field: &str, v: Option<f32>, x: &str) -> Result<(), SceneError> {
+    match v {
+        Some(value) if !value.is_finite() => Err(invalid(
+            path,
+            field,
+            v,
+            format!("expected Some({x}) with a finite {x}, or None"),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Gauge names are column names of `gauges.csv`: no two may share one.
+fn unique<'a>(
+    names: &mut std::collections::BTreeSet<&'a str>,
+    path: &Path,
+    field: &str,
+    name: &'a str,
+) -> Result<(), SceneError> {
+    if names.insert(name) {
+        Ok(())
+    } else {
+        Err(invalid(
+            path,
+            field,
+            name,
+            "expected a name no other gauge has",
+        ))
+    }
+}
+
 fn positive<T: Into<f64> + std::fmt::Debug + Copy>(
     path: &Path,
     field: &str,
@@ -227,24 +259,13 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
     let mut names = std::collections::BTreeSet::new();
     for (i, h) in g.heights.iter().enumerate() {
         check_vector(path, &format!("gauges.heights[{i}].at"), &h.at, dim - 1)?;
-        if let Some(z) = h.from
-            && !z.is_finite()
-        {
-            return Err(invalid(
-                path,
-                format!("gauges.heights[{i}].from"),
-                h.from,
-                "expected Some(z) with a finite z, or None",
-            ));
-        }
-        if !names.insert(h.name.as_str()) {
-            return Err(invalid(
-                path,
-                format!("gauges.heights[{i}].name"),
-                &h.name,
-                "expected a name no other gauge has",
-            ));
-        }
+        finite_if_given(path, &format!("gauges.heights[{i}].from"), h.from, "z")?;
+        unique(
+            &mut names,
+            path,
+            &format!("gauges.heights[{i}].name"),
+            &h.name,
+        )?;
     }
     for (i, p) in g.pressures.iter().enumerate() {
         check_vector(path, &format!("gauges.pressures[{i}].at"), &p.at, dim)?;
@@ -254,16 +275,12 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
             &p.normal,
             dim,
         )?;
-        if let Some(d) = p.offset
-            && !d.is_finite()
-        {
-            return Err(invalid(
-                path,
-                format!("gauges.pressures[{i}].offset"),
-                p.offset,
-                "expected Some(d) with a finite d, or None",
-            ));
-        }
+        finite_if_given(
+            path,
+            &format!("gauges.pressures[{i}].offset"),
+            p.offset,
+            "d",
+        )?;
         let len = p.normal.iter().map(|x| x * x).sum::<f32>().sqrt();
         if (len - 1.0).abs() > 1e-3 {
             return Err(invalid(
@@ -273,14 +290,12 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
                 "expected a unit vector",
             ));
         }
-        if !names.insert(p.name.as_str()) {
-            return Err(invalid(
-                path,
-                format!("gauges.pressures[{i}].name"),
-                &p.name,
-                "expected a name no other gauge has",
-            ));
-        }
+        unique(
+            &mut names,
+            path,
+            &format!("gauges.pressures[{i}].name"),
+            &p.name,
+        )?;
     }
 
     let r = &scene.run;
