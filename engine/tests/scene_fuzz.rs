@@ -1,7 +1,7 @@
 //! Fuzzes the scene loader with mutations of the shipped scenes: whatever a user writes,
 //! `parse`, `check` and `build` (what the command line calls) must never panic, every
 //! error must say where the problem is, and a scene that builds must be one a run can
-//! start from.
+//! start from; and the lattice stage must count what the build makes.
 //!
 //! The seed and the count are fixed, so CI runs the same mutations every time; set
 //! `SCENE_FUZZ_SEED` and `SCENE_FUZZ_COUNT` (mutations in all) to explore further.
@@ -14,7 +14,9 @@ use std::time::{Duration, Instant};
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use sluice_engine::scene::{self, Footprint, HeightProbe, PressureProbe, Scene, SceneBody, Setup};
+use sluice_engine::scene::{
+    self, Footprint, HeightProbe, PressureProbe, Resolution, Scene, SceneBody, Setup,
+};
 use sluice_engine::{Kind, SceneError};
 
 const SEED: u64 = 0x51_0C_E5_EE_D0;
@@ -1195,4 +1197,59 @@ fn mutated_scenes_never_panic_and_every_error_says_where() {
         tally.invalid,
         tally.built
     );
+}
+
+/// The lattice stage's counts, which the bench and `Resolution::Particles` rely on
+/// without building, against what the build makes: every shipped scene, at its own
+/// spacing and at others that move the bodies' faces on and off lattice planes.
+#[test]
+fn the_lattice_counts_what_the_build_makes_for_every_shipped_scene() {
+    let (scenes, _) = seed_scenes();
+    assert!(scenes.len() >= 5, "{} shipped scenes", scenes.len());
+    for (name, text) in &scenes {
+        let path = Path::new(name);
+        let base = scene::parse(path, text).unwrap_or_else(|e| panic!("{e}"));
+        let own = scene::check(&base, path)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .dp;
+        for scale in [1.0, 1.37, 2.0, 3.1] {
+            let mut s = base.clone();
+            s.resolution = Resolution::Dp(own * scale);
+            let counted = scene::check(&s, path).unwrap_or_else(|e| panic!("{e}"));
+            let setup = scene::build(&s, path).unwrap_or_else(|e| panic!("{e}"));
+            let what = format!("{name} at dp = {}", own * scale);
+            assert_eq!(counted.fluid, setup.fluid, "{what}");
+            assert_eq!(counted.boundary, setup.boundary, "{what}");
+            assert_eq!(counted.particles(), setup.state.particles.len(), "{what}");
+            let mut built = vec![0; s.bodies.len()];
+            for b in setup.world.query::<&SceneBody>().iter() {
+                built[b.index] = b.particles();
+            }
+            assert_eq!(counted.per_body, built, "{what}");
+        }
+    }
+}
+
+/// `Particles(n)` lands within 1% of n on a shipped scene, at the dp of the one rule
+/// the bench calls too.
+#[test]
+fn a_particle_count_resolves_to_the_dp_of_the_shared_rule() {
+    let (scenes, _) = seed_scenes();
+    let (name, text) = scenes
+        .iter()
+        .find(|(name, _)| name == "dam_break_2d.ron")
+        .expect("the dam break ships");
+    let path = Path::new(name);
+    let mut s = scene::parse(path, text).unwrap();
+    for target in [500, 3_000, 40_000] {
+        s.resolution = Resolution::Particles(target);
+        let footprint = scene::check(&s, path).unwrap();
+        assert_eq!(footprint.dp, scene::dp_for_count(&s, path, target).unwrap());
+        let off = (footprint.particles() as f64 / target as f64 - 1.0).abs();
+        assert!(
+            off < 0.01,
+            "{} particles for {target}",
+            footprint.particles()
+        );
+    }
 }

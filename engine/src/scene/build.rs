@@ -47,12 +47,9 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     let gravity = &prepared.physics.gravity[..g.dim];
     check::hydrostatic_start(scene, path, &particles, params, gravity)?;
     particles.size_transients(phys.xsph.is_some());
-    for probe in &prepared.heights {
-        world.spawn((probe.clone(),));
-    }
-    for probe in &prepared.pressures {
-        world.spawn((probe.clone(),));
-    }
+    let (heights, pressures) = &prepared.probes;
+    world.spawn_batch(heights.iter().map(|p| (p.clone(),)));
+    world.spawn_batch(pressures.iter().map(|p| (p.clone(),)));
 
     let state = SimState {
         params: *params,
@@ -175,8 +172,7 @@ fn fill(scene: &Scene, prepared: &Prepared, particles: &mut Particles, world: &m
             world.spawn((SceneBody {
                 index: i,
                 shape: b.shape,
-                min,
-                max,
+                bounds: (min, max),
                 ids: first as u32..particles.len() as u32,
                 faces: faces(b.shape, min, max, g.dim),
             },));

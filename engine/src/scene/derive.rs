@@ -52,7 +52,6 @@ impl Geometry {
         let domain_max = v3(&scene.domain.max, dim);
         let support = 2.0 * h;
         let short = (0..dim).find(|&a| domain_max[a] - domain_min[a] < support);
-        check::domain_holds_a_cell(scene, path, support, short)?;
         // Count the cells in f64 first: with a tiny h the integer product would wrap.
         let side = support / crate::grid::REACH as f32;
         let cells: f64 = (0..dim)
@@ -62,7 +61,7 @@ impl Geometry {
                     .max(1.0)
             })
             .product();
-        check::cells(scene, path, cells, side)?;
+        check::grid(scene, path, support, short, (cells, side))?;
         Ok(Geometry {
             dim,
             dp,

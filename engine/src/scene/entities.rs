@@ -14,9 +14,9 @@ pub struct SceneBody {
     /// Its place in the scene's `bodies`.
     pub index: usize,
     pub shape: Shape,
-    /// The box the scene gives; a `Points` body's is the box around its points.
-    pub min: Vec3,
-    pub max: Vec3,
+    /// The box the scene gives, (min, max); a `Points` body's is the box around its
+    /// points.
+    pub bounds: (Vec3, Vec3),
     /// The ids of its particles (ids follow a particle through every sort).
     pub ids: Range<u32>,
     /// The faces its wall particles line, each with the normal that points into the

@@ -41,8 +41,7 @@ pub(super) struct Prepared {
     pub placement: Placement,
     pub counts: Counts,
     pub physics: Physics,
-    pub heights: Vec<HeightProbe>,
-    pub pressures: Vec<PressureProbe>,
+    pub probes: (Vec<HeightProbe>, Vec<PressureProbe>),
 }
 
 impl Prepared {
@@ -67,14 +66,13 @@ pub(super) fn prepare(scene: &Scene, path: &Path) -> Result<Prepared, SceneError
     let counts = placement.count(scene);
     bodies_hold_particles(scene, path, dp, &counts.per_body)?;
     let physics = Physics::new(scene, path, &geometry, &counts)?;
-    let (heights, pressures) = derive::probes(scene, path, &geometry, &physics)?;
+    let probes = derive::probes(scene, path, &geometry, &physics)?;
     Ok(Prepared {
         geometry,
         placement,
         counts,
         physics,
-        heights,
-        pressures,
+        probes,
     })
 }
 

@@ -121,33 +121,29 @@ pub(in crate::scene) fn smoothing_length(
     ))
 }
 
-/// `short_axis`: the first axis along which the domain is narrower than 2h.
-pub(in crate::scene) fn domain_holds_a_cell(
+/// The neighbour-list grid: at least one cell of side 2h along every axis (`short_axis`
+/// is the first that is narrower), and few enough for u32 sort keys.
+pub(in crate::scene) fn grid(
     scene: &Scene,
     path: &Path,
     support: f32,
     short_axis: Option<usize>,
+    (cells, side): (f64, f32),
 ) -> Result<(), SceneError> {
-    let Some(a) = short_axis else { return Ok(()) };
-    Err(invalid(
-        path,
-        "domain",
-        (&scene.domain.min, &scene.domain.max),
-        format!("expected at least one cell (2h = {support:?} m) along axis {a}"),
-    ))
-}
-
-pub(in crate::scene) fn cells(
-    scene: &Scene,
-    path: &Path,
-    cells: f64,
-    side: f32,
-) -> Result<(), SceneError> {
+    let domain = (&scene.domain.min, &scene.domain.max);
+    if let Some(a) = short_axis {
+        return Err(invalid(
+            path,
+            "domain",
+            domain,
+            format!("expected at least one cell (2h = {support:?} m) along axis {a}"),
+        ));
+    }
     if cells > MAX_CELLS as f64 {
         return Err(invalid(
             path,
             "domain",
-            (&scene.domain.min, &scene.domain.max),
+            domain,
             format!(
                 "expected a domain of at most 2^30 cells (sort keys are u32): it has \
                  {cells:.3e} of side {side:?} m"

@@ -88,6 +88,14 @@ fn unique<'a>(
     }
 }
 
+fn non_negative(path: &Path, field: &str, v: f32) -> Result<(), SceneError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(path, field, v, "expected a number >= 0"))
+    }
+}
+
 fn positive<T: Into<f64> + std::fmt::Debug + Copy>(
     path: &Path,
     field: &str,
@@ -195,14 +203,7 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
     if let Some(hs) = p.h_swl {
         positive(path, "physics.h_swl", hs)?;
     }
-    if !(p.alpha.is_finite() && p.alpha >= 0.0) {
-        return Err(invalid(
-            path,
-            "physics.alpha",
-            p.alpha,
-            "expected a number >= 0",
-        ));
-    }
+    non_negative(path, "physics.alpha", p.alpha)?;
     if !(p.cfl > 0.0 && p.cfl <= 1.0) {
         return Err(invalid(path, "physics.cfl", p.cfl, "expected 0 < cfl <= 1"));
     }
@@ -323,14 +324,7 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
             ),
         ));
     }
-    if !(r.dt_min.is_finite() && r.dt_min >= 0.0) {
-        return Err(invalid(
-            path,
-            "run.dt_min",
-            r.dt_min,
-            "expected a number >= 0",
-        ));
-    }
+    non_negative(path, "run.dt_min", r.dt_min)?;
     if !(r.max_excluded_fraction >= 0.0 && r.max_excluded_fraction <= 1.0) {
         return Err(invalid(
             path,

@@ -7,8 +7,7 @@ mod input;
 
 pub use derived::{MAX_CELLS, MAX_LATTICE_POINTS};
 pub(super) use derived::{
-    bodies_hold_particles, cells, domain_holds_a_cell, domain_span, hydrostatic_start,
-    lattice_points, out_of_memory, params, probe_point, smoothing_length, sound_speed,
-    walls_inside,
+    bodies_hold_particles, domain_span, grid, hydrostatic_start, lattice_points, out_of_memory,
+    params, probe_point, smoothing_length, sound_speed, walls_inside,
 };
 pub(super) use input::{fields, invalid};
