@@ -1215,9 +1215,18 @@ fn the_lattice_counts_what_the_build_makes_for_every_shipped_scene() {
         for scale in [1.0, 1.37, 2.0, 3.1] {
             let mut s = base.clone();
             s.resolution = Resolution::Dp(own * scale);
-            let counted = scene::check(&s, path).unwrap_or_else(|e| panic!("{e}"));
-            let setup = scene::build(&s, path).unwrap_or_else(|e| panic!("{e}"));
             let what = format!("{name} at dp = {}", own * scale);
+            // A coarser lattice may leave a narrow scene without a cell or a body
+            // without a particle: then both stages must say so.
+            let counted = match scene::check(&s, path) {
+                Ok(footprint) => footprint,
+                Err(e) if scale > 1.0 => {
+                    assert!(scene::build(&s, path).is_err(), "{what}: {e}");
+                    continue;
+                }
+                Err(e) => panic!("{e}"),
+            };
+            let setup = scene::build(&s, path).unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(counted.fluid, setup.fluid, "{what}");
             assert_eq!(counted.boundary, setup.boundary, "{what}");
             assert_eq!(counted.particles(), setup.state.particles.len(), "{what}");

@@ -84,7 +84,7 @@ impl Geometry {
 
 /// The physical constants, from the geometry and what the lattice holds.
 #[derive(Clone, Debug)]
-pub struct Physics {
+pub struct Constants {
     pub params: Params,
     pub gravity: [f32; 3],
     /// Gravity's pull down the vertical axis.
@@ -98,13 +98,13 @@ pub struct Physics {
     pub lowest_fluid: f32,
 }
 
-impl Physics {
+impl Constants {
     pub fn new(
         scene: &Scene,
         path: &Path,
         geometry: &Geometry,
         counts: &Counts,
-    ) -> Result<Physics, SceneError> {
+    ) -> Result<Constants, SceneError> {
         let Geometry { dim, dp, h, .. } = *geometry;
         let up = dim - 1;
         let phys = &scene.physics;
@@ -173,7 +173,7 @@ impl Physics {
             .map(|t| t.2)
             .chain(point_spans.iter().map(|s| s.1))
             .fold(f32::INFINITY, f32::min);
-        Ok(Physics {
+        Ok(Constants {
             params,
             gravity,
             g_down,
@@ -191,7 +191,7 @@ pub fn probes(
     scene: &Scene,
     path: &Path,
     geometry: &Geometry,
-    physics: &Physics,
+    physics: &Constants,
 ) -> Result<(Vec<HeightProbe>, Vec<PressureProbe>), SceneError> {
     let up = geometry.dim - 1;
     let heights = scene

@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use super::check::{bodies_hold_particles, fields};
-use super::derive::{self, Geometry, Physics};
+use super::derive::{self, Constants, Geometry};
 use super::entities::{HeightProbe, PressureProbe};
 use super::lattice::{Counts, Placement, place};
 use super::model::Scene;
@@ -40,7 +40,7 @@ pub(super) struct Prepared {
     pub geometry: Geometry,
     pub placement: Placement,
     pub counts: Counts,
-    pub physics: Physics,
+    pub physics: Constants,
     pub probes: (Vec<HeightProbe>, Vec<PressureProbe>),
 }
 
@@ -65,7 +65,7 @@ pub(super) fn prepare(scene: &Scene, path: &Path) -> Result<Prepared, SceneError
     let geometry = Geometry::new(scene, path, dp)?;
     let counts = placement.count(scene);
     bodies_hold_particles(scene, path, dp, &counts.per_body)?;
-    let physics = Physics::new(scene, path, &geometry, &counts)?;
+    let physics = Constants::new(scene, path, &geometry, &counts)?;
     let probes = derive::probes(scene, path, &geometry, &physics)?;
     Ok(Prepared {
         geometry,
