@@ -1,12 +1,13 @@
-//! Checks that a parsed scene describes something that can run, before any particle is
-//! made. Every error names the field, its value and what was expected.
+//! The rules on the scene's own fields, each field alone or against the others, before
+//! anything is derived from them. Every error names the field, its value and what was
+//! expected.
 
 use std::path::Path;
 
-use super::model::{Resolution, Scene};
 use crate::error::SceneError;
+use crate::scene::model::{Body, Resolution, Scene};
 
-pub(super) fn invalid(
+pub(in crate::scene) fn invalid(
     path: &Path,
     field: impl Into<String>,
     value: impl std::fmt::Debug,
@@ -55,6 +56,46 @@ fn check_box(
     Ok(())
 }
 
+/// An optional number, named `x` in the message, that must be finite where given.
+fn finite_if_given(path: &Path, field: &str, v: Option<f32>, x: &str) -> Result<(), SceneError> {
+    match v {
+        Some(value) if !value.is_finite() => Err(invalid(
+            path,
+            field,
+            v,
+            format!("expected Some({x}) with a finite {x}, or None"),
+        )),
+        _ => Ok(()),
+    }
+}
+
+/// Gauge names are column names of `gauges.csv`: no two may share one.
+fn unique<'a>(
+    names: &mut std::collections::BTreeSet<&'a str>,
+    path: &Path,
+    field: &str,
+    name: &'a str,
+) -> Result<(), SceneError> {
+    if names.insert(name) {
+        Ok(())
+    } else {
+        Err(invalid(
+            path,
+            field,
+            name,
+            "expected a name no other gauge has",
+        ))
+    }
+}
+
+fn non_negative(path: &Path, field: &str, v: f32) -> Result<(), SceneError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(path, field, v, "expected a number >= 0"))
+    }
+}
+
 fn positive<T: Into<f64> + std::fmt::Debug + Copy>(
     path: &Path,
     field: &str,
@@ -68,7 +109,7 @@ fn positive<T: Into<f64> + std::fmt::Debug + Copy>(
     }
 }
 
-pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
+pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     if scene.dimension != 2 && scene.dimension != 3 {
         return Err(invalid(
             path,
@@ -162,14 +203,7 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     if let Some(hs) = p.h_swl {
         positive(path, "physics.h_swl", hs)?;
     }
-    if !(p.alpha.is_finite() && p.alpha >= 0.0) {
-        return Err(invalid(
-            path,
-            "physics.alpha",
-            p.alpha,
-            "expected a number >= 0",
-        ));
-    }
+    non_negative(path, "physics.alpha", p.alpha)?;
     if !(p.cfl > 0.0 && p.cfl <= 1.0) {
         return Err(invalid(path, "physics.cfl", p.cfl, "expected 0 < cfl <= 1"));
     }
@@ -226,24 +260,13 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
     let mut names = std::collections::BTreeSet::new();
     for (i, h) in g.heights.iter().enumerate() {
         check_vector(path, &format!("gauges.heights[{i}].at"), &h.at, dim - 1)?;
-        if let Some(z) = h.from
-            && !z.is_finite()
-        {
-            return Err(invalid(
-                path,
-                format!("gauges.heights[{i}].from"),
-                h.from,
-                "expected Some(z) with a finite z, or None",
-            ));
-        }
-        if !names.insert(h.name.as_str()) {
-            return Err(invalid(
-                path,
-                format!("gauges.heights[{i}].name"),
-                &h.name,
-                "expected a name no other gauge has",
-            ));
-        }
+        finite_if_given(path, &format!("gauges.heights[{i}].from"), h.from, "z")?;
+        unique(
+            &mut names,
+            path,
+            &format!("gauges.heights[{i}].name"),
+            &h.name,
+        )?;
     }
     for (i, p) in g.pressures.iter().enumerate() {
         check_vector(path, &format!("gauges.pressures[{i}].at"), &p.at, dim)?;
@@ -253,16 +276,12 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
             &p.normal,
             dim,
         )?;
-        if let Some(d) = p.offset
-            && !d.is_finite()
-        {
-            return Err(invalid(
-                path,
-                format!("gauges.pressures[{i}].offset"),
-                p.offset,
-                "expected Some(d) with a finite d, or None",
-            ));
-        }
+        finite_if_given(
+            path,
+            &format!("gauges.pressures[{i}].offset"),
+            p.offset,
+            "d",
+        )?;
         let len = p.normal.iter().map(|x| x * x).sum::<f32>().sqrt();
         if (len - 1.0).abs() > 1e-3 {
             return Err(invalid(
@@ -272,14 +291,12 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
                 "expected a unit vector",
             ));
         }
-        if !names.insert(p.name.as_str()) {
-            return Err(invalid(
-                path,
-                format!("gauges.pressures[{i}].name"),
-                &p.name,
-                "expected a name no other gauge has",
-            ));
-        }
+        unique(
+            &mut names,
+            path,
+            &format!("gauges.pressures[{i}].name"),
+            &p.name,
+        )?;
     }
 
     let r = &scene.run;
@@ -307,14 +324,7 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
             ),
         ));
     }
-    if !(r.dt_min.is_finite() && r.dt_min >= 0.0) {
-        return Err(invalid(
-            path,
-            "run.dt_min",
-            r.dt_min,
-            "expected a number >= 0",
-        ));
-    }
+    non_negative(path, "run.dt_min", r.dt_min)?;
     if !(r.max_excluded_fraction >= 0.0 && r.max_excluded_fraction <= 1.0) {
         return Err(invalid(
             path,
@@ -338,13 +348,8 @@ pub(super) fn validate(scene: &Scene, path: &Path) -> Result<(), SceneError> {
 
 /// A `Points` body: at least one position, each with the scene's dimension, finite
 /// and inside the domain (its faces included).
-fn check_points(
-    path: &Path,
-    field: &str,
-    body: &super::model::Body,
-    scene: &Scene,
-) -> Result<(), SceneError> {
-    let super::model::Body::Points { positions, .. } = body else {
+fn check_points(path: &Path, field: &str, body: &Body, scene: &Scene) -> Result<(), SceneError> {
+    let Body::Points { positions, .. } = body else {
         return Ok(());
     };
     let dim = scene.dimension as usize;
