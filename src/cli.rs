@@ -109,26 +109,16 @@ pub struct SceneArgs {
     pub backend: Option<String>,
 }
 
-/// The backends a run uses: the command line's, else the scene's, else the CPU's.
-pub fn backend_spec(cli: Option<&str>, scene: &sluice_engine::scene::Scene) -> String {
-    cli.or(scene.backend.as_deref()).unwrap_or("cpu").to_owned()
-}
-
-/// Sets the pipeline's backends from `backend_spec`; a bad spec is a usage error that
-/// names where it came from (the option, or the scene file's `backend` field).
+/// Sets the pipeline's backends from the option, else the scene's `backend` field.
 pub fn apply_backends(
     pipeline: &mut sluice_engine::Pipeline,
     cli: Option<&str>,
     scene: &sluice_engine::scene::Scene,
     path: &std::path::Path,
 ) -> Result<(), crate::CliError> {
-    let spec = backend_spec(cli, scene);
-    sluice_systems::apply_backends(pipeline, &spec).map_err(|e| {
-        crate::CliError::Usage(match cli {
-            Some(_) => format!("--backend {spec}: {e}"),
-            None => format!("{}: field `backend` is \"{spec}\": {e}", path.display()),
-        })
-    })
+    Ok(sluice_systems::apply_backend_spec(
+        pipeline, cli, scene, path,
+    )?)
 }
 
 #[derive(Args, Clone)]

@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
+use sluice_engine::driver::{self, Options, Origin};
 use sluice_engine::output::write_atomic;
 use sluice_engine::scene::{self, Resolution, Scene};
 use sluice_engine::state::GaugeLog;
@@ -13,7 +14,6 @@ use sluice_engine::state::GaugeLog;
 use crate::CliError;
 use crate::bench::backend_list;
 use crate::cli::ValidateArgs;
-use crate::run::{Options, simulate};
 use crate::validation::{
     DryLevel, Experiment, amplitude_factor, arrival_time, first_peak, interpolate, phase_factor,
     plot_scatter, plot_series, window,
@@ -133,18 +133,13 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
         scene.run.end_time = args.end_time.unwrap_or(hi);
         let setup = scene::build(&scene, &args.scene)?;
         let dp = setup.state.params.dp;
-        let backend = crate::cli::backend_spec(pipeline.as_deref(), &scene);
+        let backend = sluice_systems::backend_spec(pipeline.as_deref(), &scene);
         let dir = out.join(run_folder(dp, &backend));
         eprintln!(
             "validate: dp = {dp}, {} particles, {backend} pipeline, to t = {} s",
             setup.fluid + setup.boundary,
             scene.run.end_time
         );
-        let scene_args = crate::cli::SceneArgs {
-            scene: args.scene.clone(),
-            dp: None,
-            backend: pipeline.clone(),
-        };
         let key = ron::to_string(&scene).map_err(|e| CliError::Other(e.to_string()))?;
         let record_path = dir.join("record.json");
         let reused = if args.reuse {
@@ -163,9 +158,9 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
                 r
             }
             None => {
-                let mut options = Options::records(Some(&dir));
+                let mut options = Options::records(Some(dir.clone()));
                 if args.resume && dir.join("checkpoint.bin").exists() {
-                    match crate::restart::load(&dir, &scene, &args.scene) {
+                    match driver::load_checkpoint(&dir, &scene, &args.scene) {
                         Ok(checkpoint) => {
                             eprintln!(
                                 "validate: going on from the checkpoint at t = {:.4} s in {}",
@@ -177,7 +172,16 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
                         Err(e) => eprintln!("validate: starting afresh: {e}"),
                     }
                 }
-                let done = simulate(&scene, setup, &scene_args, options)?;
+                let origin = Origin {
+                    scene: &scene,
+                    path: &args.scene,
+                    fluid: setup.fluid,
+                    boundary: setup.boundary,
+                };
+                let sim =
+                    sluice_systems::simulation(setup, &scene, &args.scene, pipeline.as_deref())?;
+                let mut progress = crate::progress::Progress::new(scene.run.end_time, false);
+                let done = driver::simulate(origin, sim, options, &mut [&mut progress])?;
                 let s = &done.summary;
                 // Over the whole run, its restarts included.
                 let steps = done.sim.state.step;

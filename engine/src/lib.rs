@@ -4,6 +4,7 @@
 //! Nothing here knows which systems exist: `sluice-systems` assembles the pipeline from a
 //! scene, so a new system or a new backend never touches this crate's loop.
 
+pub mod driver;
 pub mod error;
 pub mod field;
 pub mod gpu;

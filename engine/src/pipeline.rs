@@ -5,6 +5,7 @@
 
 use std::fmt;
 
+use crate::driver::Clock;
 use crate::error::StepError;
 use crate::field::Field;
 use crate::gpu::GpuColumns;
@@ -151,11 +152,10 @@ impl Stage {
             Schedule::EveryStep => true,
             Schedule::Every(n) => step > 0 && step.is_multiple_of(n as u64),
             Schedule::Period(period) => {
-                if time < self.next_due {
-                    return false;
-                }
-                self.next_due = ((time / period).floor() + 1.0) * period;
-                true
+                let mut clock = Clock::resume(period, self.next_due);
+                let due = clock.tick(time);
+                self.next_due = clock.next();
+                due
             }
         }
     }
@@ -286,5 +286,18 @@ impl Pipeline {
             }
         }
         Ok(())
+    }
+
+    /// The host's state, with `fields` made current there and marked written there,
+    /// for a change from outside the step (a fault injection): the next GPU stage then
+    /// uploads the change instead of trusting its own, older copy.
+    pub fn host_mut<'a>(&mut self, state: &'a mut SimState, fields: &[Field]) -> &'a mut SimState {
+        if let Some(gpu) = &mut self.gpu {
+            for &f in fields {
+                gpu.to_host(state, f);
+                gpu.wrote(f, false);
+            }
+        }
+        state
     }
 }

@@ -1,6 +1,7 @@
 //! A scene's state and its pipeline, stepped together.
 
 use crate::error::StepError;
+use crate::field::Field;
 use crate::pipeline::Pipeline;
 use crate::state::SimState;
 
@@ -21,6 +22,12 @@ impl Simulation {
     /// Makes the host's particle columns current (after GPU stages).
     pub fn sync(&mut self) {
         self.pipeline.sync(&mut self.state);
+    }
+
+    /// The state, for a change from outside the step to `fields` (see
+    /// `Pipeline::host_mut`).
+    pub fn host_mut(&mut self, fields: &[Field]) -> &mut SimState {
+        self.pipeline.host_mut(&mut self.state, fields)
     }
 
     /// Steps until the simulated time reaches `t_end`.

@@ -1,19 +1,11 @@
-//! A NaN written into one particle between two steps.
-//!
-//! It is a stage of its own, on the CPU, appended to the case's pipeline and run at the
-//! end of the step before the target: the executor then brings the column to the host
-//! first and marks it written there, so the next GPU stage uploads it. Writing into the
-//! host columns from outside the pipeline would leave the GPU's copy, still marked
-//! current, without the NaN.
+//! A NaN written into one particle between two steps, through `Simulation::host_mut`:
+//! the column is brought to the host and marked written there, so the next GPU stage
+//! uploads the NaN instead of trusting its own copy.
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicU8, Ordering};
+use sluice_engine::driver::{Observer, RunError};
+use sluice_engine::{Field, Kind, Simulation};
 
-use sluice_engine::{
-    Category, Field, Kind, Schedule, SimState, StepError, System, SystemInfo, system_span,
-};
-
-use super::manifest::InjectedField;
+use super::manifest::{InjectedField, Injection};
 
 impl InjectedField {
     pub fn field(self) -> Field {
@@ -23,104 +15,84 @@ impl InjectedField {
             InjectedField::Density => Field::Density,
         }
     }
-
-    fn info(self) -> &'static SystemInfo {
-        const READS: &[Field] = &[Field::Id, Field::Kind];
-        static POSITION: SystemInfo = SystemInfo {
-            name: "inject",
-            category: Category::Su,
-            reads: READS,
-            writes: &[Field::Position],
-        };
-        static VELOCITY: SystemInfo = SystemInfo {
-            name: "inject",
-            category: Category::Su,
-            reads: READS,
-            writes: &[Field::Velocity],
-        };
-        static DENSITY: SystemInfo = SystemInfo {
-            name: "inject",
-            category: Category::Su,
-            reads: READS,
-            writes: &[Field::Density],
-        };
-        match self {
-            InjectedField::Position => &POSITION,
-            InjectedField::Velocity => &VELOCITY,
-            InjectedField::Density => &DENSITY,
-        }
-    }
 }
 
-/// Where an injection stands, shared between its stage and the runner: 0 (the
-/// default) while pending, then `DONE` or `NOT_LIVE`.
-#[derive(Clone, Default)]
-pub struct Status(Arc<AtomicU8>);
+/// Where an injection was done: what the diagnosis must name.
+#[derive(Clone, Copy, Debug)]
+pub struct Injected {
+    pub step: u64,
+    pub id: u32,
+    pub field: InjectedField,
+    /// Simulated time at the start of the step.
+    pub time: f64,
+}
 
-const DONE: u8 = 1;
-const NOT_LIVE: u8 = 2;
-
-impl Status {
-    pub fn done(&self) -> bool {
-        self.0.load(Ordering::Relaxed) == DONE
-    }
-
-    /// Whether the particle was gone (excluded) when its step came.
-    pub fn missed(&self) -> bool {
-        self.0.load(Ordering::Relaxed) == NOT_LIVE
-    }
+/// Where an injection stands.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum Status {
+    #[default]
+    Pending,
+    Done,
+    /// The particle was gone (excluded) when its step came.
+    NotLive,
 }
 
 /// Writes NaN into the first component of `field` of particle `id` (not a boundary or
 /// excluded one), so that it holds NaN when step `step` begins.
-pub struct Inject {
-    pub step: u64,
+pub struct Injector {
+    pub injection: Injection,
     pub id: u32,
-    pub field: InjectedField,
     pub status: Status,
+    /// Set when step `step` begins.
+    pub injected: Option<Injected>,
 }
 
-impl Inject {
-    /// Writes the NaN now, into the host's columns.
-    pub fn apply(&self, s: &mut SimState) {
+impl Injector {
+    fn apply(&mut self, sim: &mut Simulation) {
+        let field = self.injection.field;
+        sim.sync();
+        let s = sim.host_mut(&[field.field()]);
         let p = &mut s.particles;
         let found = (0..p.len()).find(|&i| p.id[i] == self.id && p.kind[i] == Kind::FLUID);
-        let state = match found {
+        self.status = match found {
             Some(i) => {
-                match self.field {
+                match field {
                     InjectedField::Position => p.pos[i].x = f32::NAN,
                     InjectedField::Velocity => p.vel[i].x = f32::NAN,
                     InjectedField::Density => p.rho[i] = f32::NAN,
                 }
-                DONE
+                Status::Done
             }
-            None => NOT_LIVE,
+            None => Status::NotLive,
         };
-        self.status.0.store(state, Ordering::Relaxed);
     }
 }
 
-impl System for Inject {
-    fn info(&self) -> &'static SystemInfo {
-        self.field.info()
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("inject", Category::Su)
-    }
-
-    /// The step before the target (1 and up: step 0 is injected before the run starts,
-    /// as there is no step before it).
-    fn schedule(&self) -> Schedule {
-        match u32::try_from(self.step.saturating_sub(1)) {
-            Ok(n) if n >= 1 => Schedule::Every(n),
-            _ => Schedule::EveryStep,
+impl Observer for Injector {
+    /// Step 0 has no step before it: its injection goes in before the run.
+    fn start(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
+        if self.injection.step == 0 {
+            self.apply(sim);
         }
+        Ok(())
     }
 
-    fn run_cpu(&mut self, s: &mut SimState) -> Result<(), StepError> {
-        if s.step + 1 == self.step && !self.status.done() {
-            self.apply(s);
+    fn before_step(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
+        if sim.state.step == self.injection.step {
+            self.injected = Some(Injected {
+                step: sim.state.step,
+                id: self.id,
+                field: self.injection.field,
+                time: sim.state.time,
+            });
+        }
+        Ok(())
+    }
+
+    /// Right after the step before the target, before anything samples or writes it.
+    fn after_step(&mut self, sim: &mut Simulation, _began: f64) -> Result<(), RunError> {
+        if sim.state.step == self.injection.step && self.status == Status::Pending {
+            self.apply(sim);
         }
         Ok(())
     }

@@ -1,33 +1,11 @@
-//! The files a case writes as `sluice run` would (VTK snapshots, `gauges.csv`), and
-//! the check, after the run has ended (or failed), that every one is still whole: the
+//! The check, after a case's run has ended (or failed), that every file its recorder
+//! wrote (snapshots, `gauges.csv`, as `sluice run` writes them) is still whole: the
 //! count of points and the particle ids a snapshot holds, and every row of the gauges.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Serialize;
-use sluice_engine::output::{write_atomic, write_snapshot};
-use sluice_engine::{Kind, Simulation};
-
-use crate::CliError;
-
-struct Snapshot {
-    path: PathBuf,
-    time: f64,
-    particles: usize,
-    /// Sum of the ids written, to check the content and not only the header.
-    id_sum: u64,
-}
-
-pub struct Writer {
-    dir: PathBuf,
-    /// Holds a temporary folder alive when the suite has no `--out`.
-    _temp: Option<tempfile::TempDir>,
-    interval: f64,
-    next: f64,
-    snapshots: Vec<Snapshot>,
-    /// Rows of gauges.csv at its last write, and their last time.
-    gauge_rows: Option<(usize, f64)>,
-}
+use sluice_engine::driver::{Recorder, SnapshotFile};
 
 /// What the check of the written files found.
 #[derive(Clone, Debug, Serialize)]
@@ -38,90 +16,27 @@ pub struct Written {
     pub problem: Option<String>,
 }
 
-impl Writer {
-    /// Writes into `dir`, or into a temporary folder removed with the writer.
-    pub fn new(dir: Option<PathBuf>, interval: f64) -> Result<Writer, CliError> {
-        let fail = |d: &Path, e: std::io::Error| {
-            CliError::Other(format!(
-                "{}: cannot write the case's output: {e}",
-                d.display()
-            ))
-        };
-        let (dir, temp) = match dir {
-            Some(d) => {
-                std::fs::create_dir_all(&d).map_err(|e| fail(&d, e))?;
-                (d, None)
-            }
-            None => {
-                let t = tempfile::tempdir().map_err(|e| fail(&std::env::temp_dir(), e))?;
-                (t.path().to_owned(), Some(t))
-            }
-        };
-        Ok(Writer {
-            dir,
-            _temp: temp,
-            interval,
-            next: 0.0,
-            snapshots: Vec::new(),
-            gauge_rows: None,
+/// Reads back every file a recorder wrote.
+pub fn verify(recorder: &Recorder) -> Written {
+    let problem = recorder
+        .written()
+        .iter()
+        .find_map(|s| {
+            check_snapshot(s)
+                .err()
+                .map(|e| format!("{}: {e}", s.path.display()))
         })
-    }
-
-    /// Writes a snapshot (and the gauges so far) if the time has reached the next one.
-    pub fn maybe_write(&mut self, sim: &mut Simulation) -> Result<(), CliError> {
-        if sim.state.time < self.next {
-            return Ok(());
-        }
-        sim.sync();
-        let s = &sim.state;
-        let p = &s.particles;
-        let path = self
-            .dir
-            .join(format!("snap_{:05}.vtk", self.snapshots.len()));
-        write_snapshot(&path, p, s.time)
-            .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
-        let live = (0..p.len()).filter(|&i| p.kind[i] != Kind::EXCLUDED);
-        self.snapshots.push(Snapshot {
-            path,
-            time: s.time,
-            particles: live.clone().count(),
-            id_sum: live.map(|i| p.id[i] as u64).sum(),
+        .or_else(|| {
+            let (rows, last) = recorder.gauge_rows()?;
+            let path = recorder.dir().join("gauges.csv");
+            check_gauges(&path, rows, last)
+                .err()
+                .map(|e| format!("{}: {e}", path.display()))
         });
-        if !s.gauges.names.is_empty() {
-            let path = self.dir.join("gauges.csv");
-            write_atomic(&path, |w| s.gauges.write_csv(w))
-                .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
-            self.gauge_rows = Some((
-                s.gauges.rows.len(),
-                s.gauges.times.last().copied().unwrap_or(0.0),
-            ));
-        }
-        self.next = ((s.time / self.interval).floor() + 1.0) * self.interval;
-        Ok(())
-    }
-
-    /// Reads back every file written.
-    pub fn verify(&self) -> Written {
-        let problem = self
-            .snapshots
-            .iter()
-            .find_map(|s| {
-                check_snapshot(s)
-                    .err()
-                    .map(|e| format!("{}: {e}", s.path.display()))
-            })
-            .or_else(|| {
-                let (rows, last) = self.gauge_rows?;
-                let path = self.dir.join("gauges.csv");
-                check_gauges(&path, rows, last)
-                    .err()
-                    .map(|e| format!("{}: {e}", path.display()))
-            });
-        Written {
-            snapshots: self.snapshots.len(),
-            gauge_rows: self.gauge_rows.map(|g| g.0),
-            problem,
-        }
+    Written {
+        snapshots: recorder.written().len(),
+        gauge_rows: recorder.gauge_rows().map(|g| g.0),
+        problem,
     }
 }
 
@@ -137,7 +52,7 @@ fn line<'a>(bytes: &'a [u8], at: &mut usize) -> Result<&'a str, String> {
 
 /// A legacy binary VTK file as `write_snapshot` writes it: the header, the point count
 /// it was written with, the time in its title, and the ids at its end.
-fn check_snapshot(s: &Snapshot) -> Result<(), String> {
+fn check_snapshot(s: &SnapshotFile) -> Result<(), String> {
     let bytes = std::fs::read(&s.path).map_err(|e| format!("cannot be read: {e}"))?;
     let mut at = 0;
     if !line(&bytes, &mut at)?.starts_with("# vtk DataFile Version") {

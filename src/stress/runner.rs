@@ -6,25 +6,17 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use sluice_engine::driver::{Clock, Observer, Recorder, RunError, Stop, drive};
 use sluice_engine::{Simulation, StepError};
 
-use super::inject::{Inject, Status};
-use super::manifest::{Case, InjectedField, Injection, Particle, Size};
+pub use super::inject::Injected;
+use super::inject::{Injector, Status};
+use super::manifest::{Case, Injection, Particle, Size};
 use super::measure::{Column, Sample, hydrostatic_errors, sample};
-use super::outputs::{Writer, Written};
+use super::outputs::{Written, verify};
 use crate::CliError;
 use crate::cli::SceneArgs;
-use crate::run::{assemble, load_setup};
-
-/// Where an injection was done: what the diagnosis must name.
-#[derive(Clone, Copy, Debug)]
-pub struct Injected {
-    pub step: u64,
-    pub id: u32,
-    pub field: InjectedField,
-    /// Simulated time at the start of the step.
-    pub time: f64,
-}
+use crate::run::load_setup;
 
 /// A case's run, as the report and the expectations see it.
 pub struct CaseRun {
@@ -75,6 +67,35 @@ pub struct RunConfig<'a> {
     pub out: Option<&'a Path>,
 }
 
+/// The samples of a case: the fluid at the start, at the first step at or after each
+/// sample interval and at the end, and every step's dt.
+struct Sampler {
+    clock: Clock,
+    end: f64,
+    samples: Vec<Sample>,
+    /// (time at the step's start, its dt) for every step taken.
+    dts: Vec<(f64, f32)>,
+}
+
+impl Observer for Sampler {
+    fn start(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
+        sim.sync();
+        self.samples.push(sample(&sim.state));
+        self.clock = Clock::after(self.clock.interval(), sim.state.time);
+        Ok(())
+    }
+
+    fn after_step(&mut self, sim: &mut Simulation, began: f64) -> Result<(), RunError> {
+        self.dts.push((began, sim.state.dt));
+        let t = sim.state.time;
+        if self.clock.tick(t) || t >= self.end {
+            sim.sync();
+            self.samples.push(sample(&sim.state));
+        }
+        Ok(())
+    }
+}
+
 pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, CliError> {
     let size: Size = if config.full { case.full } else { case.ci };
     let args = SceneArgs {
@@ -86,80 +107,80 @@ pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, CliError> {
     if let Some(t) = size.end_time {
         scene.run.end_time = t;
     }
-    let pipeline = assemble(&setup, &scene, &args)?;
     let (fluid, boundary) = (setup.fluid, setup.boundary);
-    let mut sim = Simulation {
-        state: setup.state,
-        pipeline,
-    };
+    let mut sim = sluice_systems::simulation(setup, &scene, &args.scene, config.backend)?;
 
-    let inject = match &case.inject {
-        Some(inj) => Some(prepare(case, inj, &mut sim, fluid, boundary)?),
+    let mut injector = match &case.inject {
+        Some(inj) => Some(prepare(case, inj, &sim, fluid, boundary)?),
         None => None,
     };
-    let mut writer = if case.write {
-        Some(Writer::new(
-            config.out.map(|d| case_dir(d, case)),
-            scene.run.output_interval,
-        )?)
+    // Without `--out`, a temporary folder, removed once its files are checked.
+    let (mut recorder, _temp) = if case.write {
+        let fail = |d: &Path, e: std::io::Error| {
+            CliError::Other(format!(
+                "{}: cannot write the case's output: {e}",
+                d.display()
+            ))
+        };
+        let (dir, temp) = match config.out {
+            Some(d) => {
+                let dir = case_dir(d, case);
+                std::fs::create_dir_all(&dir).map_err(|e| fail(&dir, e))?;
+                (dir, None)
+            }
+            None => {
+                let t = tempfile::tempdir().map_err(|e| fail(&std::env::temp_dir(), e))?;
+                (t.path().to_owned(), Some(t))
+            }
+        };
+        let recorder = Recorder::files(&dir, scene.run.output_interval);
+        (Some(recorder), temp)
     } else {
-        None
+        (None, None)
     };
     let column = Column::of(&sim.state);
-    let mut samples = vec![sample(&sim.state)];
-    let mut next_sample = case.sample_interval;
-    let mut dts = Vec::new();
-    let mut injected = None;
-    let mut error = None;
     let end = scene.run.end_time;
+    let mut sampler = Sampler {
+        clock: Clock::new(case.sample_interval),
+        end,
+        samples: Vec::new(),
+        dts: Vec::new(),
+    };
     let start = Instant::now();
-    if let Some(w) = &mut writer {
-        w.maybe_write(&mut sim)?;
+    let mut observers: Vec<&mut dyn Observer> = Vec::new();
+    if let Some(i) = &mut injector {
+        observers.push(i);
     }
-    while sim.state.time < end {
-        let (step, time) = (sim.state.step, sim.state.time);
-        if let Some((inj, id, _)) = &inject
-            && inj.step == step
-        {
-            injected = Some(Injected {
-                step,
-                id: *id,
-                field: inj.field,
-                time,
-            });
-        }
-        if let Err(e) = sim.step() {
-            error = Some(e);
-            break;
-        }
-        dts.push((time, sim.state.dt));
-        if sim.state.time >= next_sample || sim.state.time >= end {
-            sim.sync();
-            samples.push(sample(&sim.state));
-            next_sample =
-                ((sim.state.time / case.sample_interval).floor() + 1.0) * case.sample_interval;
-        }
-        if let Some(w) = &mut writer {
-            w.maybe_write(&mut sim)?;
-        }
+    observers.push(&mut sampler);
+    if let Some(r) = &mut recorder {
+        observers.push(r);
     }
+    let error = match drive(&mut sim, Stop::Time(end), &mut observers) {
+        Ok(()) => None,
+        Err(RunError::Step(e)) => Some(e),
+        Err(e) => return Err(e.into()),
+    };
     let wall_s = start.elapsed().as_secs_f64();
     sim.sync();
 
     let mut injection_missed = None;
-    if let Some((inj, id, status)) = &inject {
-        if status.missed() {
-            injection_missed = Some(format!(
-                "particle {id} was not a live fluid particle at step {}",
-                inj.step
-            ));
-            injected = None;
-        } else if !status.done() {
-            injection_missed = Some(format!(
-                "the run ended at step {} before step {}",
-                sim.state.step, inj.step
-            ));
-            injected = None;
+    let mut injected = None;
+    if let Some(inj) = &injector {
+        let step = inj.injection.step;
+        match inj.status {
+            Status::NotLive => {
+                injection_missed = Some(format!(
+                    "particle {} was not a live fluid particle at step {step}",
+                    inj.id
+                ));
+            }
+            Status::Pending => {
+                injection_missed = Some(format!(
+                    "the run ended at step {} before step {step}",
+                    sim.state.step
+                ));
+            }
+            Status::Done => injected = inj.injected,
         }
     }
     let s = &sim.state;
@@ -181,28 +202,26 @@ pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, CliError> {
         time: s.time,
         end_time: end,
         wall_s,
-        samples,
-        dts,
+        samples: sampler.samples,
+        dts: sampler.dts,
         clamped_steps: s.stats.clamped_steps,
         excluded,
         error,
         injected,
         injection_missed,
-        written: writer.as_ref().map(Writer::verify),
+        written: recorder.as_ref().map(verify),
         pressure_error,
     })
 }
 
-/// Sets up a case's injection: done now for step 0 (there is no step before it), else
-/// by a stage at the end of the pipeline. Returns it with the particle's id and the
-/// stage's status.
+/// Finds the injection's particle: its id, with the injector that writes it.
 fn prepare(
     case: &Case,
     inj: &Injection,
-    sim: &mut Simulation,
+    sim: &Simulation,
     fluid: usize,
     boundary: usize,
-) -> Result<(Injection, u32, Status), CliError> {
+) -> Result<Injector, CliError> {
     let id = match inj.particle {
         // Fluid ids follow the boundary ones, in the order the bodies make them.
         Particle::Fluid(n) if (n as usize) < fluid => boundary as u32 + n,
@@ -215,19 +234,12 @@ fn prepare(
         }
         Particle::Id(id) => id,
     };
-    let stage = Inject {
-        step: inj.step,
+    Ok(Injector {
+        injection: *inj,
         id,
-        field: inj.field,
         status: Status::default(),
-    };
-    let status = stage.status.clone();
-    if inj.step == 0 {
-        stage.apply(&mut sim.state);
-    } else {
-        sim.pipeline.push(stage, sluice_engine::Backend::Cpu);
-    }
-    Ok((*inj, id, status))
+        injected: None,
+    })
 }
 
 /// Where a case's files go under the suite's `--out`.

@@ -5,6 +5,7 @@
 
 mod assemble;
 pub mod neighbours;
+mod runnable;
 
 pub mod bin;
 pub mod confine;
@@ -19,3 +20,4 @@ pub mod sort;
 pub mod tabulate;
 
 pub use assemble::{apply_backends, assemble};
+pub use runnable::{apply_backend_spec, backend_spec, simulation};

@@ -1,15 +1,15 @@
-//! `sluice run --profile DIR`: the run's profile as JSON, tables, charts and a trace.
+//! A run's profile as JSON, tables, charts and a trace (`sluice run --profile DIR`).
 
 use std::path::Path;
 
-use sluice_engine::output::write_atomic;
 use sluice_profiling::{Adapter, Machine, Report, RunFigures, SceneFigures};
 
-use crate::CliError;
-use crate::run::Finished;
+use super::error::RunError;
+use super::simulate::Finished;
+use crate::output::write_atomic;
 
 /// The report of a finished run.
-pub fn report(done: &Finished, scene_file: &Path) -> Report {
+pub fn profile_report(done: &Finished, scene_file: &Path) -> Report {
     let s = &done.summary;
     let params = &done.sim.state.params;
     let pipeline = &done.sim.pipeline;
@@ -62,10 +62,10 @@ fn shortest(x: f32) -> f64 {
 
 /// Writes profile.json, profile.md, breakdown.svg, systems.svg and trace.json into
 /// `dir`, each whole or not at all.
-pub fn write(dir: &Path, done: &Finished, scene_file: &Path) -> Result<(), CliError> {
-    let report = report(done, scene_file);
+pub fn write_profile(dir: &Path, done: &Finished, scene_file: &Path) -> Result<(), RunError> {
+    let report = profile_report(done, scene_file);
     let chart = |what: &str, svg: Result<String, String>| {
-        svg.map_err(|e| CliError::Other(format!("cannot draw the {what} chart: {e}")))
+        svg.map_err(|e| RunError::Other(format!("cannot draw the {what} chart: {e}")))
     };
     let mut files = vec![
         ("profile.json", report.to_json()),
@@ -84,8 +84,7 @@ pub fn write(dir: &Path, done: &Finished, scene_file: &Path) -> Result<(), CliEr
     }
     for (name, text) in files {
         let path = dir.join(name);
-        write_atomic(&path, |w| w.write_all(text.as_bytes()))
-            .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))?;
+        write_atomic(&path, |w| w.write_all(text.as_bytes())).map_err(RunError::io(&path))?;
     }
     Ok(())
 }

@@ -1,14 +1,32 @@
+//! The end-of-run report: what a run cost and what it did, as text and as JSON.
+
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::time::Duration;
 
 use serde::Serialize;
-use sluice_engine::Simulation;
-use sluice_engine::scene::Scene;
 use sluice_profiling::{Profile, shares};
 
-use crate::memory::peak_rss;
-use crate::run::Counted;
+use crate::scene::Scene;
+use crate::simulation::Simulation;
+
+/// The step and pair counts at which timing began: after a restart's checkpoint and
+/// any warm-up.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Counted {
+    pub steps: u64,
+    pub pairs: u64,
+    /// The step this process began at: 0, or a restart's.
+    pub first: u64,
+}
+
+/// Peak resident memory of this process in bytes (Linux: VmHWM), if the OS tells.
+pub fn peak_rss() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
 
 #[derive(Serialize)]
 pub struct Share {

@@ -1,13 +1,12 @@
-//! `sluice run --restart DIR`: checkpoints written beside the snapshots, and a run
-//! that goes on from the last one.
+//! Restarts: the checkpoint written beside each snapshot, and a run that goes on from
+//! the last one (`sluice run --restart DIR`).
 
 use std::path::Path;
 
-use sluice_engine::Simulation;
-use sluice_engine::output::{Checkpoint, Context, write_atomic, write_checkpoint};
-use sluice_engine::scene::Scene;
-
-use crate::CliError;
+use super::error::RunError;
+use crate::output::{Checkpoint, Context, write_atomic, write_checkpoint};
+use crate::scene::Scene;
+use crate::simulation::Simulation;
 
 const FILE: &str = "checkpoint.bin";
 
@@ -29,7 +28,7 @@ pub fn save(
     fingerprint: &str,
     snapshots: usize,
     wall_s: f64,
-) -> Result<(), CliError> {
+) -> Result<(), RunError> {
     let context = Context {
         scene: fingerprint,
         next_due: sim
@@ -42,22 +41,21 @@ pub fn save(
         wall_s,
     };
     let path = dir.join(FILE);
-    write_atomic(&path, |w| write_checkpoint(w, &sim.state, context))
-        .map_err(|e| CliError::Other(format!("{}: {e}", path.display())))
+    write_atomic(&path, |w| write_checkpoint(w, &sim.state, context)).map_err(RunError::io(&path))
 }
 
 /// Reads the checkpoint of the run in `dir` and checks that it was made from `scene`.
-pub fn load(dir: &Path, scene: &Scene, scene_path: &Path) -> Result<Checkpoint, CliError> {
+pub fn load(dir: &Path, scene: &Scene, scene_path: &Path) -> Result<Checkpoint, RunError> {
     let path = dir.join(FILE);
     if !path.exists() {
-        return Err(CliError::Usage(format!(
+        return Err(RunError::Input(format!(
             "--restart {}: no {FILE} there (a run writes one with each snapshot; was it \
              run with --no-output, or into another folder?)",
             dir.display()
         )));
     }
     let checkpoint =
-        Checkpoint::read(&path).map_err(|e| CliError::Usage(format!("{}: {e}", path.display())))?;
+        Checkpoint::read(&path).map_err(|e| RunError::Input(format!("{}: {e}", path.display())))?;
     let ours = fingerprint(scene);
     let theirs = &checkpoint.header.scene;
     // As scenes, not text: a field the model gained since (with its default) is no
@@ -74,7 +72,7 @@ pub fn load(dir: &Path, scene: &Scene, scene_path: &Path) -> Result<Checkpoint, 
             let hi = s.ceil_char_boundary((at + 40).min(s.len()));
             s[lo..hi].to_owned()
         };
-        return Err(CliError::Usage(format!(
+        return Err(RunError::Input(format!(
             "--restart {}: the checkpoint was written by another scene than {} (with this \
              run's overrides); they first differ here:\n  checkpoint: ...{}...\n  this run:   ...{}...",
             dir.display(),
@@ -92,7 +90,7 @@ pub fn resume(
     sim: &mut Simulation,
     checkpoint: Checkpoint,
     scene_path: &Path,
-) -> Result<(usize, f64), CliError> {
+) -> Result<(usize, f64), RunError> {
     let names: Vec<&str> = sim
         .pipeline
         .stages()
@@ -106,7 +104,7 @@ pub fn resume(
         .map(|(n, _)| n.as_str())
         .collect();
     if names != saved {
-        return Err(CliError::Usage(format!(
+        return Err(RunError::Input(format!(
             "--restart: the checkpoint's pipeline ({}) is not the one {} assembles now ({})",
             saved.join(", "),
             scene_path.display(),
@@ -114,7 +112,7 @@ pub fn resume(
         )));
     }
     if checkpoint.header.particles > sim.state.particles.len() {
-        return Err(CliError::Usage(format!(
+        return Err(RunError::Input(format!(
             "--restart: the checkpoint holds {} particles, more than the scene's {}",
             checkpoint.header.particles,
             sim.state.particles.len()

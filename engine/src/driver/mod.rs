@@ -1,0 +1,22 @@
+//! The run driver: one step loop (`drive`), the observers that see a run through it,
+//! the clock they fire on, and the files a run leaves.
+
+mod clock;
+mod error;
+mod observer;
+mod profile;
+mod recorder;
+mod restart;
+mod run_log;
+mod simulate;
+mod summary;
+
+pub use clock::{Clock, next_multiple};
+pub use error::RunError;
+pub use observer::{Observer, Stop, drive};
+pub use profile::{profile_report, write_profile};
+pub use recorder::{Recorder, SnapshotFile};
+pub use restart::{fingerprint, load as load_checkpoint, resume, save as save_checkpoint};
+pub use run_log::RunLog;
+pub use simulate::{Finished, Options, Origin, install_profiler, prepare_output, simulate};
+pub use summary::{Counted, Share, Summary, peak_rss};

@@ -1,0 +1,219 @@
+//! The files a run writes into its folder on one clock (the scene's output interval):
+//! a snapshot, `gauges.csv`, the checkpoint a restart goes on from, and a line of
+//! `run.log`, in that order, so the log names only files already whole.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use super::clock::Clock;
+use super::error::RunError;
+use super::observer::Observer;
+use super::restart;
+use super::run_log::RunLog;
+use crate::error::StepError;
+use crate::output::{write_atomic, write_snapshot};
+use crate::particles::Kind;
+use crate::simulation::Simulation;
+
+/// A snapshot as written, for a reader that checks it later.
+#[derive(Clone, Debug)]
+pub struct SnapshotFile {
+    pub path: PathBuf,
+    pub time: f64,
+    /// Live particles written (excluded ones are left out).
+    pub particles: usize,
+    /// Sum of the ids written: checks the content, not only the header.
+    pub id_sum: u64,
+}
+
+/// What goes with each snapshot so that a run can be restarted from it.
+struct Checkpoints {
+    fingerprint: String,
+    /// Wall seconds of the run before this process (its earlier restarts).
+    wall_before: f64,
+    began: Instant,
+    /// The step of the last checkpoint written.
+    last: Option<u64>,
+}
+
+pub struct Recorder {
+    dir: PathBuf,
+    clock: Clock,
+    snapshots: bool,
+    /// Snapshots of the run so far, over its restarts: the next one's number.
+    count: usize,
+    written: Vec<SnapshotFile>,
+    /// Rows of gauges.csv at its last write, and the time of the last.
+    gauge_rows: Option<(usize, f64)>,
+    checkpoints: Option<Checkpoints>,
+    log: Option<RunLog>,
+    /// Whether the state at the start is already on disk (a restart's).
+    resumed: bool,
+}
+
+impl Recorder {
+    /// Snapshots and `gauges.csv` into `dir` every `interval` simulated seconds, from
+    /// the first step; no checkpoint and no log.
+    pub fn files(dir: &Path, interval: f64) -> Recorder {
+        Recorder {
+            dir: dir.to_owned(),
+            clock: Clock::new(interval),
+            snapshots: true,
+            count: 0,
+            written: Vec::new(),
+            gauge_rows: None,
+            checkpoints: None,
+            log: None,
+            resumed: false,
+        }
+    }
+
+    /// Without snapshot files (gauges, checkpoints and the log only).
+    pub fn without_snapshots(mut self) -> Recorder {
+        self.snapshots = false;
+        self
+    }
+
+    /// With a checkpoint beside each output and the run log; `fingerprint` is the
+    /// scene as `restart::fingerprint` describes it, `began` when the run's clock
+    /// started.
+    pub fn with_restarts(mut self, fingerprint: String, began: Instant) -> Recorder {
+        self.checkpoints = Some(Checkpoints {
+            fingerprint,
+            wall_before: 0.0,
+            began,
+            last: None,
+        });
+        self.log = Some(RunLog::new(&self.dir));
+        self
+    }
+
+    /// Goes on from a checkpoint: its snapshot count, its wall time, and the log in
+    /// the folder; the state at the start is not written again.
+    pub fn resumed(&mut self, snapshots: usize, wall_before: f64) {
+        self.count = snapshots;
+        self.resumed = true;
+        if let Some(c) = &mut self.checkpoints {
+            c.wall_before = wall_before;
+        }
+        if let Some(log) = &mut self.log {
+            log.reopen();
+        }
+    }
+
+    /// Adds a line to the run log (written with the next output or `flush`).
+    pub fn log(&mut self, line: String) {
+        if let Some(log) = &mut self.log {
+            log.push(line);
+        }
+    }
+
+    pub fn flush(&self) -> Result<(), RunError> {
+        self.log.as_ref().map_or(Ok(()), RunLog::flush)
+    }
+
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Snapshots of the whole run, its restarts included.
+    pub fn snapshot_count(&self) -> usize {
+        self.count
+    }
+
+    /// The snapshots this process wrote.
+    pub fn written(&self) -> &[SnapshotFile] {
+        &self.written
+    }
+
+    /// Rows and last time of `gauges.csv` as last written, if it was.
+    pub fn gauge_rows(&self) -> Option<(usize, f64)> {
+        self.gauge_rows
+    }
+
+    /// Wall seconds of the run so far, over its restarts.
+    pub fn wall_s(&self) -> Option<f64> {
+        self.checkpoints
+            .as_ref()
+            .map(|c| c.wall_before + c.began.elapsed().as_secs_f64())
+    }
+
+    /// Writes this output time's files; `snapshot` false writes all but the snapshot
+    /// (the end state, kept only for a restart).
+    fn write(&mut self, sim: &mut Simulation, snapshot: bool) -> Result<(), RunError> {
+        let _span = tracing::info_span!("write", category = "output").entered();
+        sim.sync();
+        let s = &sim.state;
+        let name = if self.snapshots && snapshot {
+            let name = format!("snap_{:05}.vtk", self.count);
+            let path = self.dir.join(&name);
+            write_snapshot(&path, &s.particles, s.time).map_err(RunError::io(&path))?;
+            let p = &s.particles;
+            let live = (0..p.len()).filter(|&i| p.kind[i] != Kind::EXCLUDED);
+            self.written.push(SnapshotFile {
+                path,
+                time: s.time,
+                particles: live.clone().count(),
+                id_sum: live.map(|i| p.id[i] as u64).sum(),
+            });
+            self.count += 1;
+            name
+        } else {
+            "no snapshot".to_owned()
+        };
+        if !s.gauges.names.is_empty() {
+            let path = self.dir.join("gauges.csv");
+            write_atomic(&path, |w| s.gauges.write_csv(w)).map_err(RunError::io(&path))?;
+            self.gauge_rows = Some((
+                s.gauges.rows.len(),
+                s.gauges.times.last().copied().unwrap_or(0.0),
+            ));
+        }
+        if let Some(c) = &mut self.checkpoints {
+            let wall_s = c.wall_before + c.began.elapsed().as_secs_f64();
+            restart::save(&self.dir, sim, &c.fingerprint, self.count, wall_s)?;
+            c.last = Some(s.step);
+        }
+        let line = format!(
+            "t = {:.6} s, step {}, dt = {:.3e} s, {name}, {} particles, {} excluded",
+            s.time,
+            s.step,
+            s.dt,
+            s.particles.len(),
+            s.exclusions.len()
+        );
+        self.log(line);
+        self.flush()
+    }
+}
+
+impl Observer for Recorder {
+    fn start(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
+        if self.resumed {
+            self.clock = Clock::after(self.clock.interval(), sim.state.time);
+            return Ok(());
+        }
+        self.clock.tick(sim.state.time);
+        self.write(sim, true)
+    }
+
+    fn after_step(&mut self, sim: &mut Simulation, _began: f64) -> Result<(), RunError> {
+        if self.clock.tick(sim.state.time) {
+            self.write(sim, true)?;
+        }
+        Ok(())
+    }
+
+    fn failed(&mut self, _sim: &mut Simulation, error: &StepError) -> Result<(), RunError> {
+        self.log(format!("error: {error}"));
+        self.flush()
+    }
+
+    /// The end state too, so that a later restart can take the run further.
+    fn finish(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
+        match &self.checkpoints {
+            Some(c) if c.last != Some(sim.state.step) => self.write(sim, false),
+            _ => Ok(()),
+        }
+    }
+}

@@ -1,0 +1,61 @@
+//! A runnable simulation from a built scene and a backend spec: the pipeline the scene
+//! assembles, each stage on the backend the spec gives it, and a GPU where any needs
+//! one (checked to hold the scene before a step runs).
+
+use std::path::Path;
+
+use sluice_engine::Simulation;
+use sluice_engine::driver::RunError;
+use sluice_engine::gpu::{GpuColumns, GpuContext};
+use sluice_engine::scene::{Scene, Setup};
+
+use crate::assemble::{apply_backends, assemble};
+
+/// The backends a run uses: the caller's (a command line's `--backend`), else the
+/// scene's, else the CPU's.
+pub fn backend_spec(chosen: Option<&str>, scene: &Scene) -> String {
+    chosen
+        .or(scene.backend.as_deref())
+        .unwrap_or("cpu")
+        .to_owned()
+}
+
+/// Sets the pipeline's backends from `backend_spec`; a bad spec is an input error that
+/// names where it came from (the `--backend` option, or the scene file's field).
+pub fn apply_backend_spec(
+    pipeline: &mut sluice_engine::Pipeline,
+    chosen: Option<&str>,
+    scene: &Scene,
+    path: &Path,
+) -> Result<(), RunError> {
+    let spec = backend_spec(chosen, scene);
+    apply_backends(pipeline, &spec).map_err(|e| {
+        RunError::Input(match chosen {
+            Some(_) => format!("--backend {spec}: {e}"),
+            None => format!("{}: field `backend` is \"{spec}\": {e}", path.display()),
+        })
+    })
+}
+
+/// The scene's simulation on the backends `chosen` (or the scene) asks for.
+pub fn simulation(
+    setup: Setup,
+    scene: &Scene,
+    path: &Path,
+    chosen: Option<&str>,
+) -> Result<Simulation, RunError> {
+    let mut pipeline = assemble(&setup);
+    pipeline.check_order().map_err(RunError::Other)?;
+    apply_backend_spec(&mut pipeline, chosen, scene, path)?;
+    if pipeline.needs_gpu() {
+        let gpu = GpuContext::new().map_err(|e| RunError::Other(e.to_string()))?;
+        let particles = setup.fluid + setup.boundary;
+        gpu.check_fits(particles, setup.state.grid.nkeys() as usize)
+            .map_err(|e| RunError::Other(e.to_string()))?;
+        pipeline.set_gpu(GpuColumns::new(gpu));
+    }
+    Ok(Simulation {
+        state: setup.state,
+        pipeline,
+    })
+}
