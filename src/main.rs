@@ -9,7 +9,6 @@ mod progress;
 mod run;
 mod stress;
 mod validate;
-mod validation;
 
 use std::process::ExitCode;
 

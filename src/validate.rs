@@ -1,88 +1,24 @@
-//! `sluice validate`: runs a scene at one or more resolutions and scores its gauges
-//! against a measured experiment: A_F and P_F (eqs. 6-7), arrival times, first peaks,
-//! each run's cost beside its error (the paper's Table 1), and the plots.
+//! `sluice validate`: runs a scene at one or more resolutions and pipelines and scores
+//! its gauges against a measured experiment (`sluice_profiling::score`).
 
-use std::fmt::Write as _;
-use std::path::Path;
-
-use serde::{Deserialize, Serialize};
-use sluice_engine::driver::{self, Options, Origin};
-use sluice_engine::output::write_atomic;
-use sluice_engine::scene::{self, Resolution, Scene};
-use sluice_engine::state::GaugeLog;
+use sluice_engine::scene::{self, Resolution};
+use sluice_profiling::score::{Experiment, Report, score, table};
+use sluice_systems::score_run::{Note, ScoredRun, record_run, run_folder, write_score};
 
 use crate::CliError;
 use crate::bench::backend_list;
 use crate::cli::ValidateArgs;
-use crate::validation::{
-    DryLevel, Experiment, amplitude_factor, arrival_time, first_peak, interpolate, phase_factor,
-    plot_scatter, plot_series, window,
-};
+use crate::progress::Progress;
 
-/// Water must rise this much above the dry reading to count as arrived (SOURCE.md).
-const ARRIVAL_RISE: f64 = 0.005;
-/// A pressure sensor is hit once it reads above this (SOURCE.md: "over 100 Pa").
-const IMPACT_PA: f64 = 100.0;
-/// The first peak is the maximum over this long after the impact.
-const PEAK_WINDOW_S: f64 = 0.05;
-
-/// What one run leaves in its folder (`record.json`), so that `--reuse` can score it
-/// again without running it: a 6 s run at 100k particles costs hours.
-#[derive(Debug, Deserialize, Serialize)]
-struct RunRecord {
-    /// The scene as run (overrides applied) and the backend: a record is reused only
-    /// when both are the same.
-    scene: String,
-    backend: String,
-    dp: f32,
-    fluid: usize,
-    particles: usize,
-    steps: u64,
-    wall_s: f64,
-    steps_per_s: f64,
-    gauges: GaugeLog,
-}
-
-/// (time s, value Pa).
-pub type Peak = (f64, f64);
-
-#[derive(Clone, Debug, Serialize)]
-pub struct GaugeScore {
-    pub gauge: String,
-    /// The experiment's column it is compared with.
-    pub measured: String,
-    pub a_f: f64,
-    pub p_f: f64,
-    /// Height gauges: when water arrives (numerical, measured).
-    pub arrival: Option<(Option<f64>, Option<f64>)>,
-    /// Pressure gauges: when it first reads over 100 Pa (numerical, measured).
-    pub impact: Option<(Option<f64>, Option<f64>)>,
-    /// Pressure gauges: time and value of the first peak (numerical, measured).
-    pub first_peak: Option<(Option<Peak>, Option<Peak>)>,
-}
-
-#[derive(Clone, Debug, Serialize)]
-pub struct RunScore {
-    /// The pipeline it ran on (`cpu`, `gpu`, `gpu,interact=cpu`...).
-    pub backend: String,
-    pub dp: f32,
-    pub fluid: usize,
-    pub particles: usize,
-    pub steps: u64,
-    pub wall_s: f64,
-    pub steps_per_s: f64,
-    pub gauges: Vec<GaugeScore>,
-    /// The run's gauge series, for the plots (not serialised: gauges.csv has them).
-    #[serde(skip)]
-    pub series: Vec<(String, Vec<f64>, Vec<f64>)>,
-}
-
-#[derive(Debug, Serialize)]
-pub struct Report {
-    pub scene: String,
-    pub experiment: String,
-    pub window: (f64, f64),
-    pub runs: Vec<RunScore>,
+fn say(note: Note) {
+    match note {
+        Note::Reusing(path) => eprintln!("validate: reusing {}", path.display()),
+        Note::Resuming { time, dir } => eprintln!(
+            "validate: going on from the checkpoint at t = {time:.4} s in {}",
+            dir.display()
+        ),
+        Note::Afresh(e) => eprintln!("validate: starting afresh: {e}"),
+    }
 }
 
 pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
@@ -140,70 +76,17 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
             setup.fluid + setup.boundary,
             scene.run.end_time
         );
-        let key = ron::to_string(&scene).map_err(|e| CliError::Other(e.to_string()))?;
-        let record_path = dir.join("record.json");
-        let reused = if args.reuse {
-            // Compared as scenes, not text, so a field added to the model since (with
-            // its default) does not make an old record a stranger.
-            read_record(&record_path).filter(|r| {
-                ron::from_str::<Scene>(&r.scene).is_ok_and(|old| old == scene)
-                    && r.backend == backend
-            })
-        } else {
-            None
+        let run = ScoredRun {
+            scene: &scene,
+            path: &args.scene,
+            backend: pipeline.as_deref(),
+            dir: &dir,
+            reuse: args.reuse,
+            resume: args.resume,
         };
-        let record = match reused {
-            Some(r) => {
-                eprintln!("validate: reusing {}", record_path.display());
-                r
-            }
-            None => {
-                let mut options = Options::records(Some(dir.clone()));
-                if args.resume && dir.join("checkpoint.bin").exists() {
-                    match driver::load_checkpoint(&dir, &scene, &args.scene) {
-                        Ok(checkpoint) => {
-                            eprintln!(
-                                "validate: going on from the checkpoint at t = {:.4} s in {}",
-                                checkpoint.header.time,
-                                dir.display()
-                            );
-                            options.resume = Some(checkpoint);
-                        }
-                        Err(e) => eprintln!("validate: starting afresh: {e}"),
-                    }
-                }
-                let origin = Origin {
-                    scene: &scene,
-                    path: &args.scene,
-                    fluid: setup.fluid,
-                    boundary: setup.boundary,
-                };
-                let sim =
-                    sluice_systems::simulation(setup, &scene, &args.scene, pipeline.as_deref())?;
-                let mut progress = crate::progress::Progress::new(scene.run.end_time, false);
-                let done = driver::simulate(origin, sim, options, &mut [&mut progress])?;
-                let s = &done.summary;
-                // Over the whole run, its restarts included.
-                let steps = done.sim.state.step;
-                let record = RunRecord {
-                    scene: key,
-                    backend,
-                    dp: s.dp,
-                    fluid: s.fluid,
-                    particles: s.fluid + s.boundary,
-                    steps,
-                    wall_s: done.total_wall_s,
-                    steps_per_s: steps as f64 / done.total_wall_s,
-                    gauges: done.sim.state.gauges.clone(),
-                };
-                let json =
-                    serde_json::to_string(&record).map_err(|e| CliError::Other(e.to_string()))?;
-                write_atomic(&record_path, |w| w.write_all(json.as_bytes()))
-                    .map_err(io_err(&record_path))?;
-                record
-            }
-        };
-        runs.push(score(&record, &experiment, (lo, hi)));
+        let mut progress = Progress::new(scene.run.end_time, false);
+        let record = record_run(&run, setup, &mut say, &mut [&mut progress])?;
+        runs.push(score(record.cost(), record.series(), &experiment, (lo, hi)));
     }
     let report = Report {
         scene: base.name.clone(),
@@ -211,266 +94,8 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
         window: (lo, hi),
         runs,
     };
-    write_outputs(&out, &report, &experiment)?;
+    write_score(&out, &report, &experiment)?;
     println!("{}", table(&report));
     println!("output: {}", out.display());
-    Ok(())
-}
-
-/// A run's folder: `dp_0.02` on the CPU pipeline, `dp_0.02-gpu+interact-cpu` on
-/// another, so runs of several pipelines sit side by side.
-fn run_folder(dp: f32, backend: &str) -> String {
-    if backend == "cpu" {
-        format!("dp_{dp}")
-    } else {
-        format!("dp_{dp}-{}", backend.replace(',', "+").replace('=', "-"))
-    }
-}
-
-/// The experiment's column for a gauge: `P1_fluid` is compared with `P1` too.
-fn measured_name(gauge: &str) -> &str {
-    gauge.strip_suffix("_fluid").unwrap_or(gauge)
-}
-
-/// A record left by an earlier run, or `None` when there is none or it cannot be read
-/// (then the run is simply done again).
-fn read_record(path: &Path) -> Option<RunRecord> {
-    let text = std::fs::read_to_string(path).ok()?;
-    serde_json::from_str(&text).ok()
-}
-
-fn score(rec: &RunRecord, exp: &Experiment, (lo, hi): (f64, f64)) -> RunScore {
-    let log = &rec.gauges;
-    let t_all: Vec<f64> = log.times.clone();
-    let range = window(&t_all, lo, hi);
-    let t = &t_all[range.clone()];
-    let mut gauges = Vec::new();
-    let mut series = Vec::new();
-    for (i, name) in log.names.iter().enumerate() {
-        let num_all: Vec<f64> = log.rows.iter().map(|r| r[i] as f64).collect();
-        series.push((name.clone(), t_all.clone(), num_all.clone()));
-        let measured = measured_name(name);
-        let Some(exp_signal) = exp.signal(measured) else {
-            continue;
-        };
-        let num = &num_all[range.clone()];
-        let exp_on_num = interpolate(&exp.time, exp_signal, t);
-        let is_height = name.starts_with('H');
-        let arrival = is_height.then(|| {
-            (
-                arrival_time(
-                    &t_all,
-                    &num_all,
-                    DryLevel::Baseline(num_all[0]),
-                    ARRIVAL_RISE,
-                ),
-                arrival_time(
-                    &exp.time,
-                    exp_signal,
-                    DryLevel::MedianOfFirst(100),
-                    ARRIVAL_RISE,
-                ),
-            )
-        });
-        let impact = (!is_height).then(|| {
-            (
-                arrival_time(&t_all, &num_all, DryLevel::Baseline(0.0), IMPACT_PA),
-                arrival_time(&exp.time, exp_signal, DryLevel::Baseline(0.0), IMPACT_PA),
-            )
-        });
-        let peak = (!is_height).then(|| {
-            (
-                first_peak(&t_all, &num_all, IMPACT_PA, PEAK_WINDOW_S),
-                first_peak(&exp.time, exp_signal, IMPACT_PA, PEAK_WINDOW_S),
-            )
-        });
-        gauges.push(GaugeScore {
-            gauge: name.clone(),
-            measured: measured.to_owned(),
-            a_f: amplitude_factor(num, &exp_on_num),
-            p_f: phase_factor(num, &exp_on_num),
-            arrival,
-            impact,
-            first_peak: peak,
-        });
-    }
-    RunScore {
-        backend: rec.backend.clone(),
-        dp: rec.dp,
-        fluid: rec.fluid,
-        particles: rec.particles,
-        steps: rec.steps,
-        wall_s: rec.wall_s,
-        steps_per_s: rec.steps_per_s,
-        gauges,
-        series,
-    }
-}
-
-fn opt(v: Option<f64>) -> String {
-    v.map_or("-".into(), |x| format!("{x:.3}"))
-}
-
-fn peak(v: Option<(f64, f64)>) -> String {
-    v.map_or("-".into(), |(t, p)| format!("{:.0} Pa at {t:.3} s", p))
-}
-
-/// The paper's Table 1, with the cost of each run beside its error.
-pub fn table(r: &Report) -> String {
-    let mut t = String::new();
-    let _ = writeln!(
-        t,
-        "{} against {}, window {}-{} s\n",
-        r.scene, r.experiment, r.window.0, r.window.1
-    );
-    let _ = writeln!(
-        t,
-        "| pipeline | dp | particles | wall s | steps | gauge | A_F | P_F | arrival or impact (num / exp) s | first peak (num / exp) |"
-    );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|");
-    for run in &r.runs {
-        for g in &run.gauges {
-            let arrival = g
-                .arrival
-                .or(g.impact)
-                .map_or("".into(), |(n, e)| format!("{} / {}", opt(n), opt(e)));
-            let first = g
-                .first_peak
-                .map_or("".into(), |(n, e)| format!("{} / {}", peak(n), peak(e)));
-            let _ = writeln!(
-                t,
-                "| {} | {} | {} | {:.1} | {} | {} | {:.3} | {:.3} | {arrival} | {first} |",
-                run.backend, run.dp, run.particles, run.wall_s, run.steps, g.gauge, g.a_f, g.p_f
-            );
-        }
-    }
-    t
-}
-
-/// The pipelines of a report's runs, each once, in the order they ran.
-fn pipelines(report: &Report) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for run in &report.runs {
-        if !out.contains(&run.backend) {
-            out.push(run.backend.clone());
-        }
-    }
-    out
-}
-
-/// A run's name on a chart: its dp, and its pipeline where the report has several.
-fn label(report: &Report, run: &RunScore) -> String {
-    if pipelines(report).len() > 1 {
-        format!("{} dp {}", run.backend, run.dp)
-    } else {
-        format!("dp {}", run.dp)
-    }
-}
-
-fn io_err(path: &Path) -> impl Fn(std::io::Error) -> CliError + '_ {
-    move |e| CliError::Other(format!("{}: {e}", path.display()))
-}
-
-fn write_outputs(out: &Path, report: &Report, exp: &Experiment) -> Result<(), CliError> {
-    std::fs::create_dir_all(out).map_err(io_err(out))?;
-    let json = serde_json::to_string_pretty(report).map_err(|e| CliError::Other(e.to_string()))?;
-    let path = out.join("validation.json");
-    write_atomic(&path, |w| w.write_all(json.as_bytes())).map_err(io_err(&path))?;
-    let path = out.join("validation.md");
-    let md = table(report);
-    write_atomic(&path, |w| w.write_all(md.as_bytes())).map_err(io_err(&path))?;
-    let plot_err = |e: crate::validation::PlotError| CliError::Other(e.to_string());
-
-    // Per gauge: the measured signal and every run on one chart (Figures 7-8).
-    let Some(first) = report.runs.first() else {
-        return Ok(());
-    };
-    let (lo, hi) = report.window;
-    let exp_range = window(&exp.time, lo, hi);
-    for (name, _, _) in &first.series {
-        let measured = measured_name(name);
-        let mut lines: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
-        if let Some(signal) = exp.signal(measured) {
-            lines.push((
-                format!("experiment {measured}"),
-                exp.time[exp_range.clone()].to_vec(),
-                signal[exp_range.clone()].to_vec(),
-            ));
-        }
-        for run in &report.runs {
-            if let Some((_, t, v)) = run.series.iter().find(|(n, _, _)| n == name) {
-                lines.push((
-                    format!("{} ({} particles)", label(report, run), run.particles),
-                    t.clone(),
-                    v.clone(),
-                ));
-            }
-        }
-        let refs: Vec<(&str, &[f64], &[f64])> = lines
-            .iter()
-            .map(|(n, t, v)| (n.as_str(), t.as_slice(), v.as_slice()))
-            .collect();
-        let unit = if name.starts_with('H') {
-            "height (m)"
-        } else {
-            "pressure (Pa)"
-        };
-        plot_series(out.join(format!("series_{name}.svg")), name, unit, &refs).map_err(plot_err)?;
-    }
-
-    // Error against cost: A_F and P_F of every gauge against wall time and particles.
-    type Pick = fn(&RunScore, &GaugeScore) -> (f64, f64);
-    let charts: [(&str, &str, &str, Pick); 4] = [
-        ("af_vs_wall.svg", "wall time (s)", "A_F", |r, g| {
-            (r.wall_s, g.a_f)
-        }),
-        ("pf_vs_wall.svg", "wall time (s)", "P_F", |r, g| {
-            (r.wall_s, g.p_f)
-        }),
-        ("af_vs_particles.svg", "particles", "A_F", |r, g| {
-            (r.particles as f64, g.a_f)
-        }),
-        ("pf_vs_particles.svg", "particles", "P_F", |r, g| {
-            (r.particles as f64, g.p_f)
-        }),
-    ];
-    let pipelines = pipelines(report);
-    for (file, x, y, pick) in charts {
-        let mut points: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-        for g in &first.gauges {
-            for backend in &pipelines {
-                let pts = report
-                    .runs
-                    .iter()
-                    .filter(|r| &r.backend == backend)
-                    .filter_map(|r| {
-                        r.gauges
-                            .iter()
-                            .find(|h| h.gauge == g.gauge)
-                            .map(|h| pick(r, h))
-                    })
-                    .collect();
-                let name = if pipelines.len() > 1 {
-                    format!("{} {backend}", g.gauge)
-                } else {
-                    g.gauge.clone()
-                };
-                points.push((name, pts));
-            }
-        }
-        let refs: Vec<(&str, &[(f64, f64)])> = points
-            .iter()
-            .map(|(n, p)| (n.as_str(), p.as_slice()))
-            .collect();
-        plot_scatter(
-            out.join(file),
-            &format!("{y} against {x}"),
-            x,
-            y,
-            true,
-            &refs,
-        )
-        .map_err(plot_err)?;
-    }
     Ok(())
 }

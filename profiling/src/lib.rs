@@ -10,6 +10,8 @@ mod report;
 mod stats;
 mod trace;
 
+pub mod score;
+
 pub use chart::{breakdown_svg, systems_svg};
 pub use diff::diff_table;
 pub use layer::{GPU_TIME_TARGET, ProfileLayer, STEP_SPAN};

@@ -1,14 +1,6 @@
-//! `sluice stress`: the stability suite of `scenes/stress/suite.ron`, each case a scene
-//! with an expected outcome (see `manifest.rs`).
+//! `sluice stress`: the stability suite (`sluice_systems::stress`) from the command
+//! line.
 
-mod checks;
 mod command;
-mod expect;
-mod inject;
-mod manifest;
-mod measure;
-mod outputs;
-mod report;
-mod runner;
 
 pub use command::stress;

@@ -6,6 +6,7 @@
 mod assemble;
 pub mod neighbours;
 mod runnable;
+pub mod score_run;
 
 pub mod bin;
 pub mod confine;
@@ -17,6 +18,7 @@ pub mod probe;
 pub mod reduce;
 pub mod reorder;
 pub mod sort;
+pub mod stress;
 pub mod tabulate;
 
 pub use assemble::{apply_backends, assemble};

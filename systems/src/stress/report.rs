@@ -13,7 +13,7 @@ use super::checks::CheckResult;
 use super::expect::{BoundCheck, Verdict, fmt_value};
 use super::manifest::{Case, Metric};
 use super::runner::{CaseRun, case_dir};
-use crate::CliError;
+use sluice_engine::driver::RunError;
 
 /// Every metric, in the order the JSON report lists them.
 const METRICS: [Metric; 15] = [
@@ -298,8 +298,8 @@ impl SuiteReport {
     }
 
     /// `report.md`, `report.json` and each case's `energy.csv` under `dir`.
-    pub fn write(&self, dir: &Path, runs: &[(&Case, &CaseRun)]) -> Result<(), CliError> {
-        let io = |p: &Path, e: std::io::Error| CliError::Other(format!("{}: {e}", p.display()));
+    pub fn write(&self, dir: &Path, runs: &[(&Case, &CaseRun)]) -> Result<(), RunError> {
+        let io = |p: &Path, e: std::io::Error| RunError::Other(format!("{}: {e}", p.display()));
         std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
         for (case, run) in runs {
             let folder = case_dir(dir, case);
@@ -332,7 +332,7 @@ impl SuiteReport {
             .map_err(|e| io(&md, e))?;
         let json = dir.join("report.json");
         let text =
-            serde_json::to_string_pretty(self).map_err(|e| CliError::Other(e.to_string()))?;
+            serde_json::to_string_pretty(self).map_err(|e| RunError::Other(e.to_string()))?;
         write_atomic(&json, |w| w.write_all(text.as_bytes())).map_err(|e| io(&json, e))?;
         Ok(())
     }

@@ -149,12 +149,12 @@ fn parse_number(token: &str) -> Result<f64, String> {
 mod tests {
     use super::COLUMNS;
     use super::ExperimentError;
-    use crate::validation::{DryLevel, Experiment, arrival_time, first_peak};
+    use crate::score::{DryLevel, Experiment, arrival_time, first_peak};
     use std::path::Path;
 
     const DATA: &str = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/scenes/data/spheric_test2/test_case_2_exp_data.dat"
+        "/../scenes/data/spheric_test2/test_case_2_exp_data.dat"
     );
 
     fn row(t: f64) -> String {

@@ -299,7 +299,7 @@ fn pad(range: Range<f64>, fraction: f64) -> Range<f64> {
 
 #[cfg(test)]
 mod tests {
-    use crate::validation::{PlotError, plot_scatter, plot_series};
+    use crate::score::{PlotError, plot_scatter, plot_series};
     use std::path::Path;
 
     fn read_svg(path: &Path) -> String {

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use sluice_engine::driver::{Clock, Observer, Recorder, RunError, Stop, drive};
+use sluice_engine::scene::{self, Resolution};
 use sluice_engine::{Simulation, StepError};
 
 pub use super::inject::Injected;
@@ -14,9 +15,6 @@ use super::inject::{Injector, Status};
 use super::manifest::{Case, Injection, Particle, Size};
 use super::measure::{Column, Sample, hydrostatic_errors, sample};
 use super::outputs::{Written, verify};
-use crate::CliError;
-use crate::cli::SceneArgs;
-use crate::run::load_setup;
 
 /// A case's run, as the report and the expectations see it.
 pub struct CaseRun {
@@ -96,19 +94,19 @@ impl Observer for Sampler {
     }
 }
 
-pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, CliError> {
+pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, RunError> {
     let size: Size = if config.full { case.full } else { case.ci };
-    let args = SceneArgs {
-        scene: config.manifest_dir.join(&case.scene),
-        dp: size.dp,
-        backend: config.backend.map(str::to_owned),
-    };
-    let (mut scene, setup) = load_setup(&args)?;
+    let path = config.manifest_dir.join(&case.scene);
+    let mut scene = scene::load(&path)?;
+    if let Some(dp) = size.dp {
+        scene.resolution = Resolution::Dp(dp);
+    }
+    let setup = scene::build(&scene, &path)?;
     if let Some(t) = size.end_time {
         scene.run.end_time = t;
     }
     let (fluid, boundary) = (setup.fluid, setup.boundary);
-    let mut sim = sluice_systems::simulation(setup, &scene, &args.scene, config.backend)?;
+    let mut sim = crate::simulation(setup, &scene, &path, config.backend)?;
 
     let mut injector = match &case.inject {
         Some(inj) => Some(prepare(case, inj, &sim, fluid, boundary)?),
@@ -117,7 +115,7 @@ pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, CliError> {
     // Without `--out`, a temporary folder, removed once its files are checked.
     let (mut recorder, _temp) = if case.write {
         let fail = |d: &Path, e: std::io::Error| {
-            CliError::Other(format!(
+            RunError::Other(format!(
                 "{}: cannot write the case's output: {e}",
                 d.display()
             ))
@@ -158,7 +156,7 @@ pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, CliError> {
     let error = match drive(&mut sim, Stop::Time(end), &mut observers) {
         Ok(()) => None,
         Err(RunError::Step(e)) => Some(e),
-        Err(e) => return Err(e.into()),
+        Err(e) => return Err(e),
     };
     let wall_s = start.elapsed().as_secs_f64();
     sim.sync();
@@ -221,12 +219,12 @@ fn prepare(
     sim: &Simulation,
     fluid: usize,
     boundary: usize,
-) -> Result<Injector, CliError> {
+) -> Result<Injector, RunError> {
     let id = match inj.particle {
         // Fluid ids follow the boundary ones, in the order the bodies make them.
         Particle::Fluid(n) if (n as usize) < fluid => boundary as u32 + n,
         Particle::Fluid(n) => {
-            return Err(CliError::Usage(format!(
+            return Err(RunError::Input(format!(
                 "stress case {}: inject.particle is Fluid({n}), but the scene has {fluid} \
                  fluid particles at dp = {}",
                 case.name, sim.state.params.dp

@@ -173,7 +173,7 @@ fn median(values: &[f64]) -> Option<f64> {
 
 #[cfg(test)]
 mod tests {
-    use crate::validation::{
+    use crate::score::{
         DryLevel, amplitude_factor, arrival_time, first_peak, interpolate, phase_factor, window,
     };
     use std::f64::consts::TAU;
