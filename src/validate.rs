@@ -86,7 +86,12 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
         };
         let mut progress = Progress::new(scene.run.end_time, false);
         let record = record_run(&run, setup, &mut say, &mut [&mut progress])?;
-        runs.push(score(record.cost(), record.series(), &experiment, (lo, hi)));
+        runs.push(score(
+            record.cost.clone(),
+            record.series(),
+            &experiment,
+            (lo, hi),
+        ));
     }
     let report = Report {
         scene: base.name.clone(),

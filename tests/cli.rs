@@ -237,6 +237,7 @@ fn run_writes_snapshots_and_a_run_log() {
     let mut snapshots = Vec::new();
     let mut log = false;
     let mut checkpoint = false;
+    let mut collection = false;
     for entry in std::fs::read_dir(&out).expect("the output folder") {
         let entry = entry.unwrap();
         assert!(entry.file_type().unwrap().is_file(), "{entry:?}");
@@ -245,16 +246,18 @@ fn run_writes_snapshots_and_a_run_log() {
             log = true;
         } else if name == "checkpoint.bin" {
             checkpoint = true;
+        } else if name == "snapshots.pvd" {
+            collection = true;
         } else if let Some(n) = name
             .strip_prefix("snap_")
-            .and_then(|s| s.strip_suffix(".vtk"))
+            .and_then(|s| s.strip_suffix(".vtp"))
             .filter(|n| n.len() == 5 && n.bytes().all(|b| b.is_ascii_digit()))
         {
             snapshots.push(n.parse::<usize>().unwrap());
             let bytes = std::fs::read(entry.path()).unwrap();
             assert!(
-                bytes.starts_with(b"# vtk DataFile"),
-                "{name} does not start with a VTK header"
+                bytes.starts_with(b"<?xml") && bytes.windows(9).any(|w| w == b"PolyData\""),
+                "{name} is not an XML poly-data file"
             );
         } else {
             panic!("unexpected file {name:?} in the output folder (a leftover temporary?)");
@@ -272,8 +275,66 @@ fn run_writes_snapshots_and_a_run_log() {
     );
 
     let log = std::fs::read_to_string(out.join("run.log")).unwrap();
-    assert!(log.contains("snap_00000.vtk"), "{log}");
+    assert!(log.contains("snap_00000.vtp"), "{log}");
     assert!(log.contains("run summary"), "{log}");
+
+    // ParaView's view of it: the collection lists every snapshot with the time the
+    // log gives it, and each snapshot parses with every particle and its density.
+    assert!(collection, "no snapshots.pvd");
+    let pvd = std::fs::read_to_string(out.join("snapshots.pvd")).unwrap();
+    let listed: Vec<(f64, String)> = pvd
+        .lines()
+        .filter(|l| l.contains("<DataSet"))
+        .map(|l| {
+            let attr = |name: &str| {
+                let start = l.find(&format!("{name}=\"")).unwrap() + name.len() + 2;
+                l[start..start + l[start..].find('"').unwrap()].to_owned()
+            };
+            (attr("timestep").parse().unwrap(), attr("file"))
+        })
+        .collect();
+    assert_eq!(listed.len(), snapshots.len(), "{pvd}");
+    for (k, (time, file)) in listed.iter().enumerate() {
+        assert_eq!(file, &format!("snap_{k:05}.vtp"), "{pvd}");
+        let line = format!("t = {time:.6} s, step");
+        assert!(
+            log.lines()
+                .any(|l| l.starts_with(&line) && l.contains(file.as_str())),
+            "{file} at t = {time} is not in the log:\n{log}"
+        );
+    }
+    // "  particles   F fluid + B boundary = N", and nothing leaves the tank.
+    let particles: usize = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("particles"))
+        .and_then(|l| l.rsplit("= ").next())
+        .and_then(|n| n.trim().parse().ok())
+        .expect("the summary gives the particle count");
+    let vtk = vtkio::Vtk::import(out.join("snap_00001.vtp")).expect("vtkio parses the snapshot");
+    let vtkio::model::DataSet::PolyData { pieces, .. } = vtk.data else {
+        panic!("not poly data");
+    };
+    let piece = pieces
+        .into_iter()
+        .next()
+        .unwrap()
+        .into_loaded_piece_data(None)
+        .unwrap();
+    assert_eq!(piece.num_points(), particles);
+    let density = piece
+        .data
+        .point
+        .iter()
+        .find_map(|a| match a {
+            vtkio::model::Attribute::DataArray(d) if d.name == "density" => Some(&d.data),
+            _ => None,
+        })
+        .expect("a density array");
+    let vtkio::IOBuffer::F32(rho) = density else {
+        panic!("density is not f32");
+    };
+    assert_eq!(rho.len(), particles);
+    assert!(rho.iter().all(|r| (900.0..1100.0).contains(r)), "{rho:?}");
 }
 
 #[test]

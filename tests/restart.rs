@@ -80,11 +80,17 @@ fn a_killed_run_restarts_and_ends_bit_identical() {
     same_bits(&a, &b);
     golden::assert_golden("restart_end", &whole.join("checkpoint.bin"));
     // Every snapshot is there, and the last is the same file.
-    let last = format!("snap_{:05}.vtk", end.snapshots - 1);
+    let last = format!("snap_{:05}.vtp", end.snapshots - 1);
     assert_eq!(
         std::fs::read(whole.join(&last)).unwrap(),
         std::fs::read(killed.join(&last)).unwrap(),
         "{last}"
+    );
+    // The collection goes on from the one the killed run left: every snapshot, each
+    // at its time, as in the run that was never stopped.
+    assert_eq!(
+        std::fs::read_to_string(whole.join("snapshots.pvd")).unwrap(),
+        std::fs::read_to_string(killed.join("snapshots.pvd")).unwrap()
     );
     let log = std::fs::read_to_string(killed.join("run.log")).unwrap();
     assert!(

@@ -101,7 +101,7 @@ fn assert_report(report: &serde_json::Value, out_dir: &Path, names: &[String]) {
                 .unwrap()
                 .filter(|e| {
                     let n = e.as_ref().unwrap().file_name();
-                    n.to_string_lossy().ends_with(".vtk")
+                    n.to_string_lossy().ends_with(".vtp")
                 })
                 .count();
             assert_eq!(snaps as u64, w["snapshots"].as_u64().unwrap(), "{name}");

@@ -18,29 +18,12 @@ pub struct RunRecord {
     /// The scene as run (overrides applied) and the backend: a record is reused only
     /// when both are the same.
     pub scene: String,
-    pub backend: String,
-    pub dp: f32,
-    pub fluid: usize,
-    pub particles: usize,
-    pub steps: u64,
-    pub wall_s: f64,
-    pub steps_per_s: f64,
+    #[serde(flatten)]
+    pub cost: RunCost,
     pub gauges: GaugeLog,
 }
 
 impl RunRecord {
-    pub fn cost(&self) -> RunCost {
-        RunCost {
-            backend: self.backend.clone(),
-            dp: self.dp,
-            fluid: self.fluid,
-            particles: self.particles,
-            steps: self.steps,
-            wall_s: self.wall_s,
-            steps_per_s: self.steps_per_s,
-        }
-    }
-
     pub fn series(&self) -> Series<'_> {
         Series {
             names: &self.gauges.names,
@@ -112,7 +95,8 @@ pub fn record_run(
         .then(|| read_record(&record_path))
         .flatten()
         .filter(|r| {
-            ron::from_str::<Scene>(&r.scene).is_ok_and(|old| &old == scene) && r.backend == backend
+            ron::from_str::<Scene>(&r.scene).is_ok_and(|old| &old == scene)
+                && r.cost.backend == backend
         });
     if let Some(r) = reused {
         note(Note::Reusing(record_path));
@@ -144,13 +128,15 @@ pub fn record_run(
     let steps = done.sim.state.step;
     let record = RunRecord {
         scene: key,
-        backend,
-        dp: s.dp,
-        fluid: s.fluid,
-        particles: s.fluid + s.boundary,
-        steps,
-        wall_s: done.total_wall_s,
-        steps_per_s: steps as f64 / done.total_wall_s,
+        cost: RunCost {
+            backend,
+            dp: s.dp,
+            fluid: s.fluid,
+            particles: s.fluid + s.boundary,
+            steps,
+            wall_s: done.total_wall_s,
+            steps_per_s: steps as f64 / done.total_wall_s,
+        },
         gauges: done.sim.state.gauges.clone(),
     };
     let json = serde_json::to_string(&record).map_err(|e| RunError::Other(e.to_string()))?;

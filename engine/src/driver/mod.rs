@@ -15,7 +15,7 @@ pub use clock::{Clock, next_multiple};
 pub use error::RunError;
 pub use observer::{Observer, Stop, drive};
 pub use profile::{profile_report, write_profile};
-pub use recorder::{Recorder, SnapshotFile};
+pub use recorder::{COLLECTION, Recorder, SnapshotFile};
 pub use restart::{fingerprint, load as load_checkpoint, resume, save as save_checkpoint};
 pub use run_log::RunLog;
 pub use simulate::{Finished, Options, Origin, install_profiler, prepare_output, simulate};

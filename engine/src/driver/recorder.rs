@@ -1,6 +1,7 @@
 //! The files a run writes into its folder on one clock (the scene's output interval):
-//! a snapshot, `gauges.csv`, the checkpoint a restart goes on from, and a line of
-//! `run.log`, in that order, so the log names only files already whole.
+//! a snapshot with its entry in `snapshots.pvd`, `gauges.csv`, the checkpoint a
+//! restart goes on from, and a line of `run.log`, in that order, so the collection and
+//! the log name only files already whole.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -11,9 +12,14 @@ use super::observer::Observer;
 use super::restart;
 use super::run_log::RunLog;
 use crate::error::StepError;
-use crate::output::{write_atomic, write_snapshot};
+use crate::output::{
+    CollectionEntry, read_collection, write_atomic, write_collection, write_snapshot,
+};
 use crate::particles::Kind;
 use crate::simulation::Simulation;
+
+/// The collection of the snapshots, with their times, in the run's folder.
+pub const COLLECTION: &str = "snapshots.pvd";
 
 /// A snapshot as written, for a reader that checks it later.
 #[derive(Clone, Debug)]
@@ -43,6 +49,8 @@ pub struct Recorder {
     /// Snapshots of the run so far, over its restarts: the next one's number.
     count: usize,
     written: Vec<SnapshotFile>,
+    /// The snapshots of the run so far, over its restarts, as `snapshots.pvd` lists them.
+    collection: Vec<CollectionEntry>,
     /// Rows of gauges.csv at its last write, and the time of the last.
     gauge_rows: Option<(usize, f64)>,
     checkpoints: Option<Checkpoints>,
@@ -61,6 +69,7 @@ impl Recorder {
             snapshots: true,
             count: 0,
             written: Vec::new(),
+            collection: Vec::new(),
             gauge_rows: None,
             checkpoints: None,
             log: None,
@@ -92,6 +101,8 @@ impl Recorder {
     /// the folder; the state at the start is not written again.
     pub fn resumed(&mut self, snapshots: usize, wall_before: f64) {
         self.count = snapshots;
+        self.collection = read_collection(&self.dir.join(COLLECTION)).unwrap_or_default();
+        self.collection.truncate(snapshots);
         self.resumed = true;
         if let Some(c) = &mut self.checkpoints {
             c.wall_before = wall_before;
@@ -145,9 +156,15 @@ impl Recorder {
         sim.sync();
         let s = &sim.state;
         let name = if self.snapshots && snapshot {
-            let name = format!("snap_{:05}.vtk", self.count);
+            let name = format!("snap_{:05}.vtp", self.count);
             let path = self.dir.join(&name);
             write_snapshot(&path, &s.particles, s.time).map_err(RunError::io(&path))?;
+            self.collection.push(CollectionEntry {
+                time: s.time,
+                file: name.clone(),
+            });
+            let pvd = self.dir.join(COLLECTION);
+            write_collection(&pvd, &self.collection).map_err(RunError::io(&pvd))?;
             let p = &s.particles;
             let live = (0..p.len()).filter(|&i| p.kind[i] != Kind::EXCLUDED);
             self.written.push(SnapshotFile {

@@ -14,7 +14,7 @@ use super::restart;
 use super::summary::{Counted, Summary};
 use crate::error::SceneError;
 use crate::output::Checkpoint;
-use crate::scene::Scene;
+use crate::scene::{Scene, Setup};
 use crate::simulation::Simulation;
 
 /// The scene a simulation was built from, as the run describes it.
@@ -25,6 +25,18 @@ pub struct Origin<'a> {
     pub path: &'a Path,
     pub fluid: usize,
     pub boundary: usize,
+}
+
+impl<'a> Origin<'a> {
+    /// The scene built as `setup`, from the file at `path`.
+    pub fn new(scene: &'a Scene, path: &'a Path, setup: &Setup) -> Origin<'a> {
+        Origin {
+            scene,
+            path,
+            fluid: setup.fluid,
+            boundary: setup.boundary,
+        }
+    }
 }
 
 /// How `simulate` runs a scene.

@@ -3,8 +3,10 @@
 
 mod atomic;
 mod checkpoint;
+mod pvd;
 mod vtk;
 
 pub use atomic::write_atomic;
 pub use checkpoint::{Checkpoint, CheckpointError, Context, Header, write_checkpoint};
+pub use pvd::{CollectionEntry, read_collection, write_collection};
 pub use vtk::write_snapshot;

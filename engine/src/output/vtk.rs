@@ -8,8 +8,10 @@ use vtkio::model::{
 use super::atomic::write_atomic;
 use crate::particles::{Kind, Particles};
 
-/// Writes the particles (excluded ones left out) as a legacy binary VTK poly-data file
-/// that ParaView opens: position, velocity, density, pressure, kind and id.
+/// Writes the particles (excluded ones left out) as an XML poly-data file (`.vtp`,
+/// binary, little-endian) that ParaView opens: position, velocity, density, pressure,
+/// kind and id. The XML form, unlike the legacy one, can be listed in a `.pvd`
+/// collection with its time, and split into pieces (`.pvtp`).
 pub fn write_snapshot(path: &Path, p: &Particles, time: f64) -> std::io::Result<()> {
     let live: Vec<usize> = (0..p.len())
         .filter(|&i| p.kind[i] != Kind::EXCLUDED)
@@ -35,15 +37,15 @@ pub fn write_snapshot(path: &Path, p: &Particles, time: f64) -> std::io::Result<
         })
     };
     let vtk = Vtk {
-        version: Version::new((3, 0)),
+        version: Version::new((1, 0)),
         title: format!("sluice t={time}"),
-        byte_order: ByteOrder::BigEndian,
+        byte_order: ByteOrder::LittleEndian,
         file_path: None,
         data: DataSet::inline(PolyDataPiece {
             points: vec3(&p.pos).into(),
-            verts: Some(VertexNumbers::Legacy {
-                num_cells: n,
-                vertices: (0..n).flat_map(|i| [1, i]).collect(),
+            verts: Some(VertexNumbers::XML {
+                connectivity: (0..n as u64).collect(),
+                offsets: (1..=n as u64).collect(),
             }),
             lines: None,
             polys: None,
@@ -79,7 +81,7 @@ pub fn write_snapshot(path: &Path, p: &Particles, time: f64) -> std::io::Result<
         }),
     };
     write_atomic(path, |w| {
-        vtk.write_legacy(w)
+        vtk.write_xml(w)
             .map_err(|e| std::io::Error::other(e.to_string()))
     })
 }

@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{
     DryLevel, Experiment, PlotError, amplitude_factor, arrival_time, first_peak, interpolate,
@@ -20,7 +20,7 @@ const IMPACT_PA: f64 = 100.0;
 const PEAK_WINDOW_S: f64 = 0.05;
 
 /// What a run cost, as the score reports it beside its error.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 pub struct RunCost {
     /// The pipeline it ran on (`cpu`, `gpu`, `gpu,interact=cpu`...).
     pub backend: String,
@@ -60,14 +60,8 @@ pub struct GaugeScore {
 
 #[derive(Clone, Debug, Serialize)]
 pub struct RunScore {
-    /// The pipeline it ran on (`cpu`, `gpu`, `gpu,interact=cpu`...).
-    pub backend: String,
-    pub dp: f32,
-    pub fluid: usize,
-    pub particles: usize,
-    pub steps: u64,
-    pub wall_s: f64,
-    pub steps_per_s: f64,
+    #[serde(flatten)]
+    pub cost: RunCost,
     pub gauges: Vec<GaugeScore>,
     /// The run's gauge series, for the plots (not serialised: gauges.csv has them).
     #[serde(skip)]
@@ -143,13 +137,7 @@ pub fn score(cost: RunCost, gauges: Series, exp: &Experiment, (lo, hi): (f64, f6
         });
     }
     RunScore {
-        backend: cost.backend,
-        dp: cost.dp,
-        fluid: cost.fluid,
-        particles: cost.particles,
-        steps: cost.steps,
-        wall_s: cost.wall_s,
-        steps_per_s: cost.steps_per_s,
+        cost,
         gauges,
         series,
     }
@@ -188,7 +176,14 @@ pub fn table(r: &Report) -> String {
             let _ = writeln!(
                 t,
                 "| {} | {} | {} | {:.1} | {} | {} | {:.3} | {:.3} | {arrival} | {first} |",
-                run.backend, run.dp, run.particles, run.wall_s, run.steps, g.gauge, g.a_f, g.p_f
+                run.cost.backend,
+                run.cost.dp,
+                run.cost.particles,
+                run.cost.wall_s,
+                run.cost.steps,
+                g.gauge,
+                g.a_f,
+                g.p_f
             );
         }
     }
@@ -199,8 +194,8 @@ pub fn table(r: &Report) -> String {
 fn pipelines(report: &Report) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
     for run in &report.runs {
-        if !out.contains(&run.backend) {
-            out.push(run.backend.clone());
+        if !out.contains(&run.cost.backend) {
+            out.push(run.cost.backend.clone());
         }
     }
     out
@@ -209,9 +204,9 @@ fn pipelines(report: &Report) -> Vec<String> {
 /// A run's name on a chart: its dp, and its pipeline where the report has several.
 fn label(report: &Report, run: &RunScore) -> String {
     if pipelines(report).len() > 1 {
-        format!("{} dp {}", run.backend, run.dp)
+        format!("{} dp {}", run.cost.backend, run.cost.dp)
     } else {
-        format!("dp {}", run.dp)
+        format!("dp {}", run.cost.dp)
     }
 }
 
@@ -237,7 +232,7 @@ pub fn draw_charts(out: &Path, report: &Report, exp: &Experiment) -> Result<(), 
         for run in &report.runs {
             if let Some((_, t, v)) = run.series.iter().find(|(n, _, _)| n == name) {
                 lines.push((
-                    format!("{} ({} particles)", label(report, run), run.particles),
+                    format!("{} ({} particles)", label(report, run), run.cost.particles),
                     t.clone(),
                     v.clone(),
                 ));
@@ -259,16 +254,16 @@ pub fn draw_charts(out: &Path, report: &Report, exp: &Experiment) -> Result<(), 
     type Pick = fn(&RunScore, &GaugeScore) -> (f64, f64);
     let charts: [(&str, &str, &str, Pick); 4] = [
         ("af_vs_wall.svg", "wall time (s)", "A_F", |r, g| {
-            (r.wall_s, g.a_f)
+            (r.cost.wall_s, g.a_f)
         }),
         ("pf_vs_wall.svg", "wall time (s)", "P_F", |r, g| {
-            (r.wall_s, g.p_f)
+            (r.cost.wall_s, g.p_f)
         }),
         ("af_vs_particles.svg", "particles", "A_F", |r, g| {
-            (r.particles as f64, g.a_f)
+            (r.cost.particles as f64, g.a_f)
         }),
         ("pf_vs_particles.svg", "particles", "P_F", |r, g| {
-            (r.particles as f64, g.p_f)
+            (r.cost.particles as f64, g.p_f)
         }),
     ];
     let pipelines = pipelines(report);
@@ -279,7 +274,7 @@ pub fn draw_charts(out: &Path, report: &Report, exp: &Experiment) -> Result<(), 
                 let pts = report
                     .runs
                     .iter()
-                    .filter(|r| &r.backend == backend)
+                    .filter(|r| &r.cost.backend == backend)
                     .filter_map(|r| {
                         r.gauges
                             .iter()

@@ -5,7 +5,9 @@
 use std::path::Path;
 
 use serde::Serialize;
-use sluice_engine::driver::{Recorder, SnapshotFile};
+use sluice_engine::driver::{COLLECTION, Recorder, SnapshotFile};
+use sluice_engine::output::read_collection;
+use vtkio::model::{Attribute, DataSet, IOBuffer, Vtk};
 
 /// What the check of the written files found.
 #[derive(Clone, Debug, Serialize)]
@@ -40,56 +42,47 @@ pub fn verify(recorder: &Recorder) -> Written {
     }
 }
 
-fn line<'a>(bytes: &'a [u8], at: &mut usize) -> Result<&'a str, String> {
-    let rest = &bytes[*at..];
-    let end = rest
-        .iter()
-        .position(|&b| b == b'\n')
-        .ok_or("the file ends inside its header")?;
-    *at += end + 1;
-    std::str::from_utf8(&rest[..end]).map_err(|_| "a header line is not text".to_owned())
-}
-
-/// A legacy binary VTK file as `write_snapshot` writes it: the header, the point count
-/// it was written with, the time in its title, and the ids at its end.
+/// A snapshot as the recorder wrote it: an XML poly-data file with the point count and
+/// the particle ids it was written with, listed in the run's collection at its time.
 fn check_snapshot(s: &SnapshotFile) -> Result<(), String> {
-    let bytes = std::fs::read(&s.path).map_err(|e| format!("cannot be read: {e}"))?;
-    let mut at = 0;
-    if !line(&bytes, &mut at)?.starts_with("# vtk DataFile Version") {
-        return Err("no VTK header".into());
-    }
-    let title = line(&bytes, &mut at)?;
-    if title != format!("sluice t={}", s.time) {
-        return Err(format!("title {title:?}, written at t = {}", s.time));
-    }
-    let points = loop {
-        let l = line(&bytes, &mut at)?;
-        if l.starts_with("POINTS ") {
-            break l;
-        }
+    let vtk = Vtk::import(&s.path).map_err(|e| format!("cannot be read: {e}"))?;
+    let DataSet::PolyData { pieces, .. } = vtk.data else {
+        return Err("not poly data".into());
     };
-    if points != format!("POINTS {} float", s.particles) {
+    let [piece] = <[_; 1]>::try_from(pieces).map_err(|p| format!("{} pieces", p.len()))?;
+    let piece = piece
+        .into_loaded_piece_data(None)
+        .map_err(|e| format!("its piece cannot be read: {e}"))?;
+    let points = piece.num_points();
+    if points != s.particles {
         return Err(format!(
-            "{points:?} where {} points were written",
+            "{points} points where {} were written",
             s.particles
         ));
     }
-    // The ids are the last array: 4 bytes each, big-endian.
-    let tail = "SCALARS id unsigned_int 1\nLOOKUP_TABLE default\n";
-    let start = bytes
-        .windows(tail.len())
-        .rposition(|w| w == tail.as_bytes())
-        .ok_or("no id array")?
-        + tail.len();
-    let ids = bytes
-        .get(start..start + 4 * s.particles)
-        .ok_or_else(|| format!("the id array is cut short ({} bytes)", bytes.len() - start))?;
-    let sum: u64 = ids
-        .chunks_exact(4)
-        .map(|c| u32::from_be_bytes([c[0], c[1], c[2], c[3]]) as u64)
-        .sum();
-    if sum != s.id_sum {
+    let ids = piece
+        .data
+        .point
+        .iter()
+        .find_map(|a| match a {
+            Attribute::DataArray(d) if d.name == "id" => Some(&d.data),
+            _ => None,
+        })
+        .ok_or("no id array")?;
+    let IOBuffer::U32(ids) = ids else {
+        return Err("the id array is not of u32".into());
+    };
+    if ids.iter().map(|&i| i as u64).sum::<u64>() != s.id_sum {
         return Err("the ids read back are not those written".into());
+    }
+    let name = s.path.file_name().map(|n| n.to_string_lossy().into_owned());
+    let dir = s.path.parent().unwrap_or(Path::new("."));
+    let listed = read_collection(&dir.join(COLLECTION))
+        .map_err(|e| format!("{COLLECTION} cannot be read: {e}"))?
+        .into_iter()
+        .any(|e| Some(&e.file) == name.as_ref() && e.time == s.time);
+    if !listed {
+        return Err(format!("{COLLECTION} does not list it at t = {}", s.time));
     }
     Ok(())
 }

@@ -1,0 +1,24 @@
+//! The example runs as `cargo run --example swap_a_system` would run it, and its
+//! swapped system is the one that ran.
+
+#[path = "../examples/swap_a_system.rs"]
+mod example;
+
+#[test]
+fn the_example_swaps_the_filter_and_reads_its_profile_and_gauges() {
+    // The example's own entry point, run as `cargo run --example` runs it.
+    example::main().expect("the example runs");
+    // Steps 1, 2... of a run of S steps: a filter every n steps runs (S - 1) / n times.
+    let stock = example::experiment(None).unwrap();
+    let often = example::experiment(Some(5)).unwrap();
+    assert!(stock.steps > 10, "{}", stock.steps);
+    assert_eq!(stock.filter_runs, (stock.steps - 1) / 30);
+    assert_eq!(often.filter_runs, (often.steps - 1) / 5);
+    let names: Vec<&str> = often.gauges.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["H2", "H3", "H4", "P1", "P2"]);
+    assert!(
+        often.gauges.iter().all(|(_, v)| v.is_finite()),
+        "{:?}",
+        often.gauges
+    );
+}
