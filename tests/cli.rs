@@ -256,7 +256,7 @@ fn run_writes_snapshots_and_a_run_log() {
             snapshots.push(n.parse::<usize>().unwrap());
             let bytes = std::fs::read(entry.path()).unwrap();
             assert!(
-                bytes.starts_with(b"<?xml") && bytes.windows(9).any(|w| w == b"PolyData\""),
+                bytes.starts_with(b"<VTKFile type=\"PolyData\""),
                 "{name} is not an XML poly-data file"
             );
         } else {
