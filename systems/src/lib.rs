@@ -6,6 +6,8 @@
 
 mod assemble;
 pub mod neighbours;
+mod runnable;
+pub mod score_run;
 
 pub mod bin;
 pub mod confine;
@@ -17,6 +19,8 @@ pub mod probe;
 pub mod reduce;
 pub mod reorder;
 pub mod sort;
+pub mod stress;
 pub mod tabulate;
 
 pub use assemble::{apply_backends, assemble};
+pub use runnable::{apply_backend_spec, backend_spec, simulation};
