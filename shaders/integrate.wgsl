@@ -17,7 +17,7 @@ struct Step {
 @group(0) @binding(2) var<uniform> step: Step;
 @group(0) @binding(3) var<storage, read> cell_begin: array<u32>;
 // dt is the first word of the time-step buffer `reduce` wrote.
-@group(0) @binding(4) var<storage, read> dt_buffer: array<f32>;
+@group(0) @binding(4) var<storage, read> dt: array<f32>;
 @group(0) @binding(5) var<storage, read> acc: array<f32>;
 @group(0) @binding(6) var<storage, read> drho: array<f32>;
 // The XSPH velocity, or an unused buffer when the scene has no XSPH.
@@ -47,10 +47,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if (i >= fluid.y) {
         return;
     }
-    let dt = dt_buffer[0];
+    let step_dt = dt[0];
     // A non-finite dt stops the run at the end of the step (`reduce`): leave the state
     // as it was, so that the host's search finds the particle at fault, not everyone.
-    if (not_finite(dt)) {
+    if (not_finite(step_dt)) {
         return;
     }
     let euler = step.euler != 0u;
@@ -62,10 +62,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         if (step.xsph != 0u) {
             moved = load3(i, 1u);
         }
-        let r = load3(i, 4u) + (moved * dt + f * (0.5 * dt * dt));
-        var next = load3(i, 3u) + f * (2.0 * dt);
+        let r = load3(i, 4u) + (moved * step_dt + f * (0.5 * step_dt * step_dt));
+        var next = load3(i, 3u) + f * (2.0 * step_dt);
         if (euler) {
-            next = v + f * dt;
+            next = v + f * step_dt;
         }
         let j = 3u * i;
         pos[j] = r.x;
@@ -78,9 +78,9 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         vel[j + 1u] = next.y;
         vel[j + 2u] = next.z;
     }
-    var rho_next = rho_prev[i] + drho[i] * (2.0 * dt);
+    var rho_next = rho_prev[i] + drho[i] * (2.0 * step_dt);
     if (euler) {
-        rho_next = rho[i] + drho[i] * dt;
+        rho_next = rho[i] + drho[i] * step_dt;
     }
     // Boundary particles never fall below rho0 (PHYSICS.md, DBC); not `max`, which
     // could turn a NaN into rho0 and hide it.

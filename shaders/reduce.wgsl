@@ -16,7 +16,7 @@
 // Per workgroup of `partial`: max |a|^2, max |v|^2, max visc, and 1 if any is not finite.
 @group(0) @binding(6) var<storage, read_write> partials: array<vec4<f32>>;
 // dt is its first word (the time-step field).
-@group(0) @binding(7) var<storage, read_write> dt_buffer: array<f32>;
+@group(0) @binding(7) var<storage, read_write> dt: array<f32>;
 
 var<workgroup> shared_max: array<vec4<f32>, 64>;
 
@@ -95,13 +95,13 @@ fn finish(@builtin(local_invocation_index) li: u32) {
         dt_f = sqrt(p.h / max_acc);
     }
     let dt_cv = p.h / (max(p.c0, 10.0 * sqrt(r.y)) + p.h * r.z);
-    var dt = p.cfl * min(dt_f, dt_cv);
-    if (dt < p.dt_min) {
-        dt = p.dt_min;
+    var next = p.cfl * min(dt_f, dt_cv);
+    if (next < p.dt_min) {
+        next = p.dt_min;
     }
     if (r.w != 0.0) {
         // A NaN for the host, which then finds the particle at fault.
-        dt = bitcast<f32>(0x7fc00000u);
+        next = bitcast<f32>(0x7fc00000u);
     }
-    dt_buffer[0] = dt;
+    dt[0] = next;
 }

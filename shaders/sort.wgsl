@@ -40,6 +40,17 @@ const FIRST: u32 = 1u;
 const WRITE_KEYS: u32 = 2u;
 
 @group(0) @binding(0) var<uniform> radix: Radix;
+// Every pass's buffers, one binding each; an entry point's layout holds only those it
+// uses. The keys in the order of the previous pass:
+@group(0) @binding(1) var<storage, read> keys_in: array<u32>;
+// Per-tile digit counts (`count`), then their exclusive scan (`scan_down`), digit-major.
+@group(0) @binding(2) var<storage, read_write> hist: array<u32>;
+// Per-block sums of `hist` (`scan_reduce`), then their exclusive scan (`scan_blocks`).
+@group(0) @binding(3) var<storage, read_write> sums: array<u32>;
+// The permutation so far (read unless this is the first pass) and the one it becomes.
+@group(0) @binding(4) var<storage, read> index_in: array<u32>;
+@group(0) @binding(5) var<storage, read_write> keys_out: array<u32>;
+@group(0) @binding(6) var<storage, read_write> index_out: array<u32>;
 
 // Inclusive sums of the thread totals in `exclusive_in_workgroup`.
 var<workgroup> partial: array<u32, 256>;
@@ -65,9 +76,6 @@ fn exclusive_in_workgroup(v: u32, lid: u32) -> u32 {
 
 // ---- count ----
 
-@group(0) @binding(1) var<storage, read> count_keys: array<u32>;
-@group(0) @binding(2) var<storage, read_write> count_hist: array<u32>;
-
 var<workgroup> tile_counts: array<atomic<u32>, 256>;
 
 @compute @workgroup_size(256)
@@ -79,16 +87,13 @@ fn count(
     workgroupBarrier();
     let i = wid.x * TILE + lid;
     if (i < radix.count) {
-        atomicAdd(&tile_counts[(count_keys[i] >> radix.shift) & DIGIT_MASK], 1u);
+        atomicAdd(&tile_counts[(keys_in[i] >> radix.shift) & DIGIT_MASK], 1u);
     }
     workgroupBarrier();
-    count_hist[lid * radix.tiles + wid.x] = atomicLoad(&tile_counts[lid]);
+    hist[lid * radix.tiles + wid.x] = atomicLoad(&tile_counts[lid]);
 }
 
 // ---- scan_reduce ----
-
-@group(0) @binding(1) var<storage, read> reduce_hist: array<u32>;
-@group(0) @binding(2) var<storage, read_write> reduce_sums: array<u32>;
 
 @compute @workgroup_size(256)
 fn scan_reduce(
@@ -99,18 +104,16 @@ fn scan_reduce(
     var s = 0u;
     for (var j = 0u; j < 4u; j = j + 1u) {
         if (base + j < radix.len) {
-            s = s + reduce_hist[base + j];
+            s = s + hist[base + j];
         }
     }
     exclusive_in_workgroup(s, lid);
     if (lid == 0u) {
-        reduce_sums[wid.x] = partial[255];
+        sums[wid.x] = partial[255];
     }
 }
 
 // ---- scan_blocks ----
-
-@group(0) @binding(1) var<storage, read_write> block_sums: array<u32>;
 
 @compute @workgroup_size(256)
 fn scan_blocks(@builtin(local_invocation_index) lid: u32) {
@@ -122,14 +125,14 @@ fn scan_blocks(@builtin(local_invocation_index) lid: u32) {
         var s = 0u;
         for (var j = 0u; j < 4u; j = j + 1u) {
             if (base + j < radix.blocks) {
-                v[j] = block_sums[base + j];
+                v[j] = sums[base + j];
             }
             s = s + v[j];
         }
         var run = carry + exclusive_in_workgroup(s, lid);
         for (var j = 0u; j < 4u; j = j + 1u) {
             if (base + j < radix.blocks) {
-                block_sums[base + j] = run;
+                sums[base + j] = run;
             }
             run = run + v[j];
         }
@@ -138,9 +141,6 @@ fn scan_blocks(@builtin(local_invocation_index) lid: u32) {
 }
 
 // ---- scan_down ----
-
-@group(0) @binding(1) var<storage, read_write> down_hist: array<u32>;
-@group(0) @binding(2) var<storage, read> down_sums: array<u32>;
 
 @compute @workgroup_size(256)
 fn scan_down(
@@ -152,26 +152,20 @@ fn scan_down(
     var s = 0u;
     for (var j = 0u; j < 4u; j = j + 1u) {
         if (base + j < radix.len) {
-            v[j] = down_hist[base + j];
+            v[j] = hist[base + j];
         }
         s = s + v[j];
     }
-    var run = down_sums[wid.x] + exclusive_in_workgroup(s, lid);
+    var run = sums[wid.x] + exclusive_in_workgroup(s, lid);
     for (var j = 0u; j < 4u; j = j + 1u) {
         if (base + j < radix.len) {
-            down_hist[base + j] = run;
+            hist[base + j] = run;
         }
         run = run + v[j];
     }
 }
 
 // ---- scatter ----
-
-@group(0) @binding(1) var<storage, read> scatter_keys: array<u32>;
-@group(0) @binding(2) var<storage, read> scatter_offsets: array<u32>;
-@group(0) @binding(3) var<storage, read> scatter_index: array<u32>;
-@group(0) @binding(4) var<storage, read_write> scatter_keys_out: array<u32>;
-@group(0) @binding(5) var<storage, read_write> scatter_index_out: array<u32>;
 
 // Bit `t % 32` of word `digit * WORDS + t / 32` is set when the tile's key t has that
 // digit: a key's rank among the tile's keys of its digit is then the population count
@@ -194,7 +188,7 @@ fn scatter(
     var key = 0u;
     var digit = 0u;
     if (live) {
-        key = scatter_keys[i];
+        key = keys_in[i];
         digit = (key >> radix.shift) & DIGIT_MASK;
         atomicOr(&digit_bits[digit * WORDS + lid / 32u], 1u << (lid % 32u));
     }
@@ -207,13 +201,13 @@ fn scatter(
     for (var w = 0u; w < lid / 32u; w = w + 1u) {
         rank = rank + countOneBits(atomicLoad(&digit_bits[digit * WORDS + w]));
     }
-    let slot = scatter_offsets[digit * radix.tiles + wid.x] + rank;
+    let slot = hist[digit * radix.tiles + wid.x] + rank;
     var index = i;
     if ((radix.flags & FIRST) == 0u) {
-        index = scatter_index[i];
+        index = index_in[i];
     }
-    scatter_index_out[slot] = index;
+    index_out[slot] = index;
     if ((radix.flags & WRITE_KEYS) != 0u) {
-        scatter_keys_out[slot] = key;
+        keys_out[slot] = key;
     }
 }

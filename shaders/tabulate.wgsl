@@ -13,7 +13,7 @@ struct Table {
 }
 
 @group(0) @binding(0) var<uniform> table: Table;
-@group(0) @binding(1) var<storage, read> keys: array<u32>;
+@group(0) @binding(1) var<storage, read> key: array<u32>;
 @group(0) @binding(2) var<storage, read_write> cell_begin: array<u32>;
 
 @compute @workgroup_size(64)
@@ -26,7 +26,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     var hi = table.count;
     while (lo < hi) {
         let mid = lo + (hi - lo) / 2u;
-        if (keys[mid] < k) {
+        if (key[mid] < k) {
             lo = mid + 1u;
         } else {
             hi = mid;

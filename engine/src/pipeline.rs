@@ -266,7 +266,8 @@ impl Pipeline {
                     Backend::Gpu => {
                         let gpu = self.gpu.as_mut().expect("a GPU stage has a GPU");
                         if ran_gpu.is_empty() {
-                            gpu.begin_step();
+                            let n = state.particles.len() as u32;
+                            gpu.begin_step(&state.params, &state.grid.uniform(n));
                         }
                         ran_gpu.push(index);
                         stage.system.run_gpu(state, gpu)?

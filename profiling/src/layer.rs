@@ -17,6 +17,10 @@ pub const STEP_SPAN: &str = "step";
 /// name, and `ns`), which `sluice_engine::gpu::Timer` emits once per step and system.
 pub const GPU_TIME_TARGET: &str = "sluice::gpu_time";
 
+/// The target of the event `sluice_engine::gpu::Recording` emits at each `queue.submit`
+/// (field `why`: `step`, `transfer` or `write`).
+pub const GPU_SUBMIT_TARGET: &str = "sluice::gpu_submit";
+
 pub struct ProfileLayer {
     profile: Profile,
 }
@@ -101,6 +105,10 @@ where
     }
 
     fn on_event(&self, event: &tracing::Event<'_>, _: Context<'_, S>) {
+        if event.metadata().target() == GPU_SUBMIT_TARGET {
+            self.profile.lock().add_submit();
+            return;
+        }
         if event.metadata().target() != GPU_TIME_TARGET {
             return;
         }

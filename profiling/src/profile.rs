@@ -47,6 +47,8 @@ pub(crate) struct Inner {
     open: Vec<(usize, f64, Option<f64>)>,
     in_step: bool,
     pub steps: Vec<f64>,
+    /// `queue.submit`s made inside steps.
+    pub submits: u64,
     pub categories: Vec<CategorySamples>,
     pub trace: Option<Trace>,
 }
@@ -113,6 +115,13 @@ impl Inner {
         }
         if !self.in_step {
             self.close_open();
+        }
+    }
+
+    /// Counts a submit, if it belongs to a step (a download for output does not).
+    pub fn add_submit(&mut self) {
+        if self.in_step {
+            self.submits += 1;
         }
     }
 

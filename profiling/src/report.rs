@@ -116,6 +116,10 @@ pub struct Report {
     pub run: RunFigures,
     /// Wall time of each whole step.
     pub step: Stats,
+    /// GPU `queue.submit`s per step (one, for an all-GPU step that excludes nothing);
+    /// absent for a run that submitted nothing.
+    #[serde(default)]
+    pub submits_per_step: Option<f64>,
     pub categories: Vec<CategoryRow>,
     pub systems: Vec<SystemRow>,
 }
@@ -139,6 +143,8 @@ impl Report {
     ) -> Report {
         let inner = profile.lock();
         let step = Stats::of(&inner.steps);
+        let submits_per_step =
+            (inner.submits > 0).then(|| inner.submits as f64 / inner.steps.len().max(1) as f64);
         let output: f64 = inner
             .rows
             .iter()
@@ -192,6 +198,7 @@ impl Report {
             machine,
             run,
             step,
+            submits_per_step,
             categories,
             systems,
         }

@@ -4,8 +4,10 @@
 use std::collections::HashMap;
 
 use super::GpuContext;
-use super::transfer::download_bytes;
+use super::transfer::{download_bytes, read_mapped};
 use crate::field::Field;
+use crate::grid::GridUniform;
+use crate::params::Params;
 use crate::state::SimState;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -18,8 +20,7 @@ enum Current {
 }
 
 /// What GPU stages count during a step (`Counters` in `shaders/common/params.wgsl`),
-/// read back once, at the end of the step, with dt: the only per-step readback of an
-/// all-GPU step.
+/// read back once, at the end of the step, in a `StepReadback`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct StepCounters {
@@ -32,12 +33,29 @@ pub struct StepCounters {
     pub _pad: u32,
 }
 
+/// What the end of a GPU step copies back, in one transfer: the only per-step readback
+/// of an all-GPU step (the pass timestamps follow it in the staging buffer).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct StepReadback {
+    pub counters: StepCounters,
+    /// The step's dt, where the GPU computed it.
+    pub dt: f32,
+    /// Particles left in the cells (the last entry of `cell_begin`), where the GPU
+    /// tabulated them: a reorder moves excluded particles past it.
+    pub live: u32,
+}
+
+const READBACK: u64 = std::mem::size_of::<StepReadback>() as u64;
+
 /// The GPU's copies of the columns and which side is current.
 pub struct GpuColumns {
     pub ctx: GpuContext,
     buffers: HashMap<Field, wgpu::Buffer>,
     current: HashMap<Field, Current>,
     counters: wgpu::Buffer,
+    /// Where the step's readback (and its timestamps) lands, made once.
+    staging: wgpu::Buffer,
     /// The counters of the last finished step.
     pub last: StepCounters,
 }
@@ -90,11 +108,19 @@ fn host_bytes_mut(s: &mut SimState, f: Field) -> &mut [u8] {
 impl GpuColumns {
     pub fn new(ctx: GpuContext) -> GpuColumns {
         let counters = super::storage(&ctx, "counters", &[StepCounters::default()]);
+        let timestamps = ctx.timer.as_ref().map_or(0, |t| t.capacity());
+        let staging = ctx.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("step readback"),
+            size: READBACK + timestamps,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         GpuColumns {
             ctx,
             buffers: HashMap::new(),
             current: HashMap::new(),
             counters,
+            staging,
             last: StepCounters::default(),
         }
     }
@@ -104,83 +130,73 @@ impl GpuColumns {
         &self.counters
     }
 
-    /// Zeroes the counters before a step's first GPU stage (queued, no wait).
-    pub fn begin_step(&mut self) {
-        self.ctx.queue.write_buffer(
-            &self.counters,
-            0,
-            bytemuck::bytes_of(&StepCounters::default()),
-        );
+    /// Opens a step's recording before its first GPU stage: the shared uniforms take
+    /// this step's values (written only if they changed) and the counters are zeroed in
+    /// the recording.
+    pub fn begin_step(&mut self, params: &Params, grid: &GridUniform) {
+        self.ctx.set_params(params);
+        self.ctx.set_grid(grid);
+        let counters = &self.counters;
+        self.ctx.encode(|e| e.clear_buffer(counters, 0, None));
     }
 
-    /// Reads back, in one transfer, the counters, dt (if the GPU computed it) and the
-    /// number of live particles (if the GPU tabulated the cells), and applies them to
-    /// the host's state: dt for the clock, pairs for the run's statistics, and the live
-    /// count to drop the particles a GPU reorder moved past the end.
+    /// Submits the step's recording with the copies of its readback, waits, and applies
+    /// what came back to the host's state: dt for the clock, pairs for the run's
+    /// statistics, and the live count to drop the particles a GPU reorder moved past
+    /// the end.
     pub fn finish_step(&mut self, s: &mut SimState) {
         let _span =
             tracing::info_span!("download", category = "transfer", field = "counters").entered();
-        let counters = std::mem::size_of::<StepCounters>() as u64;
-        let timestamps = self.ctx.timer.as_ref().map_or(0, |t| t.bytes());
-        let staging = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("step readback"),
-            size: counters + 8 + timestamps,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut encoder = self.ctx.device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(&self.counters, 0, &staging, 0, counters);
         let dt_on_device = self.where_(Field::TimeStep) == Current::Device;
-        if dt_on_device {
-            encoder.copy_buffer_to_buffer(self.buffer(Field::TimeStep), 0, &staging, counters, 4);
-        }
         let live_on_device = self.where_(Field::CellBegin) == Current::Device;
-        if live_on_device {
-            let end = 8 * s.grid.ncells() as u64;
-            encoder.copy_buffer_to_buffer(
-                self.buffer(Field::CellBegin),
-                end,
-                &staging,
-                counters + 4,
-                4,
-            );
-        }
-        let timed = match &self.ctx.timer {
-            Some(t) => t.copy_out(&mut encoder, &staging, counters + 8),
-            None => Vec::new(),
-        };
-        self.ctx.queue.submit([encoder.finish()]);
-        let words: Vec<u32> = {
-            let slice = staging.slice(..);
-            slice.map_async(wgpu::MapMode::Read, |_| {});
-            self.ctx
-                .device
-                .poll(wgpu::PollType::wait_indefinitely())
-                .expect("the GPU device was lost while reading back a step");
-            let view = slice
-                .get_mapped_range()
-                .expect("a mapped staging buffer has a mapped range");
-            bytemuck::pod_collect_to_vec(&view)
-        };
-        self.last = *bytemuck::from_bytes(bytemuck::cast_slice(&words[..4]));
+        let dt_at = std::mem::offset_of!(StepReadback, dt) as u64;
+        let live_at = std::mem::offset_of!(StepReadback, live) as u64;
+        let end = 8 * s.grid.ncells() as u64;
+        let timed = self.ctx.encode(|e| {
+            e.copy_buffer_to_buffer(&self.counters, 0, &self.staging, 0, dt_at);
+            if dt_on_device {
+                e.copy_buffer_to_buffer(
+                    &self.buffers[&Field::TimeStep],
+                    0,
+                    &self.staging,
+                    dt_at,
+                    4,
+                );
+            }
+            if live_on_device {
+                e.copy_buffer_to_buffer(
+                    &self.buffers[&Field::CellBegin],
+                    end,
+                    &self.staging,
+                    live_at,
+                    4,
+                );
+            }
+            match &self.ctx.timer {
+                Some(t) => t.copy_out(e, &self.staging, READBACK),
+                None => Vec::new(),
+            }
+        });
+        self.ctx.submit("step");
+        let size = READBACK + 16 * timed.len() as u64;
+        let bytes = read_mapped(&self.ctx, &self.staging, size);
+        let back: StepReadback = bytemuck::pod_read_unaligned(&bytes[..READBACK as usize]);
+        self.last = back.counters;
         if let Some(timer) = &self.ctx.timer
             && !timed.is_empty()
         {
-            let ticks: Vec<u64> = words[6..]
-                .chunks_exact(2)
-                .map(|w| w[0] as u64 | (w[1] as u64) << 32)
-                .collect();
+            let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes[READBACK as usize..]);
             timer.report(&timed, &ticks);
         }
         s.pairs += self.last.pairs as u64;
         if dt_on_device {
-            s.dt = f32::from_bits(words[4]);
+            s.dt = back.dt;
             self.current.insert(Field::TimeStep, Current::Both);
         }
         // The particles a reorder (on either side) moved past the end are dropped on the
         // host too; a CPU reorder has already done it.
         let live = if live_on_device {
-            words[5] as usize
+            back.live as usize
         } else {
             s.cell_begin
                 .get(2 * s.grid.ncells() as usize)
@@ -213,7 +229,7 @@ impl GpuColumns {
         let size = (bytes.len() as u64).max(16).next_multiple_of(4);
         let fits = self.buffers.get(&f).is_some_and(|b| b.size() == size);
         if !fits {
-            let buffer = self.ctx.device.create_buffer(&wgpu::BufferDescriptor {
+            let buffer = self.ctx.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(f.as_str()),
                 size,
                 usage: wgpu::BufferUsages::STORAGE
@@ -224,7 +240,7 @@ impl GpuColumns {
             self.buffers.insert(f, buffer);
         }
         if !bytes.is_empty() {
-            self.ctx.queue.write_buffer(&self.buffers[&f], 0, bytes);
+            self.ctx.write(&self.buffers[&f], 0, bytes);
         }
         self.current.insert(f, Current::Both);
     }

@@ -1,3 +1,12 @@
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use wgpu::util::DeviceExt;
+
+use super::{Recording, Uniforms};
+use crate::grid::GridUniform;
+use crate::params::Params;
+
 /// The device every GPU system runs on.
 pub struct GpuContext {
     pub device: wgpu::Device,
@@ -5,6 +14,13 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     /// Timestamps around every pass, where the adapter has timestamp queries.
     pub timer: Option<super::Timer>,
+    /// The dispatches and copies not yet submitted.
+    pub recording: Recording,
+    pub uniforms: Uniforms,
+    /// The mappable buffer downloads go through, grown to the largest one so far.
+    pub(super) staging: Mutex<Option<wgpu::Buffer>>,
+    /// Buffers made through `create_buffer` so far: a step that makes none is checked.
+    created: AtomicU64,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -116,10 +132,68 @@ impl GpuContext {
         })?;
         let timer = (!timestamps.is_empty()).then(|| super::Timer::new(&device, &queue));
         Ok(GpuContext {
+            uniforms: Uniforms::new(&device),
             device,
             queue,
             info: adapter.get_info(),
             timer,
+            recording: Recording::default(),
+            staging: Mutex::new(None),
+            created: AtomicU64::new(0),
         })
+    }
+
+    /// Makes a buffer, counted: every buffer of the systems is made here.
+    pub fn create_buffer(&self, desc: &wgpu::BufferDescriptor) -> wgpu::Buffer {
+        self.created.fetch_add(1, Ordering::Relaxed);
+        self.device.create_buffer(desc)
+    }
+
+    /// Makes a buffer holding `contents`, counted as `create_buffer` counts.
+    pub fn create_buffer_init(&self, desc: &wgpu::util::BufferInitDescriptor) -> wgpu::Buffer {
+        self.created.fetch_add(1, Ordering::Relaxed);
+        self.device.create_buffer_init(desc)
+    }
+
+    /// Buffers made so far (`create_buffer`, `create_buffer_init`).
+    pub fn buffers_created(&self) -> u64 {
+        self.created.load(Ordering::Relaxed)
+    }
+
+    /// `queue.submit`s so far.
+    pub fn submits(&self) -> u64 {
+        self.recording.submits()
+    }
+
+    /// Records into the step's encoder.
+    pub fn encode<R>(&self, record: impl FnOnce(&mut wgpu::CommandEncoder) -> R) -> R {
+        self.recording.encode(&self.device, record)
+    }
+
+    /// Submits what was recorded (`why` names the submit in the profile).
+    pub fn submit(&self, why: &'static str) {
+        self.recording.submit(&self.queue, why);
+    }
+
+    /// Writes `bytes` into `buffer` at `offset`. A queued write lands before every
+    /// command buffer submitted after it, so what was recorded before the write is
+    /// submitted first, or it would see the new bytes.
+    pub fn write(&self, buffer: &wgpu::Buffer, offset: u64, bytes: &[u8]) {
+        self.submit("write");
+        self.queue.write_buffer(buffer, offset, bytes);
+    }
+
+    /// Makes the shared uniform hold `params` (a write only if they changed).
+    pub fn set_params(&self, params: &Params) {
+        if !self.uniforms.hold_params(params) {
+            self.write(self.uniforms.params(), 0, bytemuck::bytes_of(params));
+        }
+    }
+
+    /// Makes the shared uniform hold `grid` (a write only if it changed).
+    pub fn set_grid(&self, grid: &GridUniform) {
+        if !self.uniforms.hold_grid(grid) {
+            self.write(self.uniforms.grid(), 0, bytemuck::bytes_of(grid));
+        }
     }
 }

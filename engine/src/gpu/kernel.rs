@@ -1,12 +1,25 @@
+use std::collections::HashMap;
+use std::sync::Mutex;
+
 use super::{GpuContext, source};
 
 /// Threads per workgroup of every compute shader (`@workgroup_size(64)`).
 pub const WORKGROUP: u32 = 64;
 
-/// A compute shader of `shaders/`, ready to dispatch; its bindings are group 0,
-/// numbered in the order of the buffers given to `dispatch`.
+/// Bind groups a kernel keeps at most: more distinct sets of buffers than a step binds
+/// means the buffers were replaced, and the old groups only hold them alive.
+const CACHED: usize = 64;
+
+/// What a bind group binds: (binding, buffer, offset, size).
+type Key = Vec<(u32, wgpu::Buffer, u64, Option<wgpu::BufferSize>)>;
+
+/// A compute shader of `shaders/`, ready to dispatch; its bindings are group 0. A
+/// dispatch is recorded into the step's encoder (`GpuContext::encode`), not submitted,
+/// and the bind group of a set of buffers is made once.
 pub struct Kernel {
     pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    binds: Mutex<HashMap<Key, wgpu::BindGroup>>,
 }
 
 impl Kernel {
@@ -33,7 +46,11 @@ impl Kernel {
                 compilation_options: Default::default(),
                 cache: None,
             });
-        Kernel { pipeline }
+        Kernel {
+            layout: pipeline.get_bind_group_layout(0),
+            pipeline,
+            binds: Mutex::new(HashMap::new()),
+        }
     }
 
     /// Runs one thread per item over `threads` items, binding `buffers[i]` to binding i.
@@ -43,39 +60,64 @@ impl Kernel {
 
     /// Runs `groups` workgroups, binding `buffers[i]` to binding i.
     pub fn dispatch_groups(&self, gpu: &GpuContext, buffers: &[&wgpu::Buffer], groups: u32) {
-        let bound: Vec<(u32, &wgpu::Buffer)> = buffers
+        let bound: Vec<(u32, wgpu::BufferBinding)> = buffers
             .iter()
             .enumerate()
-            .map(|(i, b)| (i as u32, *b))
+            .map(|(i, b)| (i as u32, b.as_entire_buffer_binding()))
             .collect();
-        self.dispatch_bound(gpu, &bound, groups);
+        self.dispatch_ranges(gpu, &bound, groups);
     }
 
     /// Runs `groups` workgroups with explicit (binding, buffer) pairs: an entry point
     /// of a shader with several binds only the bindings it uses.
     pub fn dispatch_bound(&self, gpu: &GpuContext, bound: &[(u32, &wgpu::Buffer)], groups: u32) {
-        let entries: Vec<wgpu::BindGroupEntry> = bound
+        let bound: Vec<(u32, wgpu::BufferBinding)> = bound
             .iter()
-            .map(|(i, b)| wgpu::BindGroupEntry {
-                binding: *i,
-                resource: b.as_entire_binding(),
-            })
+            .map(|(i, b)| (*i, b.as_entire_buffer_binding()))
             .collect();
-        let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: None,
-            layout: &self.pipeline.get_bind_group_layout(0),
-            entries: &entries,
-        });
-        let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        {
+        self.dispatch_ranges(gpu, &bound, groups);
+    }
+
+    /// Runs `groups` workgroups with (binding, buffer range) pairs: a per-pass value is
+    /// one slot of a buffer of them (`Slots`).
+    pub fn dispatch_ranges(
+        &self,
+        gpu: &GpuContext,
+        bound: &[(u32, wgpu::BufferBinding)],
+        groups: u32,
+    ) {
+        let key: Key = bound
+            .iter()
+            .map(|(i, b)| (*i, b.buffer.clone(), b.offset, b.size))
+            .collect();
+        let mut binds = self.binds.lock().expect("bind group cache lock");
+        if !binds.contains_key(&key) {
+            if binds.len() == CACHED {
+                binds.clear();
+            }
+            let entries: Vec<wgpu::BindGroupEntry> = bound
+                .iter()
+                .map(|(i, b)| wgpu::BindGroupEntry {
+                    binding: *i,
+                    resource: wgpu::BindingResource::Buffer(b.clone()),
+                })
+                .collect();
+            let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: None,
+                layout: &self.layout,
+                entries: &entries,
+            });
+            binds.insert(key.clone(), bind);
+        }
+        let bind = &binds[&key];
+        gpu.encode(|encoder| {
             let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: None,
                 timestamp_writes: gpu.timer.as_ref().and_then(|t| t.next_pass()),
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind, &[]);
+            pass.set_bind_group(0, bind, &[]);
             pass.dispatch_workgroups(groups, 1, 1);
-        }
-        gpu.queue.submit([encoder.finish()]);
+        });
     }
 }

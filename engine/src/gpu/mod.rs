@@ -1,16 +1,24 @@
 //! The GPU side: the wgpu device, the shaders (with their includes expanded) and the
 //! buffer transfers the GPU twins of the systems use.
 
+mod binding;
 mod columns;
 mod context;
 mod kernel;
+mod recording;
 mod shader;
+mod slots;
 mod timer;
 mod transfer;
+mod uniforms;
 
-pub use columns::{GpuColumns, StepCounters};
+pub use binding::Binding;
+pub use columns::{GpuColumns, StepCounters, StepReadback};
 pub use context::{GpuContext, GpuError};
 pub use kernel::{Kernel, WORKGROUP};
+pub use recording::Recording;
 pub use shader::{SHADERS, source};
+pub use slots::Slots;
 pub use timer::Timer;
 pub use transfer::{download, storage, uniform};
+pub use uniforms::Uniforms;

@@ -71,9 +71,9 @@ impl Timer {
         labels
     }
 
-    /// Bytes `copy_out` needs for this step's passes.
-    pub fn bytes(&self) -> u64 {
-        16 * self.pending.lock().expect("timer lock").len() as u64
+    /// Bytes `copy_out` needs for a step's passes at most.
+    pub fn capacity(&self) -> u64 {
+        16 * PASSES as u64
     }
 
     /// Sums each system's passes and emits one event per system with its GPU time.

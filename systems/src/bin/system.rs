@@ -37,7 +37,6 @@ impl System for Bin {
         let kernel = self.gpu.get_or_insert_with(|| super::BinGpu::new(&g.ctx));
         kernel.dispatch(
             &g.ctx,
-            &s.grid,
             s.particles.len(),
             g.buffer(Field::Position),
             g.buffer(Field::Kind),

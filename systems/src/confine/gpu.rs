@@ -1,5 +1,5 @@
 use sluice_engine::SimState;
-use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage, uniform};
+use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage};
 
 /// What the GPU's boundary continuity computed, as host columns (full length).
 pub struct BoundaryRates {
@@ -20,7 +20,7 @@ impl ConfineGpu {
         }
     }
 
-    /// Dispatches over the boundary particles of `s` with its columns in `columns`, in
+    /// Dispatches over the `n` particles' boundary ones with its columns in `columns`, in
     /// the system's declaration order less the density, which the continuity of a
     /// boundary particle does not use: pos, vel, key, cell_begin, drho, visc_max. The
     /// boundary's range comes from `cell_begin` on the GPU; the pairs are added to
@@ -28,18 +28,15 @@ impl ConfineGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        s: &SimState,
+        n: usize,
         columns: [&wgpu::Buffer; 6],
         counters: &wgpu::Buffer,
     ) {
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
-        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid];
+        let mut buffers: Vec<&wgpu::Buffer> = vec![gpu.uniforms.params(), gpu.uniforms.grid()];
         buffers.extend(columns);
         buffers.push(counters);
         // Every particle is an upper bound on the boundary ones.
-        self.kernel
-            .dispatch(gpu, &buffers, s.particles.len() as u32);
+        self.kernel.dispatch(gpu, &buffers, n as u32);
     }
 
     /// Uploads the state's columns (its rates included, so that what the GPU leaves
@@ -55,9 +52,11 @@ impl ConfineGpu {
         let drho = storage(gpu, "drho", &p.drho);
         let visc = storage(gpu, "visc_max", &p.visc_max);
         let counters = storage(gpu, "counters", &[StepCounters::default()]);
+        gpu.set_params(&s.params);
+        gpu.set_grid(&s.grid.uniform(n as u32));
         self.dispatch(
             gpu,
-            s,
+            n,
             [&pos, &vel, &key, &cell_begin, &drho, &visc],
             &counters,
         );

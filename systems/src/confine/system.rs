@@ -61,7 +61,7 @@ impl System for Confine {
         // The twin binds the declared columns in their order.
         let mut fields = INFO.reads.iter().chain(INFO.writes);
         let columns = std::array::from_fn(|_| g.buffer(*fields.next().expect("six columns")));
-        kernel.dispatch(&g.ctx, s, columns, g.counters());
+        kernel.dispatch(&g.ctx, s.particles.len(), columns, g.counters());
         Ok(())
     }
 }

@@ -1,5 +1,5 @@
-use sluice_engine::gpu::{GpuContext, Kernel, uniform};
-use sluice_engine::{Field, SimState};
+use sluice_engine::Field;
+use sluice_engine::gpu::{GpuContext, Kernel};
 
 /// The GPU twin of `exclude`: `shaders/exclude.wgsl`, one thread per particle.
 pub struct ExcludeGpu {
@@ -26,16 +26,13 @@ impl ExcludeGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        s: &SimState,
+        n: usize,
         columns: [&wgpu::Buffer; 5],
         counters: &wgpu::Buffer,
     ) {
-        let n = s.particles.len() as u32;
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(n));
-        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid];
+        let mut buffers: Vec<&wgpu::Buffer> = vec![gpu.uniforms.params(), gpu.uniforms.grid()];
         buffers.extend(columns);
         buffers.push(counters);
-        self.kernel.dispatch(gpu, &buffers, n);
+        self.kernel.dispatch(gpu, &buffers, n as u32);
     }
 }

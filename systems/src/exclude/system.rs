@@ -86,7 +86,8 @@ impl System for Exclude {
 
     fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| ExcludeGpu::new(&g.ctx));
-        kernel.dispatch(&g.ctx, s, BINDINGS.map(|f| g.buffer(f)), g.counters());
+        let columns = BINDINGS.map(|f| g.buffer(f));
+        kernel.dispatch(&g.ctx, s.particles.len(), columns, g.counters());
         Ok(())
     }
 

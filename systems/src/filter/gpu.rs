@@ -1,5 +1,5 @@
 use sluice_engine::SimState;
-use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
+use sluice_engine::gpu::{GpuContext, Kernel, download, storage};
 
 /// The GPU twin of `filter`: `shaders/filter.wgsl`, one thread per fluid particle, in two
 /// passes (gather into a scratch column, then store into the densities).
@@ -19,28 +19,26 @@ impl FilterGpu {
         }
     }
 
-    /// Filters the fluid's densities of `s` and updates their pressures, with its columns
+    /// Filters the densities of the fluid among `n` particles and updates their pressures, with its columns
     /// in `columns` in the system's declaration order (each field once): pos, rho, key,
     /// cell_begin, press. The fluid's range comes from `cell_begin` on the GPU; the other
     /// entries of rho and press are left as they are.
-    pub fn dispatch(&mut self, gpu: &GpuContext, s: &SimState, columns: [&wgpu::Buffer; 5]) {
+    pub fn dispatch(&mut self, gpu: &GpuContext, n: usize, columns: [&wgpu::Buffer; 5]) {
         let [pos, rho, key, cell_begin, press] = columns;
-        let n = s.particles.len();
         let bytes = (4 * n as u64).max(4);
         if self.scratch.as_ref().is_none_or(|b| b.size() < bytes) {
             self.scratch = Some(storage(gpu, "filtered density", &vec![0f32; n]));
         }
         let scratch = self.scratch.as_ref().expect("allocated above");
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(n as u32));
+        let (params, grid) = (gpu.uniforms.params(), gpu.uniforms.grid());
         // Every particle is an upper bound on the fluid ones.
         self.gather.dispatch(
             gpu,
-            &[&grid, cell_begin, scratch, rho, &params, pos, key, press],
+            &[grid, cell_begin, scratch, rho, params, pos, key, press],
             n as u32,
         );
         self.store
-            .dispatch(gpu, &[&grid, cell_begin, scratch, rho], n as u32);
+            .dispatch(gpu, &[grid, cell_begin, scratch, rho], n as u32);
     }
 
     /// Uploads the state's columns, filters and downloads the whole density and pressure
@@ -53,7 +51,9 @@ impl FilterGpu {
         let key = storage(gpu, "key", &p.key);
         let cell_begin = storage(gpu, "cell_begin", &s.cell_begin);
         let press = storage(gpu, "press", &p.press);
-        self.dispatch(gpu, s, [&pos, &rho, &key, &cell_begin, &press]);
+        gpu.set_params(&s.params);
+        gpu.set_grid(&s.grid.uniform(n as u32));
+        self.dispatch(gpu, n, [&pos, &rho, &key, &cell_begin, &press]);
         (download(gpu, &rho, n), download(gpu, &press, n))
     }
 }

@@ -80,7 +80,7 @@ impl System for Filter {
             .chain(INFO.writes.iter().filter(|f| !INFO.reads.contains(f)));
         let columns: [&wgpu::Buffer; 5] =
             std::array::from_fn(|_| g.buffer(*fields.next().expect("five declared columns")));
-        kernel.dispatch(&g.ctx, s, columns);
+        kernel.dispatch(&g.ctx, s.particles.len(), columns);
         Ok(())
     }
 }

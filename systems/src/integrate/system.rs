@@ -111,7 +111,7 @@ impl System for Integrate {
         let kernel = self.gpu.get_or_insert_with(|| IntegrateGpu::new(&g.ctx));
         let columns =
             BINDINGS.map(|f| (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f)));
-        kernel.dispatch(&g.ctx, s, columns);
+        kernel.dispatch(&g.ctx, s.particles.len(), s.is_euler_step(), columns);
         Ok(())
     }
 }

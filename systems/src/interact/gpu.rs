@@ -1,7 +1,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use sluice_engine::SimState;
-use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage, uniform};
+use sluice_engine::gpu::{GpuContext, Kernel, Slots, StepCounters, WORKGROUP, download, storage};
 
 /// `Sweep` in `shaders/interact.wgsl`.
 #[repr(C)]
@@ -26,17 +26,25 @@ pub struct InteractGpu {
     kernel: Kernel,
     /// Bound in place of `vel_move` when XSPH is off.
     unused: wgpu::Buffer,
+    /// `Sweep` without and with XSPH, written once.
+    sweeps: Slots<Sweep>,
 }
 
 impl InteractGpu {
     pub fn new(gpu: &GpuContext) -> InteractGpu {
+        let sweeps = Slots::new(gpu, "sweep", 2);
+        for xsph in 0..2 {
+            let sweep = Sweep { xsph, _pad: [0; 3] };
+            sweeps.set(gpu, xsph as usize, &sweep);
+        }
         InteractGpu {
             kernel: Kernel::new(gpu, "interact.wgsl"),
             unused: storage(gpu, "unused", &[0u32; 4]),
+            sweeps,
         }
     }
 
-    /// Dispatches over the fluid particles of `s` with its columns in `columns`, in the
+    /// Dispatches over the fluid among `n` particles with its columns in `columns`, in the
     /// shader's binding order, which is the system's declaration order (reads, then
     /// writes): pos, vel, rho, press, key, cell_begin, acc, drho, visc_max, vel_move
     /// (`None` without XSPH). The fluid's range comes from `cell_begin` on the GPU; the
@@ -44,24 +52,26 @@ impl InteractGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        s: &SimState,
+        n: usize,
         columns: [Option<&wgpu::Buffer>; 10],
         counters: &wgpu::Buffer,
     ) {
         let xsph = columns[9].is_some();
-        let sweep = Sweep {
-            xsph: xsph as u32,
-            _pad: [0; 3],
-        };
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
-        let sweep = uniform(gpu, "sweep", &sweep);
-        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid, &sweep];
-        buffers.extend(columns.iter().map(|c| c.unwrap_or(&self.unused)));
-        buffers.push(counters);
+        let mut bound = vec![
+            (0, gpu.uniforms.params().as_entire_buffer_binding()),
+            (1, gpu.uniforms.grid().as_entire_buffer_binding()),
+            (2, self.sweeps.binding(xsph as usize)),
+        ];
+        let buffers = columns.iter().map(|c| c.unwrap_or(&self.unused));
+        bound.extend(
+            buffers
+                .chain([counters])
+                .zip(3..)
+                .map(|(b, i)| (i, b.as_entire_buffer_binding())),
+        );
         // Every particle is an upper bound on the fluid ones.
         self.kernel
-            .dispatch(gpu, &buffers, s.particles.len() as u32);
+            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
     }
 
     /// Uploads the state's columns, dispatches and downloads the rates: the GPU twin
@@ -80,9 +90,11 @@ impl InteractGpu {
         let visc = storage(gpu, "visc_max", &vec![0f32; n]);
         let vel_move = storage(gpu, "vel_move", &vec![Vec3::ZERO; n]);
         let counters = storage(gpu, "counters", &[StepCounters::default()]);
+        gpu.set_params(&s.params);
+        gpu.set_grid(&s.grid.uniform(n as u32));
         self.dispatch(
             gpu,
-            s,
+            n,
             [
                 Some(&pos),
                 Some(&vel),

@@ -104,7 +104,7 @@ impl System for Interact {
             let f = *fields.next().expect("ten declared columns");
             (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f))
         });
-        kernel.dispatch(&g.ctx, s, columns, g.counters());
+        kernel.dispatch(&g.ctx, s.particles.len(), columns, g.counters());
         Ok(())
     }
 }

@@ -121,17 +121,15 @@ impl ProbeGpu {
     /// One sample of `s` with its columns already on the GPU (pos, rho, press,
     /// cell_begin): the row `run_cpu` appends. The particle ranges come from
     /// `cell_begin` on the GPU; the row is the only readback.
-    pub fn sample(&self, gpu: &GpuContext, s: &SimState, columns: [&wgpu::Buffer; 4]) -> Vec<f32> {
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(s.particles.len() as u32));
+    pub fn sample(&self, gpu: &GpuContext, columns: [&wgpu::Buffer; 4]) -> Vec<f32> {
         let [pos, rho, press, cell_begin] = columns;
         let buffers = [
             &self.setup,
             &self.gauges,
             &self.masses,
             &self.out,
-            &params,
-            &grid,
+            gpu.uniforms.params(),
+            gpu.uniforms.grid(),
             pos,
             rho,
             press,
@@ -151,6 +149,8 @@ impl ProbeGpu {
         let rho = storage(gpu, "rho", &p.rho);
         let press = storage(gpu, "press", &p.press);
         let cell_begin = storage(gpu, "cell_begin", &s.cell_begin);
-        self.sample(gpu, s, [&pos, &rho, &press, &cell_begin])
+        gpu.set_params(&s.params);
+        gpu.set_grid(&s.grid.uniform(p.len() as u32));
+        self.sample(gpu, [&pos, &rho, &press, &cell_begin])
     }
 }

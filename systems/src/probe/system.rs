@@ -132,7 +132,7 @@ impl System for Probe {
             Field::CellBegin,
         ]
         .map(|f| g.buffer(f));
-        let row = twin.sample(&g.ctx, s, columns);
+        let row = twin.sample(&g.ctx, columns);
         s.gauges.times.push(s.time);
         s.gauges.rows.push(row);
         Ok(())

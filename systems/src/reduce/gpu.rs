@@ -1,8 +1,8 @@
 use std::cell::Cell;
 
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, WORKGROUP, download, uniform};
-use sluice_engine::{Field, Params, SimState};
+use sluice_engine::gpu::{GpuContext, Kernel, Slots, WORKGROUP, download};
+use sluice_engine::{Field, Params};
 
 use super::Maxima;
 
@@ -26,6 +26,8 @@ pub struct ReduceGpu {
     partials: wgpu::Buffer,
     /// Workgroups of the last `partial` pass: how many of `partials` are its own.
     groups: Cell<u32>,
+    /// `Reduction` (rewritten only when the particle count changes the groups).
+    reduction: Slots<Reduction>,
 }
 
 /// The columns after the uniforms, in the shader's binding order.
@@ -41,7 +43,7 @@ impl ReduceGpu {
         ReduceGpu {
             partial: Kernel::entry(gpu, "reduce.wgsl", "partial"),
             finish: Kernel::entry(gpu, "reduce.wgsl", "finish"),
-            partials: gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            partials: gpu.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("reduce partials"),
                 size: MAX_GROUPS as u64 * 16,
                 // Copied out only to diagnose a step (`unclamped_dt`).
@@ -49,6 +51,7 @@ impl ReduceGpu {
                 mapped_at_creation: false,
             }),
             groups: Cell::new(0),
+            reduction: Slots::new(gpu, "reduction", 1),
         }
     }
 
@@ -74,20 +77,23 @@ impl ReduceGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        s: &SimState,
+        n: usize,
         columns: [&wgpu::Buffer; 4],
         dt: &wgpu::Buffer,
     ) {
-        let n = s.particles.len() as u32;
-        let groups = n.div_ceil(WORKGROUP).clamp(1, MAX_GROUPS);
+        let groups = (n as u32).div_ceil(WORKGROUP).clamp(1, MAX_GROUPS);
         self.groups.set(groups);
-        let params = uniform(gpu, "params", &s.params);
-        let grid = uniform(gpu, "grid", &s.grid.uniform(n));
+        let reduction = Reduction {
+            groups,
+            _pad: [0; 3],
+        };
+        self.reduction.set(gpu, 0, &reduction);
+        let (params, grid) = (gpu.uniforms.params(), gpu.uniforms.grid());
         let [cell_begin, acc, vel, visc] = columns;
         self.partial.dispatch_bound(
             gpu,
             &[
-                (1, &grid),
+                (1, grid),
                 (2, cell_begin),
                 (3, acc),
                 (4, vel),
@@ -96,17 +102,14 @@ impl ReduceGpu {
             ],
             groups,
         );
-        let reduction = uniform(
+        self.finish.dispatch_ranges(
             gpu,
-            "reduction",
-            &Reduction {
-                groups,
-                _pad: [0; 3],
-            },
-        );
-        self.finish.dispatch_bound(
-            gpu,
-            &[(0, &params), (6, &self.partials), (7, dt), (8, &reduction)],
+            &[
+                (0, params.as_entire_buffer_binding()),
+                (6, self.partials.as_entire_buffer_binding()),
+                (7, dt.as_entire_buffer_binding()),
+                (8, self.reduction.binding(0)),
+            ],
             1,
         );
     }

@@ -136,7 +136,7 @@ impl System for Reduce {
         let kernel = self.gpu.get_or_insert_with(|| ReduceGpu::new(&g.ctx));
         kernel.dispatch(
             &g.ctx,
-            s,
+            s.particles.len(),
             BINDINGS.map(|f| g.buffer(f)),
             g.buffer(Field::TimeStep),
         );

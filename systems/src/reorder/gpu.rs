@@ -1,5 +1,5 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, uniform};
+use sluice_engine::gpu::{GpuContext, Kernel, Slots, WORKGROUP};
 
 /// `Gather` in `shaders/reorder.wgsl`.
 #[repr(C)]
@@ -16,20 +16,27 @@ struct Gather {
 pub struct ReorderGpu {
     kernel: Kernel,
     scratch: Option<wgpu::Buffer>,
+    /// `Gather` of each column permuted in a step (a step records them all before it
+    /// is submitted, so each needs its own).
+    gathers: Slots<Gather>,
 }
 
 impl ReorderGpu {
-    pub fn new(gpu: &GpuContext) -> ReorderGpu {
+    /// The twin for `columns` columns a step.
+    pub fn new(gpu: &GpuContext, columns: usize) -> ReorderGpu {
         ReorderGpu {
             kernel: Kernel::new(gpu, "reorder.wgsl"),
             scratch: None,
+            gathers: Slots::new(gpu, "gather", columns),
         }
     }
 
-    /// `column[i] = column[order[i]]` for the first `n` elements of `width` words.
+    /// `column[i] = column[order[i]]` for the first `n` elements of `width` words, the
+    /// step's column number `index`.
     pub fn permute(
         &mut self,
         gpu: &GpuContext,
+        index: usize,
         order: &wgpu::Buffer,
         column: &wgpu::Buffer,
         n: usize,
@@ -37,7 +44,7 @@ impl ReorderGpu {
     ) {
         let bytes = (n as u64 * width as u64 * 4).max(4);
         if self.scratch.as_ref().is_none_or(|b| b.size() < bytes) {
-            self.scratch = Some(gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            self.scratch = Some(gpu.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("reorder scratch"),
                 size: bytes,
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
@@ -45,19 +52,22 @@ impl ReorderGpu {
             }));
         }
         let scratch = self.scratch.as_ref().expect("allocated above");
-        let params = uniform(
+        let gather = Gather {
+            count: n as u32,
+            width,
+            _pad: [0; 2],
+        };
+        self.gathers.set(gpu, index, &gather);
+        self.kernel.dispatch_ranges(
             gpu,
-            "gather",
-            &Gather {
-                count: n as u32,
-                width,
-                _pad: [0; 2],
-            },
+            &[
+                (0, self.gathers.binding(index)),
+                (1, order.as_entire_buffer_binding()),
+                (2, column.as_entire_buffer_binding()),
+                (3, scratch.as_entire_buffer_binding()),
+            ],
+            (n as u32).div_ceil(WORKGROUP).max(1),
         );
-        self.kernel
-            .dispatch(gpu, &[&params, order, column, scratch], n as u32);
-        let mut encoder = gpu.device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(scratch, 0, column, 0, bytes);
-        gpu.queue.submit([encoder.finish()]);
+        gpu.encode(|e| e.copy_buffer_to_buffer(scratch, 0, column, 0, bytes));
     }
 }

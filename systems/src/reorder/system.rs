@@ -67,11 +67,12 @@ impl System for Reorder {
     fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self
             .gpu
-            .get_or_insert_with(|| super::ReorderGpu::new(&g.ctx));
+            .get_or_insert_with(|| super::ReorderGpu::new(&g.ctx, INFO.writes.len()));
         let n = s.particles.len();
-        for &field in INFO.writes {
+        for (index, &field) in INFO.writes.iter().enumerate() {
             kernel.permute(
                 &g.ctx,
+                index,
                 g.buffer(Field::Order),
                 g.buffer(field),
                 n,

@@ -1,5 +1,5 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
+use sluice_engine::gpu::{GpuContext, Kernel, Slots, download, storage};
 
 /// `Radix` in `shaders/sort.wgsl`.
 #[repr(C)]
@@ -50,7 +50,7 @@ impl Scratch {
         let tiles = (capacity as u32).div_ceil(TILE);
         let len = RADIX * tiles;
         let buffer = |label: &str, words: u32| {
-            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            gpu.create_buffer(&wgpu::BufferDescriptor {
                 label: Some(label),
                 size: 4 * words.max(4) as u64,
                 usage: wgpu::BufferUsages::STORAGE,
@@ -80,6 +80,8 @@ pub struct SortGpu {
     scan_down: Kernel,
     scatter: Kernel,
     scratch: Option<Scratch>,
+    /// `Radix` of each digit pass (a step records them all before it is submitted).
+    radices: Slots<Radix>,
 }
 
 impl SortGpu {
@@ -92,19 +94,20 @@ impl SortGpu {
             scan_down: entry("scan_down"),
             scatter: entry("scatter"),
             scratch: None,
+            radices: Slots::new(gpu, "radix", passes(u32::MAX) as usize),
         }
     }
 
     /// Writes into `order` (at least `n` u32s) the stable permutation that sorts the
     /// first `n` entries of `keys` (all below `nkeys`), with the columns already on the
     /// GPU. `keys` is only read.
-    pub fn dispatch(
-        &mut self,
+    pub fn dispatch<'a>(
+        &'a mut self,
         gpu: &GpuContext,
         n: usize,
         nkeys: u32,
-        keys: &wgpu::Buffer,
-        order: &wgpu::Buffer,
+        keys: &'a wgpu::Buffer,
+        order: &'a wgpu::Buffer,
     ) {
         if n == 0 {
             return;
@@ -128,19 +131,17 @@ impl SortGpu {
             if pass == 0 {
                 flags |= FIRST;
             }
-            let radix = uniform(
-                gpu,
-                "radix",
-                &Radix {
-                    count: n as u32,
-                    tiles,
-                    shift: DIGIT_BITS * pass,
-                    flags,
-                    len,
-                    blocks,
-                    _pad: [0; 2],
-                },
-            );
+            let radix = Radix {
+                count: n as u32,
+                tiles,
+                shift: DIGIT_BITS * pass,
+                flags,
+                len,
+                blocks,
+                _pad: [0; 2],
+            };
+            self.radices.set(gpu, pass as usize, &radix);
+            let radix = self.radices.binding(pass as usize);
             let keys_in = if pass == 0 {
                 keys
             } else {
@@ -154,16 +155,38 @@ impl SortGpu {
                 (order, &scratch.index)
             };
             let (hist, sums) = (&scratch.hist, &scratch.sums);
+            // The shader's bindings 1 to 6 (`BINDINGS`); each entry point binds its own.
+            let bind = |buffers: &[(u32, &'a wgpu::Buffer)]| {
+                let mut bound = vec![(0, radix.clone())];
+                bound.extend(
+                    buffers
+                        .iter()
+                        .map(|(i, b)| (*i, b.as_entire_buffer_binding())),
+                );
+                bound
+            };
+            let (keys_at, hist_at, sums_at, index_at, keys_out_at, index_out_at) =
+                (1, 2, 3, 4, 5, 6);
             self.count
-                .dispatch_groups(gpu, &[&radix, keys_in, hist], tiles);
-            self.scan_reduce
-                .dispatch_groups(gpu, &[&radix, hist, sums], blocks);
-            self.scan_blocks.dispatch_groups(gpu, &[&radix, sums], 1);
-            self.scan_down
-                .dispatch_groups(gpu, &[&radix, hist, sums], blocks);
-            self.scatter.dispatch_groups(
+                .dispatch_ranges(gpu, &bind(&[(keys_at, keys_in), (hist_at, hist)]), tiles);
+            self.scan_reduce.dispatch_ranges(
                 gpu,
-                &[&radix, keys_in, hist, index_in, keys_out, index_out],
+                &bind(&[(hist_at, hist), (sums_at, sums)]),
+                blocks,
+            );
+            self.scan_blocks
+                .dispatch_ranges(gpu, &bind(&[(sums_at, sums)]), 1);
+            self.scan_down
+                .dispatch_ranges(gpu, &bind(&[(hist_at, hist), (sums_at, sums)]), blocks);
+            self.scatter.dispatch_ranges(
+                gpu,
+                &bind(&[
+                    (keys_at, keys_in),
+                    (hist_at, hist),
+                    (index_at, index_in),
+                    (keys_out_at, keys_out),
+                    (index_out_at, index_out),
+                ]),
                 tiles,
             );
         }

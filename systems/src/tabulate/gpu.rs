@@ -1,5 +1,5 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
+use sluice_engine::gpu::{GpuContext, Kernel, Slots, WORKGROUP, download, storage};
 
 /// `Table` in `shaders/tabulate.wgsl`.
 #[repr(C)]
@@ -14,12 +14,15 @@ struct Table {
 /// `cell_begin`.
 pub struct TabulateGpu {
     kernel: Kernel,
+    /// `Table` (rewritten only when the particle count changes).
+    table: Slots<Table>,
 }
 
 impl TabulateGpu {
     pub fn new(gpu: &GpuContext) -> TabulateGpu {
         TabulateGpu {
             kernel: Kernel::new(gpu, "tabulate.wgsl"),
+            table: Slots::new(gpu, "table", 1),
         }
     }
 
@@ -33,17 +36,21 @@ impl TabulateGpu {
         keys: &wgpu::Buffer,
         cell_begin: &wgpu::Buffer,
     ) {
-        let table = uniform(
+        let table = Table {
+            count: n as u32,
+            entries: entries as u32,
+            _pad: [0; 2],
+        };
+        self.table.set(gpu, 0, &table);
+        self.kernel.dispatch_ranges(
             gpu,
-            "table",
-            &Table {
-                count: n as u32,
-                entries: entries as u32,
-                _pad: [0; 2],
-            },
+            &[
+                (0, self.table.binding(0)),
+                (1, keys.as_entire_buffer_binding()),
+                (2, cell_begin.as_entire_buffer_binding()),
+            ],
+            (entries as u32).div_ceil(WORKGROUP).max(1),
         );
-        self.kernel
-            .dispatch(gpu, &[&table, keys, cell_begin], entries as u32);
     }
 
     /// `cell_begin` for keys below `nkeys`, as `tabulate` computes it on the CPU, from

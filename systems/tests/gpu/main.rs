@@ -11,6 +11,7 @@ mod filter;
 mod integrate;
 mod interact;
 mod probe;
+mod recording;
 mod reduce;
 mod reorder;
 mod sort;

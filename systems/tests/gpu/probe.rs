@@ -69,6 +69,8 @@ fn probe_samples_the_same_gauges_on_cpu_and_gpu() {
             g.wrote(f, false);
             g.to_device(&s, f);
         }
+        // The executor opens a GPU step with the uniforms of the state.
+        g.begin_step(&s.params, &s.grid.uniform(s.particles.len() as u32));
         let (gpu_state, gpu) = sample(&s, |s| probe.run_gpu(s, &mut g).unwrap());
         assert_eq!(gpu_state.gauges.names, cpu_state.gauges.names, "{name}");
         assert_eq!(gpu_state.gauges.times, cpu_state.gauges.times, "{name}");
