@@ -5,9 +5,9 @@ use std::collections::BTreeSet;
 use std::mem::{offset_of, size_of};
 use std::path::Path;
 
-use sluice_engine::gpu::{SHADERS, StepCounters, source};
+use sluice_engine::gpu::{Binding, SHADERS, StepCounters, source};
 use sluice_engine::scene;
-use sluice_engine::{GridUniform, Params};
+use sluice_engine::{GridUniform, Params, SystemInfo};
 
 fn module(name: &str) -> naga::Module {
     let code = source(name).unwrap();
@@ -180,4 +180,112 @@ fn params_struct_matches_its_wgsl_twin() {
         .collect();
     assert_eq!(members, rust);
     assert_eq!(size as usize, size_of::<StepCounters>());
+}
+
+/// Every GPU twin's declared bindings, by its system's name.
+fn twins() -> Vec<(&'static str, &'static [Binding])> {
+    use sluice_systems::*;
+    vec![
+        ("bin", bin::BINDINGS),
+        ("sort", sort::BINDINGS),
+        ("reorder", reorder::BINDINGS),
+        ("tabulate", tabulate::BINDINGS),
+        ("filter", filter::BINDINGS),
+        ("probe", probe::BINDINGS),
+        ("interact", interact::BINDINGS),
+        ("confine", confine::BINDINGS),
+        ("reduce", reduce::BINDINGS),
+        ("integrate", integrate::BINDINGS),
+        ("exclude", exclude::BINDINGS),
+    ]
+}
+
+/// Whether binding i of `shader` is the variable `bindings[i]` names (every binding of
+/// the shader declared, none declared that the shader lacks), and every column bound is
+/// one the system reads or writes.
+fn check_bindings(shader: &str, bindings: &[Binding], info: &SystemInfo) -> Result<(), String> {
+    let m = module(shader);
+    let mut seen = BTreeSet::new();
+    for (_, var) in m.global_variables.iter() {
+        let Some(at) = &var.binding else { continue };
+        let name = var.name.as_deref().unwrap_or("?");
+        let i = at.binding as usize;
+        let declared = bindings
+            .get(i)
+            .ok_or_else(|| format!("{shader}: binding {i} ({name}) is not declared"))?;
+        if at.group != 0 || declared.name() != name {
+            return Err(format!(
+                "{shader}: binding {} of group {} is `{name}`, declared as `{}`",
+                i,
+                at.group,
+                declared.name()
+            ));
+        }
+        seen.insert(i);
+    }
+    if seen.len() != bindings.len() {
+        return Err(format!(
+            "{shader}: declares {} bindings, the shader has {}",
+            bindings.len(),
+            seen.len()
+        ));
+    }
+    for b in bindings {
+        if let Binding::Column(f) = b
+            && !info.reads.contains(f)
+            && !info.writes.contains(f)
+        {
+            return Err(format!(
+                "{shader}: binds `{f}`, which `{}` does not declare",
+                info.name
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Each twin's `BINDINGS` is what its shader binds, and binds only declared columns.
+#[test]
+fn every_shader_binds_what_its_twin_declares() {
+    let path = Path::new("full.ron");
+    let setup = scene::build(&scene::parse(path, FULL).unwrap(), path).unwrap();
+    let pipeline = sluice_systems::assemble(&setup);
+    let twins = twins();
+    for stage in pipeline.stages() {
+        let info = stage.system.info();
+        let (_, bindings) = twins
+            .iter()
+            .find(|(n, _)| *n == info.name)
+            .unwrap_or_else(|| panic!("`{}` has no BINDINGS listed here", info.name));
+        check_bindings(&format!("{}.wgsl", info.name), bindings, info).unwrap();
+    }
+}
+
+/// The check catches a twin whose declaration disagrees with its shader: two columns
+/// swapped, one missing, or a column the system does not declare.
+#[test]
+fn a_wrong_binding_declaration_is_caught() {
+    use sluice_engine::Field;
+    use sluice_engine::System;
+    let bin = sluice_systems::bin::Bin::default();
+    let info = bin.info();
+    let swapped = [
+        Binding::Grid,
+        Binding::Column(Field::Kind),
+        Binding::Column(Field::Position),
+        Binding::Column(Field::CellKey),
+    ];
+    let err = check_bindings("bin.wgsl", &swapped, info).unwrap_err();
+    assert!(err.contains("binding 1") && err.contains("`pos`"), "{err}");
+    let short = &sluice_systems::bin::BINDINGS[..3];
+    let err = check_bindings("bin.wgsl", short, info).unwrap_err();
+    assert!(err.contains("binding 3"), "{err}");
+    let undeclared = SystemInfo {
+        name: "bin",
+        category: info.category,
+        reads: &[Field::Position],
+        writes: &[Field::CellKey],
+    };
+    let err = check_bindings("bin.wgsl", sluice_systems::bin::BINDINGS, &undeclared).unwrap_err();
+    assert!(err.contains("`kind`"), "{err}");
 }

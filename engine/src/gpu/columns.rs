@@ -211,6 +211,32 @@ impl GpuColumns {
         self.current.get(&f).copied().unwrap_or(Current::Host)
     }
 
+    /// The buffers of the columns among a twin's `bindings`, in binding order.
+    pub fn columns_for<const N: usize>(&self, bindings: &[super::Binding]) -> [&wgpu::Buffer; N] {
+        let mut fields = super::columns(bindings);
+        let buffers = std::array::from_fn(|_| {
+            self.buffer(fields.next().expect("as many columns as bindings"))
+        });
+        assert!(fields.next().is_none(), "more columns bound than {N}");
+        buffers
+    }
+
+    /// As `columns_for`, with `None` for the columns `bound` leaves out (a twin binds
+    /// a placeholder there, as without XSPH).
+    pub fn columns_where<const N: usize>(
+        &self,
+        bindings: &[super::Binding],
+        bound: impl Fn(Field) -> bool,
+    ) -> [Option<&wgpu::Buffer>; N] {
+        let mut fields = super::columns(bindings);
+        let buffers = std::array::from_fn(|_| {
+            let f = fields.next().expect("as many columns as bindings");
+            bound(f).then(|| self.buffer(f))
+        });
+        assert!(fields.next().is_none(), "more columns bound than {N}");
+        buffers
+    }
+
     /// The GPU buffer of a field (made current by `to_device` first).
     pub fn buffer(&self, f: Field) -> &wgpu::Buffer {
         &self.buffers[&f]

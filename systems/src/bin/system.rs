@@ -35,13 +35,7 @@ impl System for Bin {
 
     fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| super::BinGpu::new(&g.ctx));
-        kernel.dispatch(
-            &g.ctx,
-            s.particles.len(),
-            g.buffer(Field::Position),
-            g.buffer(Field::Kind),
-            g.buffer(Field::CellKey),
-        );
+        kernel.dispatch(&g.ctx, s.particles.len(), g.columns_for(super::BINDINGS));
         Ok(())
     }
 }

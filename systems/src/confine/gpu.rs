@@ -1,5 +1,7 @@
-use sluice_engine::SimState;
-use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage};
+use sluice_engine::gpu::{
+    Binding, GpuContext, Kernel, StepCounters, WORKGROUP, download, resolve, storage,
+};
+use sluice_engine::{Field, SimState};
 
 /// What the GPU's boundary continuity computed, as host columns (full length).
 pub struct BoundaryRates {
@@ -7,6 +9,19 @@ pub struct BoundaryRates {
     pub visc_max: Vec<f32>,
     pub pairs: u64,
 }
+
+/// What `shaders/confine.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Column(Field::Position),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::CellKey),
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::DensityRate),
+    Binding::Column(Field::ViscMax),
+    Binding::Counters,
+];
 
 /// The GPU twin of `confine`: `shaders/confine.wgsl`, one thread per boundary particle.
 pub struct ConfineGpu {
@@ -32,11 +47,12 @@ impl ConfineGpu {
         columns: [&wgpu::Buffer; 6],
         counters: &wgpu::Buffer,
     ) {
-        let mut buffers: Vec<&wgpu::Buffer> = vec![gpu.uniforms.params(), gpu.uniforms.grid()];
-        buffers.extend(columns);
-        buffers.push(counters);
+        let bound = resolve(gpu, BINDINGS, &columns, |_| {
+            counters.as_entire_buffer_binding()
+        });
         // Every particle is an upper bound on the boundary ones.
-        self.kernel.dispatch(gpu, &buffers, n as u32);
+        self.kernel
+            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
     }
 
     /// Uploads the state's columns (its rates included, so that what the GPU leaves

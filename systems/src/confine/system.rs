@@ -58,9 +58,7 @@ impl System for Confine {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::ConfineGpu::new(&g.ctx));
-        // The twin binds the declared columns in their order.
-        let mut fields = INFO.reads.iter().chain(INFO.writes);
-        let columns = std::array::from_fn(|_| g.buffer(*fields.next().expect("six columns")));
+        let columns = g.columns_for(super::BINDINGS);
         kernel.dispatch(&g.ctx, s.particles.len(), columns, g.counters());
         Ok(())
     }

@@ -1,18 +1,21 @@
 use sluice_engine::Field;
-use sluice_engine::gpu::{GpuContext, Kernel};
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, WORKGROUP, resolve};
 
 /// The GPU twin of `exclude`: `shaders/exclude.wgsl`, one thread per particle.
 pub struct ExcludeGpu {
     kernel: Kernel,
 }
 
-/// The columns after the uniforms, in the shader's binding order.
-pub const BINDINGS: [Field; 5] = [
-    Field::CellBegin,
-    Field::Position,
-    Field::Velocity,
-    Field::Density,
-    Field::Kind,
+/// What `shaders/exclude.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::Position),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::Density),
+    Binding::Column(Field::Kind),
+    Binding::Counters,
 ];
 
 impl ExcludeGpu {
@@ -30,9 +33,10 @@ impl ExcludeGpu {
         columns: [&wgpu::Buffer; 5],
         counters: &wgpu::Buffer,
     ) {
-        let mut buffers: Vec<&wgpu::Buffer> = vec![gpu.uniforms.params(), gpu.uniforms.grid()];
-        buffers.extend(columns);
-        buffers.push(counters);
-        self.kernel.dispatch(gpu, &buffers, n as u32);
+        let bound = resolve(gpu, BINDINGS, &columns, |_| {
+            counters.as_entire_buffer_binding()
+        });
+        self.kernel
+            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
     }
 }

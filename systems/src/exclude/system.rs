@@ -86,7 +86,7 @@ impl System for Exclude {
 
     fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| ExcludeGpu::new(&g.ctx));
-        let columns = BINDINGS.map(|f| g.buffer(f));
+        let columns = g.columns_for(BINDINGS);
         kernel.dispatch(&g.ctx, s.particles.len(), columns, g.counters());
         Ok(())
     }

@@ -1,5 +1,20 @@
-use sluice_engine::SimState;
-use sluice_engine::gpu::{GpuContext, Kernel, download, storage};
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, WORKGROUP, download, resolve, storage};
+use sluice_engine::{Field, SimState};
+
+/// What `shaders/filter.wgsl` binds, binding i at index i; `store` binds the first four.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Grid,
+    Binding::Column(Field::CellBegin),
+    Binding::Own("filtered"),
+    Binding::Column(Field::Density),
+    Binding::Params,
+    Binding::Column(Field::Position),
+    Binding::Column(Field::CellKey),
+    Binding::Column(Field::Pressure),
+];
+
+/// Bindings of the `store` pass: the first ones of `BINDINGS`.
+const STORE: usize = 4;
 
 /// The GPU twin of `filter`: `shaders/filter.wgsl`, one thread per fluid particle, in two
 /// passes (gather into a scratch column, then store into the densities).
@@ -19,26 +34,23 @@ impl FilterGpu {
         }
     }
 
-    /// Filters the densities of the fluid among `n` particles and updates their pressures, with its columns
-    /// in `columns` in the system's declaration order (each field once): pos, rho, key,
-    /// cell_begin, press. The fluid's range comes from `cell_begin` on the GPU; the other
+    /// Filters the densities of the fluid among `n` particles and updates their
+    /// pressures, with the columns of `BINDINGS` (in its order: cell_begin, rho, pos,
+    /// key, press). The fluid's range comes from `cell_begin` on the GPU; the other
     /// entries of rho and press are left as they are.
     pub fn dispatch(&mut self, gpu: &GpuContext, n: usize, columns: [&wgpu::Buffer; 5]) {
-        let [pos, rho, key, cell_begin, press] = columns;
         let bytes = (4 * n as u64).max(4);
         if self.scratch.as_ref().is_none_or(|b| b.size() < bytes) {
             self.scratch = Some(storage(gpu, "filtered density", &vec![0f32; n]));
         }
         let scratch = self.scratch.as_ref().expect("allocated above");
-        let (params, grid) = (gpu.uniforms.params(), gpu.uniforms.grid());
+        let bound = resolve(gpu, BINDINGS, &columns, |_| {
+            scratch.as_entire_buffer_binding()
+        });
         // Every particle is an upper bound on the fluid ones.
-        self.gather.dispatch(
-            gpu,
-            &[grid, cell_begin, scratch, rho, params, pos, key, press],
-            n as u32,
-        );
-        self.store
-            .dispatch(gpu, &[grid, cell_begin, scratch, rho], n as u32);
+        let groups = (n as u32).div_ceil(WORKGROUP).max(1);
+        self.gather.dispatch_ranges(gpu, &bound, groups);
+        self.store.dispatch_ranges(gpu, &bound[..STORE], groups);
     }
 
     /// Uploads the state's columns, filters and downloads the whole density and pressure
@@ -53,7 +65,7 @@ impl FilterGpu {
         let press = storage(gpu, "press", &p.press);
         gpu.set_params(&s.params);
         gpu.set_grid(&s.grid.uniform(n as u32));
-        self.dispatch(gpu, n, [&pos, &rho, &key, &cell_begin, &press]);
+        self.dispatch(gpu, n, [&cell_begin, &rho, &pos, &key, &press]);
         (download(gpu, &rho, n), download(gpu, &press, n))
     }
 }

@@ -73,13 +73,7 @@ impl System for Filter {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::FilterGpu::new(&g.ctx));
-        // The twin takes the columns in the order the system declares them, each once.
-        let mut fields = INFO
-            .reads
-            .iter()
-            .chain(INFO.writes.iter().filter(|f| !INFO.reads.contains(f)));
-        let columns: [&wgpu::Buffer; 5] =
-            std::array::from_fn(|_| g.buffer(*fields.next().expect("five declared columns")));
+        let columns = g.columns_for(super::BINDINGS);
         kernel.dispatch(&g.ctx, s.particles.len(), columns);
         Ok(())
     }

@@ -1,6 +1,6 @@
 use bytemuck::{Pod, Zeroable};
 use sluice_engine::Field;
-use sluice_engine::gpu::{GpuContext, Kernel, Slots, WORKGROUP, storage};
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, WORKGROUP, resolve, storage};
 
 /// `Step` in `shaders/integrate.wgsl`.
 #[repr(C)]
@@ -20,19 +20,22 @@ pub struct IntegrateGpu {
     steps: Slots<Step>,
 }
 
-/// The shader's binding order of the columns after the uniforms.
-pub const BINDINGS: [Field; 11] = [
-    Field::CellBegin,
-    Field::TimeStep,
-    Field::Acceleration,
-    Field::DensityRate,
-    Field::MoveVelocity,
-    Field::Position,
-    Field::Velocity,
-    Field::VelocityPrev,
-    Field::Density,
-    Field::DensityPrev,
-    Field::Pressure,
+/// What `shaders/integrate.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Own("step"),
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::TimeStep),
+    Binding::Column(Field::Acceleration),
+    Binding::Column(Field::DensityRate),
+    Binding::Column(Field::MoveVelocity),
+    Binding::Column(Field::Position),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::VelocityPrev),
+    Binding::Column(Field::Density),
+    Binding::Column(Field::DensityPrev),
+    Binding::Column(Field::Pressure),
 ];
 
 impl IntegrateGpu {
@@ -63,17 +66,8 @@ impl IntegrateGpu {
         columns: [Option<&wgpu::Buffer>; 11],
     ) {
         let slot = euler as usize + 2 * columns[4].is_some() as usize;
-        let mut bound = vec![
-            (0, gpu.uniforms.params().as_entire_buffer_binding()),
-            (1, gpu.uniforms.grid().as_entire_buffer_binding()),
-            (2, self.steps.binding(slot)),
-        ];
-        bound.extend(
-            columns
-                .iter()
-                .zip(3..)
-                .map(|(c, i)| (i, c.unwrap_or(&self.unused).as_entire_buffer_binding())),
-        );
+        let columns = columns.map(|c| c.unwrap_or(&self.unused));
+        let bound = resolve(gpu, BINDINGS, &columns, |_| self.steps.binding(slot));
         self.kernel
             .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
     }

@@ -109,8 +109,7 @@ impl System for Integrate {
 
     fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| IntegrateGpu::new(&g.ctx));
-        let columns =
-            BINDINGS.map(|f| (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f)));
+        let columns = g.columns_where(BINDINGS, |f| f != Field::MoveVelocity || self.xsph);
         kernel.dispatch(&g.ctx, s.particles.len(), s.is_euler_step(), columns);
         Ok(())
     }

@@ -1,7 +1,9 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use sluice_engine::SimState;
-use sluice_engine::gpu::{GpuContext, Kernel, Slots, StepCounters, WORKGROUP, download, storage};
+use sluice_engine::gpu::{
+    Binding, GpuContext, Kernel, Slots, StepCounters, WORKGROUP, download, resolve, storage,
+};
+use sluice_engine::{Field, SimState};
 
 /// `Sweep` in `shaders/interact.wgsl`.
 #[repr(C)]
@@ -10,6 +12,24 @@ struct Sweep {
     xsph: u32,
     _pad: [u32; 3],
 }
+
+/// What `shaders/interact.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Own("sweep"),
+    Binding::Column(Field::Position),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::Density),
+    Binding::Column(Field::Pressure),
+    Binding::Column(Field::CellKey),
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::Acceleration),
+    Binding::Column(Field::DensityRate),
+    Binding::Column(Field::ViscMax),
+    Binding::Column(Field::MoveVelocity),
+    Binding::Counters,
+];
 
 /// What the GPU interaction computed, as host columns (full length).
 pub struct GpuRates {
@@ -57,18 +77,11 @@ impl InteractGpu {
         counters: &wgpu::Buffer,
     ) {
         let xsph = columns[9].is_some();
-        let mut bound = vec![
-            (0, gpu.uniforms.params().as_entire_buffer_binding()),
-            (1, gpu.uniforms.grid().as_entire_buffer_binding()),
-            (2, self.sweeps.binding(xsph as usize)),
-        ];
-        let buffers = columns.iter().map(|c| c.unwrap_or(&self.unused));
-        bound.extend(
-            buffers
-                .chain([counters])
-                .zip(3..)
-                .map(|(b, i)| (i, b.as_entire_buffer_binding())),
-        );
+        let columns = columns.map(|c| c.unwrap_or(&self.unused));
+        let bound = resolve(gpu, BINDINGS, &columns, |b| match b {
+            Binding::Counters => counters.as_entire_buffer_binding(),
+            _ => self.sweeps.binding(xsph as usize),
+        });
         // Every particle is an upper bound on the fluid ones.
         self.kernel
             .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));

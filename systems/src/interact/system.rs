@@ -98,12 +98,7 @@ impl System for Interact {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::InteractGpu::new(&g.ctx));
-        // The shader binds the columns in the order the system declares them.
-        let mut fields = INFO_XSPH.reads.iter().chain(INFO_XSPH.writes);
-        let columns: [Option<&wgpu::Buffer>; 10] = std::array::from_fn(|_| {
-            let f = *fields.next().expect("ten declared columns");
-            (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f))
-        });
+        let columns = g.columns_where(super::BINDINGS, |f| f != Field::MoveVelocity || self.xsph);
         kernel.dispatch(&g.ctx, s.particles.len(), columns, g.counters());
         Ok(())
     }

@@ -1,8 +1,27 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
+use sluice_engine::gpu::{
+    Binding, GpuContext, Kernel, WORKGROUP, download, resolve, storage, uniform,
+};
 use sluice_engine::scene::{HeightProbe, PressureProbe};
-use sluice_engine::{Params, SimState};
+use sluice_engine::{Field, Params, SimState};
+
+/// What `shaders/probe.wgsl` binds, binding i at index i; `pick` binds the first four.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Own("setup"),
+    Binding::Own("gauges"),
+    Binding::Own("masses"),
+    Binding::Own("out"),
+    Binding::Params,
+    Binding::Grid,
+    Binding::Column(Field::Position),
+    Binding::Column(Field::Density),
+    Binding::Column(Field::Pressure),
+    Binding::Column(Field::CellBegin),
+];
+
+/// Bindings of the `pick` pass: the first ones of `BINDINGS`.
+const PICK: usize = 4;
 
 /// `Setup` in `shaders/probe.wgsl`.
 #[repr(C)]
@@ -122,22 +141,20 @@ impl ProbeGpu {
     /// cell_begin): the row `run_cpu` appends. The particle ranges come from
     /// `cell_begin` on the GPU; the row is the only readback.
     pub fn sample(&self, gpu: &GpuContext, columns: [&wgpu::Buffer; 4]) -> Vec<f32> {
-        let [pos, rho, press, cell_begin] = columns;
-        let buffers = [
-            &self.setup,
-            &self.gauges,
-            &self.masses,
-            &self.out,
-            gpu.uniforms.params(),
-            gpu.uniforms.grid(),
-            pos,
-            rho,
-            press,
-            cell_begin,
-        ];
-        self.scan.dispatch(gpu, &buffers, self.threads);
+        let bound = resolve(gpu, BINDINGS, &columns, |b| {
+            match b {
+                Binding::Own("setup") => &self.setup,
+                Binding::Own("gauges") => &self.gauges,
+                Binding::Own("masses") => &self.masses,
+                _ => &self.out,
+            }
+            .as_entire_buffer_binding()
+        });
+        self.scan
+            .dispatch_ranges(gpu, &bound, self.threads.div_ceil(WORKGROUP).max(1));
         if self.heights > 0 {
-            self.pick.dispatch(gpu, &buffers[..4], self.heights);
+            self.pick
+                .dispatch_ranges(gpu, &bound[..PICK], self.heights.div_ceil(WORKGROUP));
         }
         download(gpu, &self.out, self.columns)
     }

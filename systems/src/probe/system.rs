@@ -125,13 +125,7 @@ impl System for Probe {
         let twin = self.gpu.get_or_insert_with(|| {
             super::ProbeGpu::new(&g.ctx, &self.heights, &self.pressures, &s.params)
         });
-        let columns = [
-            Field::Position,
-            Field::Density,
-            Field::Pressure,
-            Field::CellBegin,
-        ]
-        .map(|f| g.buffer(f));
+        let columns = g.columns_for(super::BINDINGS);
         let row = twin.sample(&g.ctx, columns);
         s.gauges.times.push(s.time);
         s.gauges.rows.push(row);

@@ -1,7 +1,7 @@
 use std::cell::Cell;
 
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, Slots, WORKGROUP, download};
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, WORKGROUP, download, resolve};
 use sluice_engine::{Field, Params};
 
 use super::Maxima;
@@ -30,13 +30,22 @@ pub struct ReduceGpu {
     reduction: Slots<Reduction>,
 }
 
-/// The columns after the uniforms, in the shader's binding order.
-pub const BINDINGS: [Field; 4] = [
-    Field::CellBegin,
-    Field::Acceleration,
-    Field::Velocity,
-    Field::ViscMax,
+/// What `shaders/reduce.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::Acceleration),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::ViscMax),
+    Binding::Own("partials"),
+    Binding::Column(Field::TimeStep),
+    Binding::Own("reduction"),
 ];
+
+/// The bindings each pass uses.
+const PARTIAL: &[u32] = &[1, 2, 3, 4, 5, 6];
+const FINISH: &[u32] = &[0, 6, 7, 8];
 
 impl ReduceGpu {
     pub fn new(gpu: &GpuContext) -> ReduceGpu {
@@ -73,14 +82,9 @@ impl ReduceGpu {
         )
     }
 
-    /// Writes dt (NaN if any maximum is not finite) to the first word of `dt`.
-    pub fn dispatch(
-        &self,
-        gpu: &GpuContext,
-        n: usize,
-        columns: [&wgpu::Buffer; 4],
-        dt: &wgpu::Buffer,
-    ) {
+    /// Writes dt (NaN if any maximum is not finite) to the first word of the `dt`
+    /// column, with the columns of `BINDINGS` (cell_begin, acc, vel, visc_max, dt).
+    pub fn dispatch(&self, gpu: &GpuContext, n: usize, columns: [&wgpu::Buffer; 5]) {
         let groups = (n as u32).div_ceil(WORKGROUP).clamp(1, MAX_GROUPS);
         self.groups.set(groups);
         let reduction = Reduction {
@@ -88,29 +92,18 @@ impl ReduceGpu {
             _pad: [0; 3],
         };
         self.reduction.set(gpu, 0, &reduction);
-        let (params, grid) = (gpu.uniforms.params(), gpu.uniforms.grid());
-        let [cell_begin, acc, vel, visc] = columns;
-        self.partial.dispatch_bound(
-            gpu,
-            &[
-                (1, grid),
-                (2, cell_begin),
-                (3, acc),
-                (4, vel),
-                (5, visc),
-                (6, &self.partials),
-            ],
-            groups,
-        );
-        self.finish.dispatch_ranges(
-            gpu,
-            &[
-                (0, params.as_entire_buffer_binding()),
-                (6, self.partials.as_entire_buffer_binding()),
-                (7, dt.as_entire_buffer_binding()),
-                (8, self.reduction.binding(0)),
-            ],
-            1,
-        );
+        let bound = resolve(gpu, BINDINGS, &columns, |b| match b {
+            Binding::Own("partials") => self.partials.as_entire_buffer_binding(),
+            _ => self.reduction.binding(0),
+        });
+        let pass = |uses: &[u32]| -> Vec<(u32, wgpu::BufferBinding)> {
+            bound
+                .iter()
+                .filter(|(i, _)| uses.contains(i))
+                .cloned()
+                .collect()
+        };
+        self.partial.dispatch_ranges(gpu, &pass(PARTIAL), groups);
+        self.finish.dispatch_ranges(gpu, &pass(FINISH), 1);
     }
 }

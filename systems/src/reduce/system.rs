@@ -134,12 +134,7 @@ impl System for Reduce {
 
     fn run_gpu(&mut self, s: &mut SimState, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| ReduceGpu::new(&g.ctx));
-        kernel.dispatch(
-            &g.ctx,
-            s.particles.len(),
-            BINDINGS.map(|f| g.buffer(f)),
-            g.buffer(Field::TimeStep),
-        );
+        kernel.dispatch(&g.ctx, s.particles.len(), g.columns_for(BINDINGS));
         Ok(())
     }
 

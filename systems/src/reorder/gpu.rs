@@ -1,5 +1,6 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, Slots, WORKGROUP};
+use sluice_engine::Field;
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, WORKGROUP};
 
 /// `Gather` in `shaders/reorder.wgsl`.
 #[repr(C)]
@@ -9,6 +10,15 @@ struct Gather {
     width: u32,
     _pad: [u32; 2],
 }
+
+/// What `shaders/reorder.wgsl` binds, binding i at index i: the column permuted (`src`)
+/// changes from dispatch to dispatch, through the scratch `dst`.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Own("gather"),
+    Binding::Column(Field::Order),
+    Binding::Own("src"),
+    Binding::Own("dst"),
+];
 
 /// The GPU twin of `reorder`: `shaders/reorder.wgsl`, one thread per particle and a
 /// dispatch per column, through a scratch buffer copied back (the columns keep their
@@ -58,13 +68,17 @@ impl ReorderGpu {
             _pad: [0; 2],
         };
         self.gathers.set(gpu, index, &gather);
+        let at = |b| Binding::at(BINDINGS, b);
         self.kernel.dispatch_ranges(
             gpu,
             &[
-                (0, self.gathers.binding(index)),
-                (1, order.as_entire_buffer_binding()),
-                (2, column.as_entire_buffer_binding()),
-                (3, scratch.as_entire_buffer_binding()),
+                (at(Binding::Own("gather")), self.gathers.binding(index)),
+                (
+                    at(Binding::Column(Field::Order)),
+                    order.as_entire_buffer_binding(),
+                ),
+                (at(Binding::Own("src")), column.as_entire_buffer_binding()),
+                (at(Binding::Own("dst")), scratch.as_entire_buffer_binding()),
             ],
             (n as u32).div_ceil(WORKGROUP).max(1),
         );

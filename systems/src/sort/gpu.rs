@@ -1,5 +1,5 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, Slots, download, storage};
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, download, storage};
 
 /// `Radix` in `shaders/sort.wgsl`.
 #[repr(C)]
@@ -13,6 +13,19 @@ struct Radix {
     blocks: u32,
     _pad: [u32; 2],
 }
+
+/// What `shaders/sort.wgsl` binds, binding i at index i; each pass binds its own. The
+/// keys come in from the `key` column and the last pass writes the `order` column, in
+/// place of `keys_in` and `index_out`.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Own("radix"),
+    Binding::Own("keys_in"),
+    Binding::Own("hist"),
+    Binding::Own("sums"),
+    Binding::Own("index_in"),
+    Binding::Own("keys_out"),
+    Binding::Own("index_out"),
+];
 
 /// Keys a workgroup counts and scatters (`TILE` in the shader).
 const TILE: u32 = 256;
@@ -165,8 +178,10 @@ impl SortGpu {
                 );
                 bound
             };
-            let (keys_at, hist_at, sums_at, index_at, keys_out_at, index_out_at) =
-                (1, 2, 3, 4, 5, 6);
+            let at = |name| Binding::at(BINDINGS, Binding::Own(name));
+            let (keys_at, hist_at, sums_at) = (at("keys_in"), at("hist"), at("sums"));
+            let (index_at, keys_out_at, index_out_at) =
+                (at("index_in"), at("keys_out"), at("index_out"));
             self.count
                 .dispatch_ranges(gpu, &bind(&[(keys_at, keys_in), (hist_at, hist)]), tiles);
             self.scan_reduce.dispatch_ranges(

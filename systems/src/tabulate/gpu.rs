@@ -1,5 +1,8 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, Slots, WORKGROUP, download, storage};
+use sluice_engine::Field;
+use sluice_engine::gpu::{
+    Binding, GpuContext, Kernel, Slots, WORKGROUP, download, resolve, storage,
+};
 
 /// `Table` in `shaders/tabulate.wgsl`.
 #[repr(C)]
@@ -9,6 +12,13 @@ struct Table {
     entries: u32,
     _pad: [u32; 2],
 }
+
+/// What `shaders/tabulate.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Own("table"),
+    Binding::Column(Field::CellKey),
+    Binding::Column(Field::CellBegin),
+];
 
 /// The GPU twin of `tabulate`: `shaders/tabulate.wgsl`, one thread per entry of
 /// `cell_begin`.
@@ -42,15 +52,11 @@ impl TabulateGpu {
             _pad: [0; 2],
         };
         self.table.set(gpu, 0, &table);
-        self.kernel.dispatch_ranges(
-            gpu,
-            &[
-                (0, self.table.binding(0)),
-                (1, keys.as_entire_buffer_binding()),
-                (2, cell_begin.as_entire_buffer_binding()),
-            ],
-            (entries as u32).div_ceil(WORKGROUP).max(1),
-        );
+        let bound = resolve(gpu, BINDINGS, &[keys, cell_begin], |_| {
+            self.table.binding(0)
+        });
+        self.kernel
+            .dispatch_ranges(gpu, &bound, (entries as u32).div_ceil(WORKGROUP).max(1));
     }
 
     /// `cell_begin` for keys below `nkeys`, as `tabulate` computes it on the CPU, from
