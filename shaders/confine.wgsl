@@ -2,6 +2,7 @@
 // density rate and the largest |v_ab . r_ab| / (r^2 + eta^2) of every boundary particle
 // from its fluid neighbours, one thread per particle, in the same order as the CPU.
 #include "common/params.wgsl"
+#include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -68,8 +69,7 @@ fn confine(a: u32) -> u32 {
                     continue;
                 }
                 n = n + 1u;
-                let t = 1.0 - 0.5 * sqrt(r2) * inv_h;
-                let grad = dr * (p.kernel_f * t * t * t);
+                let grad = dr * kernel_gradient_factor(p, sqrt(r2) * inv_h);
                 let vab = va - vel_of(b);
                 visc = max(visc, abs(dot(vab, dr) / (r2 + p.eta2)));
                 d = d + p.mass * dot(vab, grad);

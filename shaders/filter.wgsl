@@ -47,7 +47,7 @@ fn gather(@builtin(global_invocation_id) id: vec3<u32>) {
                 if (!(r2 < four_h2)) {
                     continue;
                 }
-                let w = kernel(p, r2);
+                let w = kernel_value(p, sqrt(r2) / p.h);
                 num = num + w;
                 den = den + w / rho[b];
             }

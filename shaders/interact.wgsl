@@ -85,8 +85,7 @@ fn interact(a: u32, first: u32) -> u32 {
                     }
                     n = n + 1u;
                     let q = sqrt(r2) * inv_h;
-                    let t = 1.0 - 0.5 * q;
-                    let grad = dr * (p.kernel_f * t * t * t);
+                    let grad = dr * kernel_gradient_factor(p, q);
                     let rhob = rho[b];
                     let prb = press[b] / (rhob * rhob);
                     let vab = va - vel_of(b);
@@ -101,8 +100,7 @@ fn interact(a: u32, first: u32) -> u32 {
                     f = f - grad * (p.mass * (prb + pra + pi));
                     d = d + p.mass * dot(vab, grad);
                     if (sweep.xsph != 0u && b >= first) {
-                        let t2 = t * t;
-                        xsph = xsph - vab * (p.kernel_w * t2 * t2 * (2.0 * q + 1.0) * inv_rab);
+                        xsph = xsph - vab * xsph_weight(p, q, inv_rab);
                     }
                 }
             }

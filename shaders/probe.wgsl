@@ -80,7 +80,7 @@ fn sums_near(point: vec3<f32>, offset: u32) -> vec4<f32> {
                 if (!(r2 < four_h2)) {
                     continue;
                 }
-                let w = kernel(params, r2);
+                let w = kernel_value(params, sqrt(r2) / params.h);
                 let vw = w / rho[b];
                 s = s + vec4<f32>(w, vw, press[b] * w, press[b] * vw);
             }

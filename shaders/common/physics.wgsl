@@ -2,9 +2,11 @@
 // `engine/src/physics.rs`, line for line.
 #include "common/params.wgsl"
 
-// F(r) with grad_a W_ab = r_ab F(r), from r^2 (0 beyond 2h).
-fn kernel_gradient_factor(p: Params, r2: f32) -> f32 {
-    let q = sqrt(r2) / p.h;
+// Every kernel function takes q = |r_ab| / h as its caller computes it (the pair loops:
+// sqrt(r2) * inv_h), so that a shader and its CPU twin round q alike.
+
+// F(q) with grad_a W_ab = r_ab F (0 from q = 2).
+fn kernel_gradient_factor(p: Params, q: f32) -> f32 {
     if (q >= 2.0) {
         return 0.0;
     }
@@ -12,15 +14,20 @@ fn kernel_gradient_factor(p: Params, r2: f32) -> f32 {
     return p.kernel_f * t * t * t;
 }
 
-// Wendland C2 kernel W(r, h) from r^2 (0 beyond 2h).
-fn kernel(p: Params, r2: f32) -> f32 {
-    let q = sqrt(r2) / p.h;
+// Wendland C2 kernel W(q) (0 from q = 2).
+fn kernel_value(p: Params, q: f32) -> f32 {
     if (q >= 2.0) {
         return 0.0;
     }
     let t = 1.0 - 0.5 * q;
     let t2 = t * t;
     return p.kernel_w * t2 * t2 * (2.0 * q + 1.0);
+}
+
+// The XSPH weight of a pair, W(q) / (rho_a + rho_b) as `inv_rab`; the factor 2 of the
+// mean density is in the sum's coefficient.
+fn xsph_weight(p: Params, q: f32, inv_rab: f32) -> f32 {
+    return kernel_value(p, q) * inv_rab;
 }
 
 // Tait equation of state, gamma = 7.

@@ -289,3 +289,21 @@ fn a_wrong_binding_declaration_is_caught() {
     let err = check_bindings("bin.wgsl", sluice_systems::bin::BINDINGS, &undeclared).unwrap_err();
     assert!(err.contains("`kind`"), "{err}");
 }
+
+/// The kernel's coefficients appear only in `common/physics.wgsl`: a shader that writes
+/// the kernel, its gradient or the XSPH weight out inline names one of them.
+#[test]
+fn only_the_common_physics_writes_the_kernel() {
+    for (name, text) in SHADERS.iter().filter(|(n, _)| *n != "common/physics.wgsl") {
+        for coefficient in ["kernel_w", "kernel_f"] {
+            let inline = text
+                .lines()
+                .filter(|l| !l.trim_start().starts_with("//"))
+                .any(|l| l.contains(&format!(".{coefficient}")));
+            assert!(
+                !inline,
+                "{name} uses {coefficient} outside common/physics.wgsl"
+            );
+        }
+    }
+}

@@ -66,3 +66,23 @@ pub fn relative_gap(a: &[f32], b: &[f32]) -> f32 {
 pub fn flat(v: &[Vec3]) -> Vec<f32> {
     v.iter().flat_map(|x| x.to_array()).collect()
 }
+
+/// `state` after `system` alone, as a one-stage pipeline on `backend` (on `gpu` for
+/// the GPU), with every column brought back to the host: each backend runs the stage
+/// as a whole run's executor would.
+pub fn one_stage(
+    system: impl sluice_engine::System + 'static,
+    backend: sluice_engine::Backend,
+    state: &sluice_engine::SimState,
+    gpu: Option<GpuContext>,
+) -> Result<sluice_engine::SimState, sluice_engine::StepError> {
+    let mut pipeline = sluice_engine::Pipeline::default();
+    pipeline.push(system, backend);
+    if let Some(gpu) = gpu {
+        pipeline.set_gpu(sluice_engine::gpu::GpuColumns::new(gpu));
+    }
+    let mut s = state.clone();
+    let ran = pipeline.run(&mut s);
+    pipeline.sync(&mut s);
+    ran.map(|()| s)
+}
