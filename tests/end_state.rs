@@ -14,13 +14,6 @@ fn dam_break_2d_ends_bit_identical_to_its_golden_state() {
     let dir = Scratch::new("golden", "dam_break_2d");
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dam_break_2d.ron");
     let out = dir.path().join("run");
-    sluice_ok(&[
-        "run",
-        scene,
-        "--end-time=0.1",
-        "--threads=2",
-        "--out",
-        p(&out),
-    ]);
+    sluice_ok(&["run", scene, "--end-time=0.1", "--threads=2", "--out", p(&out)]);
     golden::assert_golden("dam_break_2d_0.1s", &out.join("checkpoint.bin"));
 }

@@ -36,12 +36,7 @@ fn no_file_reaches_outside_the_repository() {
                     .any(|w| w == outside.as_bytes())
             })
         })
-        .map(|path| {
-            path.strip_prefix(root)
-                .unwrap_or(path)
-                .display()
-                .to_string()
-        })
+        .map(|path| path.strip_prefix(root).unwrap_or(path).display().to_string())
         .collect();
     assert!(
         offenders.is_empty(),
@@ -59,9 +54,5 @@ fn the_experiment_ships_with_its_provenance() {
         assert!(len > 1000, "{name}: {len} bytes");
     }
     let data = std::fs::read_to_string(dir.join("test_case_2_exp_data.dat")).unwrap();
-    assert_eq!(
-        data.len(),
-        1_139_690,
-        "the file is the byte-for-byte copy SOURCE.md names"
-    );
+    assert_eq!(data.len(), 1_139_690, "the file is the byte-for-byte copy SOURCE.md names");
 }

@@ -68,12 +68,8 @@ pub fn assert_golden(name: &str, path: &Path) {
         std::fs::write(&file, &got).expect("write the golden file");
         return;
     }
-    let want = std::fs::read_to_string(&file).unwrap_or_else(|e| {
-        panic!(
-            "{}: {e} (mint it with SLUICE_MINT_GOLDEN=1)",
-            file.display()
-        )
-    });
+    let want = std::fs::read_to_string(&file)
+        .unwrap_or_else(|e| panic!("{}: {e} (mint it with SLUICE_MINT_GOLDEN=1)", file.display()));
     assert!(
         got == want,
         "{name}: the end state is no longer bit-identical to the golden one\n\
