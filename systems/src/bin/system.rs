@@ -28,14 +28,7 @@ impl System for Bin {
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| super::BinGpu::new(&g.ctx));
-        kernel.dispatch(
-            &g.ctx,
-            v.grid,
-            v.len,
-            g.buffer(Field::Position),
-            g.buffer(Field::Kind),
-            g.buffer(Field::CellKey),
-        );
+        kernel.dispatch(&g.ctx, v.len, g.columns_for(super::BINDINGS));
         Ok(())
     }
 }

@@ -1,5 +1,7 @@
-use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage, uniform};
-use sluice_engine::{SimState, View};
+use sluice_engine::gpu::{
+    Binding, GpuContext, Kernel, StepCounters, WORKGROUP, download, resolve, storage,
+};
+use sluice_engine::{Field, SimState};
 
 /// What the GPU's boundary continuity computed, as host columns (full length).
 pub struct BoundaryRates {
@@ -7,6 +9,19 @@ pub struct BoundaryRates {
     pub visc_max: Vec<f32>,
     pub pairs: u64,
 }
+
+/// What `shaders/confine.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Column(Field::Position),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::CellKey),
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::DensityRate),
+    Binding::Column(Field::ViscMax),
+    Binding::Counters,
+];
 
 /// The GPU twin of `confine`: `shaders/confine.wgsl`, one thread per boundary particle.
 pub struct ConfineGpu {
@@ -20,7 +35,7 @@ impl ConfineGpu {
         }
     }
 
-    /// Dispatches over the boundary particles of `s` with its columns in `columns`, in
+    /// Dispatches over the `n` particles' boundary ones with its columns in `columns`, in
     /// the system's declaration order less the density, which the continuity of a
     /// boundary particle does not use: pos, vel, key, cell_begin, drho, visc_max. The
     /// boundary's range comes from `cell_begin` on the GPU; the pairs are added to
@@ -28,17 +43,16 @@ impl ConfineGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        v: &View,
+        n: usize,
         columns: [&wgpu::Buffer; 6],
         counters: &wgpu::Buffer,
     ) {
-        let params = uniform(gpu, "params", v.params);
-        let grid = uniform(gpu, "grid", &v.grid.uniform(v.len as u32));
-        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid];
-        buffers.extend(columns);
-        buffers.push(counters);
+        let bound = resolve(gpu, BINDINGS, &columns, |_| {
+            counters.as_entire_buffer_binding()
+        });
         // Every particle is an upper bound on the boundary ones.
-        self.kernel.dispatch(gpu, &buffers, v.len as u32);
+        self.kernel
+            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
     }
 
     /// Uploads the state's columns (its rates included, so that what the GPU leaves
@@ -54,9 +68,11 @@ impl ConfineGpu {
         let drho = storage(gpu, "drho", &p.drho);
         let visc = storage(gpu, "visc_max", &p.visc_max);
         let counters = storage(gpu, "counters", &[StepCounters::default()]);
+        gpu.set_params(&s.params);
+        gpu.set_grid(&s.grid.uniform(n as u32));
         self.dispatch(
             gpu,
-            &View::of(s),
+            n,
             [&pos, &vel, &key, &cell_begin, &drho, &visc],
             &counters,
         );

@@ -49,10 +49,8 @@ impl System for Confine {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::ConfineGpu::new(&g.ctx));
-        // The twin binds the declared columns in their order.
-        let mut fields = INFO.reads.iter().chain(INFO.writes).filter(|f| f.on_gpu());
-        let columns = std::array::from_fn(|_| g.buffer(*fields.next().expect("six columns")));
-        kernel.dispatch(&g.ctx, v, columns, g.counters());
+        let columns = g.columns_for(super::BINDINGS);
+        kernel.dispatch(&g.ctx, v.len, columns, g.counters());
         Ok(())
     }
 }

@@ -1,18 +1,21 @@
-use sluice_engine::gpu::{GpuContext, Kernel, uniform};
-use sluice_engine::{Field, View};
+use sluice_engine::Field;
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, WORKGROUP, resolve};
 
 /// The GPU twin of `exclude`: `shaders/exclude.wgsl`, one thread per particle.
 pub struct ExcludeGpu {
     kernel: Kernel,
 }
 
-/// The columns after the uniforms, in the shader's binding order.
-pub const BINDINGS: [Field; 5] = [
-    Field::CellBegin,
-    Field::Position,
-    Field::Velocity,
-    Field::Density,
-    Field::Kind,
+/// What `shaders/exclude.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::Position),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::Density),
+    Binding::Column(Field::Kind),
+    Binding::Counters,
 ];
 
 impl ExcludeGpu {
@@ -26,16 +29,14 @@ impl ExcludeGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        v: &View,
+        n: usize,
         columns: [&wgpu::Buffer; 5],
         counters: &wgpu::Buffer,
     ) {
-        let n = v.len as u32;
-        let params = uniform(gpu, "params", v.params);
-        let grid = uniform(gpu, "grid", &v.grid.uniform(n));
-        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid];
-        buffers.extend(columns);
-        buffers.push(counters);
-        self.kernel.dispatch(gpu, &buffers, n);
+        let bound = resolve(gpu, BINDINGS, &columns, |_| {
+            counters.as_entire_buffer_binding()
+        });
+        self.kernel
+            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
     }
 }

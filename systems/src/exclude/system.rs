@@ -82,7 +82,8 @@ impl System for Exclude {
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| ExcludeGpu::new(&g.ctx));
-        kernel.dispatch(&g.ctx, v, BINDINGS.map(|f| g.buffer(f)), g.counters());
+        let columns = g.columns_for(BINDINGS);
+        kernel.dispatch(&g.ctx, v.len, columns, g.counters());
         Ok(())
     }
 

@@ -1,6 +1,6 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, storage, uniform};
-use sluice_engine::{Field, View};
+use sluice_engine::Field;
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, WORKGROUP, resolve, storage};
 
 /// `Step` in `shaders/integrate.wgsl`.
 #[repr(C)]
@@ -16,44 +16,59 @@ pub struct IntegrateGpu {
     kernel: Kernel,
     /// Bound in place of `vel_move` when XSPH is off.
     unused: wgpu::Buffer,
+    /// `Step` for each (euler, xsph), slot `euler + 2 xsph`, written once.
+    steps: Slots<Step>,
 }
 
-/// The shader's binding order of the columns after the uniforms.
-pub const BINDINGS: [Field; 11] = [
-    Field::CellBegin,
-    Field::TimeStep,
-    Field::Acceleration,
-    Field::DensityRate,
-    Field::MoveVelocity,
-    Field::Position,
-    Field::Velocity,
-    Field::VelocityPrev,
-    Field::Density,
-    Field::DensityPrev,
-    Field::Pressure,
+/// What `shaders/integrate.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Own("step"),
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::TimeStep),
+    Binding::Column(Field::Acceleration),
+    Binding::Column(Field::DensityRate),
+    Binding::Column(Field::MoveVelocity),
+    Binding::Column(Field::Position),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::VelocityPrev),
+    Binding::Column(Field::Density),
+    Binding::Column(Field::DensityPrev),
+    Binding::Column(Field::Pressure),
 ];
 
 impl IntegrateGpu {
     pub fn new(gpu: &GpuContext) -> IntegrateGpu {
+        let steps = Slots::new(gpu, "step", 4);
+        for slot in 0..4 {
+            let step = Step {
+                euler: (slot & 1) as u32,
+                xsph: (slot >> 1) as u32,
+                _pad: [0; 2],
+            };
+            steps.set(gpu, slot, &step);
+        }
         IntegrateGpu {
             kernel: Kernel::new(gpu, "integrate.wgsl"),
             unused: storage(gpu, "unused", &[0u32; 4]),
+            steps,
         }
     }
 
-    /// Dispatches over every particle with `columns` in `BINDINGS` order (`None` for
-    /// `MoveVelocity` without XSPH).
-    pub fn dispatch(&self, gpu: &GpuContext, v: &View, columns: [Option<&wgpu::Buffer>; 11]) {
-        let step = Step {
-            euler: v.is_euler_step() as u32,
-            xsph: columns[4].is_some() as u32,
-            _pad: [0; 2],
-        };
-        let params = uniform(gpu, "params", v.params);
-        let grid = uniform(gpu, "grid", &v.grid.uniform(v.len as u32));
-        let step = uniform(gpu, "step", &step);
-        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid, &step];
-        buffers.extend(columns.iter().map(|c| c.unwrap_or(&self.unused)));
-        self.kernel.dispatch(gpu, &buffers, v.len as u32);
+    /// Dispatches over the `n` particles with `columns` in `BINDINGS` order (`None` for
+    /// `MoveVelocity` without XSPH); `euler` for the Verlet scheme's Euler step.
+    pub fn dispatch(
+        &self,
+        gpu: &GpuContext,
+        n: usize,
+        euler: bool,
+        columns: [Option<&wgpu::Buffer>; 11],
+    ) {
+        let slot = euler as usize + 2 * columns[4].is_some() as usize;
+        let columns = columns.map(|c| c.unwrap_or(&self.unused));
+        let bound = resolve(gpu, BINDINGS, &columns, |_| self.steps.binding(slot));
+        self.kernel
+            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
     }
 }

@@ -105,9 +105,8 @@ impl System for Integrate {
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| IntegrateGpu::new(&g.ctx));
-        let columns =
-            BINDINGS.map(|f| (f != Field::MoveVelocity || self.xsph).then(|| g.buffer(f)));
-        kernel.dispatch(&g.ctx, v, columns);
+        let columns = g.columns_where(BINDINGS, |f| f != Field::MoveVelocity || self.xsph);
+        kernel.dispatch(&g.ctx, v.len, v.is_euler_step(), columns);
         Ok(())
     }
 }

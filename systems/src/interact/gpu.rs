@@ -1,7 +1,9 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use sluice_engine::gpu::{GpuContext, Kernel, StepCounters, download, storage, uniform};
-use sluice_engine::{SimState, View};
+use sluice_engine::gpu::{
+    Binding, GpuContext, Kernel, Slots, StepCounters, WORKGROUP, download, resolve, storage,
+};
+use sluice_engine::{Field, SimState};
 
 /// `Sweep` in `shaders/interact.wgsl`.
 #[repr(C)]
@@ -10,6 +12,24 @@ struct Sweep {
     xsph: u32,
     _pad: [u32; 3],
 }
+
+/// What `shaders/interact.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Own("sweep"),
+    Binding::Column(Field::Position),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::Density),
+    Binding::Column(Field::Pressure),
+    Binding::Column(Field::CellKey),
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::Acceleration),
+    Binding::Column(Field::DensityRate),
+    Binding::Column(Field::ViscMax),
+    Binding::Column(Field::MoveVelocity),
+    Binding::Counters,
+];
 
 /// What the GPU interaction computed, as host columns (full length).
 pub struct GpuRates {
@@ -26,17 +46,25 @@ pub struct InteractGpu {
     kernel: Kernel,
     /// Bound in place of `vel_move` when XSPH is off.
     unused: wgpu::Buffer,
+    /// `Sweep` without and with XSPH, written once.
+    sweeps: Slots<Sweep>,
 }
 
 impl InteractGpu {
     pub fn new(gpu: &GpuContext) -> InteractGpu {
+        let sweeps = Slots::new(gpu, "sweep", 2);
+        for xsph in 0..2 {
+            let sweep = Sweep { xsph, _pad: [0; 3] };
+            sweeps.set(gpu, xsph as usize, &sweep);
+        }
         InteractGpu {
             kernel: Kernel::new(gpu, "interact.wgsl"),
             unused: storage(gpu, "unused", &[0u32; 4]),
+            sweeps,
         }
     }
 
-    /// Dispatches over the fluid particles of `s` with its columns in `columns`, in the
+    /// Dispatches over the fluid among `n` particles with its columns in `columns`, in the
     /// shader's binding order, which is the system's declaration order (reads, then
     /// writes): pos, vel, rho, press, key, cell_begin, acc, drho, visc_max, vel_move
     /// (`None` without XSPH). The fluid's range comes from `cell_begin` on the GPU; the
@@ -44,23 +72,19 @@ impl InteractGpu {
     pub fn dispatch(
         &self,
         gpu: &GpuContext,
-        v: &View,
+        n: usize,
         columns: [Option<&wgpu::Buffer>; 10],
         counters: &wgpu::Buffer,
     ) {
         let xsph = columns[9].is_some();
-        let sweep = Sweep {
-            xsph: xsph as u32,
-            _pad: [0; 3],
-        };
-        let params = uniform(gpu, "params", v.params);
-        let grid = uniform(gpu, "grid", &v.grid.uniform(v.len as u32));
-        let sweep = uniform(gpu, "sweep", &sweep);
-        let mut buffers: Vec<&wgpu::Buffer> = vec![&params, &grid, &sweep];
-        buffers.extend(columns.iter().map(|c| c.unwrap_or(&self.unused)));
-        buffers.push(counters);
+        let columns = columns.map(|c| c.unwrap_or(&self.unused));
+        let bound = resolve(gpu, BINDINGS, &columns, |b| match b {
+            Binding::Counters => counters.as_entire_buffer_binding(),
+            _ => self.sweeps.binding(xsph as usize),
+        });
         // Every particle is an upper bound on the fluid ones.
-        self.kernel.dispatch(gpu, &buffers, v.len as u32);
+        self.kernel
+            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
     }
 
     /// Uploads the state's columns, dispatches and downloads the rates: the GPU twin
@@ -79,9 +103,11 @@ impl InteractGpu {
         let visc = storage(gpu, "visc_max", &vec![0f32; n]);
         let vel_move = storage(gpu, "vel_move", &vec![Vec3::ZERO; n]);
         let counters = storage(gpu, "counters", &[StepCounters::default()]);
+        gpu.set_params(&s.params);
+        gpu.set_grid(&s.grid.uniform(n as u32));
         self.dispatch(
             gpu,
-            &View::of(s),
+            n,
             [
                 Some(&pos),
                 Some(&vel),

@@ -99,14 +99,8 @@ impl System for Probe {
         let twin = self.gpu.get_or_insert_with(|| {
             super::ProbeGpu::new(&g.ctx, &self.heights, &self.pressures, v.params)
         });
-        let columns = [
-            Field::Position,
-            Field::Density,
-            Field::Pressure,
-            Field::CellBegin,
-        ]
-        .map(|f| g.buffer(f));
-        let row = twin.sample(&g.ctx, v, columns);
+        let columns = g.columns_for(super::BINDINGS);
+        let row = twin.sample(&g.ctx, columns);
         self.append(v, row);
         Ok(())
     }

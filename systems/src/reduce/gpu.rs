@@ -1,8 +1,8 @@
 use std::cell::Cell;
 
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, WORKGROUP, download, uniform};
-use sluice_engine::{Field, Params, View};
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, WORKGROUP, download, resolve};
+use sluice_engine::{Field, Params};
 
 use super::Maxima;
 
@@ -26,22 +26,33 @@ pub struct ReduceGpu {
     partials: wgpu::Buffer,
     /// Workgroups of the last `partial` pass: how many of `partials` are its own.
     groups: Cell<u32>,
+    /// `Reduction` (rewritten only when the particle count changes the groups).
+    reduction: Slots<Reduction>,
 }
 
-/// The columns after the uniforms, in the shader's binding order.
-pub const BINDINGS: [Field; 4] = [
-    Field::CellBegin,
-    Field::Acceleration,
-    Field::Velocity,
-    Field::ViscMax,
+/// What `shaders/reduce.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Column(Field::CellBegin),
+    Binding::Column(Field::Acceleration),
+    Binding::Column(Field::Velocity),
+    Binding::Column(Field::ViscMax),
+    Binding::Own("partials"),
+    Binding::Column(Field::TimeStep),
+    Binding::Own("reduction"),
 ];
+
+/// The bindings each pass uses.
+const PARTIAL: &[u32] = &[1, 2, 3, 4, 5, 6];
+const FINISH: &[u32] = &[0, 6, 7, 8];
 
 impl ReduceGpu {
     pub fn new(gpu: &GpuContext) -> ReduceGpu {
         ReduceGpu {
             partial: Kernel::entry(gpu, "reduce.wgsl", "partial"),
             finish: Kernel::entry(gpu, "reduce.wgsl", "finish"),
-            partials: gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            partials: gpu.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("reduce partials"),
                 size: MAX_GROUPS as u64 * 16,
                 // Copied out only to diagnose a step (`unclamped_dt`).
@@ -49,6 +60,7 @@ impl ReduceGpu {
                 mapped_at_creation: false,
             }),
             groups: Cell::new(0),
+            reduction: Slots::new(gpu, "reduction", 1),
         }
     }
 
@@ -70,44 +82,28 @@ impl ReduceGpu {
         )
     }
 
-    /// Writes dt (NaN if any maximum is not finite) to the first word of `dt`.
-    pub fn dispatch(
-        &self,
-        gpu: &GpuContext,
-        v: &View,
-        columns: [&wgpu::Buffer; 4],
-        dt: &wgpu::Buffer,
-    ) {
-        let n = v.len as u32;
-        let groups = n.div_ceil(WORKGROUP).clamp(1, MAX_GROUPS);
+    /// Writes dt (NaN if any maximum is not finite) to the first word of the `dt`
+    /// column, with the columns of `BINDINGS` (cell_begin, acc, vel, visc_max, dt).
+    pub fn dispatch(&self, gpu: &GpuContext, n: usize, columns: [&wgpu::Buffer; 5]) {
+        let groups = (n as u32).div_ceil(WORKGROUP).clamp(1, MAX_GROUPS);
         self.groups.set(groups);
-        let params = uniform(gpu, "params", v.params);
-        let grid = uniform(gpu, "grid", &v.grid.uniform(n));
-        let [cell_begin, acc, vel, visc] = columns;
-        self.partial.dispatch_bound(
-            gpu,
-            &[
-                (1, &grid),
-                (2, cell_begin),
-                (3, acc),
-                (4, vel),
-                (5, visc),
-                (6, &self.partials),
-            ],
+        let reduction = Reduction {
             groups,
-        );
-        let reduction = uniform(
-            gpu,
-            "reduction",
-            &Reduction {
-                groups,
-                _pad: [0; 3],
-            },
-        );
-        self.finish.dispatch_bound(
-            gpu,
-            &[(0, &params), (6, &self.partials), (7, dt), (8, &reduction)],
-            1,
-        );
+            _pad: [0; 3],
+        };
+        self.reduction.set(gpu, 0, &reduction);
+        let bound = resolve(gpu, BINDINGS, &columns, |b| match b {
+            Binding::Own("partials") => self.partials.as_entire_buffer_binding(),
+            _ => self.reduction.binding(0),
+        });
+        let pass = |uses: &[u32]| -> Vec<(u32, wgpu::BufferBinding)> {
+            bound
+                .iter()
+                .filter(|(i, _)| uses.contains(i))
+                .cloned()
+                .collect()
+        };
+        self.partial.dispatch_ranges(gpu, &pass(PARTIAL), groups);
+        self.finish.dispatch_ranges(gpu, &pass(FINISH), 1);
     }
 }

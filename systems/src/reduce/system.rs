@@ -128,12 +128,7 @@ impl System for Reduce {
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| ReduceGpu::new(&g.ctx));
-        kernel.dispatch(
-            &g.ctx,
-            v,
-            BINDINGS.map(|f| g.buffer(f)),
-            g.buffer(Field::TimeStep),
-        );
+        kernel.dispatch(&g.ctx, v.len, g.columns_for(BINDINGS));
         Ok(())
     }
 

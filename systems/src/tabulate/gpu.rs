@@ -1,5 +1,8 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{GpuContext, Kernel, download, storage, uniform};
+use sluice_engine::Field;
+use sluice_engine::gpu::{
+    Binding, GpuContext, Kernel, Slots, WORKGROUP, download, resolve, storage,
+};
 
 /// `Table` in `shaders/tabulate.wgsl`.
 #[repr(C)]
@@ -10,16 +13,26 @@ struct Table {
     _pad: [u32; 2],
 }
 
+/// What `shaders/tabulate.wgsl` binds, binding i at index i.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Own("table"),
+    Binding::Column(Field::CellKey),
+    Binding::Column(Field::CellBegin),
+];
+
 /// The GPU twin of `tabulate`: `shaders/tabulate.wgsl`, one thread per entry of
 /// `cell_begin`.
 pub struct TabulateGpu {
     kernel: Kernel,
+    /// `Table` (rewritten only when the particle count changes).
+    table: Slots<Table>,
 }
 
 impl TabulateGpu {
     pub fn new(gpu: &GpuContext) -> TabulateGpu {
         TabulateGpu {
             kernel: Kernel::new(gpu, "tabulate.wgsl"),
+            table: Slots::new(gpu, "table", 1),
         }
     }
 
@@ -33,17 +46,17 @@ impl TabulateGpu {
         keys: &wgpu::Buffer,
         cell_begin: &wgpu::Buffer,
     ) {
-        let table = uniform(
-            gpu,
-            "table",
-            &Table {
-                count: n as u32,
-                entries: entries as u32,
-                _pad: [0; 2],
-            },
-        );
+        let table = Table {
+            count: n as u32,
+            entries: entries as u32,
+            _pad: [0; 2],
+        };
+        self.table.set(gpu, 0, &table);
+        let bound = resolve(gpu, BINDINGS, &[keys, cell_begin], |_| {
+            self.table.binding(0)
+        });
         self.kernel
-            .dispatch(gpu, &[&table, keys, cell_begin], entries as u32);
+            .dispatch_ranges(gpu, &bound, (entries as u32).div_ceil(WORKGROUP).max(1));
     }
 
     /// `cell_begin` for keys below `nkeys`, as `tabulate` computes it on the CPU, from
