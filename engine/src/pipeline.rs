@@ -150,8 +150,9 @@ macro_rules! system_span {
 }
 
 /// `info` and `span` of a system with one declaration, inside its `impl System`:
-/// `declared!("bin", INFO);`. The name is given again because tracing needs span names
-/// at compile time; a test checks it is the declaration's.
+/// `declared!("bin", INFO);`, or `declared!("bin", INFO, gpu);` for a system with a GPU
+/// twin (`has_gpu`). The name is given again because tracing needs span names at compile
+/// time; a test checks it is the declaration's.
 #[macro_export]
 macro_rules! declared {
     ($name:literal, $info:expr) => {
@@ -161,6 +162,13 @@ macro_rules! declared {
 
         fn span(&self) -> tracing::Span {
             $crate::system_span!($name, $info.category)
+        }
+    };
+    ($name:literal, $info:expr, gpu) => {
+        $crate::declared!($name, $info);
+
+        fn has_gpu(&self) -> bool {
+            true
         }
     };
 }

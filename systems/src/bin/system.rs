@@ -15,15 +15,11 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Bin {
-    sluice_engine::declared!("bin", INFO);
+    sluice_engine::declared!("bin", INFO, gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::bin(v.grid, v.pos.get(), v.kind.get(), v.key.get_mut());
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {

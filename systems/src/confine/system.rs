@@ -22,7 +22,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Confine {
-    sluice_engine::declared!("confine", INFO);
+    sluice_engine::declared!("confine", INFO, gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let range = v.boundary_range();
@@ -39,10 +39,6 @@ impl System for Confine {
             &mut v.visc_max.get_mut()[range],
         );
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {

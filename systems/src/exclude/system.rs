@@ -27,7 +27,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Exclude {
-    sluice_engine::declared!("exclude", INFO);
+    sluice_engine::declared!("exclude", INFO, gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let (fluid, boundary) = (v.fluid_range(), v.boundary_range());
@@ -74,10 +74,6 @@ impl System for Exclude {
             });
         }
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {

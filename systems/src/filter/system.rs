@@ -32,7 +32,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Filter {
-    sluice_engine::declared!("filter", INFO);
+    sluice_engine::declared!("filter", INFO, gpu);
 
     fn schedule(&self) -> Schedule {
         Schedule::Every(self.every)
@@ -57,10 +57,6 @@ impl System for Filter {
         rho.copy_from_slice(&self.rho);
         super::update_pressure(v.params, rho, &mut v.press.get_mut()[range]);
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {

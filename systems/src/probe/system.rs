@@ -64,7 +64,7 @@ impl Probe {
 }
 
 impl System for Probe {
-    sluice_engine::declared!("probe", INFO);
+    sluice_engine::declared!("probe", INFO, gpu);
 
     fn schedule(&self) -> Schedule {
         Schedule::Period(self.interval)
@@ -89,10 +89,6 @@ impl System for Probe {
         }
         self.append(v, row);
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {

@@ -57,7 +57,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Reduce {
-    sluice_engine::declared!("reduce", INFO);
+    sluice_engine::declared!("reduce", INFO, gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let fluid = v.fluid_range();
@@ -120,10 +120,6 @@ impl System for Reduce {
         let dt_min = v.params.dt_min;
         record(v, if clamped { dt_min } else { dt }, clamped);
         self.enforce(v, || dt)
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {

@@ -30,7 +30,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Reorder {
-    sluice_engine::declared!("reorder", INFO);
+    sluice_engine::declared!("reorder", INFO, gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let order = v.order.get();
@@ -58,10 +58,6 @@ impl System for Reorder {
         v.id.get_mut().truncate(live);
         v.key.get_mut().truncate(live);
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     /// The excluded particles the sort moved to the end stay in the GPU's columns; the

@@ -16,7 +16,7 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Sort {
-    sluice_engine::declared!("sort", INFO);
+    sluice_engine::declared!("sort", INFO, gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::sort(
@@ -26,10 +26,6 @@ impl System for Sort {
             v.order.get_mut(),
         );
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {

@@ -15,15 +15,11 @@ static INFO: SystemInfo = SystemInfo {
 };
 
 impl System for Tabulate {
-    sluice_engine::declared!("tabulate", INFO);
+    sluice_engine::declared!("tabulate", INFO, gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::tabulate(v.key.get(), v.cell_begin.get_mut());
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
