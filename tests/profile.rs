@@ -250,6 +250,8 @@ fn a_gpu_profile_has_the_adapter_and_each_systems_gpu_time() {
     );
     // One submit a step once the columns are on the GPU (after the warm-up; 100 steps
     // measured 1.0). Uploads between stages, should any come back, would each add one.
-    let submits = report.submits_per_step.expect("a GPU run counts its submits");
+    let submits = report
+        .submits_per_step
+        .expect("a GPU run counts its submits");
     assert!((1.0..1.5).contains(&submits), "{submits} submits per step");
 }
