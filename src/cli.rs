@@ -62,8 +62,10 @@ pub struct DiffArgs {
 
 #[derive(Args)]
 pub struct ValidateArgs {
-    /// The scene file (RON), with gauges named as the experiment's columns.
-    pub scene: PathBuf,
+    /// The scene files (RON), with gauges named as the experiment's columns: several
+    /// (one per scheme, say) are run at the same resolutions and compared in one table.
+    #[arg(required = true)]
+    pub scenes: Vec<PathBuf>,
     /// The measured data (the SPHERIC Test 2 .dat file).
     #[arg(long)]
     pub experiment: PathBuf,
@@ -76,7 +78,8 @@ pub struct ValidateArgs {
     /// Simulated time to run to (default: the window's end).
     #[arg(long)]
     pub end_time: Option<f64>,
-    /// Output folder (default: the scene's output folder + /validation).
+    /// Output folder (default: the first scene's output folder + /validation). With
+    /// several scenes each one's runs go in a folder named after it.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Backend of each system, as for `sluice run`; several pipelines, as for `sluice

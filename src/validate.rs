@@ -1,8 +1,9 @@
-//! `sluice validate`: runs a scene at one or more resolutions and pipelines and scores
-//! its gauges against a measured experiment (`sluice_profiling::score`).
+//! `sluice validate`: runs one or more scenes (schemes) at one or more resolutions and
+//! pipelines and scores their gauges against a measured experiment
+//! (`sluice_profiling::score`).
 
 use sluice_engine::scene::{self, Resolution};
-use sluice_profiling::score::{Experiment, Report, score, table};
+use sluice_profiling::score::{Experiment, Report, score, summary_table, table};
 use sluice_systems::score_run::{Note, ScoredRun, record_run, run_folder, write_score};
 
 use crate::CliError;
@@ -33,74 +34,100 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
             )));
         }
     };
-    let base = scene::load(&args.scene)?;
-    if base.gauges.is_empty() {
-        return Err(CliError::Usage(format!(
-            "{}: the scene has no gauges to compare",
-            args.scene.display()
-        )));
+    let mut bases = Vec::with_capacity(args.scenes.len());
+    for path in &args.scenes {
+        let base = scene::load(path)?;
+        if base.gauges.is_empty() {
+            return Err(CliError::Usage(format!(
+                "{}: the scene has no gauges to compare",
+                path.display()
+            )));
+        }
+        if bases
+            .iter()
+            .any(|(b, _): &(scene::Scene, _)| b.name == base.name)
+        {
+            return Err(CliError::Usage(format!(
+                "{}: another scene is also named `{}`; their runs would share a folder",
+                path.display(),
+                base.name
+            )));
+        }
+        bases.push((base, path));
     }
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| base.output_dir().join("validation"));
+        .unwrap_or_else(|| bases[0].0.output_dir().join("validation"));
     let dps: Vec<Option<f32>> = if args.dp.is_empty() {
         vec![None]
     } else {
         args.dp.iter().map(|&d| Some(d)).collect()
     };
+    if let Some(dp) = args.dp.iter().find(|dp| !(dp.is_finite() && **dp > 0.0)) {
+        return Err(CliError::Usage(format!("--dp {dp}: expected spacings > 0")));
+    }
     // Several pipelines make the error-against-cost table compare them, run by run.
     let pipelines: Vec<Option<String>> = match args.backend.as_deref() {
         None => vec![None],
         spec => backend_list(spec)?.into_iter().map(Some).collect(),
     };
     let mut runs = Vec::new();
-    for (pipeline, dp) in pipelines
-        .iter()
-        .flat_map(|b| dps.iter().map(move |&dp| (b, dp)))
-    {
-        let mut scene = base.clone();
-        if let Some(dp) = dp {
-            if !(dp.is_finite() && dp > 0.0) {
-                return Err(CliError::Usage(format!("--dp {dp}: expected spacings > 0")));
-            }
-            scene.resolution = Resolution::Dp(dp);
-        }
-        scene.run.end_time = args.end_time.unwrap_or(hi);
-        let setup = scene::build(&scene, &args.scene)?;
-        let dp = setup.state.params.dp;
-        let backend = sluice_systems::backend_spec(pipeline.as_deref(), &scene);
-        let dir = out.join(run_folder(dp, &backend));
-        eprintln!(
-            "validate: dp = {dp}, {} particles, {backend} pipeline, to t = {} s",
-            setup.fluid + setup.boundary,
-            scene.run.end_time
-        );
-        let run = ScoredRun {
-            scene: &scene,
-            path: &args.scene,
-            backend: pipeline.as_deref(),
-            dir: &dir,
-            reuse: args.reuse,
-            resume: args.resume,
+    for (base, path) in &bases {
+        // One scene keeps the folders earlier validations left, so `--reuse` finds them.
+        let scene_out = match bases.len() {
+            1 => out.clone(),
+            _ => out.join(&base.name),
         };
-        let mut progress = Progress::new(scene.run.end_time, false);
-        let record = record_run(&run, setup, &mut say, &mut [&mut progress])?;
-        runs.push(score(
-            record.cost.clone(),
-            record.series(),
-            &experiment,
-            (lo, hi),
-        ));
+        for (pipeline, &dp) in pipelines
+            .iter()
+            .flat_map(|b| dps.iter().map(move |dp| (b, dp)))
+        {
+            let mut scene = base.clone();
+            if let Some(dp) = dp {
+                scene.resolution = Resolution::Dp(dp);
+            }
+            scene.run.end_time = args.end_time.unwrap_or(hi);
+            let setup = scene::build(&scene, path)?;
+            let dp = setup.state.params.dp;
+            let backend = sluice_systems::backend_spec(pipeline.as_deref(), &scene);
+            let dir = scene_out.join(run_folder(dp, &backend));
+            eprintln!(
+                "validate: {}, dp = {dp}, {} particles, {backend} pipeline, to t = {} s",
+                scene.name,
+                setup.fluid + setup.boundary,
+                scene.run.end_time
+            );
+            let run = ScoredRun {
+                scene: &scene,
+                path,
+                backend: pipeline.as_deref(),
+                dir: &dir,
+                reuse: args.reuse,
+                resume: args.resume,
+            };
+            let mut progress = Progress::new(scene.run.end_time, false);
+            let record = record_run(&run, setup, &mut say, &mut [&mut progress])?;
+            runs.push(score(
+                record.cost.clone(),
+                record.series(),
+                &experiment,
+                (lo, hi),
+            ));
+        }
     }
     let report = Report {
-        scene: base.name.clone(),
+        scene: bases
+            .iter()
+            .map(|(b, _)| b.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
         experiment: args.experiment.display().to_string(),
         window: (lo, hi),
         runs,
     };
     write_score(&out, &report, &experiment)?;
-    println!("{}", table(&report));
+    println!("{}\n{}", table(&report), summary_table(&report));
     println!("output: {}", out.display());
     Ok(())
 }

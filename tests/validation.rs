@@ -122,6 +122,7 @@ fn coarse_3d_dam_break_follows_the_experiment_over_the_first_second() {
         "series_P1.svg",
         "af_vs_wall.svg",
         "pf_vs_particles.svg",
+        "summary_vs_wall.svg",
     ] {
         let svg = std::fs::read_to_string(out.join(plot)).expect(plot);
         assert!(svg.starts_with("<svg"), "{plot}");

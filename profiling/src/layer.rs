@@ -208,9 +208,11 @@ mod tests {
         assert_eq!(interact.samples.len(), 2);
         assert_eq!(rows[2].samples.len(), 1, "output outside the steps");
         for (&d, &i) in download.samples.iter().zip(&interact.samples) {
-            assert!((0.030..0.045).contains(&d), "download {d}");
+            // Sleeps overshoot on a loaded machine, so the bounds are loose above; what
+            // they must tell apart is 21 ms from the 51 ms that includes the nested span.
+            assert!((0.030..0.050).contains(&d), "download {d}");
             // Its own 20 ms and the uncategorised 1 ms, not the nested 30 ms.
-            assert!((0.021..0.030).contains(&i), "interact {i}");
+            assert!((0.021..0.045).contains(&i), "interact {i}");
         }
         let steps = profile.steps();
         assert_eq!(steps.len(), 2);

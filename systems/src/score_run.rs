@@ -9,7 +9,9 @@ use sluice_engine::driver::{self, Observer, Options, Origin, RunError};
 use sluice_engine::output::write_atomic;
 use sluice_engine::scene::{Scene, Setup};
 use sluice_engine::state::GaugeLog;
-use sluice_profiling::score::{Experiment, Report, RunCost, Series, draw_charts, table};
+use sluice_profiling::score::{
+    Experiment, Report, RunCost, Series, draw_charts, summary_table, table,
+};
 
 /// What one run leaves in its folder: a 6 s run at 100k particles costs hours, and
 /// `--reuse` scores it again from this alone.
@@ -129,6 +131,7 @@ pub fn record_run(
     let record = RunRecord {
         scene: key,
         cost: RunCost {
+            scheme: scene.name.clone(),
             backend,
             dp: s.dp,
             fluid: s.fluid,
@@ -149,7 +152,7 @@ pub fn record_run(
 pub fn write_score(out: &Path, report: &Report, exp: &Experiment) -> Result<(), RunError> {
     std::fs::create_dir_all(out).map_err(RunError::io(out))?;
     let json = serde_json::to_string_pretty(report).map_err(|e| RunError::Other(e.to_string()))?;
-    let md = table(report);
+    let md = format!("{}\n{}", table(report), summary_table(report));
     for (name, text) in [("validation.json", json), ("validation.md", md)] {
         let path = out.join(name);
         write_atomic(&path, |w| w.write_all(text.as_bytes())).map_err(RunError::io(&path))?;

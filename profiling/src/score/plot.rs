@@ -67,7 +67,7 @@ pub fn plot_series(
             path: path.to_path_buf(),
         });
     };
-    render(path, |root| {
+    render(path, SIZE, |root| {
         let mut chart = ChartBuilder::on(root)
             .caption(title, ("sans-serif", 24))
             .margin(16)
@@ -135,7 +135,7 @@ pub fn plot_scatter(
         x: x_label,
         y: y_label,
     };
-    render(path, |root| {
+    render(path, SIZE, |root| {
         if log_x {
             let x_range = if x_range.start == x_range.end {
                 x_range.start / 2.0..x_range.end * 2.0
@@ -214,15 +214,34 @@ where
         .map_err(|e| e.to_string())
 }
 
-fn series_color(i: usize) -> RGBColor {
-    let c = Palette99::pick(i).to_rgba();
-    RGBColor(c.0, c.1, c.2)
+/// Tableau's ten colours first (distinct on screen and in print), then Palette99's.
+pub(super) fn series_color(i: usize) -> RGBColor {
+    const TEN: [(u8, u8, u8); 10] = [
+        (31, 119, 180),
+        (255, 127, 14),
+        (44, 160, 44),
+        (214, 39, 40),
+        (148, 103, 189),
+        (140, 86, 75),
+        (227, 119, 194),
+        (127, 127, 127),
+        (188, 189, 34),
+        (23, 190, 207),
+    ];
+    match TEN.get(i) {
+        Some(&(r, g, b)) => RGBColor(r, g, b),
+        None => {
+            let c = Palette99::pick(i - TEN.len()).to_rgba();
+            RGBColor(c.0, c.1, c.2)
+        }
+    }
 }
 
 /// Renders into a String, then writes `<path>.tmp` and renames it over `path`: the
 /// rename is atomic within one folder, so readers never see a partial file.
-fn render(
+pub(super) fn render(
     path: &Path,
+    size: (u32, u32),
     draw: impl FnOnce(&DrawingArea<SVGBackend<'_>, Shift>) -> Result<(), String>,
 ) -> Result<(), PlotError> {
     let render_error = |message: String| PlotError::Render {
@@ -231,7 +250,7 @@ fn render(
     };
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| render_error(e.to_string()))?;
         draw(&root).map_err(render_error)?;
         root.present().map_err(|e| render_error(e.to_string()))?;

@@ -3,13 +3,12 @@
 //! charts of the comparison.
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
 use super::{
-    DryLevel, Experiment, PlotError, amplitude_factor, arrival_time, first_peak, interpolate,
-    phase_factor, plot_scatter, plot_series, window,
+    DryLevel, Experiment, amplitude_factor, arrival_time, first_peak, interpolate, phase_factor,
+    window,
 };
 
 /// Water must rise this much above the dry reading to count as arrived (SOURCE.md).
@@ -22,6 +21,9 @@ const PEAK_WINDOW_S: f64 = 0.05;
 /// What a run cost, as the score reports it beside its error.
 #[derive(Clone, Debug, Deserialize, Serialize)]
 pub struct RunCost {
+    /// The scene's name: which scheme the run is, where a report compares several.
+    #[serde(default)]
+    pub scheme: String,
     /// The pipeline it ran on (`cpu`, `gpu`, `gpu,interact=cpu`...).
     pub backend: String,
     pub dp: f32,
@@ -161,9 +163,9 @@ pub fn table(r: &Report) -> String {
     );
     let _ = writeln!(
         t,
-        "| pipeline | dp | particles | wall s | steps | gauge | A_F | P_F | arrival or impact (num / exp) s | first peak (num / exp) |"
+        "| scheme | pipeline | dp | particles | wall s | steps | gauge | A_F | P_F | arrival or impact (num / exp) s | first peak (num / exp) |"
     );
-    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(t, "|---|---|---|---|---|---|---|---|---|---|---|");
     for run in &r.runs {
         for g in &run.gauges {
             let arrival = g
@@ -175,7 +177,8 @@ pub fn table(r: &Report) -> String {
                 .map_or("".into(), |(n, e)| format!("{} / {}", peak(n), peak(e)));
             let _ = writeln!(
                 t,
-                "| {} | {} | {} | {:.1} | {} | {} | {:.3} | {:.3} | {arrival} | {first} |",
+                "| {} | {} | {} | {} | {:.1} | {} | {} | {:.3} | {:.3} | {arrival} | {first} |",
+                run.cost.scheme,
                 run.cost.backend,
                 run.cost.dp,
                 run.cost.particles,
@@ -190,118 +193,71 @@ pub fn table(r: &Report) -> String {
     t
 }
 
-/// The pipelines of a report's runs, each once, in the order they ran.
-fn pipelines(report: &Report) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
-    for run in &report.runs {
-        if !out.contains(&run.cost.backend) {
-            out.push(run.cost.backend.clone());
-        }
-    }
-    out
+/// Gauges a summary error averages over.
+pub struct GaugeGroup {
+    pub name: &'static str,
+    /// Which pressure sensor, for pressures; empty for heights.
+    pub sensor: &'static str,
+    pub gauges: &'static [&'static str],
 }
 
-/// A run's name on a chart: its dp, and its pipeline where the report has several.
-fn label(report: &Report, run: &RunScore) -> String {
-    if pipelines(report).len() > 1 {
-        format!("{} dp {}", run.cost.backend, run.cost.dp)
-    } else {
-        format!("dp {}", run.cost.dp)
-    }
-}
+/// The heights H1-H4, and the pressures the paper's Table 2 scores (P1, P2) with each
+/// sensor.
+pub const SUMMARY_GROUPS: [GaugeGroup; 3] = [
+    GaugeGroup {
+        name: "heights H1-H4",
+        sensor: "",
+        gauges: &["H1", "H2", "H3", "H4"],
+    },
+    GaugeGroup {
+        name: "P1-P2",
+        sensor: "eq. 8",
+        gauges: &["P1", "P2"],
+    },
+    GaugeGroup {
+        name: "P1-P2",
+        sensor: "fluid probe",
+        gauges: &["P1_fluid", "P2_fluid"],
+    },
+];
 
-/// The charts of a report: per gauge, the measured signal and every run (Figures 7-8);
-/// A_F and P_F of every gauge against wall time and particles.
-pub fn draw_charts(out: &Path, report: &Report, exp: &Experiment) -> Result<(), PlotError> {
-    // Per gauge: the measured signal and every run on one chart (Figures 7-8).
-    let Some(first) = report.runs.first() else {
-        return Ok(());
-    };
-    let (lo, hi) = report.window;
-    let exp_range = window(&exp.time, lo, hi);
-    for (name, _, _) in &first.series {
-        let measured = measured_name(name);
-        let mut lines: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
-        if let Some(signal) = exp.signal(measured) {
-            lines.push((
-                format!("experiment {measured}"),
-                exp.time[exp_range.clone()].to_vec(),
-                signal[exp_range.clone()].to_vec(),
-            ));
-        }
-        for run in &report.runs {
-            if let Some((_, t, v)) = run.series.iter().find(|(n, _, _)| n == name) {
-                lines.push((
-                    format!("{} ({} particles)", label(report, run), run.cost.particles),
-                    t.clone(),
-                    v.clone(),
-                ));
-            }
-        }
-        let refs: Vec<(&str, &[f64], &[f64])> = lines
+/// A run's mean |A_F - 1| and mean P_F over `gauges` (those it has); NaN for none.
+pub fn mean_errors(run: &RunScore, gauges: &[&str]) -> (f64, f64) {
+    super::paper::mean_errors(
+        run.gauges
             .iter()
-            .map(|(n, t, v)| (n.as_str(), t.as_slice(), v.as_slice()))
-            .collect();
-        let unit = if name.starts_with('H') {
-            "height (m)"
-        } else {
-            "pressure (Pa)"
+            .filter(|g| gauges.contains(&g.gauge.as_str()))
+            .map(|g| (g.a_f, g.p_f)),
+    )
+}
+
+/// One row per run: what it cost beside one error per gauge group, the table a user
+/// reads to choose a scheme and a resolution for a budget.
+pub fn summary_table(r: &Report) -> String {
+    let mut t = String::new();
+    let mut head = String::from("| scheme | pipeline | dp | particles | wall s | steps/s |");
+    let mut rule = String::from("|---|---|---|---|---|---|");
+    for g in &SUMMARY_GROUPS {
+        let name = match g.sensor {
+            "" => g.name.to_owned(),
+            sensor => format!("{} ({sensor})", g.name),
         };
-        plot_series(out.join(format!("series_{name}.svg")), name, unit, &refs)?;
+        let _ = write!(head, " {name} mean abs(A_F - 1) | mean P_F |");
+        rule.push_str("---|---|");
     }
-
-    // Error against cost: A_F and P_F of every gauge against wall time and particles.
-    type Pick = fn(&RunScore, &GaugeScore) -> (f64, f64);
-    let charts: [(&str, &str, &str, Pick); 4] = [
-        ("af_vs_wall.svg", "wall time (s)", "A_F", |r, g| {
-            (r.cost.wall_s, g.a_f)
-        }),
-        ("pf_vs_wall.svg", "wall time (s)", "P_F", |r, g| {
-            (r.cost.wall_s, g.p_f)
-        }),
-        ("af_vs_particles.svg", "particles", "A_F", |r, g| {
-            (r.cost.particles as f64, g.a_f)
-        }),
-        ("pf_vs_particles.svg", "particles", "P_F", |r, g| {
-            (r.cost.particles as f64, g.p_f)
-        }),
-    ];
-    let pipelines = pipelines(report);
-    for (file, x, y, pick) in charts {
-        let mut points: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-        for g in &first.gauges {
-            for backend in &pipelines {
-                let pts = report
-                    .runs
-                    .iter()
-                    .filter(|r| &r.cost.backend == backend)
-                    .filter_map(|r| {
-                        r.gauges
-                            .iter()
-                            .find(|h| h.gauge == g.gauge)
-                            .map(|h| pick(r, h))
-                    })
-                    .collect();
-                let name = if pipelines.len() > 1 {
-                    format!("{} {backend}", g.gauge)
-                } else {
-                    g.gauge.clone()
-                };
-                points.push((name, pts));
-            }
+    let _ = writeln!(t, "{head}\n{rule}");
+    for run in &r.runs {
+        let c = &run.cost;
+        let _ = write!(
+            t,
+            "| {} | {} | {} | {} | {:.1} | {:.2} |",
+            c.scheme, c.backend, c.dp, c.particles, c.wall_s, c.steps_per_s
+        );
+        for g in &SUMMARY_GROUPS {
+            let (a, p) = mean_errors(run, g.gauges);
+            let _ = write!(t, " {a:.3} | {p:.3} |");
         }
-        let refs: Vec<(&str, &[(f64, f64)])> = points
-            .iter()
-            .map(|(n, p)| (n.as_str(), p.as_slice()))
-            .collect();
-        plot_scatter(
-            out.join(file),
-            &format!("{y} against {x}"),
-            x,
-            y,
-            true,
-            &refs,
-        )?;
+        t.push('\n');
     }
-    Ok(())
+    t
 }
