@@ -1,13 +1,16 @@
 // The interaction, the GPU twin of `systems/src/interact/cpu.rs`: momentum, continuity,
-// artificial viscosity and XSPH for every fluid particle, one thread per particle,
+// artificial viscosity, XSPH and density diffusion for every fluid particle, one thread per particle,
 // gathering from its neighbours in the same order as the CPU.
 #include "common/params.wgsl"
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
 
+// `diffusion`: 0 without density diffusion, else `DiffusionRule::bits`
+// (`systems/src/interact/diffusion.rs`): bit 1 none near walls, bit 2 boundary pairs,
+// bit 3 hydrostatic correction.
 struct Sweep {
     xsph: u32,
-    _pad0: u32,
+    diffusion: u32,
     _pad1: u32,
     _pad2: u32,
 }
@@ -71,6 +74,13 @@ fn interact(a: u32, first: u32) -> u32 {
     var visc = 0.0;
     var xsph = vec3<f32>(0.0);
     var n = 0u;
+    let diffuse = sweep.diffusion != 0u;
+    let none_near_walls = (sweep.diffusion & 2u) != 0u;
+    let boundary_pairs = (sweep.diffusion & 4u) != 0u;
+    let hydrostatic = (sweep.diffusion & 8u) != 0u;
+    let up = p.dim - 1u;
+    var diffusion = 0.0;
+    var near_wall = false;
     // Boundary rows (keys 0..ncells) first, then fluid rows, as the CPU.
     for (var pass_ = 0u; pass_ < 2u; pass_ = pass_ + 1u) {
         let offset = pass_ * grid.ncells;
@@ -102,6 +112,15 @@ fn interact(a: u32, first: u32) -> u32 {
                     if (sweep.xsph != 0u && b >= first) {
                         xsph = xsph - vab * xsph_weight(p, q, inv_rab);
                     }
+                    if (diffuse) {
+                        let boundary_b = b < first;
+                        near_wall = near_wall || boundary_b;
+                        let off = none_near_walls && near_wall;
+                        if (!off && (!boundary_b || boundary_pairs)) {
+                            let psi = diffusion_psi(p, rhoa, rhob, dr[up], hydrostatic);
+                            diffusion = diffusion + diffusion_pair(p, psi, dot(dr, grad), r2, rhob);
+                        }
+                    }
                 }
             }
         }
@@ -111,7 +130,11 @@ fn interact(a: u32, first: u32) -> u32 {
     acc[3u * out] = total.x;
     acc[3u * out + 1u] = total.y;
     acc[3u * out + 2u] = total.z;
-    drho[out] = d;
+    if (diffuse && !(none_near_walls && near_wall)) {
+        drho[out] = d + p.ddt_coef * diffusion;
+    } else {
+        drho[out] = d;
+    }
     visc_max[out] = visc;
     if (sweep.xsph != 0u) {
         let v = va + xsph * (2.0 * p.mass * p.xsph_eps);

@@ -45,9 +45,12 @@ pub struct Params {
     pub dt_min: f32,
     pub dp: f32,
     pub dim: u32,
-    // Scalars, not an array: a uniform's arrays need a 16-byte stride.
-    pub _pad0: u32,
-    pub _pad1: u32,
+    /// Density diffusion's coefficient 2 delta h c0 (0 when the scene has none).
+    pub ddt_coef: f32,
+    /// Fourtakas' hydrostatic factor rho0 |g| / B (0 when the scene has no diffusion or
+    /// takes Molteni-Colagrossi's, which has no hydrostatic part).
+    pub ddt_hydro: f32,
+    // A scalar, not an array: a uniform's arrays need a 16-byte stride.
     pub _pad2: u32,
 }
 
@@ -100,10 +103,22 @@ impl Params {
             dt_min: i.dt_min,
             dp: i.dp,
             dim: i.dim,
-            _pad0: 0,
-            _pad1: 0,
+            ddt_coef: 0.0,
+            ddt_hydro: 0.0,
             _pad2: 0,
         }
+    }
+
+    /// These parameters with density diffusion's constants filled: `delta`, and whether
+    /// the Fourtakas hydrostatic correction applies (with |g| the magnitude of gravity).
+    pub fn with_density_diffusion(mut self, delta: f32, hydrostatic: bool) -> Params {
+        self.ddt_coef = 2.0 * delta * self.h * self.c0;
+        if hydrostatic {
+            let g = self.gravity;
+            let g_abs = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+            self.ddt_hydro = self.rho0 * g_abs / self.tait_b;
+        }
+        self
     }
 
     /// Interaction radius 2h.

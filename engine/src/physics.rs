@@ -67,6 +67,37 @@ pub fn sound_speed(p: &Params, rho: f32) -> f32 {
     p.c0 * x * x * x
 }
 
+/// The density difference that drives density diffusion for a pair (PHYSICS.md,
+/// "Density diffusion"): `rho_a - rho_b`, less with `hydrostatic` (Fourtakas et al. 2019)
+/// the difference hydrostatic pressure alone would make over the pair's height
+/// `dz = z_a - z_b`, `rho0 ((1 + rho0 |g| dz / B)^(1/gamma) - 1)` with `p.ddt_hydro` as
+/// `rho0 |g| / B`.
+///
+/// The root is written `x / (1 + y + ... + y^6)` with `y = (1 + x)^(1/7)` (since
+/// `y^7 - 1 = x`), the same value without the cancellation of `y - 1`: x is ~1e-4, where
+/// `y - 1` would keep three significant digits in f32 and the GPU's `pow` fewer still.
+#[inline(always)]
+pub fn diffusion_psi(p: &Params, rho_a: f32, rho_b: f32, dz: f32, hydrostatic: bool) -> f32 {
+    let psi = rho_a - rho_b;
+    if !hydrostatic {
+        return psi;
+    }
+    let x = p.ddt_hydro * dz;
+    let y = (1.0 + x).powf(1.0 / crate::params::GAMMA);
+    let y2 = y * y;
+    let y3 = y2 * y;
+    let sum = 1.0 + y + y2 + y3 + y3 * (y + y2 + y3);
+    psi + p.rho0 * (x / sum)
+}
+
+/// One pair's share of the diffusion sum, `psi (r_ab . grad_a W_ab) / (r^2 + eta^2) m_b /
+/// rho_b`; D_a is `p.ddt_coef` (2 delta h c0) times the sum over the pairs the variant
+/// takes.
+#[inline(always)]
+pub fn diffusion_pair(p: &Params, psi: f32, r_dot_grad: f32, r2: f32, rho_b: f32) -> f32 {
+    psi * r_dot_grad / (r2 + p.eta2) * (p.mass / rho_b)
+}
+
 /// The density at which the EOS gives pressure `press` (hydrostatic initialisation).
 pub fn density_for_pressure(p: &Params, press: f32) -> f32 {
     p.rho0 * (1.0 + press / p.tait_b).powf(1.0 / crate::params::GAMMA)
@@ -177,6 +208,53 @@ mod tests {
         }
         assert_eq!(kernel(&p, 4.0 * p.h * p.h), 0.0);
         assert_eq!(kernel_gradient_factor(&p, 4.0 * p.h * p.h), 0.0);
+    }
+
+    #[test]
+    fn diffusion_relaxes_a_denser_particle_toward_its_neighbour() {
+        let p = params(2, 0.01, 1.0).with_density_diffusion(0.1, false);
+        let dr = [0.008f32, 0.004, 0.0];
+        let r2 = dr.iter().map(|x| x * x).sum::<f32>();
+        // r_ab . grad_a W_ab = r^2 F(r) <= 0.
+        let r_dot_grad = r2 * kernel_gradient_factor(&p, r2);
+        assert!(r_dot_grad < 0.0);
+        let (dense, light) = (1002.0, 1000.0);
+        let psi = diffusion_psi(&p, dense, light, dr[1], false);
+        assert_eq!(psi, 2.0);
+        let d_dense = p.ddt_coef * diffusion_pair(&p, psi, r_dot_grad, r2, light);
+        let psi = diffusion_psi(&p, light, dense, -dr[1], false);
+        let d_light = p.ddt_coef * diffusion_pair(&p, psi, r_dot_grad, r2, dense);
+        assert!(d_dense < 0.0 && d_light > 0.0, "{d_dense}, {d_light}");
+        // Equal densities: nothing to diffuse.
+        let psi = diffusion_psi(&p, light, light, dr[1], false);
+        assert_eq!(diffusion_pair(&p, psi, r_dot_grad, r2, light), 0.0);
+    }
+
+    #[test]
+    fn hydrostatic_correction_cancels_the_hydrostatic_density_difference() {
+        // 2D: gravity down y, and the diffusion's vertical axis is y.
+        let mut p = params(2, 0.01, 1.0);
+        p.gravity = [0.0, -9.81, 0.0, 0.0];
+        let p = p.with_density_diffusion(0.1, true);
+        assert!((p.ddt_hydro - p.rho0 * 9.81 / p.tait_b).abs() <= 1e-6 * p.ddt_hydro);
+        for dz in [0.005f32, 0.01, 0.02] {
+            // a at the free surface (rho0), b dz below it at the hydrostatic density of
+            // rho0 |g| dz: the pair's whole difference is hydrostatic.
+            let rho_b = density_for_pressure(&p, p.rho0 * 9.81 * dz);
+            let raw = diffusion_psi(&p, p.rho0, rho_b, dz, false);
+            let psi = diffusion_psi(&p, p.rho0, rho_b, dz, true);
+            assert!(raw < -1e-3, "dz = {dz}: raw difference {raw}");
+            // Left: the rounding of two densities near 1000 (an f32 ulp there is 6e-5).
+            assert!(psi.abs() <= 2.5e-4, "dz = {dz}: psi {psi} (raw {raw})");
+            // Seen from b (the lower particle), the same pair cancels to first order:
+            // the EOS is not linear, so the two sides differ by O(x^2).
+            let psi_b = diffusion_psi(&p, rho_b, p.rho0, -dz, true);
+            assert!(psi_b.abs() <= 1e-2 * raw.abs(), "dz = {dz}: psi_b {psi_b}");
+        }
+        // Not a hydrostatic pair (b denser than its depth gives): the excess remains.
+        let rho_b = density_for_pressure(&p, p.rho0 * 9.81 * 0.01) + 1.0;
+        let psi = diffusion_psi(&p, p.rho0, rho_b, 0.01, true);
+        assert!((psi + 1.0).abs() < 1e-3, "psi {psi}");
     }
 
     #[test]

@@ -21,8 +21,8 @@ struct Params {
     dt_min: f32,
     dp: f32,
     dim: u32,
-    _pad0: u32,
-    _pad1: u32,
+    ddt_coef: f32,
+    ddt_hydro: f32,
     _pad2: u32,
 }
 

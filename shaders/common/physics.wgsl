@@ -30,6 +30,27 @@ fn xsph_weight(p: Params, q: f32, inv_rab: f32) -> f32 {
     return kernel_value(p, q) * inv_rab;
 }
 
+// Density diffusion's density difference of a pair, `rho_a - rho_b`, less with
+// `hydrostatic` the hydrostatic part over `dz = z_a - z_b` (Fourtakas et al. 2019), the
+// root written without cancellation: `diffusion_psi` of `engine/src/physics.rs`.
+fn diffusion_psi(p: Params, rho_a: f32, rho_b: f32, dz: f32, hydrostatic: bool) -> f32 {
+    let psi = rho_a - rho_b;
+    if (!hydrostatic) {
+        return psi;
+    }
+    let x = p.ddt_hydro * dz;
+    let y = pow(1.0 + x, 1.0 / 7.0);
+    let y2 = y * y;
+    let y3 = y2 * y;
+    let sum = 1.0 + y + y2 + y3 + y3 * (y + y2 + y3);
+    return psi + p.rho0 * (x / sum);
+}
+
+// One pair's share of the diffusion sum (times `p.ddt_coef` for D_a).
+fn diffusion_pair(p: Params, psi: f32, r_dot_grad: f32, r2: f32, rho_b: f32) -> f32 {
+    return psi * r_dot_grad / (r2 + p.eta2) * (p.mass / rho_b);
+}
+
 // Tait equation of state, gamma = 7.
 fn pressure(p: Params, rho: f32) -> f32 {
     let x = rho / p.rho0;

@@ -2,8 +2,16 @@ use sluice_engine::scene::Setup;
 use sluice_engine::{Backend, Pipeline};
 
 use crate::{
-    bin::Bin, confine::Confine, exclude::Exclude, filter::Filter, integrate::Integrate,
-    interact::Interact, probe::Probe, reduce::Reduce, reorder::Reorder, sort::Sort,
+    bin::Bin,
+    confine::Confine,
+    exclude::Exclude,
+    filter::Filter,
+    integrate::Integrate,
+    interact::{DiffusionRule, Interact},
+    probe::Probe,
+    reduce::Reduce,
+    reorder::Reorder,
+    sort::Sort,
     tabulate::Tabulate,
 };
 
@@ -23,7 +31,10 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     if let Some(every) = setup.shepard_every {
         p.push(Filter::new(every), cpu);
     }
-    p.push(Interact::new(setup.xsph), cpu);
+    let diffusion = setup
+        .density_diffusion
+        .map(|d| DiffusionRule::of(d.kind, false));
+    p.push(Interact::new(setup.xsph).with_diffusion(diffusion), cpu);
     if setup.boundary > 0 {
         p.push(Confine::default(), cpu);
     }

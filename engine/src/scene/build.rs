@@ -8,7 +8,7 @@ use glam::Vec3;
 use super::check;
 use super::entities::{SceneBody, faces};
 use super::lattice::{Shape, owner, points_of};
-use super::model::Scene;
+use super::model::{DensityDiffusion, Scene};
 use super::stages::{Prepared, prepare};
 use crate::error::SceneError;
 use crate::grid::Grid;
@@ -25,6 +25,7 @@ pub struct Setup {
     pub gauge_interval: f64,
     pub shepard_every: Option<u32>,
     pub xsph: bool,
+    pub density_diffusion: Option<DensityDiffusion>,
     pub h_swl: f32,
     pub fluid: usize,
     pub boundary: usize,
@@ -74,6 +75,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         gauge_interval: scene.gauges.interval,
         shepard_every: phys.shepard_every,
         xsph: phys.xsph.is_some(),
+        density_diffusion: phys.density_diffusion,
         h_swl: prepared.physics.h_swl,
         fluid,
         boundary,

@@ -10,7 +10,7 @@ use glam::Vec3;
 use super::check;
 use super::entities::{HeightProbe, PressureProbe};
 use super::lattice::{Counts, Shape, points_of};
-use super::model::{Resolution, Scene};
+use super::model::{DiffusionKind, Resolution, Scene};
 use super::resolution;
 use crate::error::SceneError;
 use crate::params::{Params, ParamsInput};
@@ -167,6 +167,12 @@ impl Constants {
             domain_min: geometry.domain_min.to_array(),
             domain_max: geometry.domain_max.to_array(),
         });
+        let params = match phys.density_diffusion {
+            Some(d) => {
+                params.with_density_diffusion(d.delta, d.kind != DiffusionKind::MolteniColagrossi)
+            }
+            None => params,
+        };
         check::params(&params, scene, path)?;
         let lowest_fluid = fluid_tops
             .iter()

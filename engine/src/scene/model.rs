@@ -205,6 +205,33 @@ pub struct Physics {
     pub euler_every: u32,
     pub rho_min: f32,
     pub rho_max: f32,
+    /// A diffusive term in the fluid's continuity equation; None: the 2011 scheme's
+    /// continuity, untouched. Not serialised when None, so that the restart fingerprint
+    /// of a scene without it is what it was before the option existed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_diffusion: Option<DensityDiffusion>,
+}
+
+/// Density diffusion (delta-SPH, PHYSICS.md "Beyond the 2011 scheme").
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DensityDiffusion {
+    pub kind: DiffusionKind,
+    /// delta of the term's coefficient 2 delta h c0 (0.1 in DualSPHysics' examples).
+    pub delta: f32,
+}
+
+/// Which density difference drives the diffusion and which pairs take part near walls.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
+pub enum DiffusionKind {
+    /// Molteni & Colagrossi 2009 (DualSPHysics' "DDT"): the raw density difference.
+    MolteniColagrossi,
+    /// Fourtakas et al. 2019 ("DDT2"): the difference less its hydrostatic part; a
+    /// fluid particle with a boundary neighbour within 2h gets none.
+    Fourtakas,
+    /// Fourtakas et al. 2019 ("DDT2Full"): as `Fourtakas`, but every fluid particle
+    /// takes its fluid-fluid pairs, whatever walls are near.
+    FourtakasFull,
 }
 
 impl Default for Physics {
@@ -224,6 +251,7 @@ impl Default for Physics {
             euler_every: 40,
             rho_min: 700.0,
             rho_max: 1300.0,
+            density_diffusion: None,
         }
     }
 }

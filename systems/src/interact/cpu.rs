@@ -1,8 +1,11 @@
 use glam::Vec3;
 use rayon::prelude::*;
-use sluice_engine::physics::{gradient_factor, q_of, sound_speed, wendland};
+use sluice_engine::physics::{
+    diffusion_pair, diffusion_psi, gradient_factor, q_of, sound_speed, wendland,
+};
 use sluice_engine::{Grid, Params};
 
+use super::DiffusionRule;
 use crate::neighbours::{cell_of, hits, rows};
 
 /// The sorted particle columns the pair loop reads.
@@ -52,6 +55,32 @@ pub fn interact(
     out: Rates,
     pressure_terms: &mut Vec<[f32; 2]>,
 ) -> u64 {
+    let scope = Scope {
+        first,
+        diffusion: None,
+    };
+    interact_with(p, grid, cell_begin, c, &scope, out, pressure_terms)
+}
+
+/// Which fluid particles the loop computes, and what it adds to their continuity.
+pub struct Scope {
+    /// The first fluid particle's sorted index.
+    pub first: usize,
+    /// Density diffusion (PHYSICS.md, "Beyond the 2011 scheme"), summed over the same
+    /// pairs as continuity; None: the 2011 scheme's loop, not one operation changed.
+    pub diffusion: Option<DiffusionRule>,
+}
+
+/// `interact` with density diffusion when `scope.diffusion` has a rule.
+pub fn interact_with(
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    scope: &Scope,
+    out: Rates,
+    pressure_terms: &mut Vec<[f32; 2]>,
+) -> u64 {
     // P / rho^2 and the sound speed of every particle, once: each is read by ~170 pairs.
     pressure_terms.clear();
     pressure_terms.par_extend(
@@ -60,13 +89,44 @@ pub fn interact(
             .zip(c.press.par_iter())
             .map(|(&rho, &press)| [press / (rho * rho), sound_speed(p, rho)]),
     );
-    let terms = &pressure_terms[..];
+    let g = Gather {
+        p,
+        grid,
+        cell_begin,
+        c,
+        terms: &pressure_terms[..],
+        first_fluid: scope.first,
+        rule: scope.diffusion.unwrap_or_default(),
+    };
+    // A separate instantiation with diffusion on: the loop without it stays the 2011
+    // scheme's, operation for operation.
+    match scope.diffusion {
+        None => sweep::<false>(&g, out),
+        Some(_) => sweep::<true>(&g, out),
+    }
+}
+
+/// What every particle's gather reads.
+#[derive(Clone, Copy)]
+struct Gather<'a> {
+    p: &'a Params,
+    grid: &'a Grid,
+    cell_begin: &'a [u32],
+    c: &'a Columns<'a>,
+    terms: &'a [[f32; 2]],
+    first_fluid: usize,
+    /// Read only by the instantiation with diffusion.
+    rule: DiffusionRule,
+}
+
+fn sweep<const DIFFUSION: bool>(g: &Gather, out: Rates) -> u64 {
+    let first = g.first_fluid;
     let fluid = out.acc.par_iter_mut().zip(out.drho.par_iter_mut());
     let fluid = fluid.zip(out.visc_max.par_iter_mut()).enumerate();
     if out.vel_move.is_empty() {
         fluid
             .map(|(i, ((acc, drho), visc_max))| {
-                let s = particle::<false>(p, grid, cell_begin, c, terms, first, first + i);
+                let s = particle::<false, DIFFUSION>(g, first + i);
                 (*acc, *drho, *visc_max) = (s.acc, s.drho, s.visc_max);
                 s.pairs
             })
@@ -75,7 +135,7 @@ pub fn interact(
         fluid
             .zip(out.vel_move.par_iter_mut())
             .map(|((i, ((acc, drho), visc_max)), vel_move)| {
-                let s = particle::<true>(p, grid, cell_begin, c, terms, first, first + i);
+                let s = particle::<true, DIFFUSION>(g, first + i);
                 (*acc, *drho, *visc_max, *vel_move) = (s.acc, s.drho, s.visc_max, s.vel_move);
                 s.pairs
             })
@@ -84,25 +144,29 @@ pub fn interact(
 }
 
 #[inline(always)]
-fn particle<const XSPH: bool>(
-    p: &Params,
-    grid: &Grid,
-    cell_begin: &[u32],
-    c: &Columns,
-    terms: &[[f32; 2]],
-    first_fluid: usize,
-    a: usize,
-) -> Sums {
+fn particle<const XSPH: bool, const DIFFUSION: bool>(g: &Gather, a: usize) -> Sums {
+    let Gather {
+        p,
+        grid,
+        cell_begin,
+        c,
+        terms,
+        first_fluid,
+        rule,
+    } = *g;
     let four_h2 = 4.0 * p.h * p.h;
     let inv_h = 1.0 / p.h;
     let (m, eta2) = (p.mass, p.eta2);
     let visc_k = -p.alpha * p.h;
     let (pa, va, rhoa) = (c.pos[a], c.vel[a], c.rho[a]);
     let [pra, ca] = terms[a];
+    let up = p.dim as usize - 1;
     let mut f = Vec3::ZERO;
     let mut d = 0.0f32;
     let mut visc = 0.0f32;
     let mut xsph = Vec3::ZERO;
+    let mut diffusion = 0.0f32;
+    let mut near_wall = false;
     let mut pairs = 0u64;
     let cell = cell_of(grid, c.key[a]);
     let boundary = rows(grid, cell_begin, cell, 0);
@@ -135,11 +199,27 @@ fn particle<const XSPH: bool>(
             if XSPH && b >= first_fluid {
                 xsph -= vab * (wendland(p, q) * inv_rab);
             }
+            if DIFFUSION {
+                let boundary_b = b < first_fluid;
+                near_wall |= boundary_b;
+                // Boundary rows come first: a particle the rule leaves without diffusion
+                // knows it before its first fluid pair, and skips the sums.
+                let off = rule.none_near_walls && near_wall;
+                if !off && (!boundary_b || rule.boundary_pairs) {
+                    let psi = diffusion_psi(p, rhoa, rhob, dr[up], rule.hydrostatic);
+                    diffusion += diffusion_pair(p, psi, dr.dot(grad), r2, rhob);
+                }
+            }
         }
     }
+    let drho = if DIFFUSION && !(rule.none_near_walls && near_wall) {
+        d + p.ddt_coef * diffusion
+    } else {
+        d
+    };
     Sums {
         acc: f + Vec3::from_slice(&p.gravity[..3]),
-        drho: d,
+        drho,
         visc_max: visc,
         // m / rho_ab = 2 m / (rho_a + rho_b).
         vel_move: va + xsph * (2.0 * m * p.xsph_eps),

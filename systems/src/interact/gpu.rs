@@ -5,12 +5,16 @@ use sluice_engine::gpu::{
 };
 use sluice_engine::{Field, SimState};
 
+use super::DiffusionRule;
+
 /// `Sweep` in `shaders/interact.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct Sweep {
     xsph: u32,
-    _pad: [u32; 3],
+    /// `DiffusionRule::bits`: 0 without density diffusion.
+    diffusion: u32,
+    _pad: [u32; 2],
 }
 
 /// What `shaders/interact.wgsl` binds, binding i at index i.
@@ -52,9 +56,18 @@ pub struct InteractGpu {
 
 impl InteractGpu {
     pub fn new(gpu: &GpuContext) -> InteractGpu {
+        InteractGpu::with_diffusion(gpu, None)
+    }
+
+    /// The kernel with density diffusion by `rule` (None: without).
+    pub fn with_diffusion(gpu: &GpuContext, rule: Option<DiffusionRule>) -> InteractGpu {
         let sweeps = Slots::new(gpu, "sweep", 2);
         for xsph in 0..2 {
-            let sweep = Sweep { xsph, _pad: [0; 3] };
+            let sweep = Sweep {
+                xsph,
+                diffusion: DiffusionRule::bits(rule),
+                _pad: [0; 2],
+            };
             sweeps.set(gpu, xsph as usize, &sweep);
         }
         InteractGpu {

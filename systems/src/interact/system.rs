@@ -3,9 +3,11 @@ use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system
 
 /// Interaction: momentum (pressure, artificial viscosity, gravity) and continuity for
 /// every fluid particle, against fluid and boundary neighbours; and the XSPH velocity
-/// when the scene has XSPH on.
+/// when the scene has XSPH on; and density diffusion in the continuity when the scene
+/// has it.
 pub struct Interact {
     pub xsph: bool,
+    pub diffusion: Option<super::DiffusionRule>,
     /// Each particle's P / rho^2 and sound speed, computed once a step for all its pairs.
     pressure_terms: Vec<[f32; 2]>,
     gpu: Option<super::InteractGpu>,
@@ -15,9 +17,16 @@ impl Interact {
     pub fn new(xsph: bool) -> Interact {
         Interact {
             xsph,
+            diffusion: None,
             pressure_terms: Vec::new(),
             gpu: None,
         }
+    }
+
+    /// The same with density diffusion by `rule` (None: without).
+    pub fn with_diffusion(mut self, rule: Option<super::DiffusionRule>) -> Interact {
+        self.diffusion = rule;
+        self
     }
 }
 
@@ -83,12 +92,16 @@ impl System for Interact {
             press: v.press.get(),
             key: v.key.get(),
         };
-        *v.pairs.get_mut() += super::interact(
+        let scope = super::Scope {
+            first: range.start,
+            diffusion: self.diffusion,
+        };
+        *v.pairs.get_mut() += super::interact_with(
             v.params,
             v.grid,
             v.cell_begin.get(),
             &cols,
-            range.start,
+            &scope,
             out,
             &mut self.pressure_terms,
         );
@@ -100,9 +113,10 @@ impl System for Interact {
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
+        let diffusion = self.diffusion;
         let kernel = self
             .gpu
-            .get_or_insert_with(|| super::InteractGpu::new(&g.ctx));
+            .get_or_insert_with(|| super::InteractGpu::with_diffusion(&g.ctx, diffusion));
         let columns = g.columns_where(super::BINDINGS, |f| f != Field::MoveVelocity || self.xsph);
         kernel.dispatch(&g.ctx, v.len, columns, g.counters());
         Ok(())

@@ -204,6 +204,9 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
         positive(path, "physics.h_swl", hs)?;
     }
     non_negative(path, "physics.alpha", p.alpha)?;
+    if let Some(d) = &p.density_diffusion {
+        non_negative(path, "physics.density_diffusion.delta", d.delta)?;
+    }
     if !(p.cfl > 0.0 && p.cfl <= 1.0) {
         return Err(invalid(path, "physics.cfl", p.cfl, "expected 0 < cfl <= 1"));
     }
