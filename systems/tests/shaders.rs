@@ -140,8 +140,8 @@ fn params_struct_matches_its_wgsl_twin() {
         ("dt_min", offset_of!(Params, dt_min)),
         ("dp", offset_of!(Params, dp)),
         ("dim", offset_of!(Params, dim)),
-        ("_pad0", offset_of!(Params, _pad0)),
-        ("_pad1", offset_of!(Params, _pad1)),
+        ("ddt_coef", offset_of!(Params, ddt_coef)),
+        ("ddt_hydro", offset_of!(Params, ddt_hydro)),
         ("_pad2", offset_of!(Params, _pad2)),
     ];
     let rust: Vec<(String, u32)> = rust
