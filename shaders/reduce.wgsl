@@ -2,7 +2,8 @@
 // over fluid particles and |v.r|/(r^2 + eta^2) over the particles' pairs, then the
 // variable time step (PHYSICS.md, "Variable time step"), clamped below by dt_min.
 // Two passes: `partial` reduces a strided share of the particles per workgroup,
-// `finish` (one workgroup) reduces the partials and writes dt.
+// `finish` (one workgroup) reduces the partials and writes dt; with Symplectic it also
+// keeps the next step's dt (`reduction.role`, as `Role` in `systems/src/reduce/system.rs`).
 #include "common/params.wgsl"
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
@@ -68,12 +69,15 @@ fn partial(
 
 struct Reduction {
     groups: u32,
-    _pad0: u32,
+    // 0: Verlet, 1: Symplectic's predictor, 2: its corrector.
+    role: u32,
     _pad1: u32,
     _pad2: u32,
 }
 
 @group(0) @binding(8) var<uniform> reduction: Reduction;
+// Symplectic's dt for the next step (its first word); an unused buffer for Verlet.
+@group(0) @binding(9) var<storage, read_write> dt_next: array<f32>;
 
 @compute @workgroup_size(64)
 fn finish(@builtin(local_invocation_index) li: u32) {
@@ -95,13 +99,29 @@ fn finish(@builtin(local_invocation_index) li: u32) {
         dt_f = sqrt(p.h / max_acc);
     }
     let dt_cv = p.h / (max(p.c0, 10.0 * sqrt(r.y)) + p.h * r.z);
-    var next = p.cfl * min(dt_f, dt_cv);
+    let allowed = p.cfl * min(dt_f, dt_cv);
+    // A NaN for the host, which then finds the particle at fault.
+    let nan = bitcast<f32>(0x7fc00000u);
+    if (reduction.role == 2u) {
+        if (r.w != 0.0) {
+            dt[0] = nan;
+        } else {
+            dt_next[0] = min(dt_next[0], allowed);
+        }
+        return;
+    }
+    var next = allowed;
+    if (reduction.role == 1u) {
+        next = dt_next[0];
+        dt_next[0] = allowed;
+        // Where `unclamped_dt` finds this step's dt before its clamp.
+        partials[arrayLength(&partials) - 1u].x = next;
+    }
     if (next < p.dt_min) {
         next = p.dt_min;
     }
     if (r.w != 0.0) {
-        // A NaN for the host, which then finds the particle at fault.
-        next = bitcast<f32>(0x7fc00000u);
+        next = nan;
     }
     dt[0] = next;
 }

@@ -1,7 +1,8 @@
 use crate::CliError;
 use crate::cli::SceneArgs;
 use crate::run::load_setup;
-use sluice_engine::scene::SceneBody;
+use sluice_engine::Pipeline;
+use sluice_engine::scene::{Integrator, SceneBody};
 
 /// `sluice plan`: the pipeline, one system a line, as it would run.
 pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
@@ -35,6 +36,9 @@ pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
             b.faces.len(),
         );
     }
+    if scene.physics.integrator == Integrator::Symplectic {
+        println!("{}", halves(&pipeline));
+    }
     println!(
         "{:<3} {:<10} {:<4} {:<7} {:<15} {:<40} writes",
         "#", "system", "cat", "backend", "when", "reads"
@@ -55,4 +59,28 @@ pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
         );
     }
     pipeline.check_order().map_err(CliError::Other)
+}
+
+/// Where Symplectic's two halves are in the stage list (numbered as printed): each
+/// from its sweep to its update, both on the step's one neighbour list.
+fn halves(pipeline: &Pipeline) -> String {
+    let names: Vec<&str> = pipeline
+        .stages()
+        .iter()
+        .map(|s| s.system.info().name)
+        .collect();
+    let at = |name: &str, from: usize| {
+        names[from..]
+            .iter()
+            .position(|n| *n == name)
+            .map_or(0, |i| from + i + 1)
+    };
+    let first = at("interact", 0);
+    let predict = at("predict", 0);
+    let second = at("interact", predict);
+    let correct = at("correct", 0);
+    format!(
+        "integrator Symplectic: 2 interaction sweeps a step on one neighbour list, \
+         predictor stages {first}-{predict}, corrector stages {second}-{correct}"
+    )
 }

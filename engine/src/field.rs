@@ -23,7 +23,12 @@ pub enum Field {
     DensityRate,
     ViscMax,
     MoveVelocity,
+    /// r^n, saved by Symplectic's predictor for its corrector (only with Symplectic).
+    PositionPrev,
     TimeStep,
+    /// The dt Symplectic's next step takes, decided by both halves of this one (persists
+    /// from step to step, and in a checkpoint).
+    TimeStepNext,
     /// Interacting pairs counted this step (host only: GPU twins add to the step's
     /// counters, which the executor reads back).
     Pairs,
@@ -43,7 +48,8 @@ impl Field {
             | Field::Velocity
             | Field::VelocityPrev
             | Field::Acceleration
-            | Field::MoveVelocity => 3,
+            | Field::MoveVelocity
+            | Field::PositionPrev => 3,
             _ => 1,
         }
     }
@@ -74,7 +80,9 @@ impl Field {
             Field::DensityRate => "drho",
             Field::ViscMax => "visc_max",
             Field::MoveVelocity => "vel_move",
+            Field::PositionPrev => "pos_prev",
             Field::TimeStep => "dt",
+            Field::TimeStepNext => "dt_next",
             Field::Pairs => "pairs",
             Field::Stats => "stats",
             Field::Exclusions => "exclusions",

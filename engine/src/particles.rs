@@ -23,10 +23,11 @@ impl Kind {
 pub struct Particles {
     pub pos: Vec<Vec3>,
     pub vel: Vec<Vec3>,
-    /// Velocity at step n-1, for the Verlet scheme.
+    /// Velocity at step n-1, for the Verlet scheme; v^n within a Symplectic step, which
+    /// its predictor saves and its corrector reads.
     pub vel_prev: Vec<Vec3>,
     pub rho: Vec<f32>,
-    /// Density at step n-1, for the Verlet scheme.
+    /// Density at step n-1, for the Verlet scheme; rho^n within a Symplectic step.
     pub rho_prev: Vec<f32>,
     /// Always the equation of state of `rho`: whoever writes `rho` writes it too.
     pub press: Vec<f32>,
@@ -42,6 +43,9 @@ pub struct Particles {
     pub visc_max: Vec<f32>,
     /// XSPH-corrected velocity the particle moves with (only when XSPH is on).
     pub vel_move: Vec<Vec3>,
+    /// r^n within a Symplectic step (only with Symplectic): the predictor saves it and the
+    /// corrector reads it before the next sort, so `reorder` need not permute it.
+    pub pos_prev: Vec<Vec3>,
 }
 
 impl Particles {
@@ -95,6 +99,9 @@ impl Particles {
         if !self.vel_move.is_empty() {
             self.vel_move.truncate(n);
         }
+        if !self.pos_prev.is_empty() {
+            self.pos_prev.truncate(n);
+        }
     }
 
     pub fn count(&self, kind: Kind) -> usize {
@@ -119,5 +126,6 @@ impl Particles {
             + b(&self.drho)
             + b(&self.visc_max)
             + b(&self.vel_move)
+            + b(&self.pos_prev)
     }
 }

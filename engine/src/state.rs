@@ -82,6 +82,9 @@ pub struct SimState {
     pub step: u64,
     pub time: f64,
     pub dt: f32,
+    /// Symplectic only: the dt of the next step, the smaller of what this step's two
+    /// halves allow (`reduce`); unused by Verlet.
+    pub dt_next: f32,
     /// An Euler step every this many steps (N_s).
     pub euler_every: u32,
     /// Pairs counted this step.

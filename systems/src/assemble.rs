@@ -1,14 +1,15 @@
-use sluice_engine::scene::Setup;
+use sluice_engine::scene::{Integrator, Setup};
 use sluice_engine::{Backend, Pipeline};
 
+use crate::reduce::Role;
 use crate::{
-    bin::Bin, confine::Confine, exclude::Exclude, filter::Filter, integrate::Integrate,
-    interact::Interact, probe::Probe, reduce::Reduce, reorder::Reorder, sort::Sort,
-    tabulate::Tabulate,
+    bin::Bin, confine::Confine, correct::Correct, exclude::Exclude, filter::Filter,
+    integrate::Integrate, interact::Interact, predict::Predict, probe::Probe, reduce::Reduce,
+    reorder::Reorder, sort::Sort, tabulate::Tabulate,
 };
 
-/// The step, as DualSPHysics' `ComputeStep_Ver` writes it, one system a line. What the
-/// scene does not need is not pushed at all.
+/// The step, as DualSPHysics' `ComputeStep_Ver` (or, with Symplectic, `ComputeStep_Sym`)
+/// writes it, one system a line. What the scene does not need is not pushed at all.
 pub fn assemble(setup: &Setup) -> Pipeline {
     let cpu = Backend::Cpu;
     let mut p = Pipeline::default();
@@ -23,12 +24,29 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     if let Some(every) = setup.shepard_every {
         p.push(Filter::new(every), cpu);
     }
-    p.push(Interact::new(setup.xsph), cpu);
-    if setup.boundary > 0 {
-        p.push(Confine::default(), cpu);
+    let sweep = |p: &mut Pipeline| {
+        p.push(Interact::new(setup.xsph), cpu);
+        if setup.boundary > 0 {
+            p.push(Confine::default(), cpu);
+        }
+    };
+    sweep(&mut p);
+    match setup.integrator {
+        Integrator::Verlet => {
+            p.push(Reduce::with_clamp_limit(setup.max_clamped_steps), cpu);
+            p.push(Integrate::new(setup.xsph), cpu);
+        }
+        // The second sweep is on the same neighbour list (no re-bin between the halves,
+        // as DualSPHysics): a particle moves dt/2 |v|, a small part of a cell.
+        Integrator::Symplectic => {
+            let limit = setup.max_clamped_steps;
+            p.push(Reduce::symplectic(Role::Predictor, limit), cpu);
+            p.push(Predict::default(), cpu);
+            sweep(&mut p);
+            p.push(Reduce::symplectic(Role::Corrector, limit), cpu);
+            p.push(Correct::new(setup.xsph), cpu);
+        }
     }
-    p.push(Reduce::with_clamp_limit(setup.max_clamped_steps), cpu);
-    p.push(Integrate::new(setup.xsph), cpu);
     p.push(Exclude::default(), cpu);
     p
 }

@@ -11,10 +11,12 @@ pub mod score_run;
 
 pub mod bin;
 pub mod confine;
+pub mod correct;
 pub mod exclude;
 pub mod filter;
 pub mod integrate;
 pub mod interact;
+pub mod predict;
 pub mod probe;
 pub mod reduce;
 pub mod reorder;

@@ -71,16 +71,27 @@ const FULL: &str = "Scene(name: \"full\", dimension: 2,
         pressures: [(name: \"P\", at: [1.0, 0.05], normal: [-1.0, 0.0])]),
     run: (end_time: 0.1))";
 
+/// The full pipeline with each integrator: between them, every system.
+fn full_pipelines() -> Vec<sluice_engine::Pipeline> {
+    let path = Path::new("full.ron");
+    let symplectic = FULL.replacen("run:", "physics: (integrator: Symplectic), run:", 1);
+    [FULL.to_owned(), symplectic]
+        .iter()
+        .map(|text| {
+            let setup = scene::build(&scene::parse(path, text).unwrap(), path).unwrap();
+            sluice_systems::assemble(&setup)
+        })
+        .collect()
+}
+
 /// Every system of the full pipeline has a GPU twin and a shader named after it, and
 /// every shader outside `common/` is some system's: removing either fails here.
 #[test]
 fn every_system_has_a_gpu_twin_and_its_own_shader() {
-    let path = Path::new("full.ron");
-    let setup = scene::build(&scene::parse(path, FULL).unwrap(), path).unwrap();
-    let pipeline = sluice_systems::assemble(&setup);
-    let names: BTreeSet<String> = pipeline
-        .stages()
+    let pipelines = full_pipelines();
+    let names: BTreeSet<String> = pipelines
         .iter()
+        .flat_map(|p| p.stages())
         .map(|s| {
             let name = s.system.info().name;
             assert!(s.system.has_gpu(), "`{name}` has no GPU twin");
@@ -196,6 +207,8 @@ fn twins() -> Vec<(&'static str, &'static [Binding])> {
         ("confine", confine::BINDINGS),
         ("reduce", reduce::BINDINGS),
         ("integrate", integrate::BINDINGS),
+        ("predict", predict::BINDINGS),
+        ("correct", correct::BINDINGS),
         ("exclude", exclude::BINDINGS),
     ]
 }
@@ -247,11 +260,8 @@ fn check_bindings(shader: &str, bindings: &[Binding], info: &SystemInfo) -> Resu
 /// Each twin's `BINDINGS` is what its shader binds, and binds only declared columns.
 #[test]
 fn every_shader_binds_what_its_twin_declares() {
-    let path = Path::new("full.ron");
-    let setup = scene::build(&scene::parse(path, FULL).unwrap(), path).unwrap();
-    let pipeline = sluice_systems::assemble(&setup);
     let twins = twins();
-    for stage in pipeline.stages() {
+    for stage in full_pipelines().iter().flat_map(|p| p.stages()) {
         let info = stage.system.info();
         let (_, bindings) = twins
             .iter()

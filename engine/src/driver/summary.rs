@@ -52,8 +52,10 @@ pub struct Summary {
     pub simulated_s: f64,
     pub wall_s: f64,
     pub steps_per_s: f64,
-    /// Pairs closer than 2h per step, averaged.
+    /// Pairs closer than 2h per step, averaged, over every sweep of the step.
     pub pairs_per_step: f64,
+    /// Interaction sweeps a step (`interact` stages): 1 with Verlet, 2 with Symplectic.
+    pub sweeps_per_step: usize,
     /// Particle interactions per second (DualSPHysics' count).
     pub pips: f64,
     pub dt_min: f32,
@@ -117,6 +119,12 @@ impl Summary {
             wall_s,
             steps_per_s: steps as f64 / wall_s,
             pairs_per_step: pairs as f64 / steps.max(1) as f64,
+            sweeps_per_step: sim
+                .pipeline
+                .stages()
+                .iter()
+                .filter(|st| st.system.info().name == "interact")
+                .count(),
             pips: pairs as f64 / wall_s,
             dt_min: s.stats.dt_min,
             dt_max: s.stats.dt_max,
@@ -172,8 +180,16 @@ impl Summary {
         );
         let _ = writeln!(
             t,
-            "  speed       {:.2} steps/s, {:.3e} PIPS ({:.0} pairs/step)",
-            self.steps_per_s, self.pips, self.pairs_per_step
+            "  speed       {:.2} steps/s, {:.3e} PIPS ({:.0} pairs/step, {} {} a step)",
+            self.steps_per_s,
+            self.pips,
+            self.pairs_per_step,
+            self.sweeps_per_step,
+            if self.sweeps_per_step == 1 {
+                "sweep"
+            } else {
+                "sweeps"
+            }
         );
         let _ = writeln!(
             t,

@@ -77,9 +77,11 @@ fn host_bytes(s: &SimState, f: Field) -> &[u8] {
         Field::DensityRate => bytemuck::cast_slice(&p.drho),
         Field::ViscMax => bytemuck::cast_slice(&p.visc_max),
         Field::MoveVelocity => bytemuck::cast_slice(&p.vel_move),
+        Field::PositionPrev => bytemuck::cast_slice(&p.pos_prev),
         Field::Order => bytemuck::cast_slice(&s.order),
         Field::CellBegin => bytemuck::cast_slice(&s.cell_begin),
         Field::TimeStep => bytemuck::bytes_of(&s.dt),
+        Field::TimeStepNext => bytemuck::bytes_of(&s.dt_next),
         Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges => {
             unreachable!("`{f}` has no GPU copy")
         }
@@ -102,9 +104,11 @@ fn host_bytes_mut(s: &mut SimState, f: Field) -> &mut [u8] {
         Field::DensityRate => bytemuck::cast_slice_mut(&mut p.drho),
         Field::ViscMax => bytemuck::cast_slice_mut(&mut p.visc_max),
         Field::MoveVelocity => bytemuck::cast_slice_mut(&mut p.vel_move),
+        Field::PositionPrev => bytemuck::cast_slice_mut(&mut p.pos_prev),
         Field::Order => bytemuck::cast_slice_mut(&mut s.order),
         Field::CellBegin => bytemuck::cast_slice_mut(&mut s.cell_begin),
         Field::TimeStep => bytemuck::bytes_of_mut(&mut s.dt),
+        Field::TimeStepNext => bytemuck::bytes_of_mut(&mut s.dt_next),
         Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges => {
             unreachable!("`{f}` has no GPU copy")
         }

@@ -37,6 +37,14 @@ pub const SHADERS: &[(&str, &str)] = &[
     ),
     ("reduce.wgsl", include_str!("../../../shaders/reduce.wgsl")),
     (
+        "predict.wgsl",
+        include_str!("../../../shaders/predict.wgsl"),
+    ),
+    (
+        "correct.wgsl",
+        include_str!("../../../shaders/correct.wgsl"),
+    ),
+    (
         "exclude.wgsl",
         include_str!("../../../shaders/exclude.wgsl"),
     ),

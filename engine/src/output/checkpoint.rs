@@ -30,6 +30,9 @@ pub struct Header {
     pub step: u64,
     pub time: f64,
     pub dt: f32,
+    /// Symplectic's dt for the next step (absent from checkpoints written before it).
+    #[serde(default)]
+    pub dt_next: f32,
     pub stats: RunStats,
     pub exclusions: Vec<Exclusion>,
     pub gauges: GaugeLog,
@@ -96,6 +99,7 @@ pub fn write_checkpoint(w: &mut dyn Write, s: &SimState, context: Context) -> st
         step: s.step,
         time: s.time,
         dt: s.dt,
+        dt_next: s.dt_next,
         stats: s.stats.clone(),
         exclusions: s.exclusions.clone(),
         gauges: s.gauges.clone(),
@@ -180,6 +184,7 @@ impl Checkpoint {
     pub fn restore(self, s: &mut SimState) {
         let n = self.header.particles;
         let xsph = !s.particles.vel_move.is_empty();
+        let symplectic = !s.particles.pos_prev.is_empty();
         s.particles = Particles {
             key: vec![0; n],
             acc: vec![Vec3::ZERO; n],
@@ -190,12 +195,18 @@ impl Checkpoint {
             } else {
                 Vec::new()
             },
+            pos_prev: if symplectic {
+                vec![Vec3::ZERO; n]
+            } else {
+                Vec::new()
+            },
             ..self.particles
         };
         let h = self.header;
         s.step = h.step;
         s.time = h.time;
         s.dt = h.dt;
+        s.dt_next = h.dt_next;
         s.pairs = 0;
         s.stats = h.stats;
         s.exclusions = h.exclusions;

@@ -8,7 +8,7 @@ use glam::Vec3;
 use super::check;
 use super::entities::{SceneBody, faces};
 use super::lattice::{Shape, owner, points_of};
-use super::model::Scene;
+use super::model::{Integrator, Scene};
 use super::stages::{Prepared, prepare};
 use crate::error::SceneError;
 use crate::grid::Grid;
@@ -30,6 +30,7 @@ pub struct Setup {
     pub boundary: usize,
     /// `run.max_clamped_steps`, for the dt reduction that enforces it.
     pub max_clamped_steps: Option<u64>,
+    pub integrator: Integrator,
 }
 
 pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
@@ -47,6 +48,9 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     let gravity = &prepared.physics.gravity[..g.dim];
     check::hydrostatic_start(scene, path, &particles, params, gravity)?;
     particles.size_transients(phys.xsph.is_some());
+    if phys.integrator == Integrator::Symplectic {
+        particles.pos_prev.resize(n, Vec3::ZERO);
+    }
     let (heights, pressures) = &prepared.probes;
     world.spawn_batch(heights.iter().map(|p| (p.clone(),)));
     world.spawn_batch(pressures.iter().map(|p| (p.clone(),)));
@@ -60,7 +64,9 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         step: 0,
         time: 0.0,
         dt: 0.0,
-        euler_every: phys.euler_every,
+        // Symplectic's first step (PHYSICS.md).
+        dt_next: params.h / params.c0,
+        euler_every: phys.euler_every.get(),
         pairs: 0,
         stats: RunStats::default(),
         exclusions: Vec::new(),
@@ -78,6 +84,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         fluid,
         boundary,
         max_clamped_steps: scene.run.max_clamped_steps,
+        integrator: phys.integrator,
     })
 }
 

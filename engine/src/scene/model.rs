@@ -201,10 +201,59 @@ pub struct Physics {
     pub shepard_every: Option<u32>,
     /// XSPH epsilon; None: no XSPH.
     pub xsph: Option<f32>,
-    /// Euler step every N_s steps.
-    pub euler_every: u32,
+    /// Euler step every N_s steps (Verlet only).
+    pub euler_every: EulerEvery,
     pub rho_min: f32,
     pub rho_max: f32,
+    /// How a step advances the state.
+    pub integrator: Integrator,
+}
+
+/// The time integration scheme (PHYSICS.md, "Time stepping" and "Symplectic
+/// position-Verlet").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+pub enum Integrator {
+    /// The 2011 scheme: Verlet with an Euler step every `euler_every` steps.
+    #[default]
+    Verlet,
+    /// Predictor-corrector, two interaction sweeps a step, no Euler step.
+    Symplectic,
+}
+
+/// `physics.euler_every` as the scene gave it: `None` when it is not set, so that a
+/// Symplectic scene that sets it can be told apart (an error: it has no Euler step).
+/// Compared and written as the value Verlet uses (40 when not set), so that a scene, a
+/// checkpoint's fingerprint or a validation record written before it could be left
+/// out is still the same scene.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct EulerEvery(pub Option<u32>);
+
+impl EulerEvery {
+    /// N_s when the scene does not set it.
+    pub const DEFAULT: u32 = 40;
+
+    /// The N_s Verlet uses.
+    pub fn get(self) -> u32 {
+        self.0.unwrap_or(Self::DEFAULT)
+    }
+}
+
+impl PartialEq for EulerEvery {
+    fn eq(&self, other: &Self) -> bool {
+        self.get() == other.get()
+    }
+}
+
+impl Serialize for EulerEvery {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_u32(self.get())
+    }
+}
+
+impl<'de> Deserialize<'de> for EulerEvery {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        u32::deserialize(d).map(|n| EulerEvery(Some(n)))
+    }
 }
 
 impl Default for Physics {
@@ -221,9 +270,10 @@ impl Default for Physics {
             gravity: None,
             shepard_every: Some(30),
             xsph: Some(0.5),
-            euler_every: 40,
+            euler_every: EulerEvery(None),
             rho_min: 700.0,
             rho_max: 1300.0,
+            integrator: Integrator::Verlet,
         }
     }
 }

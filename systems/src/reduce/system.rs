@@ -4,10 +4,27 @@ use sluice_engine::{Category, Field, Finish, Kind, Params, StepError, System, Sy
 
 use super::{BINDINGS, ReduceGpu};
 
+/// Which dt a reduction decides.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(u32)]
+pub enum Role {
+    /// Verlet: this step's dt, from this step's rates.
+    #[default]
+    Verlet,
+    /// After Symplectic's first sweep: this step's dt is the one the last step decided
+    /// (`dt_next`, h / c0 before the first step), and `dt_next` becomes the dt these
+    /// rates (F^n) allow.
+    Predictor,
+    /// After Symplectic's second sweep: `dt_next` becomes the smaller of the predictor's
+    /// and the one these rates (F^{n+1/2}) allow, as DualSPHysics' `ComputeStep_Sym`.
+    Corrector,
+}
+
 /// dt reduction: the variable time step from the maxima of this step (eqs. of
 /// Monaghan & Kos 1999 in PHYSICS.md), clamped below by `dt_min`.
 #[derive(Default)]
 pub struct Reduce {
+    pub role: Role,
     gpu: Option<ReduceGpu>,
     /// `run.max_clamped_steps`: enforced here, where a clamp is known to have happened,
     /// on the CPU and after a GPU step alike.
@@ -18,6 +35,17 @@ impl Reduce {
     /// With the scene's limit on clamped steps (None: no limit).
     pub fn with_clamp_limit(max_clamped: Option<u64>) -> Reduce {
         Reduce {
+            role: Role::Verlet,
+            gpu: None,
+            max_clamped,
+        }
+    }
+
+    /// One of Symplectic's two reductions (the clamp limit is enforced by the
+    /// predictor's, which sets the step's dt).
+    pub fn symplectic(role: Role, max_clamped: Option<u64>) -> Reduce {
+        Reduce {
+            role,
             gpu: None,
             max_clamped,
         }
@@ -56,8 +84,49 @@ static INFO: SystemInfo = SystemInfo {
     writes: &[Field::TimeStep, Field::Stats],
 };
 
+const READS_SYMPLECTIC: &[Field] = &[
+    Field::Acceleration,
+    Field::Velocity,
+    Field::Density,
+    Field::ViscMax,
+    Field::CellBegin,
+    Field::Id,
+    Field::Kind,
+    Field::TimeStepNext,
+];
+
+static INFO_PREDICTOR: SystemInfo = SystemInfo {
+    name: "reduce",
+    category: Category::Su,
+    reads: READS_SYMPLECTIC,
+    writes: &[Field::TimeStep, Field::TimeStepNext, Field::Stats],
+};
+
+/// The corrector writes dt only on the GPU, and only to stop the step (a NaN, as
+/// `finish_gpu` reads it); on the CPU it returns the error instead.
+static INFO_CORRECTOR: SystemInfo = SystemInfo {
+    name: "reduce",
+    category: Category::Su,
+    reads: READS_SYMPLECTIC,
+    writes: &[Field::TimeStep, Field::TimeStepNext],
+};
+
 impl System for Reduce {
-    sluice_engine::declared!("reduce", INFO, gpu);
+    fn info(&self) -> &'static SystemInfo {
+        match self.role {
+            Role::Verlet => &INFO,
+            Role::Predictor => &INFO_PREDICTOR,
+            Role::Corrector => &INFO_CORRECTOR,
+        }
+    }
+
+    fn span(&self) -> tracing::Span {
+        sluice_engine::system_span!("reduce", INFO.category)
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let fluid = v.fluid_range();
@@ -116,6 +185,15 @@ impl System for Reduce {
                 max_visc: m.visc,
             });
         }
+        let dt = match self.role {
+            Role::Verlet => dt,
+            Role::Predictor => std::mem::replace(v.dt_next.get_mut(), dt),
+            Role::Corrector => {
+                let next = v.dt_next.get_mut();
+                *next = next.min(dt);
+                return Ok(());
+            }
+        };
         let clamped = dt < v.params.dt_min;
         let dt_min = v.params.dt_min;
         record(v, if clamped { dt_min } else { dt }, clamped);
@@ -123,8 +201,10 @@ impl System for Reduce {
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
-        let kernel = self.gpu.get_or_insert_with(|| ReduceGpu::new(&g.ctx));
-        kernel.dispatch(&g.ctx, v.len, g.columns_for(BINDINGS));
+        let role = self.role;
+        let kernel = self.gpu.get_or_insert_with(|| ReduceGpu::new(&g.ctx, role));
+        let dt_next = (role != Role::Verlet).then(|| g.buffer(Field::TimeStepNext));
+        kernel.dispatch(&g.ctx, v.len, g.columns_for(BINDINGS), dt_next);
         Ok(())
     }
 
@@ -135,6 +215,9 @@ impl System for Reduce {
         let dt = *v.dt.get();
         if !(dt.is_finite() && dt > 0.0) {
             return Ok(Finish::OnHost);
+        }
+        if self.role == Role::Corrector {
+            return Ok(Finish::Done);
         }
         // The shader clamps; a dt equal to a positive dt_min was clamped (or landed on it
         // exactly, which the count then includes).

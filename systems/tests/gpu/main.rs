@@ -6,13 +6,16 @@ mod common;
 
 mod bin;
 mod confine;
+mod correct;
 mod exclude;
 mod filter;
 mod integrate;
 mod interact;
+mod predict;
 mod probe;
 mod recording;
 mod reduce;
+mod reduce_halves;
 mod reorder;
 mod sort;
 mod tabulate;

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::error::SceneError;
-use crate::scene::model::{Body, Resolution, Scene};
+use crate::scene::model::{Body, Integrator, Resolution, Scene};
 
 pub(in crate::scene) fn invalid(
     path: &Path,
@@ -228,12 +228,21 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
             "expected 0 <= epsilon <= 1, or None",
         ));
     }
-    if p.euler_every == 0 {
+    if p.euler_every.get() == 0 {
         return Err(invalid(
             path,
             "physics.euler_every",
             0,
             "expected at least 1",
+        ));
+    }
+    if let (Integrator::Symplectic, Some(n)) = (p.integrator, p.euler_every.0) {
+        return Err(invalid(
+            path,
+            "physics.euler_every",
+            n,
+            "no euler_every with integrator: Symplectic (it has no Euler step; \
+             euler_every applies to Verlet only): leave it out",
         ));
     }
     // Finite bounds: the shaders may assume no float is infinite (WGSL allows it).

@@ -1,0 +1,75 @@
+// Symplectic's corrector, the GPU twin of `systems/src/correct/cpu.rs`: from the rates
+// at n+1/2 and state n, fluid particles to r, v, rho at n+1 (the XSPH correction of the
+// half step's velocity added to the displacement), boundary particles' densities (kept
+// at or above rho0), and the EOS.
+#include "common/params.wgsl"
+#include "common/physics.wgsl"
+#include "common/neighbours.wgsl"
+
+struct Step {
+    xsph: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<uniform> grid: Grid;
+@group(0) @binding(2) var<uniform> step: Step;
+@group(0) @binding(3) var<storage, read> cell_begin: array<u32>;
+// dt is the first word of the time-step buffer `reduce` wrote.
+@group(0) @binding(4) var<storage, read> dt: array<f32>;
+@group(0) @binding(5) var<storage, read> acc: array<f32>;
+@group(0) @binding(6) var<storage, read> drho: array<f32>;
+// The XSPH velocity, or an unused buffer when the scene has no XSPH.
+@group(0) @binding(7) var<storage, read> vel_move: array<f32>;
+@group(0) @binding(8) var<storage, read> pos_prev: array<f32>;
+@group(0) @binding(9) var<storage, read> vel_prev: array<f32>;
+@group(0) @binding(10) var<storage, read> rho_prev: array<f32>;
+@group(0) @binding(11) var<storage, read_write> pos: array<f32>;
+@group(0) @binding(12) var<storage, read_write> vel: array<f32>;
+@group(0) @binding(13) var<storage, read_write> rho: array<f32>;
+@group(0) @binding(14) var<storage, read_write> press: array<f32>;
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    let fluid = fluid_range();
+    if (i >= fluid.y) {
+        return;
+    }
+    let step_dt = dt[0];
+    // As in `predict.wgsl`: a non-finite dt leaves the state for the host's search.
+    if (not_finite(step_dt)) {
+        return;
+    }
+    let is_fluid = i >= fluid.x;
+    if (is_fluid) {
+        let j = 3u * i;
+        let rp = vec3<f32>(pos_prev[j], pos_prev[j + 1u], pos_prev[j + 2u]);
+        let vp = vec3<f32>(vel_prev[j], vel_prev[j + 1u], vel_prev[j + 2u]);
+        let a = vec3<f32>(acc[j], acc[j + 1u], acc[j + 2u]);
+        let next = vp + a * step_dt;
+        var moved = rp + (vp + next) * (0.5 * step_dt);
+        if (step.xsph != 0u) {
+            let v_half = vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]);
+            let xsph = vec3<f32>(vel_move[j], vel_move[j + 1u], vel_move[j + 2u]);
+            moved += (xsph - v_half) * step_dt;
+        }
+        pos[j] = moved.x;
+        pos[j + 1u] = moved.y;
+        pos[j + 2u] = moved.z;
+        vel[j] = next.x;
+        vel[j + 1u] = next.y;
+        vel[j + 2u] = next.z;
+    }
+    let eps = -(drho[i] / rho[i]) * step_dt;
+    var rho_next = rho_prev[i] * (2.0 - eps) / (2.0 + eps);
+    // Boundary particles never fall below rho0 (PHYSICS.md, DBC); not `max`, which
+    // could turn a NaN into rho0 and hide it.
+    if (!is_fluid && rho_next < params.rho0) {
+        rho_next = params.rho0;
+    }
+    rho[i] = rho_next;
+    press[i] = pressure(params, rho_next);
+}

@@ -1,0 +1,68 @@
+// Symplectic's predictor, the GPU twin of `systems/src/predict/cpu.rs`: state n saved,
+// fluid particles to r, v, rho at n+1/2, boundary particles' densities (kept at or
+// above rho0), and the EOS.
+#include "common/params.wgsl"
+#include "common/physics.wgsl"
+#include "common/neighbours.wgsl"
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<uniform> grid: Grid;
+@group(0) @binding(2) var<storage, read> cell_begin: array<u32>;
+// dt is the first word of the time-step buffer `reduce` wrote.
+@group(0) @binding(3) var<storage, read> dt: array<f32>;
+@group(0) @binding(4) var<storage, read> acc: array<f32>;
+@group(0) @binding(5) var<storage, read> drho: array<f32>;
+@group(0) @binding(6) var<storage, read_write> pos: array<f32>;
+@group(0) @binding(7) var<storage, read_write> vel: array<f32>;
+@group(0) @binding(8) var<storage, read_write> rho: array<f32>;
+@group(0) @binding(9) var<storage, read_write> press: array<f32>;
+@group(0) @binding(10) var<storage, read_write> pos_prev: array<f32>;
+@group(0) @binding(11) var<storage, read_write> vel_prev: array<f32>;
+@group(0) @binding(12) var<storage, read_write> rho_prev: array<f32>;
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    let i = id.x;
+    let fluid = fluid_range();
+    if (i >= fluid.y) {
+        return;
+    }
+    let step_dt = dt[0];
+    // A non-finite dt stops the run at the end of the step (`reduce`): leave the state
+    // as it was, so that the host's search finds the particle at fault, not everyone.
+    if (not_finite(step_dt)) {
+        return;
+    }
+    let half = 0.5 * step_dt;
+    let is_fluid = i >= fluid.x;
+    if (is_fluid) {
+        let j = 3u * i;
+        let r = vec3<f32>(pos[j], pos[j + 1u], pos[j + 2u]);
+        let v = vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]);
+        let a = vec3<f32>(acc[j], acc[j + 1u], acc[j + 2u]);
+        let r_half = r + v * half;
+        let v_half = v + a * half;
+        pos_prev[j] = r.x;
+        pos_prev[j + 1u] = r.y;
+        pos_prev[j + 2u] = r.z;
+        vel_prev[j] = v.x;
+        vel_prev[j + 1u] = v.y;
+        vel_prev[j + 2u] = v.z;
+        pos[j] = r_half.x;
+        pos[j + 1u] = r_half.y;
+        pos[j + 2u] = r_half.z;
+        vel[j] = v_half.x;
+        vel[j + 1u] = v_half.y;
+        vel[j + 2u] = v_half.z;
+    }
+    let rho_n = rho[i];
+    var rho_next = rho_n + drho[i] * half;
+    // Boundary particles never fall below rho0 (PHYSICS.md, DBC); not `max`, which
+    // could turn a NaN into rho0 and hide it.
+    if (!is_fluid && rho_next < params.rho0) {
+        rho_next = params.rho0;
+    }
+    rho_prev[i] = rho_n;
+    rho[i] = rho_next;
+    press[i] = pressure(params, rho_next);
+}

@@ -1,0 +1,113 @@
+use sluice_engine::gpu::GpuColumns;
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+
+use super::{BINDINGS, CorrectGpu, Densities, Fluid};
+
+/// Symplectic's corrector (PHYSICS.md, "Symplectic position-Verlet"): from the rates at
+/// n+1/2 and the state n the predictor saved, fluid particles to r, v, rho at n+1 and
+/// boundary particles' densities.
+pub struct Correct {
+    /// Move with the XSPH velocity (`interact` sums it at the half step).
+    pub xsph: bool,
+    gpu: Option<CorrectGpu>,
+}
+
+impl Correct {
+    pub fn new(xsph: bool) -> Correct {
+        Correct { xsph, gpu: None }
+    }
+}
+
+const WRITES: &[Field] = &[
+    Field::Position,
+    Field::Velocity,
+    Field::Density,
+    Field::Pressure,
+];
+
+static INFO: SystemInfo = SystemInfo {
+    name: "correct",
+    category: Category::Su,
+    reads: &[
+        Field::Acceleration,
+        Field::DensityRate,
+        Field::TimeStep,
+        Field::CellBegin,
+        Field::PositionPrev,
+        Field::VelocityPrev,
+        Field::DensityPrev,
+    ],
+    writes: WRITES,
+};
+
+static INFO_XSPH: SystemInfo = SystemInfo {
+    name: "correct",
+    category: Category::Su,
+    reads: &[
+        Field::Acceleration,
+        Field::DensityRate,
+        Field::TimeStep,
+        Field::CellBegin,
+        Field::PositionPrev,
+        Field::VelocityPrev,
+        Field::DensityPrev,
+        Field::MoveVelocity,
+    ],
+    writes: WRITES,
+};
+
+impl System for Correct {
+    fn info(&self) -> &'static SystemInfo {
+        if self.xsph { &INFO_XSPH } else { &INFO }
+    }
+
+    fn span(&self) -> tracing::Span {
+        sluice_engine::system_span!("correct", INFO.category)
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
+
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let (fluid, boundary) = (v.fluid_range(), v.boundary_range());
+        let dt = *v.dt.get();
+        let vel_move: &[glam::Vec3] = if self.xsph {
+            &v.vel_move.get()[fluid.clone()]
+        } else {
+            &[]
+        };
+        super::correct_motion(
+            dt,
+            Fluid {
+                pos: &mut v.pos.get_mut()[fluid.clone()],
+                vel: &mut v.vel.get_mut()[fluid.clone()],
+                pos_prev: &v.pos_prev.get()[fluid.clone()],
+                vel_prev: &v.vel_prev.get()[fluid.clone()],
+                acc: &v.acc.get()[fluid.clone()],
+                vel_move,
+            },
+        );
+        for (range, floor) in [(fluid, None), (boundary, Some(v.params.rho0))] {
+            super::correct_densities(
+                v.params,
+                dt,
+                floor,
+                Densities {
+                    rho: &mut v.rho.get_mut()[range.clone()],
+                    rho_prev: &v.rho_prev.get()[range.clone()],
+                    press: &mut v.press.get_mut()[range.clone()],
+                    drho: &v.drho.get()[range],
+                },
+            );
+        }
+        Ok(())
+    }
+
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self.gpu.get_or_insert_with(|| CorrectGpu::new(&g.ctx));
+        let columns = g.columns_where(BINDINGS, |f| f != Field::MoveVelocity || self.xsph);
+        kernel.dispatch(&g.ctx, v.len, columns);
+        Ok(())
+    }
+}

@@ -1,0 +1,408 @@
+//! Symplectic time stepping (`physics.integrator: Symplectic`): its order of accuracy,
+//! what it conserves, still water against the 2011 scheme, restarts, the failures a
+//! run must still diagnose, and the scene error for `euler_every`.
+
+mod common;
+mod launch;
+mod scratch;
+
+use common::{parse, shipped, simulation};
+use glam::Vec3;
+use sluice_engine::scene::{Integrator, Scene};
+use sluice_engine::{Kind, Simulation};
+
+/// The stirred blob of `tests/physics.rs` (no gravity, no walls) at dp 0.05, with
+/// Shepard and XSPH off and dt fixed at `dt`: a Courant factor of 0.01 puts every dt
+/// the rule allows below `dt_min`, which raises it to `dt` (and Symplectic's first
+/// step is given `dt` in place of h / c0), so that runs at different dt reach the same
+/// time in a whole number of steps. `dt = 0` leaves the scene's own dt rule.
+fn blob(integrator: &str, dt: f32) -> Simulation {
+    let scene = parse(&format!(
+        "Scene(
+            name: \"blob\",
+            dimension: 2,
+            domain: (min: [-1.0, -1.0], max: [2.0, 2.0]),
+            resolution: Dp(0.05),
+            physics: (gravity: Some([0.0, 0.0]), sound_speed: Some(20.0),
+                      shepard_every: None, xsph: None, integrator: {integrator},
+                      cfl: {cfl}),
+            bodies: [Fluid(min: [0.0, 0.0], max: [0.6, 0.4])],
+            run: (end_time: 1.0, dt_min: {dt:e}),
+        )",
+        cfl = if dt > 0.0 { 0.01 } else { 0.2 }
+    ));
+    let mut sim = simulation(&scene);
+    if dt > 0.0 {
+        sim.state.dt_next = dt;
+    }
+    let p = &mut sim.state.particles;
+    for i in 0..p.len() {
+        let x = p.pos[i];
+        p.vel[i] = Vec3::new(0.3 - (x.y - 0.2) * 4.0, (x.x - 0.3) * 4.0, 0.0);
+        p.vel_prev[i] = p.vel[i];
+    }
+    sim
+}
+
+/// Positions by particle id after `steps` steps.
+fn positions_after(mut sim: Simulation, steps: usize) -> Vec<Vec3> {
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    let p = &sim.state.particles;
+    let mut by_id = vec![Vec3::ZERO; p.len()];
+    for i in 0..p.len() {
+        by_id[p.id[i] as usize] = p.pos[i];
+    }
+    by_id
+}
+
+/// Root mean square distance between the two sets of positions: less sensitive than
+/// the largest to the f32 rounding of single particles.
+fn rms_gap(a: &[Vec3], b: &[Vec3]) -> f32 {
+    let sum: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (*x - *y).length_squared() as f64)
+        .sum();
+    (sum / a.len() as f64).sqrt() as f32
+}
+
+/// The error at a fixed time against a run at dt/8 falls by about 4 when dt halves:
+/// second order (the Verlet scheme, whose Euler steps are first order, is printed for
+/// comparison).
+#[test]
+fn symplectic_is_second_order_in_dt() {
+    let base = 2f32.powi(-9);
+    let steps = 64; // 2^-3 s at the coarsest dt
+    let errors = |integrator: &str| -> Vec<f32> {
+        let reference = positions_after(blob(integrator, base / 8.0), steps * 8);
+        [1, 2, 4]
+            .iter()
+            .map(|&k| {
+                let got = positions_after(blob(integrator, base / k as f32), steps * k);
+                rms_gap(&got, &reference)
+            })
+            .collect()
+    };
+    let sym = errors("Symplectic");
+    let ver = errors("Verlet");
+    println!("rms position error at dt, dt/2, dt/4: Symplectic {sym:?}, Verlet {ver:?}");
+    for pair in sym.windows(2) {
+        let ratio = pair[0] / pair[1];
+        assert!(
+            ratio > 3.0,
+            "Symplectic's error fell by {ratio} when dt halved (second order: 4): {sym:?}"
+        );
+    }
+}
+
+fn momentum(sim: &Simulation) -> (glam::DVec3, f64) {
+    let p = &sim.state.particles;
+    let m = sim.state.params.mass as f64;
+    let mut total = glam::DVec3::ZERO;
+    let mut scale = 0.0;
+    for v in &p.vel {
+        total += v.as_dvec3() * m;
+        scale += v.length() as f64 * m;
+    }
+    (total, scale)
+}
+
+/// Pairwise forces are equal and opposite in both sweeps, and each half moves every
+/// particle by its own force: the total momentum stays what it was.
+#[test]
+fn symplectic_conserves_linear_momentum() {
+    let mut sim = blob("Symplectic", 0.0);
+    let (start, scale) = momentum(&sim);
+    for _ in 0..300 {
+        sim.step().unwrap();
+    }
+    let (end, _) = momentum(&sim);
+    let drift = (end - start).length() / scale;
+    assert!(drift < 1e-5, "momentum drifted by {drift} of sum m|v|");
+    assert!(sim.state.exclusions.is_empty());
+}
+
+/// Still water by the measures of the issue, at the end of a run.
+#[derive(Debug)]
+struct Still {
+    /// Largest |rho - rho_hydrostatic(y)| over fluid particles, kg/m^3.
+    deviation: f32,
+    /// Kinetic energy of the fluid, J (per metre in 2D).
+    kinetic: f64,
+    /// Mean pressure of fluid particles within 3 dp of the floor, 0.2 < x < 0.8, over
+    /// rho0 g times their mean depth below the free surface.
+    floor_ratio: f32,
+}
+
+fn still_water(integrator: Integrator, dp: f32, end: f64) -> Still {
+    let mut scene: Scene = shipped("still_water.ron", dp);
+    scene.physics.integrator = integrator;
+    let mut sim = simulation(&scene);
+    while sim.state.time < end {
+        sim.step().unwrap();
+    }
+    assert!(sim.state.exclusions.is_empty(), "{integrator:?} excluded");
+    let s = &sim.state;
+    let p = &s.particles;
+    let (rho0, b, dp) = (s.params.rho0, s.params.tait_b, s.params.dp);
+    let g = 9.81f32;
+    let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::FLUID).collect();
+    // The free surface half a spacing above the highest particle.
+    let surface = fluid.iter().map(|&i| p.pos[i].y).fold(f32::MIN, f32::max) + 0.5 * dp;
+    let hydrostatic = |y: f32| rho0 * (1.0 + rho0 * g * (surface - y) / b).powf(1.0 / 7.0);
+    let deviation = fluid
+        .iter()
+        .map(|&i| (p.rho[i] - hydrostatic(p.pos[i].y)).abs())
+        .fold(0.0, f32::max);
+    let m = s.params.mass as f64;
+    let kinetic = fluid
+        .iter()
+        .map(|&i| 0.5 * m * p.vel[i].length_squared() as f64)
+        .sum();
+    let floor: Vec<usize> = fluid
+        .iter()
+        .copied()
+        .filter(|&i| p.pos[i].y < 3.0 * dp && p.pos[i].x > 0.2 && p.pos[i].x < 0.8)
+        .collect();
+    assert!(floor.len() >= 40, "only {} floor particles", floor.len());
+    let n = floor.len() as f32;
+    let mean_p = floor.iter().map(|&i| p.press[i]).sum::<f32>() / n;
+    let mean_depth = floor.iter().map(|&i| surface - p.pos[i].y).sum::<f32>() / n;
+    Still {
+        deviation,
+        kinetic,
+        floor_ratio: mean_p / (rho0 * g * mean_depth),
+    }
+}
+
+/// Still water at dp 0.02 to 2 s: Symplectic's largest density deviation from the
+/// hydrostatic profile and its kinetic energy at the end are no worse than the 2011
+/// scheme's, and its floor pressure is within 2% of hydrostatic.
+#[test]
+fn still_water_with_symplectic_is_no_worse_than_verlet() {
+    let end = 2.0;
+    let verlet = still_water(Integrator::Verlet, 0.02, end);
+    let sym = still_water(Integrator::Symplectic, 0.02, end);
+    println!("at {end} s: Verlet {verlet:?}, Symplectic {sym:?}");
+    assert!(
+        sym.deviation <= verlet.deviation,
+        "density deviation {} > Verlet's {}",
+        sym.deviation,
+        verlet.deviation
+    );
+    assert!(
+        sym.kinetic <= verlet.kinetic,
+        "kinetic energy {} > Verlet's {}",
+        sym.kinetic,
+        verlet.kinetic
+    );
+    assert!(
+        (sym.floor_ratio - 1.0).abs() < 0.02,
+        "floor pressure {} of hydrostatic",
+        sym.floor_ratio
+    );
+}
+
+/// The figures of the issue: still water at the shipped resolution to 5 s with each
+/// integrator (minutes; run by hand with `--ignored`).
+#[test]
+#[ignore]
+fn still_water_figures_at_the_shipped_resolution() {
+    for integrator in [Integrator::Verlet, Integrator::Symplectic] {
+        let start = std::time::Instant::now();
+        let still = still_water(integrator, 0.01, 5.0);
+        println!(
+            "{integrator:?} at 5 s, dp 0.01: {still:?}, {:.1} s wall",
+            start.elapsed().as_secs_f64()
+        );
+    }
+}
+
+/// The plan holds both halves: two sweeps, the predictor's and the corrector's
+/// reductions, and no `integrate`.
+#[test]
+fn the_pipeline_has_both_halves() {
+    let mut scene = shipped("dam_break_2d.ron", 0.02);
+    scene.physics.integrator = Integrator::Symplectic;
+    let sim = simulation(&scene);
+    let names: Vec<&str> = sim
+        .pipeline
+        .stages()
+        .iter()
+        .map(|s| s.system.info().name)
+        .collect();
+    let at = |n: &str| names.iter().position(|x| *x == n).unwrap();
+    assert_eq!(names.iter().filter(|n| **n == "interact").count(), 2);
+    assert_eq!(names.iter().filter(|n| **n == "confine").count(), 2);
+    assert!(!names.contains(&"integrate"), "{names:?}");
+    assert!(at("predict") < at("correct"), "{names:?}");
+    assert_eq!(
+        &names[at("predict") - 1..=at("correct")],
+        [
+            "reduce", "predict", "interact", "confine", "reduce", "correct"
+        ]
+    );
+}
+
+/// The first step takes h / c0; each later one the smaller of the two dt the last
+/// step's halves allowed, so dt never exceeds what either sweep allows.
+#[test]
+fn dt_comes_from_both_halves_of_the_last_step() {
+    let mut scene = shipped("dam_break_2d.ron", 0.02);
+    scene.physics.integrator = Integrator::Symplectic;
+    let mut sim = simulation(&scene);
+    let first = sim.state.params.h / sim.state.params.c0;
+    sim.step().unwrap();
+    assert_eq!(sim.state.dt, first);
+    for _ in 0..50 {
+        let next = sim.state.dt_next;
+        sim.step().unwrap();
+        assert_eq!(sim.state.dt, next.max(sim.state.params.dt_min));
+        let p = &sim.state.params;
+        assert!(sim.state.dt_next <= p.cfl * p.h / p.c0 * 1.0001);
+    }
+}
+
+/// A run stopped and restarted from its checkpoint goes on bit for bit: the next
+/// step's dt is in the checkpoint.
+#[test]
+fn a_restart_is_bit_identical() {
+    use sluice_engine::output::{Checkpoint, Context, write_checkpoint};
+    let mut scene = shipped("dam_break_2d.ron", 0.02);
+    scene.physics.integrator = Integrator::Symplectic;
+    let mut whole = simulation(&scene);
+    for _ in 0..40 {
+        whole.step().unwrap();
+    }
+    let dir = scratch::Scratch::new("symplectic", "restart");
+    let path = dir.path().join("checkpoint.bin");
+    let mut file = std::fs::File::create(&path).unwrap();
+    let next_due = whole
+        .pipeline
+        .stages()
+        .iter()
+        .map(|s| (s.system.info().name.to_owned(), s.next_due()))
+        .collect();
+    let context = Context {
+        scene: "",
+        next_due,
+        snapshots: 0,
+        wall_s: 0.0,
+    };
+    write_checkpoint(&mut file, &whole.state, context).unwrap();
+    drop(file);
+    let mut resumed = simulation(&scene);
+    Checkpoint::read(&path).unwrap().restore(&mut resumed.state);
+    for _ in 0..40 {
+        whole.step().unwrap();
+        resumed.step().unwrap();
+    }
+    let (a, b) = (&whole.state.particles, &resumed.state.particles);
+    assert_eq!(a.pos, b.pos);
+    assert_eq!(a.vel, b.vel);
+    assert_eq!(a.rho, b.rho);
+    assert_eq!(whole.state.time.to_bits(), resumed.state.time.to_bits());
+}
+
+/// A NaN injected into a velocity stops the run at that step, naming the particle and
+/// the field, as with Verlet.
+#[test]
+fn a_nan_is_diagnosed() {
+    let mut scene = shipped("dam_break_2d.ron", 0.02);
+    scene.physics.integrator = Integrator::Symplectic;
+    let mut sim = simulation(&scene);
+    for _ in 0..20 {
+        sim.step().unwrap();
+    }
+    let p = &mut sim.state.particles;
+    let i = (0..p.len()).find(|&i| p.kind[i] == Kind::FLUID).unwrap() + 10;
+    let id = p.id[i];
+    p.vel[i].x = f32::NAN;
+    match sim.step().unwrap_err() {
+        sluice_engine::StepError::NonFinite {
+            step,
+            id: got,
+            field,
+            ..
+        } => assert_eq!((step, got, field), (20, id, sluice_engine::Field::Velocity)),
+        other => panic!("expected a non-finite diagnosis, got {other}"),
+    }
+}
+
+/// Fluid thrown out of the domain is excluded, and the run goes on.
+#[test]
+fn particles_leaving_the_domain_are_excluded() {
+    let scene = parse(
+        "Scene(
+            name: \"spill\",
+            dimension: 2,
+            domain: (min: [-0.05, -0.05], max: [0.45, 0.5]),
+            resolution: Dp(0.02),
+            physics: (integrator: Symplectic),
+            bodies: [
+                Tank(min: [0.0, 0.0], max: [0.4, 0.3]),
+                Fluid(min: [0.0, 0.0], max: [0.2, 0.2], velocity: Some([0.0, 3.0])),
+            ],
+            run: (end_time: 1.0, max_excluded_fraction: 1.0),
+        )",
+    );
+    let mut sim = simulation(&scene);
+    while sim.state.time < 0.3 {
+        sim.step().unwrap();
+    }
+    let out = &sim.state.exclusions;
+    assert!(!out.is_empty(), "nothing left the domain");
+    assert!(
+        out.iter()
+            .all(|e| matches!(e.reason, sluice_engine::ExclusionReason::OutOfDomain(_))),
+        "{out:?}"
+    );
+    let fluid = sim.state.particles.count(Kind::FLUID);
+    assert_eq!(fluid + out.len(), sim.state.fluid_initial);
+}
+
+fn tiny(physics: &str) -> String {
+    format!(
+        "Scene(
+    name: \"tiny\",
+    dimension: 2,
+    domain: (min: [-0.05, -0.05], max: [0.45, 0.35]),
+    resolution: Dp(0.02),
+    physics: {physics},
+    bodies: [
+        Tank(min: [0.0, 0.0], max: [0.4, 0.3]),
+        Fluid(min: [0.0, 0.0], max: [0.2, 0.2]),
+    ],
+    run: (end_time: 0.01),
+)"
+    )
+}
+
+/// `euler_every` with Symplectic is a user's error naming the file, the field and its
+/// value (exit 2); with Verlet, and with Symplectic when left out, the scene loads.
+#[test]
+fn euler_every_with_symplectic_is_an_error() {
+    let dir = scratch::Scratch::new("symplectic", "euler_every");
+    let plan = |name: &str, physics: &str| {
+        let path = dir.write(name, &tiny(physics));
+        let out = launch::sluice_in(dir.path(), &["plan".as_ref(), path.as_os_str()]);
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        (out.status.code(), stderr, path)
+    };
+    let (code, stderr, path) = plan("bad.ron", "(integrator: Symplectic, euler_every: 40)");
+    assert_eq!(code, Some(2), "{stderr}");
+    let head = format!("{}: `physics.euler_every` is 40", path.display());
+    assert!(stderr.starts_with("error: "), "{stderr}");
+    assert!(stderr.contains(&head), "{stderr}");
+    assert!(stderr.contains("Symplectic"), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for (name, physics) in [
+        ("verlet.ron", "(euler_every: 25)"),
+        ("symplectic.ron", "(integrator: Symplectic)"),
+    ] {
+        let (code, stderr, _) = plan(name, physics);
+        assert_eq!(code, Some(0), "{physics}: {stderr}");
+    }
+}
