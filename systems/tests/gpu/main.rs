@@ -6,14 +6,17 @@ mod common;
 
 mod bin;
 mod confine;
+mod correct;
 mod diffusion;
 mod exclude;
 mod filter;
 mod integrate;
 mod interact;
+mod predict;
 mod probe;
 mod recording;
 mod reduce;
+mod reduce_halves;
 mod reorder;
 mod sort;
 mod tabulate;
