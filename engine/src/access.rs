@@ -58,15 +58,6 @@ impl<'a, T> Access<'a, T> {
         }
     }
 
-    fn read_only(field: Field, value: &'a T) -> Access<'a, T> {
-        Access {
-            system: "inspect",
-            field,
-            slot: Slot::Read(value),
-            used: Cell::new(Use::default()),
-        }
-    }
-
     /// The field, for a system that declares it read or written.
     ///
     /// # Panics
@@ -116,93 +107,78 @@ impl<'a, T> Access<'a, T> {
     }
 }
 
-/// The state as one system may see it. The clock, the constants and the cell ranges are
-/// open to every system (none writes them); every particle column and every log is an
-/// [`Access`] built from the system's declaration.
-pub struct View<'a> {
-    pub params: &'a Params,
-    pub grid: &'a Grid,
-    pub step: u64,
-    pub time: f64,
-    euler_every: u32,
-    /// Fluid particles the scene began with, and the fraction of them that may be
-    /// excluded before the run stops.
-    pub fluid_initial: usize,
-    pub max_excluded_fraction: f64,
-    /// Particles in the store when the view was made.
-    pub len: usize,
-    pub pos: Access<'a, Vec<Vec3>>,
-    pub vel: Access<'a, Vec<Vec3>>,
-    pub vel_prev: Access<'a, Vec<Vec3>>,
-    pub rho: Access<'a, Vec<f32>>,
-    pub rho_prev: Access<'a, Vec<f32>>,
-    pub press: Access<'a, Vec<f32>>,
-    pub kind: Access<'a, Vec<Kind>>,
-    pub id: Access<'a, Vec<u32>>,
-    pub key: Access<'a, Vec<u32>>,
-    pub acc: Access<'a, Vec<Vec3>>,
-    pub drho: Access<'a, Vec<f32>>,
-    pub visc_max: Access<'a, Vec<f32>>,
-    pub vel_move: Access<'a, Vec<Vec3>>,
-    pub order: Access<'a, Vec<u32>>,
-    pub cell_begin: Access<'a, Vec<u32>>,
-    pub dt: Access<'a, f32>,
-    pub pairs: Access<'a, u64>,
-    pub stats: Access<'a, RunStats>,
-    pub exclusions: Access<'a, Vec<Exclusion>>,
-    pub gauges: Access<'a, GaugeLog>,
-}
-
-/// A view of every field of `$s`, each made by `$make(args.., field, &[mut] value)`: the one
-/// list of which field is which, for both constructors.
+/// The view's fields, each once: its name, its type, its `Field`, and its place in the
+/// state. The struct, `View::new` and `View::uses` are all generated from this list, so
+/// a field cannot be in one and missing from another.
 macro_rules! view {
-    ($s:ident, $make:path, ($($arg:expr),*), $($m:tt)?) => {{
-        let p = & $($m)? $s.particles;
-        View {
-            params: &$s.params,
-            grid: &$s.grid,
-            step: $s.step,
-            time: $s.time,
-            euler_every: $s.euler_every,
-            fluid_initial: $s.fluid_initial,
-            max_excluded_fraction: $s.max_excluded_fraction,
-            len: p.pos.len(),
-            pos: $make($($arg,)* Field::Position, & $($m)? p.pos),
-            vel: $make($($arg,)* Field::Velocity, & $($m)? p.vel),
-            vel_prev: $make($($arg,)* Field::VelocityPrev, & $($m)? p.vel_prev),
-            rho: $make($($arg,)* Field::Density, & $($m)? p.rho),
-            rho_prev: $make($($arg,)* Field::DensityPrev, & $($m)? p.rho_prev),
-            press: $make($($arg,)* Field::Pressure, & $($m)? p.press),
-            kind: $make($($arg,)* Field::Kind, & $($m)? p.kind),
-            id: $make($($arg,)* Field::Id, & $($m)? p.id),
-            key: $make($($arg,)* Field::CellKey, & $($m)? p.key),
-            acc: $make($($arg,)* Field::Acceleration, & $($m)? p.acc),
-            drho: $make($($arg,)* Field::DensityRate, & $($m)? p.drho),
-            visc_max: $make($($arg,)* Field::ViscMax, & $($m)? p.visc_max),
-            vel_move: $make($($arg,)* Field::MoveVelocity, & $($m)? p.vel_move),
-            order: $make($($arg,)* Field::Order, & $($m)? $s.order),
-            cell_begin: $make($($arg,)* Field::CellBegin, & $($m)? $s.cell_begin),
-            dt: $make($($arg,)* Field::TimeStep, & $($m)? $s.dt),
-            pairs: $make($($arg,)* Field::Pairs, & $($m)? $s.pairs),
-            stats: $make($($arg,)* Field::Stats, & $($m)? $s.stats),
-            exclusions: $make($($arg,)* Field::Exclusions, & $($m)? $s.exclusions),
-            gauges: $make($($arg,)* Field::Gauges, & $($m)? $s.gauges),
+    ($($name:ident: $ty:ty = $field:ident at $($place:ident).+;)*) => {
+        /// The state as one system may see it. The clock, the constants and the cell
+        /// ranges are open to every system (none writes them); every particle column and
+        /// every log is an [`Access`] built from the system's declaration.
+        pub struct View<'a> {
+            pub params: &'a Params,
+            pub grid: &'a Grid,
+            pub step: u64,
+            pub time: f64,
+            euler_every: u32,
+            /// Fluid particles the scene began with, and the fraction of them that may
+            /// be excluded before the run stops.
+            pub fluid_initial: usize,
+            pub max_excluded_fraction: f64,
+            /// Particles in the store when the view was made.
+            pub len: usize,
+            $(pub $name: Access<'a, $ty>,)*
         }
-    }};
+
+        impl<'a> View<'a> {
+            /// The view of `s` that `info` declares.
+            pub fn new(info: &SystemInfo, s: &'a mut SimState) -> View<'a> {
+                View {
+                    len: s.particles.pos.len(),
+                    params: &s.params,
+                    grid: &s.grid,
+                    step: s.step,
+                    time: s.time,
+                    euler_every: s.euler_every,
+                    fluid_initial: s.fluid_initial,
+                    max_excluded_fraction: s.max_excluded_fraction,
+                    $($name: Access::new(info, Field::$field, &mut s.$($place).+),)*
+                }
+            }
+
+            /// How the system used each field in this run, for an audit of its
+            /// declaration.
+            pub fn uses(&self) -> Vec<(Field, Use)> {
+                vec![$((self.$name.field(), self.$name.used())),*]
+            }
+        }
+    };
 }
 
-impl<'a> View<'a> {
-    /// The view of `s` that `info` declares.
-    pub fn new(info: &SystemInfo, s: &'a mut SimState) -> View<'a> {
-        view!(s, Access::new, (info), mut)
-    }
+view! {
+    pos: Vec<Vec3> = Position at particles.pos;
+    vel: Vec<Vec3> = Velocity at particles.vel;
+    vel_prev: Vec<Vec3> = VelocityPrev at particles.vel_prev;
+    rho: Vec<f32> = Density at particles.rho;
+    rho_prev: Vec<f32> = DensityPrev at particles.rho_prev;
+    press: Vec<f32> = Pressure at particles.press;
+    kind: Vec<Kind> = Kind at particles.kind;
+    id: Vec<u32> = Id at particles.id;
+    key: Vec<u32> = CellKey at particles.key;
+    acc: Vec<Vec3> = Acceleration at particles.acc;
+    drho: Vec<f32> = DensityRate at particles.drho;
+    visc_max: Vec<f32> = ViscMax at particles.visc_max;
+    vel_move: Vec<Vec3> = MoveVelocity at particles.vel_move;
+    order: Vec<u32> = Order at order;
+    cell_begin: Vec<u32> = CellBegin at cell_begin;
+    dt: f32 = TimeStep at dt;
+    pairs: u64 = Pairs at pairs;
+    stats: RunStats = Stats at stats;
+    exclusions: Vec<Exclusion> = Exclusions at exclusions;
+    gauges: GaugeLog = Gauges at gauges;
+}
 
-    /// Every field of `s`, read-only: for code outside a pipeline (a test driving a GPU
-    /// twin alone) that needs what a stage would see.
-    pub fn of(s: &'a SimState) -> View<'a> {
-        view!(s, Access::read_only, (),)
-    }
-
+impl View<'_> {
     /// Verlet's two chains are recoupled by an Euler step every N_s steps (see
     /// `SimState::is_euler_step`).
     pub fn is_euler_step(&self) -> bool {
@@ -220,34 +196,5 @@ impl<'a> View<'a> {
         let n = self.grid.ncells() as usize;
         let c = self.cell_begin.get();
         c[n] as usize..c[2 * n] as usize
-    }
-
-    /// How the system used each field in this run, for an audit of its declaration.
-    pub fn uses(&self) -> Vec<(Field, Use)> {
-        fn u<T>(a: &Access<'_, T>) -> (Field, Use) {
-            (a.field(), a.used())
-        }
-        vec![
-            u(&self.pos),
-            u(&self.vel),
-            u(&self.vel_prev),
-            u(&self.rho),
-            u(&self.rho_prev),
-            u(&self.press),
-            u(&self.kind),
-            u(&self.id),
-            u(&self.key),
-            u(&self.acc),
-            u(&self.drho),
-            u(&self.visc_max),
-            u(&self.vel_move),
-            u(&self.order),
-            u(&self.cell_begin),
-            u(&self.dt),
-            u(&self.pairs),
-            u(&self.stats),
-            u(&self.exclusions),
-            u(&self.gauges),
-        ]
     }
 }

@@ -133,6 +133,14 @@ pub trait System: Send {
         Ok(Finish::Done)
     }
 
+    /// Hands the host what the GPU twin still holds back for it (gauge samples kept on
+    /// the GPU until a batch of them is full). The executor calls it whenever it makes
+    /// the host's copies current (`Pipeline::sync`: before every output and at the end
+    /// of a run), so whatever reads the state then finds it complete.
+    fn flush_gpu(&mut self, v: &mut View, gpu: &GpuColumns) {
+        let _ = (v, gpu);
+    }
+
     /// After `finish_gpu` asked for it, on host copies of every field the system
     /// declares: by default the CPU twin runs again there, to log or diagnose what the
     /// GPU found.
@@ -284,11 +292,17 @@ impl Pipeline {
         self.gpu = Some(gpu);
     }
 
-    /// Brings every column whose only current copy is on the GPU back to the host (for
-    /// output, or the end of a run).
+    /// Brings every column whose only current copy is on the GPU back to the host, and
+    /// what the GPU twins hold back for it (for output, or the end of a run).
     pub fn sync(&mut self, state: &mut SimState) {
         if let Some(gpu) = &mut self.gpu {
             gpu.sync(state);
+            for stage in self.stages.iter_mut().filter(|s| s.backend == Backend::Gpu) {
+                let info = stage.system.info();
+                gpu.enter(info);
+                stage.system.flush_gpu(&mut View::new(info, state), gpu);
+                gpu.leave();
+            }
         }
     }
 
@@ -344,7 +358,10 @@ impl Pipeline {
                             gpu.begin_step(&state.params, &state.grid.uniform(n));
                         }
                         ran_gpu.push(index);
-                        stage.system.run_gpu(&mut View::new(info, state), gpu)?
+                        gpu.enter(info);
+                        let ran = stage.system.run_gpu(&mut View::new(info, state), gpu);
+                        gpu.leave();
+                        ran?
                     }
                 }
             }
@@ -362,7 +379,10 @@ impl Pipeline {
             for index in ran_gpu {
                 let system = &mut self.stages[index].system;
                 let info = system.info();
-                if system.finish_gpu(&mut View::new(info, state), gpu)? == Finish::OnHost {
+                gpu.enter(info);
+                let finish = system.finish_gpu(&mut View::new(info, state), gpu);
+                gpu.leave();
+                if finish? == Finish::OnHost {
                     for &f in on_gpu(info.reads.iter().chain(info.writes)) {
                         gpu.to_host(state, f);
                     }

@@ -21,6 +21,11 @@ pub const GPU_TIME_TARGET: &str = "sluice::gpu_time";
 /// (field `why`: `step`, `transfer` or `write`).
 pub const GPU_SUBMIT_TARGET: &str = "sluice::gpu_submit";
 
+/// The target of the event a GPU probe emits each time it reads a batch of gauge
+/// samples back (fields `rows`, the samples in it, and `submits`, those the read-back
+/// added).
+pub const GAUGE_BATCH_TARGET: &str = "sluice::gauge_batch";
+
 pub struct ProfileLayer {
     profile: Profile,
 }
@@ -59,6 +64,24 @@ impl Visit for CategoryVisitor {
             self.0 = Some(format!("{value:?}"));
         }
     }
+}
+
+#[derive(Default)]
+struct GaugeBatchVisitor {
+    rows: u64,
+    submits: u64,
+}
+
+impl Visit for GaugeBatchVisitor {
+    fn record_u64(&mut self, field: &Field, value: u64) {
+        match field.name() {
+            "rows" => self.rows = value,
+            "submits" => self.submits = value,
+            _ => {}
+        }
+    }
+
+    fn record_debug(&mut self, _: &Field, _: &dyn std::fmt::Debug) {}
 }
 
 #[derive(Default)]
@@ -107,6 +130,14 @@ where
     fn on_event(&self, event: &tracing::Event<'_>, _: Context<'_, S>) {
         if event.metadata().target() == GPU_SUBMIT_TARGET {
             self.profile.lock().add_submit();
+            return;
+        }
+        if event.metadata().target() == GAUGE_BATCH_TARGET {
+            let mut visitor = GaugeBatchVisitor::default();
+            event.record(&mut visitor);
+            self.profile
+                .lock()
+                .add_gauge_batch(visitor.rows, visitor.submits);
             return;
         }
         if event.metadata().target() != GPU_TIME_TARGET {

@@ -14,7 +14,9 @@ pub mod score;
 
 pub use chart::{breakdown_svg, systems_svg};
 pub use diff::diff_table;
-pub use layer::{GPU_SUBMIT_TARGET, GPU_TIME_TARGET, ProfileLayer, STEP_SPAN};
+pub use layer::{GAUGE_BATCH_TARGET, GPU_SUBMIT_TARGET, GPU_TIME_TARGET, ProfileLayer, STEP_SPAN};
 pub use profile::{Profile, Row, shares};
-pub use report::{Adapter, CategoryRow, Machine, Report, RunFigures, SceneFigures, SystemRow};
+pub use report::{
+    Adapter, CategoryRow, GaugeBatches, Machine, Report, RunFigures, SceneFigures, SystemRow,
+};
 pub use stats::Stats;

@@ -49,6 +49,11 @@ pub(crate) struct Inner {
     pub steps: Vec<f64>,
     /// `queue.submit`s made inside steps.
     pub submits: u64,
+    /// Gauge batches read back (in steps and at outputs), the samples in them, and the
+    /// submits the read-backs added.
+    pub gauge_batches: u64,
+    pub gauge_rows: u64,
+    pub gauge_submits: u64,
     pub categories: Vec<CategorySamples>,
     pub trace: Option<Trace>,
 }
@@ -123,6 +128,12 @@ impl Inner {
         if self.in_step {
             self.submits += 1;
         }
+    }
+
+    pub fn add_gauge_batch(&mut self, rows: u64, submits: u64) {
+        self.gauge_batches += 1;
+        self.gauge_rows += rows;
+        self.gauge_submits += submits;
     }
 
     pub fn open_step(&mut self) {

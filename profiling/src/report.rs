@@ -120,8 +120,23 @@ pub struct Report {
     /// absent for a run that submitted nothing.
     #[serde(default)]
     pub submits_per_step: Option<f64>,
+    /// How the GPU's gauge samples came back; absent for a run with none.
+    #[serde(default)]
+    pub gauge_batches: Option<GaugeBatches>,
     pub categories: Vec<CategoryRow>,
     pub systems: Vec<SystemRow>,
+}
+
+/// The gauge samples a GPU probe read back in batches, over a run.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GaugeBatches {
+    /// Batches read back: one each time a batch filled, and one at each output.
+    pub count: u64,
+    /// Samples in them.
+    pub rows: u64,
+    /// `queue.submit`s the read-backs added (in steps or not); a batch filled in a step
+    /// rides on the step's own submit and wait.
+    pub submits: u64,
 }
 
 fn rank(category: &str) -> usize {
@@ -145,6 +160,11 @@ impl Report {
         let step = Stats::of(&inner.steps);
         let submits_per_step =
             (inner.submits > 0).then(|| inner.submits as f64 / inner.steps.len().max(1) as f64);
+        let gauge_batches = (inner.gauge_batches > 0).then(|| GaugeBatches {
+            count: inner.gauge_batches,
+            rows: inner.gauge_rows,
+            submits: inner.gauge_submits,
+        });
         let output: f64 = inner
             .rows
             .iter()
@@ -199,6 +219,7 @@ impl Report {
             run,
             step,
             submits_per_step,
+            gauge_batches,
             categories,
             systems,
         }

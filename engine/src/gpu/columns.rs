@@ -8,6 +8,7 @@ use super::transfer::{download_bytes, read_mapped};
 use crate::field::Field;
 use crate::grid::GridUniform;
 use crate::params::Params;
+use crate::pipeline::SystemInfo;
 use crate::state::SimState;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -58,6 +59,9 @@ pub struct GpuColumns {
     staging: wgpu::Buffer,
     /// The counters of the last finished step.
     pub last: StepCounters,
+    /// The system whose GPU twin the executor runs now: it is handed only the columns
+    /// it declares, as its `View` is (`None` between stages, for the executor).
+    running: Option<&'static SystemInfo>,
 }
 
 /// The bytes of a field's host column.
@@ -128,6 +132,7 @@ impl GpuColumns {
             counters,
             staging,
             last: StepCounters::default(),
+            running: None,
         }
     }
 
@@ -243,8 +248,32 @@ impl GpuColumns {
         buffers
     }
 
+    /// Hands the columns to `system`'s GPU twin (until `leave`): from now on only those
+    /// it declares.
+    pub fn enter(&mut self, system: &'static SystemInfo) {
+        self.running = Some(system);
+    }
+
+    /// The executor has the columns again.
+    pub fn leave(&mut self) {
+        self.running = None;
+    }
+
     /// The GPU buffer of a field (made current by `to_device` first).
+    ///
+    /// # Panics
+    /// If a system's twin runs and does not declare `f` read or written: its
+    /// declaration and its code disagree, and the executor would not keep `f` current.
+    #[track_caller]
     pub fn buffer(&self, f: Field) -> &wgpu::Buffer {
+        if let Some(system) = self.running {
+            assert!(
+                system.reads.contains(&f) || system.writes.contains(&f),
+                "system `{}` binds `{f}` on the GPU, which it does not declare (add it to \
+                 its reads or writes)",
+                system.name
+            );
+        }
         &self.buffers[&f]
     }
 
@@ -258,7 +287,18 @@ impl GpuColumns {
 
     /// Uploads `bytes` as the GPU copy of `f` (in a "transfer" span), growing its buffer
     /// to fit: for a GPU twin that resized the host column it writes.
+    ///
+    /// # Panics
+    /// If a system's twin runs and does not declare `f` written.
+    #[track_caller]
     pub fn upload(&mut self, f: Field, bytes: &[u8]) {
+        if let Some(system) = self.running {
+            assert!(
+                system.writes.contains(&f),
+                "system `{}` uploads `{f}`, which it does not declare (add it to its writes)",
+                system.name
+            );
+        }
         let _span =
             tracing::info_span!("upload", category = "transfer", field = f.as_str()).entered();
         // Buffers are at least 16 bytes: wgpu refuses empty ones, and a column of no

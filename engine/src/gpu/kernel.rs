@@ -29,7 +29,36 @@ impl Kernel {
 
     /// A kernel of a shader with several entry points (the passes of one system).
     pub fn entry(gpu: &GpuContext, shader: &str, entry: &str) -> Kernel {
+        Kernel::build(gpu, shader, entry, None)
+    }
+
+    /// As `entry`, with binding `dynamic` (a per-pass uniform) bound at an offset given
+    /// at each dispatch (`dispatch_at`): the passes of a step share one bind group and
+    /// one buffer of their values, whatever the pass.
+    pub fn with_dynamic(gpu: &GpuContext, shader: &str, entry: &str, dynamic: u32) -> Kernel {
+        Kernel::build(gpu, shader, entry, Some(dynamic))
+    }
+
+    fn build(gpu: &GpuContext, shader: &str, entry: &str, dynamic: Option<u32>) -> Kernel {
         let code = source(shader).expect("shaders are embedded at build time");
+        // A layout with a dynamic offset must be stated: the one wgpu derives has none.
+        let layout = dynamic.map(|d| {
+            let entries = layout_entries(&code, entry, d);
+            let layout = gpu
+                .device
+                .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                    label: Some(shader),
+                    entries: &entries,
+                });
+            let pipeline = gpu
+                .device
+                .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                    label: Some(shader),
+                    bind_group_layouts: &[Some(&layout)],
+                    immediate_size: 0,
+                });
+            (layout, pipeline)
+        });
         let module = gpu
             .device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -40,14 +69,17 @@ impl Kernel {
             .device
             .create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(shader),
-                layout: None,
+                layout: layout.as_ref().map(|(_, p)| p),
                 module: &module,
                 entry_point: Some(entry),
                 compilation_options: Default::default(),
                 cache: None,
             });
         Kernel {
-            layout: pipeline.get_bind_group_layout(0),
+            layout: match layout {
+                Some((layout, _)) => layout,
+                None => pipeline.get_bind_group_layout(0),
+            },
             pipeline,
             binds: Mutex::new(HashMap::new()),
         }
@@ -86,6 +118,18 @@ impl Kernel {
         bound: &[(u32, wgpu::BufferBinding)],
         groups: u32,
     ) {
+        self.dispatch_at(gpu, bound, &[], groups);
+    }
+
+    /// As `dispatch_ranges`, with the offset of a `with_dynamic` kernel's per-pass
+    /// binding (`Slots::offset`), which `bound` binds at its first slot.
+    pub fn dispatch_at(
+        &self,
+        gpu: &GpuContext,
+        bound: &[(u32, wgpu::BufferBinding)],
+        offsets: &[u32],
+        groups: u32,
+    ) {
         let key: Key = bound
             .iter()
             .map(|(i, b)| (*i, b.buffer.clone(), b.offset, b.size))
@@ -116,8 +160,52 @@ impl Kernel {
                 timestamp_writes: gpu.timer.as_ref().and_then(|t| t.next_pass()),
             });
             pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, bind, &[]);
+            pass.set_bind_group(0, bind, offsets);
             pass.dispatch_workgroups(groups, 1, 1);
         });
     }
+}
+
+/// The group-0 layout of the buffers `entry` of `code` uses, as wgpu would derive it,
+/// with binding `dynamic` taking a dynamic offset.
+fn layout_entries(code: &str, entry: &str, dynamic: u32) -> Vec<wgpu::BindGroupLayoutEntry> {
+    use naga::{AddressSpace, StorageAccess};
+    let module = naga::front::wgsl::parse_str(code).expect("the embedded shaders parse");
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .expect("the embedded shaders validate");
+    let index = module
+        .entry_points
+        .iter()
+        .position(|e| e.name == entry)
+        .unwrap_or_else(|| panic!("no entry point `{entry}`"));
+    let used = info.get_entry_point(index);
+    module
+        .global_variables
+        .iter()
+        .filter(|(handle, _)| !used[*handle].is_empty())
+        .filter_map(|(_, var)| {
+            let binding = var.binding.as_ref().filter(|b| b.group == 0)?;
+            let ty = match var.space {
+                AddressSpace::Uniform => wgpu::BufferBindingType::Uniform,
+                AddressSpace::Storage { access } => wgpu::BufferBindingType::Storage {
+                    read_only: !access.contains(StorageAccess::STORE),
+                },
+                _ => return None,
+            };
+            Some(wgpu::BindGroupLayoutEntry {
+                binding: binding.binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty,
+                    has_dynamic_offset: binding.binding == dynamic,
+                    min_binding_size: None,
+                },
+                count: None,
+            })
+        })
+        .collect()
 }

@@ -20,5 +20,5 @@ pub use recording::Recording;
 pub use shader::{SHADERS, source};
 pub use slots::Slots;
 pub use timer::Timer;
-pub use transfer::{download, storage, uniform};
+pub use transfer::{download, read_mapped, storage, uniform};
 pub use uniforms::Uniforms;

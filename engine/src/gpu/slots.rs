@@ -1,6 +1,8 @@
 //! Per-pass uniform values (a sort's digit, a reorder's column width) in one buffer, a
 //! slot each, written only when a slot's value changes: a step records all its passes
-//! before it is submitted, so each pass needs a slot of its own.
+//! before it is submitted, so each pass needs a slot of its own. A pass binds its slot
+//! either as a range of its own (`binding`) or, for a `Kernel::with_dynamic`, as the
+//! first slot (`dynamic`) moved to its own by a dynamic offset (`offset`).
 
 use std::sync::Mutex;
 
@@ -41,6 +43,17 @@ impl<T: bytemuck::Pod> Slots<T> {
         }
         held[i] = Some(*value);
         gpu.write(&self.buffer, i as u64 * self.stride, bytes);
+    }
+
+    /// The first slot, to bind where the offset is dynamic: every pass shares the bind
+    /// group.
+    pub fn dynamic(&self) -> wgpu::BufferBinding<'_> {
+        self.binding(0)
+    }
+
+    /// The dynamic offset of slot `i`.
+    pub fn offset(&self, i: usize) -> u32 {
+        (i as u64 * self.stride) as u32
     }
 
     /// Slot `i`, to bind.

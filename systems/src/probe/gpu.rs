@@ -1,10 +1,11 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use sluice_engine::gpu::{
-    Binding, GpuContext, Kernel, WORKGROUP, download, resolve, storage, uniform,
+    Binding, GpuContext, Kernel, WORKGROUP, read_mapped, resolve, storage, uniform,
 };
 use sluice_engine::scene::{HeightProbe, PressureProbe};
-use sluice_engine::{Field, Params, SimState};
+use sluice_engine::{Field, Params};
+use sluice_profiling::GAUGE_BATCH_TARGET;
 
 /// What `shaders/probe.wgsl` binds, binding i at index i; `pick` binds the first four.
 pub const BINDINGS: &[Binding] = &[
@@ -62,10 +63,16 @@ fn scan_points(top: f32, step: f32, bottom: f32) -> u32 {
     points
 }
 
+/// Rows a batch holds: a full batch is read back after the step that filled it, in
+/// the readback wait that step makes anyway.
+pub const BATCH: usize = 256;
+
 /// The GPU twin of `probe`: `shaders/probe.wgsl`, a thread per (height gauge, scan
 /// point) and per pressure gauge, then a thread per height gauge picking its crossing.
-/// The gauge geometry and the scratch buffers are made once; a sample reads back only
-/// its row, one float per column.
+/// Each sample's row is copied, in the step's recording, into the next row of a
+/// mappable batch buffer, so a sample adds no submit and no wait of its own; the host
+/// reads the batch back when it is full and whenever the executor syncs (`take`). The
+/// gauge geometry, the scratch buffers and the batch are made once.
 pub struct ProbeGpu {
     scan: Kernel,
     pick: Kernel,
@@ -75,6 +82,10 @@ pub struct ProbeGpu {
     masses: wgpu::Buffer,
     /// The row: each height, then each pressure gauge's two pressures.
     out: wgpu::Buffer,
+    /// `BATCH` rows, copied from `out` one per sample.
+    batch: wgpu::Buffer,
+    /// The times of the rows in `batch` not yet read back.
+    pending: Vec<f64>,
     heights: u32,
     threads: u32,
     columns: usize,
@@ -124,6 +135,12 @@ impl ProbeGpu {
         };
         let scans = setup.heights * stride;
         let columns = heights.len() + 2 * pressures.len();
+        let batch = gpu.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("gauge batch"),
+            size: (BATCH * 4 * columns.max(1)) as u64,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         ProbeGpu {
             scan: Kernel::entry(gpu, "probe.wgsl", "scan"),
             pick: Kernel::entry(gpu, "probe.wgsl", "pick"),
@@ -131,16 +148,27 @@ impl ProbeGpu {
             gauges: storage(gpu, "gauges", &gauges),
             masses: storage(gpu, "scan masses", &vec![0f32; scans.max(1) as usize]),
             out: storage(gpu, "gauge row", &vec![0f32; columns.max(1)]),
+            batch,
+            pending: Vec::with_capacity(BATCH),
             heights: setup.heights,
             threads: scans + setup.pressures,
             columns,
         }
     }
 
-    /// One sample of `s` with its columns already on the GPU (pos, rho, press,
-    /// cell_begin): the row `run_cpu` appends. The particle ranges come from
-    /// `cell_begin` on the GPU; the row is the only readback.
-    pub fn sample(&self, gpu: &GpuContext, columns: [&wgpu::Buffer; 4]) -> Vec<f32> {
+    /// Whether the batch has no room for another row.
+    pub fn is_full(&self) -> bool {
+        self.pending.len() == BATCH
+    }
+
+    /// Records one sample, at simulated time `time`, of the columns on the GPU (pos,
+    /// rho, press, cell_begin) into the next row of the batch; the particle ranges come
+    /// from `cell_begin` on the GPU. The batch must have room (`is_full`).
+    pub fn sample(&mut self, gpu: &GpuContext, columns: [&wgpu::Buffer; 4], time: f64) {
+        assert!(
+            !self.is_full(),
+            "a full gauge batch is taken before the next sample"
+        );
         let bound = resolve(gpu, BINDINGS, &columns, |b| {
             match b {
                 Binding::Own("setup") => &self.setup,
@@ -156,18 +184,40 @@ impl ProbeGpu {
             self.pick
                 .dispatch_ranges(gpu, &bound[..PICK], self.heights.div_ceil(WORKGROUP));
         }
-        download(gpu, &self.out, self.columns)
+        let row = 4 * self.columns as u64;
+        if row > 0 {
+            let at = self.pending.len() as u64 * row;
+            gpu.encode(|e| e.copy_buffer_to_buffer(&self.out, 0, &self.batch, at, row));
+        }
+        self.pending.push(time);
     }
 
-    /// Uploads the state's columns and samples it: the GPU twin alone, for parity tests.
-    pub fn row(&self, gpu: &GpuContext, s: &SimState) -> Vec<f32> {
-        let p = &s.particles;
-        let pos = storage(gpu, "pos", &p.pos);
-        let rho = storage(gpu, "rho", &p.rho);
-        let press = storage(gpu, "press", &p.press);
-        let cell_begin = storage(gpu, "cell_begin", &s.cell_begin);
-        gpu.set_params(&s.params);
-        gpu.set_grid(&s.grid.uniform(p.len() as u32));
-        self.sample(gpu, [&pos, &rho, &press, &cell_begin])
+    /// The samples recorded since the last `take`, as (time, row), in order; the batch
+    /// is empty after. Their copies are submitted first if they are not yet (a step's
+    /// are, with the step), so after a step this maps the batch and submits nothing.
+    pub fn take(&mut self, gpu: &GpuContext) -> Vec<(f64, Vec<f32>)> {
+        if self.pending.is_empty() {
+            return Vec::new();
+        }
+        let submits = gpu.submits();
+        gpu.submit("transfer");
+        let row = 4 * self.columns;
+        let values: Vec<f32> = if row > 0 {
+            let bytes = read_mapped(gpu, &self.batch, (self.pending.len() * row) as u64);
+            bytemuck::pod_collect_to_vec(&bytes)
+        } else {
+            Vec::new()
+        };
+        let rows = self.pending.len();
+        tracing::info!(
+            target: GAUGE_BATCH_TARGET,
+            rows = rows as u64,
+            submits = gpu.submits() - submits
+        );
+        self.pending
+            .drain(..)
+            .enumerate()
+            .map(|(i, t)| (t, values[i * self.columns..(i + 1) * self.columns].to_vec()))
+            .collect()
     }
 }

@@ -1,7 +1,7 @@
 use rayon::prelude::*;
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
-use sluice_engine::{Category, Field, Schedule, StepError, System, SystemInfo, View};
+use sluice_engine::{Category, Field, Finish, Schedule, StepError, System, SystemInfo, View};
 
 /// Gauges: water heights (eq. 5) and wall pressures (eq. 8, and fluid-side) sampled
 /// every gauge interval into the state's gauge log. Absent from a scene without gauges.
@@ -87,29 +87,51 @@ impl System for Probe {
             row.push(super::boundary_pressure(p, grid, cell_begin, &c, g.at));
             row.push(super::fluid_pressure(p, grid, cell_begin, &c, g.fluid_at));
         }
-        self.append(v, row);
+        let time = v.time;
+        self.append(v, time, row);
         Ok(())
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
+        if self.gpu.as_ref().is_some_and(|t| t.is_full()) {
+            self.hand_over(v, g);
+        }
         let twin = self.gpu.get_or_insert_with(|| {
             super::ProbeGpu::new(&g.ctx, &self.heights, &self.pressures, v.params)
         });
-        let columns = g.columns_for(super::BINDINGS);
-        let row = twin.sample(&g.ctx, columns);
-        self.append(v, row);
+        twin.sample(&g.ctx, g.columns_for(super::BINDINGS), v.time);
         Ok(())
+    }
+
+    /// A batch filled this step is read back now, in the wait for the step's counters.
+    fn finish_gpu(&mut self, v: &mut View, g: &GpuColumns) -> Result<Finish, StepError> {
+        if self.gpu.as_ref().is_some_and(|t| t.is_full()) {
+            self.hand_over(v, g);
+        }
+        Ok(Finish::Done)
+    }
+
+    fn flush_gpu(&mut self, v: &mut View, g: &GpuColumns) {
+        self.hand_over(v, g);
     }
 }
 
 impl Probe {
     /// Appends one sample to the gauge log (naming its columns on the first).
-    fn append(&self, v: &mut View, row: Vec<f32>) {
+    fn append(&self, v: &mut View, time: f64, row: Vec<f32>) {
         let log = v.gauges.get_mut();
         if log.names.is_empty() {
             log.names = self.names();
         }
-        log.times.push(v.time);
+        log.times.push(time);
         log.rows.push(row);
+    }
+
+    /// Appends the samples the GPU twin holds, in the order they were taken.
+    fn hand_over(&mut self, v: &mut View, g: &GpuColumns) {
+        let Some(twin) = &mut self.gpu else { return };
+        for (time, row) in twin.take(&g.ctx) {
+            self.append(v, time, row);
+        }
     }
 }

@@ -24,14 +24,15 @@ impl Reduce {
     }
 
     /// Fails once more steps have been clamped than the scene allows; `unclamped` gives
-    /// the dt the scheme asked for at this step, for the message.
-    fn enforce(&self, v: &View, unclamped: impl FnOnce() -> f32) -> Result<(), StepError> {
+    /// the dt the scheme asked for at this step (under the view's parameters), for the
+    /// message.
+    fn enforce(&self, v: &View, unclamped: impl FnOnce(&Params) -> f32) -> Result<(), StepError> {
         let clamped = v.stats.get().clamped_steps;
         match self.max_clamped {
             Some(limit) if clamped > limit => Err(StepError::TooManyClamped {
                 step: v.step,
                 time: v.time,
-                dt: unclamped(),
+                dt: unclamped(v.params),
                 dt_min: v.params.dt_min,
                 clamped,
                 limit,
@@ -119,7 +120,7 @@ impl System for Reduce {
         let clamped = dt < v.params.dt_min;
         let dt_min = v.params.dt_min;
         record(v, if clamped { dt_min } else { dt }, clamped);
-        self.enforce(v, || dt)
+        self.enforce(v, |_| dt)
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
@@ -141,8 +142,7 @@ impl System for Reduce {
         let clamped = v.params.dt_min > 0.0 && dt == v.params.dt_min;
         record(v, dt, clamped);
         let kernel = self.gpu.as_ref().expect("finish_gpu follows run_gpu");
-        let params: &Params = v.params;
-        self.enforce(v, || kernel.unclamped_dt(&g.ctx, params))?;
+        self.enforce(v, |params| kernel.unclamped_dt(&g.ctx, params))?;
         Ok(Finish::Done)
     }
 

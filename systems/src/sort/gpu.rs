@@ -93,13 +93,16 @@ pub struct SortGpu {
     scan_down: Kernel,
     scatter: Kernel,
     scratch: Option<Scratch>,
-    /// `Radix` of each digit pass (a step records them all before it is submitted).
+    /// `Radix` of each digit pass (a step records them all before it is submitted), one
+    /// buffer bound at a dynamic offset per pass.
     radices: Slots<Radix>,
 }
 
 impl SortGpu {
     pub fn new(gpu: &GpuContext) -> SortGpu {
-        let entry = |name| Kernel::entry(gpu, "sort.wgsl", name);
+        // Every pass binds its `Radix` at a dynamic offset into `radices`.
+        let radix = Binding::at(BINDINGS, Binding::Own("radix"));
+        let entry = |name| Kernel::with_dynamic(gpu, "sort.wgsl", name, radix);
         SortGpu {
             count: entry("count"),
             scan_reduce: entry("scan_reduce"),
@@ -154,7 +157,7 @@ impl SortGpu {
                 _pad: [0; 2],
             };
             self.radices.set(gpu, pass as usize, &radix);
-            let radix = self.radices.binding(pass as usize);
+            let (radix, at_radix) = (self.radices.dynamic(), [self.radices.offset(pass as usize)]);
             let keys_in = if pass == 0 {
                 keys
             } else {
@@ -182,18 +185,27 @@ impl SortGpu {
             let (keys_at, hist_at, sums_at) = (at("keys_in"), at("hist"), at("sums"));
             let (index_at, keys_out_at, index_out_at) =
                 (at("index_in"), at("keys_out"), at("index_out"));
-            self.count
-                .dispatch_ranges(gpu, &bind(&[(keys_at, keys_in), (hist_at, hist)]), tiles);
-            self.scan_reduce.dispatch_ranges(
+            self.count.dispatch_at(
+                gpu,
+                &bind(&[(keys_at, keys_in), (hist_at, hist)]),
+                &at_radix,
+                tiles,
+            );
+            self.scan_reduce.dispatch_at(
                 gpu,
                 &bind(&[(hist_at, hist), (sums_at, sums)]),
+                &at_radix,
                 blocks,
             );
             self.scan_blocks
-                .dispatch_ranges(gpu, &bind(&[(sums_at, sums)]), 1);
-            self.scan_down
-                .dispatch_ranges(gpu, &bind(&[(hist_at, hist), (sums_at, sums)]), blocks);
-            self.scatter.dispatch_ranges(
+                .dispatch_at(gpu, &bind(&[(sums_at, sums)]), &at_radix, 1);
+            self.scan_down.dispatch_at(
+                gpu,
+                &bind(&[(hist_at, hist), (sums_at, sums)]),
+                &at_radix,
+                blocks,
+            );
+            self.scatter.dispatch_at(
                 gpu,
                 &bind(&[
                     (keys_at, keys_in),
@@ -202,6 +214,7 @@ impl SortGpu {
                     (keys_out_at, keys_out),
                     (index_out_at, index_out),
                 ]),
+                &at_radix,
                 tiles,
             );
         }

@@ -6,6 +6,7 @@ mod common;
 
 mod bin;
 mod confine;
+mod declared;
 mod exclude;
 mod filter;
 mod integrate;

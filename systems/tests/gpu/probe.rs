@@ -1,9 +1,8 @@
-use sluice_engine::gpu::GpuColumns;
-use sluice_engine::scene;
-use sluice_engine::{SimState, System};
-use sluice_systems::probe::{Probe, ProbeGpu};
+use sluice_engine::gpu::{GpuColumns, GpuContext};
+use sluice_engine::{Backend, GaugeLog, Pipeline, SimState, scene};
+use sluice_systems::probe::{BATCH, Probe};
 
-use crate::common::{DAM_2D, DAM_3D, gpu, moving_state};
+use crate::common::{DAM_2D, DAM_3D, gpu, moving_state, one_stage};
 
 /// A scene text with `gauges` added before its run.
 fn with_gauges(scene: &str, gauges: &str) -> String {
@@ -35,59 +34,43 @@ fn probe(text: &str) -> Probe {
     Probe::from_setup(&setup)
 }
 
-/// The row a fresh sample of `s` appends, and the state after it.
-fn sample(s: &SimState, run: impl FnOnce(&mut SimState)) -> (SimState, Vec<f32>) {
-    let mut s = s.clone();
+/// The one row a fresh sample of `s` appends, as a one-stage pipeline on `backend`
+/// leaves it (synced, as before any output), and the state after it.
+fn sample(
+    probe: Probe,
+    backend: Backend,
+    s: &SimState,
+    ctx: Option<GpuContext>,
+) -> (SimState, Vec<f32>) {
     let rows = s.gauges.rows.len();
-    run(&mut s);
+    let s = one_stage(probe, backend, s, ctx).unwrap();
     assert_eq!(s.gauges.rows.len(), rows + 1, "one row per sample");
     assert_eq!(s.gauges.times.len(), rows + 1, "one time per sample");
     let row = s.gauges.rows.last().unwrap().clone();
     (s, row)
 }
 
-/// The GPU probe (through `run_gpu`, as a GPU step runs it, and alone) appends the row
-/// the CPU's appends, on a mid-run 2D and 3D dam break: same names, time stamp and
-/// layout; wet heights within dp/400, a dry gauge at the bottom of its scan, both
-/// pressures of each sensor within 1e-4 of their value, and none of them zero.
+/// The GPU probe appends the row the CPU's appends, each as a one-stage pipeline, on a
+/// mid-run 2D and 3D dam break: same names, time stamp and layout; wet heights within
+/// dp/400, a dry gauge at the bottom of its scan, both pressures of each sensor within
+/// 1e-4 of their value, and none of them zero.
 #[test]
 fn probe_samples_the_same_gauges_on_cpu_and_gpu() {
-    let Some(ctx) = gpu("probe_samples_the_same_gauges_on_cpu_and_gpu") else {
-        return;
-    };
-    let mut g = GpuColumns::new(ctx);
     for (name, scene, gauges, steps) in [
         ("2D dam break", DAM_2D, GAUGES_2D, 2000),
         ("3D dam break", DAM_3D, GAUGES_3D, 800),
     ] {
+        let Some(ctx) = gpu("probe_samples_the_same_gauges_on_cpu_and_gpu") else {
+            return;
+        };
         let text = with_gauges(scene, gauges);
         let s = moving_state(&text, steps);
-        let mut probe = probe(&text);
-        let (cpu_state, cpu) = sample(&s, |s| sluice_engine::run_alone(&mut probe, s).unwrap());
-        for &f in probe.info().reads {
-            // This scene's columns replace the last one's.
-            g.wrote(f, false);
-            g.to_device(&s, f);
-        }
-        // The executor opens a GPU step with the uniforms of the state.
-        g.begin_step(&s.params, &s.grid.uniform(s.particles.len() as u32));
-        let (gpu_state, gpu) = sample(&s, |s| {
-            let info = probe.info();
-            probe
-                .run_gpu(&mut sluice_engine::View::new(info, s), &mut g)
-                .unwrap()
-        });
+        let (cpu_state, cpu) = sample(probe(&text), Backend::Cpu, &s, None);
+        let (gpu_state, gpu) = sample(probe(&text), Backend::Gpu, &s, Some(ctx));
+        let probe = probe(&text);
         assert_eq!(gpu_state.gauges.names, cpu_state.gauges.names, "{name}");
         assert_eq!(gpu_state.gauges.times, cpu_state.gauges.times, "{name}");
         assert_eq!(gpu.len(), cpu.len(), "{name}: row length");
-        // The same shader on the same columns: the same bits.
-        let alone =
-            ProbeGpu::new(&g.ctx, &probe.heights, &probe.pressures, &s.params).row(&g.ctx, &s);
-        assert_eq!(
-            alone.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-            gpu.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-            "{name}: the twin alone and through run_gpu"
-        );
 
         // Both scan the same points (the GPU repeats the CPU's running subtraction) and
         // sum the same neighbours in the same order; only the kernel's square root and
@@ -124,4 +107,63 @@ fn probe_samples_the_same_gauges_on_cpu_and_gpu() {
             }
         }
     }
+}
+
+/// Samples stay on the GPU and come back in batches: over more samples than a batch
+/// holds, every step of a GPU probe makes one submit (the step's: a full batch is read
+/// in its wait) and no buffer, and once synced the log holds every sample in order,
+/// each the same bits (the same state sampled again).
+#[test]
+fn gauge_samples_come_back_in_batches_complete_and_in_order() {
+    let Some(ctx) = gpu("gauge_samples_come_back_in_batches_complete_and_in_order") else {
+        return;
+    };
+    let text = with_gauges(DAM_2D, GAUGES_2D);
+    let mut s = moving_state(&text, 200);
+    // The CPU steps that moved it sampled too: start the log afresh.
+    s.gauges = GaugeLog::default();
+    let mut pipeline = Pipeline::default();
+    pipeline.push(probe(&text), Backend::Gpu);
+    pipeline.set_gpu(GpuColumns::new(ctx));
+    let counts = |p: &Pipeline| {
+        let ctx = &p.gpu().expect("a GPU pipeline").ctx;
+        (ctx.submits(), ctx.buffers_created())
+    };
+    let samples = BATCH + 3;
+    // Each run a gauge interval and a half after the last: past a multiple, so due.
+    let t0 = s.time;
+    for k in 0..samples {
+        s.time = t0 + k as f64 * 0.0015;
+        let (submits, buffers) = counts(&pipeline);
+        pipeline.run(&mut s).unwrap();
+        let (after_submits, after_buffers) = counts(&pipeline);
+        if k > 0 {
+            assert_eq!(after_submits - submits, 1, "submits of sample {k}");
+            assert_eq!(after_buffers - buffers, 0, "buffers made by sample {k}");
+        }
+        let held = if k < BATCH { 0 } else { BATCH };
+        assert_eq!(
+            s.gauges.rows.len(),
+            held,
+            "rows on the host after sample {k}"
+        );
+    }
+    pipeline.sync(&mut s);
+    let log = &s.gauges;
+    assert_eq!(log.rows.len(), samples, "every sample, once");
+    assert_eq!(log.times.len(), samples);
+    assert!(
+        log.times.windows(2).all(|t| t[0] < t[1]),
+        "the samples in the order taken"
+    );
+    assert_eq!(log.times[0], t0);
+    let bits = |row: &[f32]| row.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let first = bits(&log.rows[0]);
+    assert!(log.rows[0].iter().any(|&x| x > 0.0), "a wet sample");
+    for (k, row) in log.rows.iter().enumerate() {
+        assert_eq!(bits(row), first, "sample {k} differs from the first");
+    }
+    // A sync with nothing held adds nothing.
+    pipeline.sync(&mut s);
+    assert_eq!(s.gauges.rows.len(), samples);
 }
