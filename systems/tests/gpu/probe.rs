@@ -141,7 +141,7 @@ fn gauge_samples_come_back_in_batches_complete_and_in_order() {
             assert_eq!(after_submits - submits, 1, "submits of sample {k}");
             assert_eq!(after_buffers - buffers, 0, "buffers made by sample {k}");
         }
-        let held = if k < BATCH { 0 } else { BATCH };
+        let held = if k + 1 < BATCH { 0 } else { BATCH };
         assert_eq!(
             s.gauges.rows.len(),
             held,
