@@ -7,6 +7,7 @@ mod common;
 mod bin;
 mod confine;
 mod correct;
+mod declared;
 mod diffusion;
 mod exclude;
 mod filter;
