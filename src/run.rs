@@ -19,16 +19,33 @@ pub fn load_setup(args: &SceneArgs) -> Result<(Scene, Setup), CliError> {
         }
         scene.resolution = Resolution::Dp(dp);
     }
-    let setup = scene::build(&scene, &args.scene)?;
+    let setup = scene::build(&scene, &args.scene).map_err(|e| e.located(overridden(args.dp)))?;
     Ok((scene, setup))
 }
 
+/// The scene fields a `--dp` sets: an error on them is the command line's, not the
+/// file's, and points at no line.
+pub fn overridden(dp: Option<f32>) -> &'static [&'static str] {
+    match dp {
+        Some(_) => &["resolution"],
+        None => &[],
+    }
+}
+
 pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
+    in_pool(args.threads, || execute(args))
+}
+
+/// Runs `f` on `threads` worker threads (None: as many as there are cores).
+pub fn in_pool(
+    threads: Option<usize>,
+    f: impl FnOnce() -> Result<(), CliError> + Send,
+) -> Result<(), CliError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
         .build()
-        .map_err(|e| CliError::Other(format!("cannot start the worker threads: {e}")))?;
-    pool.install(|| execute(args))
+        .map_err(|e| CliError::Other(format!("cannot start the worker threads: {e}")))?
+        .install(f)
 }
 
 fn execute(args: &RunArgs) -> Result<(), CliError> {

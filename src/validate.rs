@@ -67,7 +67,8 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
             scene.resolution = Resolution::Dp(dp);
         }
         scene.run.end_time = args.end_time.unwrap_or(hi);
-        let setup = scene::build(&scene, &args.scene)?;
+        let setup =
+            scene::build(&scene, &args.scene).map_err(|e| e.located(crate::run::overridden(dp)))?;
         let dp = setup.state.params.dp;
         let backend = sluice_systems::backend_spec(pipeline.as_deref(), &scene);
         let dir = out.join(run_folder(dp, &backend));

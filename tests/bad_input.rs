@@ -1,8 +1,8 @@
 //! Broken scenes and bad command lines, run through the real binary.
 //!
 //! Every case must be reported as a user's mistake: exit code 2, one readable message on
-//! stderr that names the file (with line:col for a parse error; the field and its value
-//! for a validation error), and never a panic or a backtrace.
+//! stderr that names the file with the line:col of the mistake (of the field, for a
+//! broken rule: then its name and value too), and never a panic or a backtrace.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -10,9 +10,12 @@ use std::time::{Duration, Instant};
 
 mod launch;
 mod scratch;
+#[path = "common/tiny.rs"]
+mod tiny;
 
 use launch::{BIN, sluice_in};
 use scratch::Scratch;
+use tiny::{Tiny, edited};
 
 /// Runs the binary in `cwd`: (exit code, stderr).
 fn sluice(cwd: &Path, args: &[&std::ffi::OsStr]) -> (i32, String) {
@@ -60,10 +63,23 @@ fn assert_user_error(code: i32, stderr: &str, expected: &[&str]) {
     }
 }
 
-/// A validation error: `<path>: `<field>` is <value>: <expected>`.
-fn assert_invalid(code: i32, stderr: &str, scene: &Path, field: &str, value: &str) {
-    let head = format!("{}: `{field}` is ", scene.display());
-    assert_user_error(code, stderr, &[&head]);
+/// `<path>:<line>:<col>`, or the path alone where the error has no place in the file.
+fn place(scene: &Path, at: Option<(usize, usize)>) -> String {
+    match at {
+        Some((line, col)) => format!("{}:{line}:{col}", scene.display()),
+        None => scene.display().to_string(),
+    }
+}
+
+/// A broken rule: `<place>: `<field>` is <value>: <expected>`.
+fn assert_invalid(
+    (code, stderr, scene): &(i32, String, PathBuf),
+    at: Option<(usize, usize)>,
+    field: &str,
+    value: &str,
+) {
+    let head = format!("{}: `{field}` is ", place(scene, at));
+    assert_user_error(*code, stderr, &[&head]);
     // The value follows ` is ` (a string value may come quoted).
     let rest = &stderr[stderr.find(&head).unwrap() + head.len()..];
     assert!(
@@ -72,16 +88,14 @@ fn assert_invalid(code: i32, stderr: &str, scene: &Path, field: &str, value: &st
     );
 }
 
-/// A parse error at `needle`'s first occurrence in `text`: `<path>:<line>:<col>: `.
+/// A parse error: `<path>:<line>:<col>: ` and `message` on stderr.
 fn assert_parse_error_at(
-    code: i32,
-    stderr: &str,
-    scene: &Path,
-    (line, col): (usize, usize),
+    (code, stderr, scene): &(i32, String, PathBuf),
+    at: (usize, usize),
     message: &str,
 ) {
-    let location = format!("{}:{line}:{col}: ", scene.display());
-    assert_user_error(code, stderr, &[&location, message]);
+    let location = format!("{}: ", place(scene, Some(at)));
+    assert_user_error(*code, stderr, &[&location, message]);
 }
 
 /// 1-based line and column of the first occurrence of `needle` in `text`.
@@ -98,56 +112,32 @@ fn locate(text: &str, needle: &str) -> (usize, usize) {
     (line, col)
 }
 
-/// The valid base scene: 2D, a 0.2 m water square in a 0.4 m tank at dp = 0.02
-/// (100 fluid + 51 boundary particles), each part replaceable.
-#[derive(Clone)]
-struct Tiny {
-    dimension: &'static str,
-    domain: &'static str,
-    resolution: &'static str,
-    physics: &'static str,
-    bodies: &'static str,
-    run: &'static str,
+/// The columns of a table's row, trimmed.
+fn columns(row: &str) -> Vec<&str> {
+    row.split(" | ").map(str::trim).collect()
 }
 
-impl Default for Tiny {
-    fn default() -> Tiny {
-        Tiny {
-            dimension: "2",
-            domain: "(min: [-0.05, -0.05], max: [0.45, 0.35])",
-            resolution: "Dp(0.02)",
-            physics: "()",
-            bodies: "[\n        Tank(min: [0.0, 0.0], max: [0.4, 0.3]),\n        \
-                     Fluid(min: [0.0, 0.0], max: [0.2, 0.2]),\n    ]",
-            run: "(end_time: 0.01, output_interval: 0.005)",
-        }
-    }
-}
-
-impl Tiny {
-    fn text(&self) -> String {
-        format!(
-            "// A tiny scene for the error tests.\n\
-             Scene(\n    \
-                 name: \"tiny\",\n    \
-                 dimension: {},\n    \
-                 domain: {},\n    \
-                 resolution: {},\n    \
-                 physics: {},\n    \
-                 bodies: {},\n    \
-                 run: {},\n\
-             )\n",
-            self.dimension, self.domain, self.resolution, self.physics, self.bodies, self.run
-        )
-    }
-
-    fn physics(physics: &'static str) -> String {
-        Tiny {
-            physics,
-            ..Tiny::default()
-        }
-        .text()
-    }
+/// Runs `case` on every row of `table` (its blank lines and `#` notes skipped), each in
+/// a thread and a scratch folder of its own named by the row's first column, and fails
+/// with the names of the rows that failed (their messages above).
+fn each_row(table: &str, case: fn(&Scratch, &[&str])) {
+    let failed: Vec<&str> = std::thread::scope(|scope| {
+        let runs: Vec<_> = table
+            .lines()
+            .map(str::trim)
+            .filter(|row| !row.is_empty() && !row.starts_with('#'))
+            .map(|row| {
+                let cols = columns(row);
+                let name = cols[0];
+                let run = scope.spawn(move || case(&Scratch::new("bad-input", name), &cols));
+                (name, run)
+            })
+            .collect();
+        runs.into_iter()
+            .filter_map(|(name, run)| run.join().is_err().then_some(name))
+            .collect()
+    });
+    assert!(failed.is_empty(), "failed cases: {failed:?}");
 }
 
 #[test]
@@ -159,6 +149,29 @@ fn the_base_scene_is_valid() {
 
 // ---------------------------------------------------------------- parse errors
 
+/// Scenes ron refuses: name | edits of the base scene (`tiny::edited`) | the text the
+/// error points at (its first occurrence) | pieces the message holds, `&` between them.
+const PARSE: &str = r#"
+    unknown_field         | run = (end_tim: 0.01, output_interval: 0.005) | end_tim | `end_tim` & `end_time`
+    unknown_physics_field | physics = (shepard: Some(30))                 | shepard | `shepard`
+    # No space after the colon: ron locates a value error where the value begins,
+    # counting the whitespace before it.
+    wrong_type            | run = (end_time:"soon", output_interval: 0.005) | "soon" | Expected float
+    unknown_variant       | resolution = Spacing(0.02)                    | Spacing | `Spacing`
+    unknown_body          | Tank( ~> Sphere(                              | Sphere  | `Sphere`
+"#;
+
+#[test]
+fn parse_errors_name_the_line_and_column() {
+    each_row(PARSE, |dir, cols| {
+        let text = edited(cols[1]);
+        let pieces: Vec<&str> = cols[3].split(" & ").collect();
+        let out = plan(dir, &text);
+        assert_parse_error_at(&out, locate(&text, cols[2]), pieces[0]);
+        assert_user_error(out.0, &out.1, &pieces);
+    });
+}
+
 #[test]
 fn malformed_ron_unclosed_paren() {
     let dir = Scratch::new("bad-input", "unclosed_paren");
@@ -168,62 +181,17 @@ fn malformed_ron_unclosed_paren() {
     let last = text.trim_end();
     let line = last.matches('\n').count() + 1;
     let col = last[last.rfind('\n').unwrap() + 1..].chars().count() + 1;
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_parse_error_at(code, &stderr, &scene, (line, col), "end of RON");
+    assert_parse_error_at(&plan(&dir, &text), (line, col), "end of RON");
 }
 
 #[test]
 fn malformed_ron_unclosed_paren_inside_a_body() {
     let dir = Scratch::new("bad-input", "unclosed_paren_body");
-    let text = Tiny::default().text().replace(
-        "Fluid(min: [0.0, 0.0], max: [0.2, 0.2]),",
-        "Fluid(min: [0.0, 0.0], max: [0.2, 0.2],",
-    );
+    let text = edited("max: [0.2, 0.2]), ~> max: [0.2, 0.2],");
     let (code, stderr, scene) = plan(&dir, &text);
     // The parser notices at the `]` that closes the body list.
     let (line, _) = locate(&text, "    ],");
     assert_user_error(code, &stderr, &[&format!("{}:{line}:", scene.display())]);
-}
-
-#[test]
-fn unknown_field_misspelt_end_time() {
-    let dir = Scratch::new("bad-input", "unknown_field");
-    let text = Tiny {
-        run: "(end_tim: 0.01, output_interval: 0.005)",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_parse_error_at(code, &stderr, &scene, locate(&text, "end_tim"), "`end_tim`");
-    assert!(stderr.contains("`end_time`"), "no suggestion:\n{stderr}");
-}
-
-#[test]
-fn unknown_physics_field() {
-    let dir = Scratch::new("bad-input", "unknown_physics_field");
-    let text = Tiny::physics("(shepard: Some(30))");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_parse_error_at(code, &stderr, &scene, locate(&text, "shepard"), "`shepard`");
-}
-
-#[test]
-fn wrong_type_string_for_float() {
-    let dir = Scratch::new("bad-input", "wrong_type");
-    // No space after the colon: ron locates a value error where the value begins,
-    // counting the whitespace before it.
-    let text = Tiny {
-        run: "(end_time:\"soon\", output_interval: 0.005)",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_parse_error_at(
-        code,
-        &stderr,
-        &scene,
-        locate(&text, "\"soon\""),
-        "Expected float",
-    );
 }
 
 #[test]
@@ -232,38 +200,17 @@ fn missing_required_field() {
     let text = Tiny::default()
         .text()
         .replace("    resolution: Dp(0.02),\n", "");
-    let (code, stderr, scene) = plan(&dir, &text);
+    let out = plan(&dir, &text);
     // Reported at the `)` that closes the scene, where the field was still missing.
     let line = locate(&text, "\n)\n").0 + 1;
-    assert_parse_error_at(code, &stderr, &scene, (line, 1), "`resolution`");
-    assert!(stderr.contains("missing"), "{stderr}");
-}
-
-#[test]
-fn unknown_resolution_variant() {
-    let dir = Scratch::new("bad-input", "unknown_variant");
-    let text = Tiny {
-        resolution: "Spacing(0.02)",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_parse_error_at(code, &stderr, &scene, locate(&text, "Spacing"), "`Spacing`");
-}
-
-#[test]
-fn unknown_body_kind() {
-    let dir = Scratch::new("bad-input", "unknown_body");
-    let text = Tiny::default().text().replace("Tank(", "Sphere(");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_parse_error_at(code, &stderr, &scene, locate(&text, "Sphere"), "`Sphere`");
+    assert_parse_error_at(&out, (line, 1), "`resolution`");
+    assert!(out.1.contains("missing"), "{}", out.1);
 }
 
 #[test]
 fn empty_file() {
     let dir = Scratch::new("bad-input", "empty_file");
-    let (code, stderr, scene) = plan(&dir, "");
-    assert_parse_error_at(code, &stderr, &scene, (1, 1), "Scene");
+    assert_parse_error_at(&plan(&dir, ""), (1, 1), "Scene");
 }
 
 // ---------------------------------------------------------------- unreadable files
@@ -296,29 +243,64 @@ fn scene_path_is_a_folder() {
 
 // ---------------------------------------------------------------- validation errors
 
+/// Scenes that parse but break a rule: name | edits of the base scene | the text the
+/// error points at, the field's key or element (its first occurrence) | the field |
+/// its value as the error gives it | a piece the message also holds, if any.
+const INVALID: &str = r#"
+    dp_zero           | resolution = Dp(0.0)        | Dp(0.0)       | resolution.Dp        | 0.0
+    # -0.5 is exact in f32 (the message widens the f32 to f64 before printing it).
+    dp_negative       | resolution = Dp(-0.5)       | Dp(-0.5)      | resolution.Dp        | -0.5
+    particles_zero    | resolution = Particles(0)   | Particles(0)  | resolution.Particles | 0
+    fluid_outside     | max: [0.2, 0.2] ~> max: [0.2, 0.5] | Fluid( | bodies[1] (Fluid) | ([0.0, 0.0], [0.2, 0.5]) | inside the domain
+    body_max_below_min | Fluid(min: [0.0, 0.0], max: [0.2, 0.2]) ~> Fluid(min: [0.2, 0.0], max: [0.1, 0.2]) | max: [0.1 | bodies[1] (Fluid).max | [0.1, 0.2]
+    # x in [0.005, 0.015]: no multiple of dp = 0.02 lies in it.
+    no_particles      | Fluid(min: [0.0, 0.0], max: [0.2, 0.2]) ~> Fluid(min: [0.005, 0.005], max: [0.015, 0.2]) | Fluid( | bodies[1] (Fluid) | ([0.005, 0.005], [0.015, 0.2]) | yields none
+    tank_zero_layers  | max: [0.4, 0.3]) ~> max: [0.4, 0.3], layers: 0) | layers | bodies[0] (Tank).layers | 0
+    # Four layers outwards at dp = 0.02 reach x = -0.06, past the domain's -0.05.
+    tank_layers_past_domain | max: [0.4, 0.3]) ~> max: [0.4, 0.3], layers: 4) | layers | bodies[0] (Tank).layers | 4
+    no_fluid_body     | bodies = [Tank(min: [0.0, 0.0], max: [0.4, 0.3])] | bodies | bodies | no Fluid body
+    no_bodies         | bodies = []                 | bodies        | bodies               | []
+    # 2h = 2 sqrt(2) dp = 0.0566 m; the domain is 0.05 m wide.
+    domain_one_cell   | domain = (min: [0.0, 0.0], max: [0.05, 0.05]); bodies = [Fluid(min: [0.0, 0.0], max: [0.04, 0.04])] | domain | domain | ([0.0, 0.0], [0.05, 0.05]) | at least one cell
+    vector_components | domain = (min: [-0.05, -0.05], max: [0.45, 0.35, 0.1]) | max: [0.45 | domain.max | [0.45, 0.35, 0.1] | 2 components
+    gravity_components | physics = (gravity: Some([0.0, -9.81, 0.0])) | gravity | physics.gravity | [0.0, -9.81, 0.0]
+    dimension_four    | dimension = 4               | dimension     | dimension            | 4
+    cfl_above_one     | physics = (cfl: 1.5)        | cfl           | physics.cfl          | 1.5
+    cfl_not_a_number  | physics = (cfl: NaN)        | cfl           | physics.cfl          | NaN
+    rho_min           | physics = (rho_min: 1000.0) | rho_min       | physics.rho_min/rho_max | (1000.0, 1300.0)
+    shepard_every_zero | physics = (shepard_every: Some(0)) | shepard_every | physics.shepard_every | Some(0)
+    xsph_above_one    | physics = (xsph: Some(2.0)) | xsph          | physics.xsph         | 2.0
+    euler_every_zero  | physics = (euler_every: 0)  | euler_every   | physics.euler_every  | 0
+    # The field is left out: the error points at the physics that would hold it.
+    zero_gravity      | physics = (gravity: Some([0.0, 0.0])) | physics: | physics.sound_speed | None
+    end_time_zero     | run = (end_time: 0.0)       | end_time      | run.end_time         | 0.0
+    # Found as a bug while the error tests were first written: it once panicked.
+    tiny_h_in_2d      | physics = (h: Some(1e-10))  | domain        | domain               | ([-0.05, -0.05], [0.45, 0.35])
+"#;
+
 #[test]
-fn dp_zero() {
-    let dir = Scratch::new("bad-input", "dp_zero");
-    let text = Tiny {
-        resolution: "Dp(0.0)",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "resolution.Dp", "0.0");
+fn broken_rules_name_the_field_its_value_and_where_it_is() {
+    each_row(INVALID, |dir, cols| {
+        let text = edited(cols[1]);
+        let out = plan(dir, &text);
+        assert_invalid(&out, Some(locate(&text, cols[2])), cols[3], cols[4]);
+        if let Some(piece) = cols.get(5) {
+            assert!(out.1.contains(piece), "stderr lacks {piece:?}:\n{}", out.1);
+        }
+    });
 }
 
 #[test]
-fn dp_negative() {
-    let dir = Scratch::new("bad-input", "dp_negative");
-    // -0.5 is exact in f32 (the message widens the f32 to f64 before printing it).
-    let text = Tiny {
-        resolution: "Dp(-0.5)",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "resolution.Dp", "-0.5");
+fn run_reports_scene_errors_like_plan() {
+    let dir = Scratch::new("bad-input", "run_scene_error");
+    let out = dir.path().join("out");
+    let text = edited("physics = (cfl: 1.5)");
+    let refused = run_scene(&dir, "run", &text, &["--out", out.to_str().unwrap()]);
+    assert_invalid(&refused, Some(locate(&text, "cfl")), "physics.cfl", "1.5");
+    assert!(
+        !out.exists(),
+        "a refused scene must not create its output folder"
+    );
 }
 
 #[test]
@@ -337,285 +319,39 @@ fn dp_not_a_number_on_the_command_line() {
     let dir = Scratch::new("bad-input", "dp_abc_cli");
     let (code, stderr, _) = run_scene(&dir, "plan", &Tiny::default().text(), &["--dp", "abc"]);
     // clap's own usage error, also exit code 2.
-    assert_eq!(code, 2, "{stderr}");
-    assert!(
-        stderr.contains("--dp") && stderr.contains("abc"),
-        "{stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_user_error(code, &stderr, &["--dp", "abc"]);
 }
 
+/// The spacing is the command line's, not the file's: the error points at no line.
 #[test]
 fn dp_too_small_for_the_lattice() {
     let dir = Scratch::new("bad-input", "dp_too_small");
-    let (code, stderr, scene) =
-        run_scene(&dir, "plan", &Tiny::default().text(), &["--dp", "0.000001"]);
-    assert_invalid(code, &stderr, &scene, "resolution", "1e-6");
-    assert!(stderr.contains("too small"), "{stderr}");
-}
-
-#[test]
-fn particles_zero() {
-    let dir = Scratch::new("bad-input", "particles_zero");
-    let text = Tiny {
-        resolution: "Particles(0)",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "resolution.Particles", "0");
-}
-
-#[test]
-fn fluid_body_outside_the_domain() {
-    let dir = Scratch::new("bad-input", "fluid_outside");
-    let text = Tiny::default().text().replace(
-        "Fluid(min: [0.0, 0.0], max: [0.2, 0.2])",
-        "Fluid(min: [0.0, 0.0], max: [0.2, 0.5])",
-    );
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(
-        code,
-        &stderr,
-        &scene,
-        "bodies[1] (Fluid)",
-        "([0.0, 0.0], [0.2, 0.5])",
-    );
-    assert!(stderr.contains("inside the domain"), "{stderr}");
-}
-
-#[test]
-fn body_with_max_below_min() {
-    let dir = Scratch::new("bad-input", "body_max_below_min");
-    let text = Tiny::default().text().replace(
-        "Fluid(min: [0.0, 0.0], max: [0.2, 0.2])",
-        "Fluid(min: [0.2, 0.0], max: [0.1, 0.2])",
-    );
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "bodies[1] (Fluid).max", "[0.1, 0.2]");
-}
-
-#[test]
-fn fluid_body_thinner_than_dp_yields_no_particles() {
-    let dir = Scratch::new("bad-input", "no_particles");
-    // x in [0.005, 0.015]: no multiple of dp = 0.02 lies in it.
-    let text = Tiny::default().text().replace(
-        "Fluid(min: [0.0, 0.0], max: [0.2, 0.2])",
-        "Fluid(min: [0.005, 0.005], max: [0.015, 0.2])",
-    );
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(
-        code,
-        &stderr,
-        &scene,
-        "bodies[1] (Fluid)",
-        "([0.005, 0.005], [0.015, 0.2])",
-    );
-    assert!(stderr.contains("yields none"), "{stderr}");
-}
-
-#[test]
-fn tank_with_zero_layers() {
-    let dir = Scratch::new("bad-input", "tank_zero_layers");
-    let text = Tiny::default().text().replace(
-        "Tank(min: [0.0, 0.0], max: [0.4, 0.3])",
-        "Tank(min: [0.0, 0.0], max: [0.4, 0.3], layers: 0)",
-    );
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "bodies[0] (Tank).layers", "0");
-}
-
-#[test]
-fn tank_layers_reaching_past_the_domain() {
-    let dir = Scratch::new("bad-input", "tank_layers_past_domain");
-    // Four layers outwards at dp = 0.02 reach x = -0.06, past the domain's -0.05.
-    let text = Tiny::default().text().replace(
-        "Tank(min: [0.0, 0.0], max: [0.4, 0.3])",
-        "Tank(min: [0.0, 0.0], max: [0.4, 0.3], layers: 4)",
-    );
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "bodies[0] (Tank).layers", "4");
-}
-
-#[test]
-fn no_fluid_body() {
-    let dir = Scratch::new("bad-input", "no_fluid_body");
-    let text = Tiny {
-        bodies: "[Tank(min: [0.0, 0.0], max: [0.4, 0.3])]",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "bodies", "no Fluid body");
-}
-
-#[test]
-fn no_bodies_at_all() {
-    let dir = Scratch::new("bad-input", "no_bodies");
-    let text = Tiny {
-        bodies: "[]",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "bodies", "[]");
-}
-
-#[test]
-fn domain_smaller_than_one_cell() {
-    let dir = Scratch::new("bad-input", "domain_one_cell");
-    // 2h = 2 sqrt(2) dp = 0.0566 m; the domain is 0.05 m wide.
-    let text = Tiny {
-        domain: "(min: [0.0, 0.0], max: [0.05, 0.05])",
-        bodies: "[Fluid(min: [0.0, 0.0], max: [0.04, 0.04])]",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(
-        code,
-        &stderr,
-        &scene,
-        "domain",
-        "([0.0, 0.0], [0.05, 0.05])",
-    );
-    assert!(stderr.contains("at least one cell"), "{stderr}");
-}
-
-#[test]
-fn vector_with_three_components_in_2d() {
-    let dir = Scratch::new("bad-input", "vector_components");
-    let text = Tiny {
-        domain: "(min: [-0.05, -0.05], max: [0.45, 0.35, 0.1])",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "domain.max", "[0.45, 0.35, 0.1]");
-    assert!(stderr.contains("2 components"), "{stderr}");
-}
-
-#[test]
-fn gravity_with_three_components_in_2d() {
-    let dir = Scratch::new("bad-input", "gravity_components");
-    let text = Tiny::physics("(gravity: Some([0.0, -9.81, 0.0]))");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(
-        code,
-        &stderr,
-        &scene,
-        "physics.gravity",
-        "[0.0, -9.81, 0.0]",
-    );
-}
-
-#[test]
-fn dimension_four() {
-    let dir = Scratch::new("bad-input", "dimension_four");
-    let text = Tiny {
-        dimension: "4",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "dimension", "4");
-}
-
-#[test]
-fn cfl_above_one() {
-    let dir = Scratch::new("bad-input", "cfl_above_one");
-    let text = Tiny::physics("(cfl: 1.5)");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "physics.cfl", "1.5");
-}
-
-#[test]
-fn cfl_not_a_number() {
-    let dir = Scratch::new("bad-input", "cfl_nan");
-    let text = Tiny::physics("(cfl: NaN)");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "physics.cfl", "NaN");
-}
-
-#[test]
-fn rho_min_not_below_rho0() {
-    let dir = Scratch::new("bad-input", "rho_min");
-    let text = Tiny::physics("(rho_min: 1000.0)");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(
-        code,
-        &stderr,
-        &scene,
-        "physics.rho_min/rho_max",
-        "(1000.0, 1300.0)",
-    );
-}
-
-#[test]
-fn shepard_every_some_zero() {
-    let dir = Scratch::new("bad-input", "shepard_zero");
-    let text = Tiny::physics("(shepard_every: Some(0))");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "physics.shepard_every", "Some(0)");
-}
-
-#[test]
-fn xsph_above_one() {
-    let dir = Scratch::new("bad-input", "xsph_above_one");
-    let text = Tiny::physics("(xsph: Some(2.0))");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "physics.xsph", "2.0");
-}
-
-#[test]
-fn euler_every_zero() {
-    let dir = Scratch::new("bad-input", "euler_every_zero");
-    let text = Tiny::physics("(euler_every: 0)");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "physics.euler_every", "0");
-}
-
-#[test]
-fn zero_gravity_without_sound_speed() {
-    let dir = Scratch::new("bad-input", "zero_gravity");
-    let text = Tiny::physics("(gravity: Some([0.0, 0.0]))");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "physics.sound_speed", "None");
-}
-
-#[test]
-fn end_time_zero_in_the_scene() {
-    let dir = Scratch::new("bad-input", "end_time_zero");
-    let text = Tiny {
-        run: "(end_time: 0.0)",
-        ..Tiny::default()
-    }
-    .text();
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(code, &stderr, &scene, "run.end_time", "0.0");
+    let out = run_scene(&dir, "plan", &Tiny::default().text(), &["--dp", "0.000001"]);
+    assert_invalid(&out, None, "resolution", "1e-6");
+    assert!(out.1.contains("too small"), "{}", out.1);
 }
 
 // ---------------------------------------------------------------- output folder
+
+/// `sluice run` of the base scene with `--out out`, refused: its stderr, which names
+/// the folder.
+fn refused_output(dir: &Scratch, out: &Path) -> String {
+    let (code, stderr, _) = run_scene(
+        dir,
+        "run",
+        &Tiny::default().text(),
+        &["--out", out.to_str().unwrap()],
+    );
+    let says = format!("{}: output folder cannot be written", out.display());
+    assert_user_error(code, &stderr, &[&says]);
+    stderr
+}
 
 #[test]
 fn unwritable_output_folder_below_a_regular_file() {
     let dir = Scratch::new("bad-input", "unwritable_out");
     let file = dir.write("a_file", "not a folder\n");
-    let out = file.join("out");
-    let (code, stderr, _) = run_scene(
-        &dir,
-        "run",
-        &Tiny::default().text(),
-        &["--out", out.to_str().unwrap()],
-    );
-    assert_user_error(
-        code,
-        &stderr,
-        &[&format!(
-            "{}: output folder cannot be written",
-            out.display()
-        )],
-    );
+    let stderr = refused_output(&dir, &file.join("out"));
     // Refused before any step: the progress lines never started.
     assert!(!stderr.contains("steps/s"), "{stderr}");
 }
@@ -624,40 +360,13 @@ fn unwritable_output_folder_below_a_regular_file() {
 fn output_folder_is_a_regular_file() {
     let dir = Scratch::new("bad-input", "out_is_file");
     let file = dir.write("a_file", "not a folder\n");
-    let (code, stderr, _) = run_scene(
-        &dir,
-        "run",
-        &Tiny::default().text(),
-        &["--out", file.to_str().unwrap()],
-    );
-    assert_user_error(
-        code,
-        &stderr,
-        &[&format!(
-            "{}: output folder cannot be written",
-            file.display()
-        )],
-    );
+    refused_output(&dir, &file);
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "not a folder\n");
 }
 
-#[test]
-fn run_reports_scene_errors_like_plan() {
-    let dir = Scratch::new("bad-input", "run_scene_error");
-    let out = dir.path().join("out");
-    let text = Tiny::physics("(cfl: 1.5)");
-    let (code, stderr, scene) = run_scene(&dir, "run", &text, &["--out", out.to_str().unwrap()]);
-    assert_invalid(code, &stderr, &scene, "physics.cfl", "1.5");
-    assert!(
-        !out.exists(),
-        "a refused scene must not create its output folder"
-    );
-}
-
-// ---------------------------------------------------------------- known bugs
+// ---------------------------------------------------------------- once bugs
 //
-// These document bugs found while writing this file (see the report); they fail today.
-// Run them with `cargo test --release --test bad_input -- --ignored`.
+// Found while this file was first written (they panicked or hung then).
 
 #[test]
 fn grid_cell_count_overflow_is_an_error_not_a_panic() {
@@ -669,28 +378,9 @@ fn grid_cell_count_overflow_is_an_error_not_a_panic() {
                 physics: (h: Some(0.000001), sound_speed: Some(10.0)),\n    \
                 bodies: [Fluid(min: [0.0, 0.0, 0.0], max: [0.2, 0.2, 0.2])],\n    \
                 run: (end_time: 0.001, output_interval: 0.001),\n)\n";
-    let (code, stderr, scene) = run_scene(&dir, "run", text, &["--no-output"]);
-    assert_invalid(
-        code,
-        &stderr,
-        &scene,
-        "domain",
-        "([0.0, 0.0, 0.0], [4.1943035",
-    );
-}
-
-#[test]
-fn tiny_h_in_2d_is_an_error_not_a_panic() {
-    let dir = Scratch::new("bad-input", "tiny_h_2d");
-    let text = Tiny::physics("(h: Some(1e-10))");
-    let (code, stderr, scene) = plan(&dir, &text);
-    assert_invalid(
-        code,
-        &stderr,
-        &scene,
-        "domain",
-        "([-0.05, -0.05], [0.45, 0.35])",
-    );
+    let out = run_scene(&dir, "run", text, &["--no-output"]);
+    let at = locate(text, "domain");
+    assert_invalid(&out, Some(at), "domain", "([0.0, 0.0, 0.0], [4.1943035");
 }
 
 #[test]
@@ -711,11 +401,7 @@ fn tiny_output_interval_terminates() {
     let dir = Scratch::new("bad-input", "tiny_interval");
     let scene = dir.write(
         "scene.ron",
-        &Tiny {
-            run: "(end_time: 0.01, output_interval: 1e-20)",
-            ..Tiny::default()
-        }
-        .text(),
+        &edited("run = (end_time: 0.01, output_interval: 1e-20)"),
     );
     let out = dir.path().join("out");
     let log = std::fs::File::create(dir.path().join("stderr.txt")).unwrap();

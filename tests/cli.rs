@@ -1,14 +1,17 @@
 //! The command line end to end: `sluice plan` lists the assembled pipeline, `sluice run`
 //! writes its snapshots and run log and prints its summary (text or JSON).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod launch;
 mod scratch;
+#[path = "common/tiny.rs"]
+mod tiny;
 
 use launch::sluice_in;
 use scratch::Scratch;
+use tiny::{Tiny, edited};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -25,25 +28,6 @@ fn sluice_ok(cwd: &Path, args: &[&std::ffi::OsStr]) -> (String, String) {
     assert!(!stderr.contains("panicked"), "{stderr}");
     (stdout, stderr)
 }
-
-/// A tiny 2D scene: a 0.2 m water square at dp = 0.02 (100 fluid particles), in a tank
-/// unless `bodies` says otherwise.
-fn tiny(physics: &str, bodies: &str) -> String {
-    format!(
-        "Scene(\n    \
-             name: \"tiny\",\n    \
-             dimension: 2,\n    \
-             domain: (min: [-0.05, -0.05], max: [0.45, 0.35]),\n    \
-             resolution: Dp(0.02),\n    \
-             physics: {physics},\n    \
-             bodies: {bodies},\n    \
-             run: (end_time: 0.01, output_interval: 0.005),\n\
-         )\n"
-    )
-}
-
-const TANK_AND_FLUID: &str = "[\n        Tank(min: [0.0, 0.0], max: [0.4, 0.3]),\n        \
-                              Fluid(min: [0.0, 0.0], max: [0.2, 0.2]),\n    ]";
 
 /// One system row of `sluice plan`.
 #[derive(Debug)]
@@ -119,6 +103,20 @@ fn plan_of(cwd: &Path, scene: &Path) -> (usize, Vec<Row>) {
     parse_plan(&stdout)
 }
 
+/// `sluice plan` of the tiny scene with `edits` (`tiny::edited`), in a scratch folder
+/// named after `test`: its stdout and rows.
+fn plan_of_tiny(test: &str, edits: &str) -> (String, Vec<Row>) {
+    let dir = Scratch::new("cli", test);
+    let scene = dir.write("scene.ron", &edited(edits));
+    let (stdout, _) = sluice_ok(dir.path(), &["plan".as_ref(), scene.as_os_str()]);
+    let (_, rows) = parse_plan(&stdout);
+    (stdout, rows)
+}
+
+fn names(rows: &[Row]) -> Vec<&str> {
+    rows.iter().map(|r| r.name.as_str()).collect()
+}
+
 #[test]
 fn plan_of_the_dam_break_lists_its_bodies_with_their_particles_and_faces() {
     let args = ["plan".as_ref(), "scenes/dam_break_2d.ron".as_ref()];
@@ -188,13 +186,11 @@ fn plan_of_the_dam_break_lists_every_system_in_order() {
 
 #[test]
 fn plan_without_shepard_or_xsph_has_no_filter_and_no_vel_move() {
-    let dir = Scratch::new("cli", "plan_no_filter");
-    let scene = dir.write(
-        "scene.ron",
-        &tiny("(shepard_every: None, xsph: None)", TANK_AND_FLUID),
+    let (_, rows) = plan_of_tiny(
+        "plan_no_filter",
+        "physics = (shepard_every: None, xsph: None)",
     );
-    let (_, rows) = plan_of(dir.path(), &scene);
-    let names: Vec<&str> = rows.iter().map(|r| r.name.as_str()).collect();
+    let names = names(&rows);
     assert!(!names.contains(&"filter"), "{names:?}");
     assert!(names.contains(&"confine"), "{names:?}");
     let interact = rows
@@ -216,20 +212,14 @@ fn plan_without_shepard_or_xsph_has_no_filter_and_no_vel_move() {
 
 #[test]
 fn plan_without_a_boundary_body_has_no_confine() {
-    let dir = Scratch::new("cli", "plan_no_confine");
-    let scene = dir.write(
-        "scene.ron",
-        &tiny(
-            "(gravity: Some([0.0, 0.0]), sound_speed: Some(10.0))",
-            "[Fluid(min: [0.0, 0.0], max: [0.2, 0.2])]",
-        ),
+    let (stdout, rows) = plan_of_tiny(
+        "plan_no_confine",
+        "physics = (gravity: Some([0.0, 0.0]), sound_speed: Some(10.0)); \
+         bodies = [Fluid(min: [0.0, 0.0], max: [0.2, 0.2])]",
     );
-    let (stdout, _) = sluice_ok(dir.path(), &["plan".as_ref(), scene.as_os_str()]);
     assert!(stdout.contains(" + 0 boundary particles"), "{stdout}");
-    let (_, rows) = parse_plan(&stdout);
-    let names: Vec<&str> = rows.iter().map(|r| r.name.as_str()).collect();
     assert_eq!(
-        names,
+        names(&rows),
         [
             "bin",
             "sort",
@@ -244,20 +234,26 @@ fn plan_without_a_boundary_body_has_no_confine() {
     );
 }
 
+/// `sluice run` of the tiny scene, written in `dir`, into `dir/out` with `extra`
+/// options: the scene's path, the output folder and stdout.
+fn run_tiny(dir: &Scratch, extra: &[&str]) -> (PathBuf, PathBuf, String) {
+    let scene = dir.write("scene.ron", &Tiny::default().text());
+    let out = dir.path().join("out");
+    let mut args: Vec<&std::ffi::OsStr> = vec![
+        "run".as_ref(),
+        scene.as_os_str(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ];
+    args.extend(extra.iter().map(std::ffi::OsStr::new));
+    let (stdout, _) = sluice_ok(dir.path(), &args);
+    (scene, out, stdout)
+}
+
 #[test]
 fn run_writes_snapshots_and_a_run_log() {
     let dir = Scratch::new("cli", "run_output");
-    let scene = dir.write("scene.ron", &tiny("()", TANK_AND_FLUID));
-    let out = dir.path().join("out");
-    let (stdout, _) = sluice_ok(
-        dir.path(),
-        &[
-            "run".as_ref(),
-            scene.as_os_str(),
-            "--out".as_ref(),
-            out.as_os_str(),
-        ],
-    );
+    let (_, out, stdout) = run_tiny(&dir, &[]);
     assert!(stdout.contains("PIPS"), "{stdout}");
     assert!(stdout.contains("steps/s"), "{stdout}");
     assert!(stdout.contains("run summary: tiny (2D)"), "{stdout}");
@@ -368,19 +364,8 @@ fn run_writes_snapshots_and_a_run_log() {
 #[test]
 fn run_json_reports_the_fluid_count_plan_reports() {
     let dir = Scratch::new("cli", "run_json");
-    let scene = dir.write("scene.ron", &tiny("()", TANK_AND_FLUID));
+    let (scene, _, stdout) = run_tiny(&dir, &["--json"]);
     let (fluid, _) = plan_of(dir.path(), &scene);
-    let out = dir.path().join("out");
-    let (stdout, _) = sluice_ok(
-        dir.path(),
-        &[
-            "run".as_ref(),
-            scene.as_os_str(),
-            "--out".as_ref(),
-            out.as_os_str(),
-            "--json".as_ref(),
-        ],
-    );
     assert_eq!(stdout.trim().lines().count(), 1, "one line:\n{stdout}");
     let v: serde_json::Value = serde_json::from_str(stdout.trim())
         .unwrap_or_else(|e| panic!("not one JSON value ({e}):\n{stdout}"));
@@ -442,7 +427,7 @@ fn a_scene_too_large_for_the_gpu_names_the_limit() {
 #[test]
 fn an_all_gpu_run_reports_each_systems_gpu_time() {
     let dir = Scratch::new("cli", "gpu_time");
-    let scene = dir.write("scene.ron", &tiny("()", TANK_AND_FLUID));
+    let scene = dir.write("scene.ron", &Tiny::default().text());
     let Some((out, stderr)) = run_on_gpu(
         &scene,
         &["--json"],

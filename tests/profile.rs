@@ -215,20 +215,21 @@ fn bench_reaches_the_particle_counts_asked_for() {
 /// On the GPU the profile names the adapter and times every GPU system by timestamps.
 #[test]
 fn a_gpu_profile_has_the_adapter_and_each_systems_gpu_time() {
-    let dir = Scratch::new("profile", "gpu");
     let scene = scene_path("dam_break_2d.ron");
+    // One step on the GPU first, to tell a machine without one.
     let probe = sluice(&[
         "run",
         p(&scene),
-        "--backend=gpu",
-        "--no-output",
         "--steps=1",
+        "--no-output",
+        "--backend=gpu",
     ]);
     let stderr = String::from_utf8_lossy(&probe.stderr);
     if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
         println!("SKIPPED a_gpu_profile_has_the_adapter_and_each_systems_gpu_time: {stderr}");
         return;
     }
+    let dir = Scratch::new("profile", "gpu");
     let (report, _) = profile(&scene, dir.path(), 10, &["--backend=gpu"]);
     let adapter = report.machine.adapter.as_ref().expect("adapter");
     assert!(!adapter.name.is_empty());

@@ -88,6 +88,22 @@ fn arrivals(run: &serde_json::Value) -> ((f64, f64), (f64, f64)) {
     (h3, h2)
 }
 
+/// The front's arrivals at H3 and H2 within `lag_ok` of the measured ones, P1's impact
+/// at 0.40 +/- 0.05 s, and H4's A_F within 0.1 of 1.
+fn meets_the_bars(run: &serde_json::Value, lag_ok: fn(f64) -> bool) {
+    let (h3, h2) = arrivals(run);
+    for (gauge, (num, exp)) in [("H3", h3), ("H2", h2)] {
+        assert!(
+            lag_ok((num - exp).abs()),
+            "{gauge} arrival {num} s, measured {exp} s"
+        );
+    }
+    let (p1, _) = pair(score(run, "P1"), "impact");
+    assert!((p1 - 0.40).abs() <= 0.05, "P1 impact at {p1} s");
+    let h4 = score(run, "H4")["a_f"].as_f64().unwrap();
+    assert!((h4 - 1.0).abs() < 0.1, "A_F of H4 over 0-1 s is {h4}");
+}
+
 /// The bars, on the slice where the flow is as two-dimensional as the measured
 /// one before the box: arrivals within 0.05 s, P1's impact at 0.40 +/- 0.05 s, H4's A_F
 /// within 0.1 of 1.
@@ -95,19 +111,7 @@ fn arrivals(run: &serde_json::Value) -> ((f64, f64), (f64, f64)) {
 fn centre_line_slice_meets_the_arrival_impact_and_reservoir_bars() {
     let (run, out) = validate("scenes/spheric_test2_2d.ron", "0.01");
     std::fs::remove_dir_all(&out).ok();
-    let ((h3, h3_exp), (h2, h2_exp)) = arrivals(&run);
-    assert!(
-        (h3 - h3_exp).abs() <= 0.05,
-        "H3 arrival {h3} s, measured {h3_exp} s"
-    );
-    assert!(
-        (h2 - h2_exp).abs() <= 0.05,
-        "H2 arrival {h2} s, measured {h2_exp} s"
-    );
-    let (p1, _) = pair(score(&run, "P1"), "impact");
-    assert!((p1 - 0.40).abs() <= 0.05, "P1 impact at {p1} s");
-    let h4 = score(&run, "H4")["a_f"].as_f64().unwrap();
-    assert!((h4 - 1.0).abs() < 0.1, "A_F of H4 over 0-1 s is {h4}");
+    meets_the_bars(&run, |lag| lag <= 0.05);
 }
 
 /// The 3D scene at dp = 0.05, where h = 8.7 cm is a third of the box's height: the whole
@@ -127,19 +131,7 @@ fn coarse_3d_dam_break_follows_the_experiment_over_the_first_second() {
         assert!(svg.starts_with("<svg"), "{plot}");
     }
     std::fs::remove_dir_all(&out).ok();
-    let ((h3, h3_exp), (h2, h2_exp)) = arrivals(&run);
-    assert!(
-        (h3 - h3_exp).abs() < 0.09,
-        "H3 arrival {h3} s, measured {h3_exp} s"
-    );
-    assert!(
-        (h2 - h2_exp).abs() < 0.09,
-        "H2 arrival {h2} s, measured {h2_exp} s"
-    );
-    let (p1, _) = pair(score(&run, "P1"), "impact");
-    assert!((p1 - 0.40).abs() <= 0.05, "P1 impact at {p1} s");
-    let h4 = score(&run, "H4")["a_f"].as_f64().unwrap();
-    assert!((h4 - 1.0).abs() < 0.1, "A_F of H4 over 0-1 s is {h4}");
+    meets_the_bars(&run, |lag| lag < 0.09);
 }
 
 /// Two pipelines in one validation: each resolution runs on both, in folders of their

@@ -22,9 +22,13 @@ pub enum SceneError {
         col: usize,
         message: String,
     },
-    #[error("{path}: `{field}` is {value}: {expected}")]
+    /// A field that breaks a rule. `at` is the field's line and column in the file, where
+    /// the file gives it and its value came from there (`located`); the checks run on
+    /// the parsed scene, which has no positions.
+    #[error("{path}{}: `{field}` is {value}: {expected}", place(.at))]
     Invalid {
         path: PathBuf,
+        at: Option<(usize, usize)>,
         field: String,
         value: String,
         expected: String,
@@ -35,6 +39,11 @@ pub enum SceneError {
         #[source]
         source: std::io::Error,
     },
+}
+
+fn place(at: &Option<(usize, usize)>) -> String {
+    at.map(|(line, col)| format!(":{line}:{col}"))
+        .unwrap_or_default()
 }
 
 impl SceneError {

@@ -764,6 +764,7 @@ fn check_invalid(e: &SceneError, path: &Path) -> Result<(), String> {
         field,
         value,
         expected,
+        ..
     } = e
     else {
         return Err(format!("validation gave a non-validation error: {e}"));

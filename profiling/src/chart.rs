@@ -17,9 +17,9 @@ fn colour(category: &str) -> RGBColor {
     }
 }
 
-type Drawn = Result<(), Box<dyn std::error::Error>>;
+pub(crate) type Drawn = Result<(), Box<dyn std::error::Error>>;
 
-fn render(
+pub(crate) fn render(
     size: (u32, u32),
     draw: impl FnOnce(DrawingArea<SVGBackend, plotters::coord::Shift>) -> Drawn,
 ) -> Result<String, String> {
@@ -31,6 +31,20 @@ fn render(
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
+}
+
+/// The series' legend, boxed, at `position`.
+pub(crate) fn legend<'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, SVGBackend<'a>, CT>,
+    position: SeriesLabelPosition,
+) -> Drawn {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(position)
+        .draw()?;
+    Ok(())
 }
 
 /// The NL/PI/SU breakdown as 100% stacked bars (the paper's Figures 9-10): one bar of
@@ -99,13 +113,7 @@ pub fn breakdown_svg(report: &Report) -> Result<String, String> {
                 x += share;
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperRight)
-            .draw()?;
-        Ok(())
+        legend(&mut chart, SeriesLabelPosition::UpperRight)
     })
 }
 

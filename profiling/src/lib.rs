@@ -10,6 +10,7 @@ mod report;
 mod stats;
 mod trace;
 
+pub mod bench;
 pub mod score;
 
 pub use chart::{breakdown_svg, systems_svg};

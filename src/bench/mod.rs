@@ -2,7 +2,6 @@
 //! Figure 11), each case in a child process of its own.
 
 mod cases;
-mod plot;
 mod target;
 
 pub use cases::{backend_list, bench};

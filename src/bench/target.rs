@@ -6,20 +6,13 @@ use sluice_engine::scene::{self, Resolution, Scene};
 
 use crate::CliError;
 
-/// Parses `10k`, `2.5M`, `100000`.
+/// `--particles`' `10k`, `2.5M` or `100000`.
 pub fn parse_count(text: &str) -> Result<u64, CliError> {
-    let t = text.trim();
-    let (digits, scale) = match t.char_indices().last() {
-        Some((i, 'k' | 'K')) => (&t[..i], 1e3),
-        Some((i, 'm' | 'M')) => (&t[..i], 1e6),
-        _ => (t, 1.0),
-    };
-    match digits.parse::<f64>() {
-        Ok(v) if v.is_finite() && v * scale >= 1.0 => Ok((v * scale).round() as u64),
-        _ => Err(CliError::Usage(format!(
+    sluice_profiling::bench::parse_count(text).ok_or_else(|| {
+        CliError::Usage(format!(
             "--particles: `{text}` is not a particle count (expected e.g. 10k, 1M or 250000)"
-        ))),
-    }
+        ))
+    })
 }
 
 /// The dp at which the scene has about `target` particles (fluid and boundary), and the
@@ -36,16 +29,6 @@ pub fn dp_for(scene: &Scene, path: &Path, target: u64) -> Result<(f32, usize), C
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn counts_with_suffixes() {
-        assert_eq!(parse_count("10k").unwrap(), 10_000);
-        assert_eq!(parse_count("2.5M").unwrap(), 2_500_000);
-        assert_eq!(parse_count("123456").unwrap(), 123_456);
-        assert!(parse_count("ten").is_err());
-        assert!(parse_count("0").is_err());
-        assert!(parse_count("-5k").is_err());
-    }
 
     fn shipped(name: &str) -> (Scene, std::path::PathBuf) {
         let path = Path::new(env!("CARGO_MANIFEST_DIR"))

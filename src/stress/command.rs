@@ -7,11 +7,7 @@ use crate::CliError;
 use crate::cli::StressArgs;
 
 pub fn stress(args: &StressArgs) -> Result<(), CliError> {
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
-        .build()
-        .map_err(|e| CliError::Other(format!("cannot start the worker threads: {e}")))?;
-    pool.install(|| execute(args))
+    crate::run::in_pool(args.threads, || execute(args))
 }
 
 fn show(event: CaseEvent) {

@@ -44,19 +44,12 @@ impl System for Reorder {
         super::permute(v.key.get_mut(), order, &mut self.u32);
         let kinds = bytemuck::cast_slice_mut::<_, u32>(v.kind.get_mut());
         super::permute_slice(kinds, order, &mut self.u32);
-        // The excluded particles sort last and leave the columns reorder writes; the
-        // executor shortens the others (the per-step rates) to match.
+        // The excluded particles sort last. The position column's length is the live
+        // count: after every stage the executor shortens all the others to it
+        // (`Particles::truncate`), the one place that lists the columns.
         let excluded_key = 2 * v.grid.ncells();
         let live = v.key.get().partition_point(|&k| k < excluded_key);
         v.pos.get_mut().truncate(live);
-        v.vel.get_mut().truncate(live);
-        v.vel_prev.get_mut().truncate(live);
-        v.rho.get_mut().truncate(live);
-        v.rho_prev.get_mut().truncate(live);
-        v.press.get_mut().truncate(live);
-        v.kind.get_mut().truncate(live);
-        v.id.get_mut().truncate(live);
-        v.key.get_mut().truncate(live);
         Ok(())
     }
 

@@ -194,13 +194,14 @@ pub fn load(path: &Path) -> Result<Suite, SceneError> {
             col: e.span.start.col,
             message: e.code.to_string(),
         })?;
-    validate(&suite, path)?;
+    validate(&suite, path).map_err(|e| e.located_in(&text, &[]))?;
     Ok(suite)
 }
 
 fn invalid(path: &Path, field: String, value: impl std::fmt::Debug, expected: &str) -> SceneError {
     SceneError::Invalid {
         path: path.to_owned(),
+        at: None,
         field,
         value: format!("{value:?}"),
         expected: expected.to_owned(),

@@ -101,7 +101,9 @@ pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, RunError> {
     if let Some(dp) = size.dp {
         scene.resolution = Resolution::Dp(dp);
     }
-    let setup = scene::build(&scene, &path)?;
+    // A case's own dp is not the file's: an error on it points at no line.
+    let overridden: &[&str] = size.dp.map_or(&[], |_| &["resolution"]);
+    let setup = scene::build(&scene, &path).map_err(|e| e.located(overridden))?;
     if let Some(t) = size.end_time {
         scene.run.end_time = t;
     }

@@ -15,6 +15,7 @@ pub(in crate::scene) fn invalid(
 ) -> SceneError {
     SceneError::Invalid {
         path: path.to_owned(),
+        at: None,
         field: field.into(),
         value: format!("{value:?}"),
         expected: expected.into(),

@@ -4,6 +4,7 @@
 
 mod derived;
 mod input;
+mod locate;
 
 pub use derived::{MAX_CELLS, MAX_LATTICE_POINTS};
 pub(super) use derived::{
@@ -11,3 +12,4 @@ pub(super) use derived::{
     params, probe_point, smoothing_length, sound_speed, walls_inside,
 };
 pub(super) use input::{fields, invalid};
+pub(super) use locate::position;

@@ -1,9 +1,10 @@
-//! The scaling chart (the paper's Figure 11): steps/s, PIPS and the speed-up over the
-//! CPU against particle count, one line per pipeline and thread count.
+//! The scaling chart: steps/s, PIPS and the speed-up over the CPU against particle
+//! count, one line per pipeline and thread count.
 
 use plotters::prelude::*;
 
-use super::cases::Case;
+use super::case::Case;
+use crate::chart::{Drawn, legend, render};
 
 type Series = Vec<(String, Vec<(f64, f64)>)>;
 
@@ -14,7 +15,7 @@ fn series(cases: &[Case], y: impl Fn(&Case) -> Option<f64>) -> Series {
         let Some(v) = y(c).filter(|v| v.is_finite() && *v > 0.0) else {
             continue;
         };
-        let name = format!("{} ({} threads)", c.backend, c.threads);
+        let name = format!("{} ({} threads)", c.backend, c.run.threads);
         let point = (c.particles as f64, v);
         match out.iter_mut().find(|s| s.0 == name) {
             Some(s) => s.1.push(point),
@@ -44,7 +45,7 @@ fn panel(
     y_desc: &str,
     data: &Series,
     x: (f64, f64),
-) -> Result<(), Box<dyn std::error::Error>> {
+) -> Drawn {
     let y = range(data.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 18))
@@ -70,36 +71,26 @@ fn panel(
             .legend(move |(lx, ly)| PathElement::new(vec![(lx, ly), (lx + 16, ly)], colour));
         chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()?;
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::LowerRight)
 }
 
-pub fn svg(scene: &str, cases: &[Case]) -> Result<String, String> {
+/// `bench.svg`: a panel each for steps/s and PIPS, and one for the speed-up over the
+/// CPU where a case has one.
+pub fn scaling_svg(scene: &str, cases: &[Case]) -> Result<String, String> {
     let x = range(cases.iter().map(|c| c.particles as f64));
-    let rate = series(cases, |c| Some(c.steps_per_s));
-    let pips = series(cases, |c| Some(c.pips));
+    let rate = series(cases, |c| Some(c.run.steps_per_s));
+    let pips = series(cases, |c| Some(c.run.pips));
     let speedup = series(cases, |c| {
         (c.backend != "cpu").then_some(c.speedup_vs_cpu).flatten()
     });
-    let mut svg = String::new();
-    {
-        let panels = if speedup.is_empty() { 2 } else { 3 };
-        let root =
-            SVGBackend::with_string(&mut svg, (520 * panels as u32, 460)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let panels = if speedup.is_empty() { 2 } else { 3 };
+    render((520 * panels as u32, 460), |root| {
         let areas = root.split_evenly((1, panels));
-        panel(&areas[0], &format!("{scene}: steps/s"), "steps/s", &rate, x)
-            .map_err(|e| e.to_string())?;
-        panel(&areas[1], &format!("{scene}: PIPS"), "PIPS", &pips, x).map_err(|e| e.to_string())?;
+        panel(&areas[0], &format!("{scene}: steps/s"), "steps/s", &rate, x)?;
+        panel(&areas[1], &format!("{scene}: PIPS"), "PIPS", &pips, x)?;
         if panels == 3 {
-            panel(&areas[2], "speed-up over cpu", "x", &speedup, x).map_err(|e| e.to_string())?;
+            panel(&areas[2], "speed-up over cpu", "x", &speedup, x)?;
         }
-        root.present().map_err(|e| e.to_string())?;
-    }
-    Ok(svg)
+        Ok(())
+    })
 }
