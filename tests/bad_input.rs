@@ -9,11 +9,14 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod launch;
+#[path = "common/locate.rs"]
+mod locate;
 mod scratch;
 #[path = "common/tiny.rs"]
 mod tiny;
 
 use launch::{BIN, sluice_in};
+use locate::locate;
 use scratch::Scratch;
 use tiny::{Tiny, edited};
 
@@ -96,20 +99,6 @@ fn assert_parse_error_at(
 ) {
     let location = format!("{}: ", place(scene, Some(at)));
     assert_user_error(*code, stderr, &[&location, message]);
-}
-
-/// 1-based line and column of the first occurrence of `needle` in `text`.
-fn locate(text: &str, needle: &str) -> (usize, usize) {
-    let at = text
-        .find(needle)
-        .unwrap_or_else(|| panic!("{needle:?} is not in the scene"));
-    let before = &text[..at];
-    let line = before.matches('\n').count() + 1;
-    let col = before[before.rfind('\n').map_or(0, |i| i + 1)..]
-        .chars()
-        .count()
-        + 1;
-    (line, col)
 }
 
 /// The columns of a table's row, trimmed.

@@ -7,9 +7,12 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 mod launch;
+#[path = "common/locate.rs"]
+mod locate;
 mod scratch;
 
 use launch::sluice_in;
+use locate::locate;
 use scratch::Scratch;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -348,18 +351,22 @@ fn the_suites_scene_fields_are_validated() {
     let cases = [
         (
             scene(fluid, ", max_clamped_steps: Some(3)"),
+            "max_clamped_steps",
             "`run.max_clamped_steps` is Some(3): expected a run.dt_min > 0",
         ),
         (
             scene("Points(positions: [[0.1, 0.1], [0.5, 0.1]])", ""),
+            "[0.5, 0.1]",
             "`bodies[1] (Points).positions[1]` is [0.5, 0.1]: expected a point inside the domain",
         ),
         (
             scene("Points(positions: [])", ""),
+            "positions",
             "`bodies[1] (Points).positions` is \"[]\"",
         ),
         (
             scene("Points(positions: [[0.1, 0.1, 0.1]])", ""),
+            "[0.1, 0.1, 0.1]",
             "`bodies[1] (Points).positions[0]` is [0.1, 0.1, 0.1]: expected 2 components",
         ),
         (
@@ -367,6 +374,7 @@ fn the_suites_scene_fields_are_validated() {
                 "Fluid(min: [0.0, 0.0], max: [0.2, 0.2], velocity: Some([1.0, 0.0, 0.0]))",
                 "",
             ),
+            "velocity",
             "`bodies[1] (Fluid).velocity` is [1.0, 0.0, 0.0]: expected 2 components",
         ),
         (
@@ -374,13 +382,19 @@ fn the_suites_scene_fields_are_validated() {
                 "Points(positions: [[0.1, 0.1]], velocity: Some([1.0, NaN]))",
                 "",
             ),
+            "velocity",
             "`bodies[1] (Points).velocity` is [1.0, NaN]: expected finite numbers",
         ),
     ];
-    for (text, piece) in cases {
+    // Each error points at its field: `at` is the field's key or element.
+    for (text, at, piece) in cases {
         let path = dir.write("scene.ron", &text);
         let out = sluice_in(dir.path(), &["plan".as_ref(), path.as_os_str()]);
-        assert_user_error(&out, &[&format!("{}: ", path.display()), piece]);
+        let (line, col) = locate(&text, at);
+        assert_user_error(
+            &out,
+            &[&format!("{}:{line}:{col}: ", path.display()), piece],
+        );
     }
     // Valid, they build: two points at one place are two more fluid particles than the
     // moving block alone makes, and the walls are the same.
