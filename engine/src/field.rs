@@ -23,6 +23,8 @@ pub enum Field {
     DensityRate,
     ViscMax,
     MoveVelocity,
+    /// N_k, from a boundary particle to its ghost node (mDBC only).
+    GhostOffset,
     TimeStep,
     /// Interacting pairs counted this step (host only: GPU twins add to the step's
     /// counters, which the executor reads back).
@@ -43,7 +45,8 @@ impl Field {
             | Field::Velocity
             | Field::VelocityPrev
             | Field::Acceleration
-            | Field::MoveVelocity => 3,
+            | Field::MoveVelocity
+            | Field::GhostOffset => 3,
             _ => 1,
         }
     }
@@ -74,6 +77,7 @@ impl Field {
             Field::DensityRate => "drho",
             Field::ViscMax => "visc_max",
             Field::MoveVelocity => "vel_move",
+            Field::GhostOffset => "ghost",
             Field::TimeStep => "dt",
             Field::Pairs => "pairs",
             Field::Stats => "stats",

@@ -42,6 +42,10 @@ pub struct Particles {
     pub visc_max: Vec<f32>,
     /// XSPH-corrected velocity the particle moves with (only when XSPH is on).
     pub vel_move: Vec<Vec3>,
+    /// N_k, from a boundary particle to its ghost node across the wall (zero for fluid
+    /// particles and for boundary particles that stay dynamic); only with mDBC. Fixed
+    /// from the scene's geometry, it follows its particle through every sort.
+    pub ghost: Vec<Vec3>,
 }
 
 impl Particles {
@@ -95,6 +99,9 @@ impl Particles {
         if !self.vel_move.is_empty() {
             self.vel_move.truncate(n);
         }
+        if !self.ghost.is_empty() {
+            self.ghost.truncate(n);
+        }
     }
 
     pub fn count(&self, kind: Kind) -> usize {
@@ -119,5 +126,6 @@ impl Particles {
             + b(&self.drho)
             + b(&self.visc_max)
             + b(&self.vel_move)
+            + b(&self.ghost)
     }
 }

@@ -247,6 +247,7 @@ const PERSISTENT: &[Field] = &[
     Field::Pressure,
     Field::Kind,
     Field::Id,
+    Field::GhostOffset,
     Field::Pairs,
     Field::Stats,
     Field::Exclusions,

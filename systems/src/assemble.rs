@@ -1,9 +1,9 @@
-use sluice_engine::scene::Setup;
+use sluice_engine::scene::{BoundaryKind, Setup};
 use sluice_engine::{Backend, Pipeline};
 
 use crate::{
     bin::Bin, confine::Confine, exclude::Exclude, filter::Filter, integrate::Integrate,
-    interact::Interact, probe::Probe, reduce::Reduce, reorder::Reorder, sort::Sort,
+    interact::Interact, mirror::Mirror, probe::Probe, reduce::Reduce, reorder::Reorder, sort::Sort,
     tabulate::Tabulate,
 };
 
@@ -14,8 +14,12 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     let mut p = Pipeline::default();
     p.push(Bin::default(), cpu);
     p.push(Sort::default(), cpu);
-    p.push(Reorder::default(), cpu);
+    let modified = setup.boundary_kind == BoundaryKind::Modified;
+    p.push(Reorder::new(modified), cpu);
     p.push(Tabulate::default(), cpu);
+    if modified && setup.boundary > 0 {
+        p.push(Mirror::default(), cpu);
+    }
     let probe = Probe::from_setup(setup);
     if !probe.heights.is_empty() || !probe.pressures.is_empty() {
         p.push(probe, cpu);

@@ -15,6 +15,7 @@ pub mod exclude;
 pub mod filter;
 pub mod integrate;
 pub mod interact;
+pub mod mirror;
 pub mod probe;
 pub mod reduce;
 pub mod reorder;

@@ -63,9 +63,10 @@ fn shaders_folder_holds_exactly_the_embedded_shaders() {
     );
 }
 
-/// A scene that needs every system: boundaries, Shepard, XSPH and gauges.
+/// A scene that needs every system: boundaries (mDBC's), Shepard, XSPH and gauges.
 const FULL: &str = "Scene(name: \"full\", dimension: 2,
     domain: (min: [-0.05, -0.05], max: [1.05, 0.8]), resolution: Dp(0.02),
+    physics: (boundary: Modified),
     bodies: [Tank(min: [0.0, 0.0], max: [1.0, 0.6]), Fluid(min: [0.0, 0.0], max: [0.3, 0.2])],
     gauges: (heights: [(name: \"H\", at: [0.5])],
         pressures: [(name: \"P\", at: [1.0, 0.05], normal: [-1.0, 0.0])]),
@@ -194,6 +195,7 @@ fn twins() -> Vec<(&'static str, &'static [Binding])> {
         ("probe", probe::BINDINGS),
         ("interact", interact::BINDINGS),
         ("confine", confine::BINDINGS),
+        ("mirror", mirror::BINDINGS),
         ("reduce", reduce::BINDINGS),
         ("integrate", integrate::BINDINGS),
         ("exclude", exclude::BINDINGS),

@@ -27,6 +27,7 @@ pub const SHADERS: &[(&str, &str)] = &[
         include_str!("../../../shaders/confine.wgsl"),
     ),
     ("probe.wgsl", include_str!("../../../shaders/probe.wgsl")),
+    ("mirror.wgsl", include_str!("../../../shaders/mirror.wgsl")),
     (
         "reorder.wgsl",
         include_str!("../../../shaders/reorder.wgsl"),

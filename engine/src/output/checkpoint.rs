@@ -176,11 +176,24 @@ impl Checkpoint {
     }
 
     /// Puts the checkpoint's particles, clock and logs into `s`, a state built from
-    /// the same scene; the columns a step rewrites are sized to match and zeroed.
+    /// the same scene; the columns a step rewrites are sized to match and zeroed. The
+    /// ghost offsets (mDBC) are not stored: they come from the geometry, so they are
+    /// taken from `s`, fresh from the build and in id order, by each particle's id.
     pub fn restore(self, s: &mut SimState) {
         let n = self.header.particles;
         let xsph = !s.particles.vel_move.is_empty();
+        let built = &s.particles.ghost;
+        let ghost = if built.is_empty() {
+            Vec::new()
+        } else {
+            self.particles
+                .id
+                .iter()
+                .map(|&i| built.get(i as usize).copied().unwrap_or_default())
+                .collect()
+        };
         s.particles = Particles {
+            ghost,
             key: vec![0; n],
             acc: vec![Vec3::ZERO; n],
             drho: vec![0.0; n],

@@ -6,9 +6,9 @@ use std::path::Path;
 use glam::Vec3;
 
 use super::check;
-use super::entities::{SceneBody, faces};
+use super::entities::{SceneBody, faces, ghost_offset};
 use super::lattice::{Shape, owner, points_of};
-use super::model::Scene;
+use super::model::{BoundaryKind, Scene};
 use super::stages::{Prepared, prepare};
 use crate::error::SceneError;
 use crate::grid::Grid;
@@ -28,6 +28,8 @@ pub struct Setup {
     pub h_swl: f32,
     pub fluid: usize,
     pub boundary: usize,
+    /// `physics.boundary`: with `Modified`, the state holds the ghost offsets.
+    pub boundary_kind: BoundaryKind,
     /// `run.max_clamped_steps`, for the dt reduction that enforces it.
     pub max_clamped_steps: Option<u64>,
 }
@@ -40,9 +42,11 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     let grid = Grid::new(g.domain_min, g.domain_max, g.support(), g.dim as u32);
     let n = fluid + boundary;
     let keys = grid.nkeys() as usize + 1;
-    let (mut particles, order, cell_begin) = allocate(path, g.dp, n, keys, phys.xsph.is_some())?;
+    let modified = phys.boundary == BoundaryKind::Modified;
+    let (mut particles, order, cell_begin) =
+        allocate(path, g.dp, n, keys, phys.xsph.is_some(), modified)?;
     let mut world = hecs::World::new();
-    fill(scene, &prepared, &mut particles, &mut world);
+    fill(scene, &prepared, &mut particles, &mut world, modified);
     let params = &prepared.physics.params;
     let gravity = &prepared.physics.gravity[..g.dim];
     check::hydrostatic_start(scene, path, &particles, params, gravity)?;
@@ -77,6 +81,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         h_swl: prepared.physics.h_swl,
         fluid,
         boundary,
+        boundary_kind: phys.boundary,
         max_clamped_steps: scene.run.max_clamped_steps,
     })
 }
@@ -91,6 +96,7 @@ fn allocate(
     n: usize,
     keys: usize,
     xsph: bool,
+    ghost: bool,
 ) -> Result<(Particles, Vec<u32>, Vec<u32>), SceneError> {
     let no_memory = |e| check::out_of_memory(path, dp, n, keys, e);
     let mut particles = Particles::default();
@@ -102,6 +108,9 @@ fn allocate(
     ];
     if xsph {
         vec3s.push(&mut particles.vel_move);
+    }
+    if ghost {
+        vec3s.push(&mut particles.ghost);
     }
     for v in vec3s {
         v.try_reserve_exact(n).map_err(no_memory)?;
@@ -128,8 +137,15 @@ fn allocate(
 }
 
 /// Makes every body's particles, boundary bodies first so that theirs take the first
-/// ids and indices, and spawns each body.
-fn fill(scene: &Scene, prepared: &Prepared, particles: &mut Particles, world: &mut hecs::World) {
+/// ids and indices, and spawns each body; with `ghost` (mDBC), each particle's ghost
+/// offset too, from its body's lattice box (zero for fluid).
+fn fill(
+    scene: &Scene,
+    prepared: &Prepared,
+    particles: &mut Particles,
+    world: &mut hecs::World,
+    ghost: bool,
+) {
     let Prepared {
         geometry: g,
         placement,
@@ -155,6 +171,20 @@ fn fill(scene: &Scene, prepared: &Prepared, particles: &mut Particles, world: &m
             for q in points_of(body) {
                 let rho = scene.physics.rho0;
                 particles.push(kind, g.v3(q), rho, physics::pressure(params, rho));
+            }
+            if ghost {
+                // The faces of the lattice box are the planes of the wall's fluid-side
+                // layer, where the particles are (the scene's box need not lie on the
+                // lattice).
+                let l = &b.lattice;
+                let corner = |c: [i64; 3]| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32) * g.dp;
+                let layer = faces(b.shape, corner(l.lo), corner(l.hi), g.dim);
+                let Particles { pos, ghost, .. } = &mut *particles;
+                ghost.extend(
+                    pos[first..]
+                        .iter()
+                        .map(|&r| ghost_offset(&layer, body.layers(), g.dp, r)),
+                );
             }
             if let Some(v) = body.velocity() {
                 let v = g.v3(v);

@@ -71,6 +71,41 @@ pub fn faces(shape: Shape, min: Vec3, max: Vec3, dim: usize) -> Vec<Face> {
     }
 }
 
+/// N_k of a wall particle at `r` (mDBC): from it to its ghost node, the mirror of the
+/// particle across the wall's interface, the surface half a spacing beyond the wall's
+/// fluid-side layer. `layer_faces` are the faces (`faces`) of the box of that layer, the
+/// body's lattice box; the wall is `layers` deep behind each.
+///
+/// A particle lies in a face's wall when it is behind the face's plane by less than the
+/// wall's depth; `d_f` is then its distance to that face's interface, and
+/// `N_k = sum_f 2 d_f n_f`. Behind one face, the mirror image across it. At an edge or a
+/// corner (behind two or three faces, whose normals are orthogonal) the sum is the
+/// mirror through the edge or corner point of the interfaces, along the bisector on the
+/// diagonal: the ghost then lies in the fluid's corner, as far from both walls as the
+/// particle is behind them. Of two opposite faces (a solid thinner than two walls) only
+/// the nearer counts. Behind none: zero, and the particle stays a dynamic one.
+pub fn ghost_offset(layer_faces: &[Face], layers: u32, dp: f32, r: Vec3) -> Vec3 {
+    // Behind the plane by 0, dp, ... (layers - 1) dp; a quarter spacing of slack for
+    // rounding.
+    let (lo, hi) = (-0.25 * dp, (layers as f32 - 0.25) * dp);
+    let mut nearest: [Option<(f32, Vec3)>; 3] = [None; 3];
+    for f in layer_faces {
+        let behind = (f.min - r).dot(f.normal);
+        if !(behind > lo && behind < hi) {
+            continue;
+        }
+        let axis = f.normal.abs().max_position();
+        if nearest[axis].is_none_or(|(b, _)| behind < b) {
+            nearest[axis] = Some((behind, f.normal));
+        }
+    }
+    nearest
+        .iter()
+        .flatten()
+        .map(|&(behind, n)| 2.0 * (behind + 0.5 * dp) * n)
+        .sum()
+}
+
 /// A water-height probe: a vertical scan at `at` from `from` up.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeightProbe {
@@ -91,6 +126,77 @@ pub struct PressureProbe {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A one-layer 2D tank on the lattice [0, 1] x [0, 1] at dp 0.1, and a three-layer
+    /// 3D one, as `build` makes their wall particles' offsets.
+    fn tank_offset(dim: usize, layers: u32, r: Vec3) -> Vec3 {
+        let max = if dim == 2 {
+            Vec3::new(1.0, 1.0, 0.0)
+        } else {
+            Vec3::ONE
+        };
+        ghost_offset(&faces(Shape::Tank, Vec3::ZERO, max, dim), layers, 0.1, r)
+    }
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).abs().max_element() < 1e-6
+    }
+
+    #[test]
+    fn floor_and_wall_particles_mirror_across_the_interface_half_a_spacing_out() {
+        // Floor: the interface is at y = 0.05; a particle at y = 0 mirrors to y = 0.1,
+        // one two layers down (y = -0.1) to y = 0.2.
+        let floor = tank_offset(2, 1, Vec3::new(0.5, 0.0, 0.0));
+        assert!(close(floor, Vec3::new(0.0, 0.1, 0.0)), "{floor}");
+        let deep = tank_offset(2, 3, Vec3::new(0.5, -0.1, 0.0));
+        assert!(close(deep, Vec3::new(0.0, 0.3, 0.0)), "{deep}");
+        // Side walls, inwards from either side.
+        let left = tank_offset(2, 1, Vec3::new(0.0, 0.4, 0.0));
+        assert!(close(left, Vec3::new(0.1, 0.0, 0.0)), "{left}");
+        let right = tank_offset(2, 3, Vec3::new(1.2, 0.4, 0.0));
+        assert!(close(right, Vec3::new(-0.5, 0.0, 0.0)), "{right}");
+        // The ghost is as far past the interface as the particle is behind it.
+        let r = Vec3::new(1.2, 0.4, 0.0);
+        let interface = 0.95;
+        assert!(((r + right).x - interface - (interface - r.x)).abs() < 1e-6);
+    }
+
+    #[test]
+    fn edge_and_corner_particles_mirror_through_the_corner_point() {
+        // 2D, the floor's left corner at (0, 0): the interfaces meet at (0.05, 0.05)
+        // and the ghost is the particle's image through that point, on the diagonal.
+        let corner = tank_offset(2, 1, Vec3::ZERO);
+        assert!(close(corner, Vec3::new(0.1, 0.1, 0.0)), "{corner}");
+        // Off the diagonal, in a three-layer wall: through the same point.
+        let r = Vec3::new(-0.2, -0.1, 0.0);
+        let g = r + tank_offset(2, 3, r);
+        assert!(close(g, Vec3::new(0.3, 0.2, 0.0)), "{g}");
+        assert!(close((r + g) / 2.0, Vec3::new(0.05, 0.05, 0.0)));
+        // 3D: a floor edge and a floor corner.
+        let edge = tank_offset(3, 1, Vec3::new(0.5, 0.0, 0.0));
+        assert!(close(edge, Vec3::new(0.0, 0.1, 0.1)), "{edge}");
+        let corner = tank_offset(3, 1, Vec3::new(1.0, 1.0, 0.0));
+        assert!(close(corner, Vec3::new(-0.1, -0.1, 0.1)), "{corner}");
+        // A vertical edge of the side walls, above the floor.
+        let side = tank_offset(3, 1, Vec3::new(0.0, 1.0, 0.5));
+        assert!(close(side, Vec3::new(0.1, -0.1, 0.0)), "{side}");
+    }
+
+    #[test]
+    fn solid_particles_mirror_outwards_and_inner_ones_stay_dynamic() {
+        let (min, max) = (Vec3::new(0.2, 0.2, 0.0), Vec3::new(0.6, 0.5, 0.0));
+        let f = faces(Shape::Solid, min, max, 2);
+        let off = |r: Vec3, layers| ghost_offset(&f, layers, 0.1, r);
+        let top = off(Vec3::new(0.4, 0.5, 0.0), 1);
+        assert!(close(top, Vec3::new(0.0, 0.1, 0.0)), "{top}");
+        let corner = off(Vec3::new(0.2, 0.2, 0.0), 1);
+        assert!(close(corner, Vec3::new(-0.1, -0.1, 0.0)), "{corner}");
+        // Two layers in from the left face, one layer deep: inside the solid, no wall.
+        assert_eq!(off(Vec3::new(0.4, 0.3, 0.0), 1), Vec3::ZERO);
+        // With two layers it is in the bottom's second layer.
+        let second = off(Vec3::new(0.4, 0.3, 0.0), 2);
+        assert!(close(second, Vec3::new(0.0, -0.3, 0.0)), "{second}");
+    }
 
     #[test]
     fn tank_faces_point_into_the_tank_and_leave_the_top_open() {

@@ -18,7 +18,8 @@ pub use entities::{Face, HeightProbe, PressureProbe, SceneBody};
 pub use lattice::Shape;
 pub use load::{load, parse};
 pub use model::{
-    Body, BoxSpec, Gauges, HeightGauge, Physics, PressureGauge, Resolution, Run, Scene,
+    Body, BoundaryKind, BoxSpec, Gauges, HeightGauge, Physics, PressureGauge, Resolution, Run,
+    Scene,
 };
 pub use resolution::dp_for_count;
 pub use stages::{Footprint, check};

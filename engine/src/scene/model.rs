@@ -205,6 +205,20 @@ pub struct Physics {
     pub euler_every: u32,
     pub rho_min: f32,
     pub rho_max: f32,
+    /// How boundary particles get their density.
+    pub boundary: BoundaryKind,
+}
+
+/// The boundary condition of the wall particles (PHYSICS.md, "Modified dynamic boundary
+/// condition").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+pub enum BoundaryKind {
+    /// The 2011 scheme: the boundary's density from its own continuity equation.
+    #[default]
+    Dynamic,
+    /// mDBC (English et al. 2021): the density the fluid has at each particle's ghost
+    /// node across the wall, extrapolated back to the particle, before every step.
+    Modified,
 }
 
 impl Default for Physics {
@@ -224,6 +238,7 @@ impl Default for Physics {
             euler_every: 40,
             rho_min: 700.0,
             rho_max: 1300.0,
+            boundary: BoundaryKind::Dynamic,
         }
     }
 }

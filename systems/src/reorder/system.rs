@@ -6,10 +6,22 @@ use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 /// excluded particles the sort moved to the end.
 #[derive(Default)]
 pub struct Reorder {
+    /// Whether the state has mDBC's ghost offsets to carry along.
+    ghost: bool,
     vec3: Vec<Vec3>,
     f32: Vec<f32>,
     u32: Vec<u32>,
     gpu: Option<super::ReorderGpu>,
+}
+
+impl Reorder {
+    /// A reorder that also permutes the ghost offsets when `ghost` (mDBC).
+    pub fn new(ghost: bool) -> Reorder {
+        Reorder {
+            ghost,
+            ..Reorder::default()
+        }
+    }
 }
 
 static INFO: SystemInfo = SystemInfo {
@@ -29,8 +41,35 @@ static INFO: SystemInfo = SystemInfo {
     ],
 };
 
+/// `INFO` and the ghost offsets, which exist only with mDBC.
+static WITH_GHOST: SystemInfo = SystemInfo {
+    writes: &[
+        Field::Position,
+        Field::Velocity,
+        Field::VelocityPrev,
+        Field::Density,
+        Field::DensityPrev,
+        Field::Pressure,
+        Field::Kind,
+        Field::Id,
+        Field::CellKey,
+        Field::GhostOffset,
+    ],
+    ..INFO
+};
+
 impl System for Reorder {
-    sluice_engine::declared!("reorder", INFO, gpu);
+    fn info(&self) -> &'static SystemInfo {
+        if self.ghost { &WITH_GHOST } else { &INFO }
+    }
+
+    fn span(&self) -> tracing::Span {
+        sluice_engine::system_span!("reorder", INFO.category)
+    }
+
+    fn has_gpu(&self) -> bool {
+        true
+    }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let order = v.order.get();
@@ -44,6 +83,9 @@ impl System for Reorder {
         super::permute(v.key.get_mut(), order, &mut self.u32);
         let kinds = bytemuck::cast_slice_mut::<_, u32>(v.kind.get_mut());
         super::permute_slice(kinds, order, &mut self.u32);
+        if self.ghost {
+            super::permute(v.ghost.get_mut(), order, &mut self.vec3);
+        }
         // The excluded particles sort last and leave the columns reorder writes; the
         // executor shortens the others (the per-step rates) to match.
         let excluded_key = 2 * v.grid.ncells();
@@ -57,6 +99,9 @@ impl System for Reorder {
         v.kind.get_mut().truncate(live);
         v.id.get_mut().truncate(live);
         v.key.get_mut().truncate(live);
+        if self.ghost {
+            v.ghost.get_mut().truncate(live);
+        }
         Ok(())
     }
 
@@ -64,11 +109,12 @@ impl System for Reorder {
     /// host learns how many are live from the step's readback (`GpuColumns::finish_step`)
     /// and the GPU systems read the live ranges from `cell_begin`.
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
+        let writes = self.info().writes;
         let kernel = self
             .gpu
-            .get_or_insert_with(|| super::ReorderGpu::new(&g.ctx, INFO.writes.len()));
+            .get_or_insert_with(|| super::ReorderGpu::new(&g.ctx, writes.len()));
         let n = v.len;
-        for (index, &field) in INFO.writes.iter().enumerate() {
+        for (index, &field) in writes.iter().enumerate() {
             kernel.permute(
                 &g.ctx,
                 index,

@@ -10,6 +10,7 @@ mod exclude;
 mod filter;
 mod integrate;
 mod interact;
+mod mirror;
 mod probe;
 mod recording;
 mod reduce;

@@ -1,0 +1,151 @@
+use glam::Vec3;
+use rayon::prelude::*;
+use sluice_engine::physics::{gradient_factor, pressure, q_of, wendland};
+use sluice_engine::{Grid, Params};
+
+use crate::neighbours::{hits, rows};
+
+/// DualSPHysics' fixed threshold on the unscaled determinant of the corrected-kernel
+/// matrix, below which the first-order correction is not trusted.
+pub const DET_MIN: f32 = 1e-3;
+
+/// What a ghost node's interpolation reads: the constants, the cell table, the sorted
+/// positions, and the densities from the first fluid particle (index `first_fluid`) on.
+pub struct Fluid<'a> {
+    pub p: &'a Params,
+    pub grid: &'a Grid,
+    pub cell_begin: &'a [u32],
+    pub pos: &'a [Vec3],
+    pub rho: &'a [f32],
+    pub first_fluid: usize,
+}
+
+/// mDBC (PHYSICS.md): the density (and pressure) of each boundary particle
+/// `0..bound_rho.len()` with a ghost offset, from the fluid around its ghost node.
+/// Particles with no offset keep theirs: they stay dynamic boundary particles.
+pub fn mirror(fluid: &Fluid, ghost: &[Vec3], bound_rho: &mut [f32], bound_press: &mut [f32]) {
+    bound_rho
+        .par_iter_mut()
+        .zip(bound_press.par_iter_mut())
+        .enumerate()
+        .for_each(|(k, (rho, press))| {
+            let n = ghost[k];
+            if n == Vec3::ZERO {
+                return;
+            }
+            *rho = fluid.density_at(fluid.pos[k], n);
+            *press = pressure(fluid.p, *rho);
+        });
+}
+
+/// The 1 + dim system of the first-order corrected kernel at a ghost node, augmented
+/// with its right-hand side: row 0 the kernel's, row 1 + j its derivative along axis j;
+/// column 0 the density's, column 1 + i its gradient's along axis i, column 1 + dim the
+/// sums of m W and m dW.
+pub type System = [[f32; 5]; 4];
+
+impl Fluid<'_> {
+    /// Sums the corrected-kernel system over the fluid within 2h of the ghost node `g`.
+    pub fn gather(&self, g: Vec3) -> System {
+        let p = self.p;
+        let four_h2 = 4.0 * p.h * p.h;
+        let inv_h = 1.0 / p.h;
+        let dim = p.dim as usize;
+        let ncells = self.grid.ncells();
+        let mut a = [[0.0f32; 5]; 4];
+        // The ghost's own cell: it need not be the particle's.
+        let cell = self.grid.coords(g);
+        for (start, end) in rows(self.grid, self.cell_begin, cell, ncells) {
+            for (b, dr, r2) in hits(self.pos, start, end, g, four_h2) {
+                let q = q_of(r2, inv_h);
+                let w = wendland(p, q);
+                // dW/dx_g, with dr = g - r_b; and x_b - x_g = -dr.
+                let grad = dr * gradient_factor(p, q);
+                let v = p.mass / self.rho[b - self.first_fluid];
+                let vw = v * w;
+                a[0][0] += vw;
+                a[0][dim + 1] += p.mass * w;
+                for i in 0..dim {
+                    a[0][i + 1] -= vw * dr[i];
+                }
+                for j in 0..dim {
+                    let vg = v * grad[j];
+                    a[j + 1][0] += vg;
+                    a[j + 1][dim + 1] += p.mass * grad[j];
+                    for i in 0..dim {
+                        a[j + 1][i + 1] -= vg * dr[i];
+                    }
+                }
+            }
+        }
+        a
+    }
+
+    /// The density of a boundary particle at `r` with ghost offset `n`: the ghost
+    /// node's, extrapolated back with the corrected gradient where `|det| >= DET_MIN`,
+    /// else the Shepard average where any fluid is near, else rho0. Not clamped: it may
+    /// fall below rho0.
+    pub fn density_at(&self, r: Vec3, n: Vec3) -> f32 {
+        let dim = self.p.dim as usize;
+        let mut a = self.gather(r + n);
+        let (shepard_num, shepard_den) = (a[0][dim + 1], a[0][0]);
+        let det = eliminate(&mut a, dim + 1);
+        if det.abs() >= DET_MIN {
+            let x = back_substitute(&a, dim + 1);
+            // rho_k = rho_g + (r_k - g_k) . grad rho, with r_k - g_k = -n.
+            let mut rho = x[0];
+            for i in 0..dim {
+                rho -= n[i] * x[i + 1];
+            }
+            rho
+        } else if shepard_den > 0.0 {
+            shepard_num / shepard_den
+        } else {
+            self.p.rho0
+        }
+    }
+}
+
+/// Gaussian elimination with partial pivoting of the `size` x `size` system (its
+/// right-hand side in column `size`), in place, to upper triangular form; returns the
+/// determinant. The GPU twin runs the same operations in the same order.
+pub fn eliminate(a: &mut System, size: usize) -> f32 {
+    let mut det = 1.0f32;
+    for col in 0..size {
+        let mut pivot = col;
+        for row in col + 1..size {
+            if a[row][col].abs() > a[pivot][col].abs() {
+                pivot = row;
+            }
+        }
+        if pivot != col {
+            a.swap(pivot, col);
+            det = -det;
+        }
+        let d = a[col][col];
+        det *= d;
+        if d == 0.0 {
+            return 0.0;
+        }
+        for row in col + 1..size {
+            let f = a[row][col] / d;
+            for k in col..=size {
+                a[row][k] -= f * a[col][k];
+            }
+        }
+    }
+    det
+}
+
+/// The solution of an eliminated system.
+pub fn back_substitute(a: &System, size: usize) -> [f32; 4] {
+    let mut x = [0.0f32; 4];
+    for row in (0..size).rev() {
+        let mut s = a[row][size];
+        for k in row + 1..size {
+            s -= a[row][k] * x[k];
+        }
+        x[row] = s / a[row][row];
+    }
+    x
+}

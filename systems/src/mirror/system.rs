@@ -1,0 +1,61 @@
+use sluice_engine::gpu::GpuColumns;
+use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+
+/// Modified dynamic boundary condition (mDBC): before the step's interactions, each
+/// boundary particle with a ghost offset takes the density the fluid has at its ghost
+/// node across the wall, extrapolated back to it, and its pressure from the EOS. Only
+/// with `physics.boundary: Modified`.
+///
+/// `confine` still runs after it (as DualSPHysics integrates the boundary's continuity
+/// between corrections): with Verlet its rate only reaches the density this system
+/// overwrites at the next step, so it changes no result, but its part of `visc_max`
+/// keeps the dt rule the 2011 scheme's, and particles with no ghost stay dynamic.
+#[derive(Default)]
+pub struct Mirror {
+    gpu: Option<super::MirrorGpu>,
+}
+
+static INFO: SystemInfo = SystemInfo {
+    name: "mirror",
+    category: Category::Pi,
+    reads: &[
+        Field::Position,
+        Field::Density,
+        Field::GhostOffset,
+        Field::CellBegin,
+    ],
+    writes: &[Field::Density, Field::Pressure],
+};
+
+impl System for Mirror {
+    sluice_engine::declared!("mirror", INFO, gpu);
+
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let nb = v.boundary_range().end;
+        let (bound_rho, fluid_rho) = v.rho.get_mut().split_at_mut(nb);
+        let fluid = super::Fluid {
+            p: v.params,
+            grid: v.grid,
+            cell_begin: v.cell_begin.get(),
+            pos: v.pos.get(),
+            rho: fluid_rho,
+            first_fluid: nb,
+        };
+        super::mirror(
+            &fluid,
+            v.ghost.get(),
+            bound_rho,
+            &mut v.press.get_mut()[..nb],
+        );
+        Ok(())
+    }
+
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
+        let kernel = self
+            .gpu
+            .get_or_insert_with(|| super::MirrorGpu::new(&g.ctx));
+        let columns = g.columns_for(super::BINDINGS);
+        kernel.dispatch(&g.ctx, v.len, columns);
+        Ok(())
+    }
+}

@@ -1,0 +1,128 @@
+//! `mirror` (mDBC) gives the boundary the same densities and pressures on both backends,
+//! each run as a one-stage pipeline.
+
+use sluice_engine::{Backend, Kind, SimState, Simulation, run_alone, scene};
+use sluice_systems::mirror::Mirror;
+use sluice_systems::{bin::Bin, reorder::Reorder, sort::Sort, tabulate::Tabulate};
+
+use crate::common::{DAM_2D, DAM_3D, gpu, one_stage, relative_gap};
+
+/// A scene's state after `steps` CPU steps with mDBC, its neighbour list rebuilt (the
+/// ghost offsets permuted with the rest).
+fn modified_state(text: &str, steps: usize) -> SimState {
+    let text = text.replace(
+        "run: (end_time",
+        "physics: (boundary: Modified), run: (end_time",
+    );
+    let path = std::path::Path::new("parity.ron");
+    let setup = scene::build(&scene::parse(path, &text).unwrap(), path).unwrap();
+    let pipeline = sluice_systems::assemble(&setup);
+    assert!(pipeline.contains("mirror"));
+    let mut sim = Simulation {
+        state: setup.state,
+        pipeline,
+    };
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    let mut s = sim.state;
+    run_alone(&mut Bin::default(), &mut s).unwrap();
+    run_alone(&mut Sort::default(), &mut s).unwrap();
+    run_alone(&mut Reorder::new(true), &mut s).unwrap();
+    run_alone(&mut Tabulate::default(), &mut s).unwrap();
+    s
+}
+
+/// On a moving 2D and 3D dam break (tank walls, floor, their edges and corners, and a
+/// solid box in 3D) the GPU's boundary densities are the CPU's within 2e-6 of the
+/// largest (a few ulp of 1000 kg/m^3: both sum the same terms in the same order and
+/// eliminate the same way, WGSL's division and square root not being correctly rounded),
+/// and the pressures follow within 2e-4 of the largest (the EOS's x^7 of a density 2e-6
+/// off moves it by 7 rho0 B 2e-6 / P_max). The mirror moves densities by far more than
+/// that, and leaves the fluid's alone on both.
+#[test]
+fn mirror_agrees_on_cpu_and_gpu() {
+    let (rho_bound, press_bound) = (2e-6, 2e-4);
+    for (name, text, steps) in [("2D", DAM_2D, 200), ("3D", DAM_3D, 60)] {
+        let s = modified_state(text, steps);
+        let Some(ctx) = gpu("mirror_agrees_on_cpu_and_gpu") else {
+            return;
+        };
+        let cpu = one_stage(Mirror::default(), Backend::Cpu, &s, None).unwrap();
+        let gpu = one_stage(Mirror::default(), Backend::Gpu, &s, Some(ctx)).unwrap();
+        let boundary: Vec<usize> = (0..s.particles.len())
+            .filter(|&i| s.particles.kind[i] == Kind::BOUNDARY)
+            .collect();
+        let pick = |v: &[f32]| boundary.iter().map(|&i| v[i]).collect::<Vec<f32>>();
+        let (c, g) = (&cpu.particles, &gpu.particles);
+        let shift: Vec<f32> = boundary
+            .iter()
+            .map(|&i| c.rho[i] - s.particles.rho[i])
+            .collect();
+        let moved = shift.iter().fold(0f32, |m, x| m.max(x.abs())) / s.params.rho0;
+        assert!(
+            moved > 100.0 * rho_bound,
+            "{name}: the mirror moves densities by only {moved:e} of rho0"
+        );
+        let rho_gap = relative_gap(&pick(&c.rho), &pick(&g.rho));
+        let press_gap = relative_gap(&pick(&c.press), &pick(&g.press));
+        println!(
+            "{name}: {} boundary, moved {moved:e}, rho gap {rho_gap:e}, press gap {press_gap:e}",
+            boundary.len()
+        );
+        assert!(
+            rho_gap <= rho_bound,
+            "{name}: densities apart by {rho_gap:e}"
+        );
+        assert!(
+            press_gap <= press_bound,
+            "{name}: pressures apart by {press_gap:e}"
+        );
+        for i in 0..s.particles.len() {
+            if s.particles.kind[i] == Kind::FLUID {
+                assert_eq!(
+                    c.rho[i].to_bits(),
+                    s.particles.rho[i].to_bits(),
+                    "{name}: CPU fluid {i}"
+                );
+                assert_eq!(
+                    g.rho[i].to_bits(),
+                    s.particles.rho[i].to_bits(),
+                    "{name}: GPU fluid {i}"
+                );
+                assert_eq!(
+                    g.press[i].to_bits(),
+                    s.particles.press[i].to_bits(),
+                    "{name}: GPU fluid {i}"
+                );
+            }
+        }
+    }
+}
+
+/// `reorder` with mDBC permutes the ghost offsets the same way on both backends: on a
+/// scene fresh from the build, whose first sort moves the wall particles from the build's
+/// order into their cells' order.
+#[test]
+fn reorder_carries_the_ghost_offsets_on_cpu_and_gpu() {
+    let text = DAM_3D.replace(
+        "run: (end_time",
+        "physics: (boundary: Modified), run: (end_time",
+    );
+    let path = std::path::Path::new("parity.ron");
+    let mut s = scene::build(&scene::parse(path, &text).unwrap(), path)
+        .unwrap()
+        .state;
+    run_alone(&mut Bin::default(), &mut s).unwrap();
+    run_alone(&mut Sort::default(), &mut s).unwrap();
+    let Some(ctx) = gpu("reorder_carries_the_ghost_offsets_on_cpu_and_gpu") else {
+        return;
+    };
+    let cpu = one_stage(Reorder::new(true), Backend::Cpu, &s, None).unwrap();
+    let gpu = one_stage(Reorder::new(true), Backend::Gpu, &s, Some(ctx)).unwrap();
+    assert_ne!(cpu.particles.ghost, s.particles.ghost, "nothing moved");
+    assert_eq!(cpu.particles.ghost, gpu.particles.ghost);
+    for (i, &o) in s.order.iter().enumerate() {
+        assert_eq!(cpu.particles.ghost[i], s.particles.ghost[o as usize]);
+    }
+}
