@@ -115,6 +115,14 @@ fn reorder_carries_the_ghost_offsets_on_cpu_and_gpu() {
         .state;
     run_alone(&mut Bin::default(), &mut s).unwrap();
     run_alone(&mut Sort::default(), &mut s).unwrap();
+    // The cell table of the order the reorder makes: the executor reads the live count
+    // from it.
+    let sorted: Vec<u32> = s
+        .order
+        .iter()
+        .map(|&o| s.particles.key[o as usize])
+        .collect();
+    sluice_systems::tabulate::tabulate(&sorted, &mut s.cell_begin);
     let Some(ctx) = gpu("reorder_carries_the_ghost_offsets_on_cpu_and_gpu") else {
         return;
     };
