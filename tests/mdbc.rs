@@ -243,8 +243,8 @@ fn boundary_noise(kind: BoundaryKind, dp: f32, layers: u32) -> (f32, f64) {
 /// t = 0.31 s at dp 0.01), since one layer covers too little of a wall-side particle's
 /// kernel for a boundary at hydrostatic density to hold it off.
 #[test]
-#[ignore = "not measured to its end yet: the one-layer tank leaks (see above); the \
-            three-layer run has not been taken to 1 s"]
+#[ignore = "not met yet: with three-layer walls at dp 0.01 the worst boundary particle \
+            reads 301 times the fluid's 99th percentile (t = 0.60 s)"]
 fn dam_break_boundary_pressure_stays_within_three_times_the_fluids() {
     let (ratio, at) = boundary_noise(BoundaryKind::Modified, 0.01, 3);
     println!("mDBC, dp 0.01, 3 layers: worst boundary / fluid p99 = {ratio:.2} at t = {at:.2} s");
