@@ -128,9 +128,11 @@ pub fn eliminate(a: &mut System, size: usize) -> f32 {
             return 0.0;
         }
         for row in col + 1..size {
-            let f = a[row][col] / d;
-            for k in col..=size {
-                a[row][k] -= f * a[col][k];
+            let (upper, lower) = a.split_at_mut(row);
+            let (pivot_row, target) = (&upper[col], &mut lower[0]);
+            let f = target[col] / d;
+            for (t, p) in target[col..=size].iter_mut().zip(&pivot_row[col..=size]) {
+                *t -= f * p;
             }
         }
     }
