@@ -170,6 +170,7 @@ view! {
     visc_max: Vec<f32> = ViscMax at particles.visc_max;
     vel_move: Vec<Vec3> = MoveVelocity at particles.vel_move;
     pos_prev: Vec<Vec3> = PositionPrev at particles.pos_prev;
+    ghost: Vec<Vec3> = GhostOffset at particles.ghost;
     order: Vec<u32> = Order at order;
     cell_begin: Vec<u32> = CellBegin at cell_begin;
     dt: f32 = TimeStep at dt;

@@ -25,6 +25,8 @@ pub enum Field {
     MoveVelocity,
     /// r^n, saved by Symplectic's predictor for its corrector (only with Symplectic).
     PositionPrev,
+    /// N_k, from a boundary particle to its ghost node (mDBC only).
+    GhostOffset,
     TimeStep,
     /// The dt Symplectic's next step takes, decided by both halves of this one (persists
     /// from step to step, and in a checkpoint).
@@ -49,7 +51,8 @@ impl Field {
             | Field::VelocityPrev
             | Field::Acceleration
             | Field::MoveVelocity
-            | Field::PositionPrev => 3,
+            | Field::PositionPrev
+            | Field::GhostOffset => 3,
             _ => 1,
         }
     }
@@ -81,6 +84,7 @@ impl Field {
             Field::ViscMax => "visc_max",
             Field::MoveVelocity => "vel_move",
             Field::PositionPrev => "pos_prev",
+            Field::GhostOffset => "ghost",
             Field::TimeStep => "dt",
             Field::TimeStepNext => "dt_next",
             Field::Pairs => "pairs",

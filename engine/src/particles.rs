@@ -46,6 +46,10 @@ pub struct Particles {
     /// r^n within a Symplectic step (only with Symplectic): the predictor saves it and the
     /// corrector reads it before the next sort, so `reorder` need not permute it.
     pub pos_prev: Vec<Vec3>,
+    /// N_k, from a boundary particle to its ghost node across the wall (zero for fluid
+    /// particles and for boundary particles that stay dynamic); only with mDBC. Fixed
+    /// from the scene's geometry, it follows its particle through every sort.
+    pub ghost: Vec<Vec3>,
 }
 
 impl Particles {
@@ -102,6 +106,9 @@ impl Particles {
         if !self.pos_prev.is_empty() {
             self.pos_prev.truncate(n);
         }
+        if !self.ghost.is_empty() {
+            self.ghost.truncate(n);
+        }
     }
 
     pub fn count(&self, kind: Kind) -> usize {
@@ -127,5 +134,6 @@ impl Particles {
             + b(&self.visc_max)
             + b(&self.vel_move)
             + b(&self.pos_prev)
+            + b(&self.ghost)
     }
 }

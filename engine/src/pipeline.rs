@@ -256,6 +256,7 @@ const PERSISTENT: &[Field] = &[
     Field::Kind,
     Field::Id,
     Field::TimeStepNext,
+    Field::GhostOffset,
     Field::Pairs,
     Field::Stats,
     Field::Exclusions,

@@ -1,4 +1,4 @@
-use sluice_engine::scene::{Integrator, Setup};
+use sluice_engine::scene::{BoundaryKind, Integrator, Setup};
 use sluice_engine::{Backend, Pipeline};
 
 use crate::reduce::Role;
@@ -10,6 +10,7 @@ use crate::{
     filter::Filter,
     integrate::Integrate,
     interact::{DiffusionRule, Interact},
+    mirror::Mirror,
     predict::Predict,
     probe::Probe,
     reduce::Reduce,
@@ -25,8 +26,12 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     let mut p = Pipeline::default();
     p.push(Bin::default(), cpu);
     p.push(Sort::default(), cpu);
-    p.push(Reorder::default(), cpu);
+    let modified = setup.boundary_kind == BoundaryKind::Modified;
+    p.push(Reorder::new(modified), cpu);
     p.push(Tabulate::default(), cpu);
+    if modified && setup.boundary > 0 {
+        p.push(Mirror::default(), cpu);
+    }
     let probe = Probe::from_setup(setup);
     if !probe.heights.is_empty() || !probe.pressures.is_empty() {
         p.push(probe, cpu);
@@ -36,7 +41,7 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     }
     let diffusion = setup
         .density_diffusion
-        .map(|d| DiffusionRule::of(d.kind, false));
+        .map(|d| DiffusionRule::of(d.kind, modified));
     let sweep = |p: &mut Pipeline| {
         p.push(Interact::new(setup.xsph).with_diffusion(diffusion), cpu);
         if setup.boundary > 0 {

@@ -16,6 +16,7 @@ pub mod exclude;
 pub mod filter;
 pub mod integrate;
 pub mod interact;
+pub mod mirror;
 pub mod predict;
 pub mod probe;
 pub mod reduce;

@@ -213,6 +213,27 @@ pub struct Physics {
     /// How a step advances the state. Not serialised when Verlet, for the same reason.
     #[serde(skip_serializing_if = "Integrator::is_verlet")]
     pub integrator: Integrator,
+    /// How boundary particles get their density. Not serialised when Dynamic.
+    #[serde(skip_serializing_if = "BoundaryKind::is_dynamic")]
+    pub boundary: BoundaryKind,
+}
+
+/// The boundary condition of the wall particles (PHYSICS.md, "Modified dynamic boundary
+/// condition").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize, Serialize)]
+pub enum BoundaryKind {
+    /// The 2011 scheme: the boundary's density from its own continuity equation.
+    #[default]
+    Dynamic,
+    /// mDBC (English et al. 2021): the density the fluid has at each particle's ghost
+    /// node across the wall, extrapolated back to the particle, before every step.
+    Modified,
+}
+
+impl BoundaryKind {
+    fn is_dynamic(&self) -> bool {
+        *self == BoundaryKind::Dynamic
+    }
 }
 
 /// Density diffusion (delta-SPH, PHYSICS.md "Beyond the 2011 scheme").
@@ -309,6 +330,7 @@ impl Default for Physics {
             rho_max: 1300.0,
             density_diffusion: None,
             integrator: Integrator::Verlet,
+            boundary: BoundaryKind::Dynamic,
         }
     }
 }

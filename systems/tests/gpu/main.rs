@@ -13,6 +13,7 @@ mod exclude;
 mod filter;
 mod integrate;
 mod interact;
+mod mirror;
 mod predict;
 mod probe;
 mod recording;
