@@ -396,9 +396,13 @@ fn euler_every_with_symplectic_is_an_error() {
     };
     let (code, stderr, path) = plan("bad.ron", "(integrator: Symplectic, euler_every: 40)");
     assert_eq!(code, Some(2), "{stderr}");
-    let head = format!("{}: `physics.euler_every` is 40", path.display());
     assert!(stderr.starts_with("error: "), "{stderr}");
-    assert!(stderr.contains(&head), "{stderr}");
+    // path:line:col: the field, located in the file.
+    let located = stderr
+        .split_once(&format!("{}:", path.display()))
+        .and_then(|(_, rest)| rest.split_once(": `physics.euler_every` is 40"))
+        .map(|(at, _)| at.split(':').all(|n| n.parse::<u32>().is_ok()));
+    assert_eq!(located, Some(true), "{stderr}");
     assert!(stderr.contains("Symplectic"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");
     for (name, physics) in [

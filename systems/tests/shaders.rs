@@ -63,10 +63,11 @@ fn shaders_folder_holds_exactly_the_embedded_shaders() {
     );
 }
 
-/// A scene that needs every system: boundaries (mDBC's), Shepard, XSPH and gauges.
+/// A scene that needs every system: boundaries (mDBC's), density diffusion, Shepard,
+/// XSPH and gauges.
 const FULL: &str = "Scene(name: \"full\", dimension: 2,
     domain: (min: [-0.05, -0.05], max: [1.05, 0.8]), resolution: Dp(0.02),
-    physics: (boundary: Modified),
+    physics: (boundary: Modified, density_diffusion: Some((kind: Fourtakas, delta: 0.1))),
     bodies: [Tank(min: [0.0, 0.0], max: [1.0, 0.6]), Fluid(min: [0.0, 0.0], max: [0.3, 0.2])],
     gauges: (heights: [(name: \"H\", at: [0.5])],
         pressures: [(name: \"P\", at: [1.0, 0.05], normal: [-1.0, 0.0])]),
@@ -75,7 +76,7 @@ const FULL: &str = "Scene(name: \"full\", dimension: 2,
 /// The full pipeline with each integrator: between them, every system.
 fn full_pipelines() -> Vec<sluice_engine::Pipeline> {
     let path = Path::new("full.ron");
-    let symplectic = FULL.replacen("run:", "physics: (integrator: Symplectic), run:", 1);
+    let symplectic = FULL.replacen("(boundary:", "(integrator: Symplectic, boundary:", 1);
     [FULL.to_owned(), symplectic]
         .iter()
         .map(|text| {

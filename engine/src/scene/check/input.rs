@@ -245,8 +245,8 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
             path,
             "physics.euler_every",
             n,
-            "no euler_every with integrator: Symplectic (it has no Euler step; \
-             euler_every applies to Verlet only): leave it out",
+            "expected no euler_every with integrator: Symplectic (it has no Euler \
+             step; euler_every applies to Verlet only): leave it out",
         ));
     }
     // Finite bounds: the shaders may assume no float is infinite (WGSL allows it).
