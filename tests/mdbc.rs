@@ -3,11 +3,14 @@
 //! scheme's, and the boundary's pressure noise in the dam break.
 
 mod common;
+#[path = "common/still.rs"]
+mod still;
 
 use common::{parse, setup, shipped, simulation};
 use sluice_engine::scene::{Body, BoundaryKind, Scene};
 use sluice_engine::{Kind, SimState, Simulation, physics, run_alone};
 use sluice_systems::{bin::Bin, mirror::Mirror, reorder::Reorder, sort::Sort, tabulate::Tabulate};
+use still::{assert_no_worse, still_water};
 
 fn with(mut scene: Scene, kind: BoundaryKind) -> Scene {
     scene.physics.boundary = kind;
@@ -122,51 +125,6 @@ fn a_dry_wall_takes_rho0() {
     assert_eq!(s.particles.press[far], 0.0);
 }
 
-/// What a still-water run ends with.
-#[derive(Debug)]
-struct StillWater {
-    /// Largest |rho - rho_hydrostatic(y)| over the fluid.
-    deviation: f32,
-    kinetic: f64,
-    /// Mean pressure of the fluid within 3 dp of the floor, 0.2 < x < 0.8, over rho0 g
-    /// times their mean depth, less one.
-    bottom: f32,
-}
-
-fn still_water(kind: BoundaryKind, dp: f32, end: f64) -> StillWater {
-    let mut sim: Simulation = simulation(&with(shipped("still_water.ron", dp), kind));
-    sim.run_until(end).unwrap();
-    sim.sync();
-    let s = &sim.state;
-    let p = &s.particles;
-    let top = 0.5;
-    let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::FLUID).collect();
-    assert_eq!(fluid.len(), s.fluid_initial, "{kind:?}: fluid lost");
-    let deviation = fluid
-        .iter()
-        .map(|&i| (p.rho[i] - hydrostatic(s, top, p.pos[i].y)).abs())
-        .fold(0.0, f32::max);
-    let m = s.params.mass as f64;
-    let kinetic = fluid
-        .iter()
-        .map(|&i| 0.5 * m * p.vel[i].length_squared() as f64)
-        .sum();
-    let bottom: Vec<usize> = fluid
-        .iter()
-        .copied()
-        .filter(|&i| p.pos[i].y < 3.0 * dp && p.pos[i].x > 0.2 && p.pos[i].x < 0.8)
-        .collect();
-    let n = bottom.len() as f32;
-    let mean_p = bottom.iter().map(|&i| p.press[i]).sum::<f32>() / n;
-    let depth = bottom.iter().map(|&i| top - p.pos[i].y).sum::<f32>() / n;
-    let bottom = mean_p / (s.params.rho0 * 9.81 * depth) - 1.0;
-    StillWater {
-        deviation,
-        kinetic,
-        bottom,
-    }
-}
-
 /// Still water with mDBC, at dp 0.02 for 2 s, is no worse than with the 2011 scheme's
 /// dynamic boundary: the largest density deviation from hydrostatic and the kinetic
 /// energy at the end; and the bottom pressure is within 2% of hydrostatic.
@@ -176,26 +134,16 @@ fn still_water(kind: BoundaryKind, dp: f32, end: f64) -> StillWater {
             over hydrostatic (2%)"]
 fn still_water_stays_still_with_modified_boundaries() {
     let (dp, end) = (0.02, 2.0);
-    let dynamic = still_water(BoundaryKind::Dynamic, dp, end);
-    let modified = still_water(BoundaryKind::Modified, dp, end);
+    let dynamic = still_water(
+        &with(shipped("still_water.ron", dp), BoundaryKind::Dynamic),
+        end,
+    );
+    let modified = still_water(
+        &with(shipped("still_water.ron", dp), BoundaryKind::Modified),
+        end,
+    );
     println!("dynamic {dynamic:?}\nmodified {modified:?}");
-    assert!(
-        modified.deviation <= dynamic.deviation,
-        "density deviation {} > {} of the 2011 scheme",
-        modified.deviation,
-        dynamic.deviation
-    );
-    assert!(
-        modified.kinetic <= dynamic.kinetic,
-        "kinetic energy {} > {} J/m of the 2011 scheme",
-        modified.kinetic,
-        dynamic.kinetic
-    );
-    assert!(
-        modified.bottom.abs() < 0.02,
-        "bottom pressure off hydrostatic by {:.4}",
-        modified.bottom
-    );
+    assert_no_worse(&modified, &dynamic, 1.0);
 }
 
 /// The largest boundary-particle pressure over the fluid's 99th-percentile pressure, at

@@ -5,11 +5,14 @@
 mod common;
 mod launch;
 mod scratch;
+#[path = "common/still.rs"]
+mod still;
 
 use common::{parse, shipped, simulation};
 use glam::Vec3;
 use sluice_engine::scene::{Integrator, Scene};
 use sluice_engine::{Kind, Simulation};
+use still::{Still, assert_no_worse, still_water};
 
 /// The stirred blob of `tests/physics.rs` (no gravity, no walls) at dp 0.05, with
 /// Shepard and XSPH off and dt fixed at `dt`: a Courant factor of 0.01 puts every dt
@@ -124,57 +127,10 @@ fn symplectic_conserves_linear_momentum() {
     assert!(sim.state.exclusions.is_empty());
 }
 
-/// Still water by the measures of the issue, at the end of a run.
-#[derive(Debug)]
-struct Still {
-    /// Largest |rho - rho_hydrostatic(y)| over fluid particles, kg/m^3.
-    deviation: f32,
-    /// Kinetic energy of the fluid, J (per metre in 2D).
-    kinetic: f64,
-    /// Mean pressure of fluid particles within 3 dp of the floor, 0.2 < x < 0.8, over
-    /// rho0 g times their mean depth below the free surface.
-    floor_ratio: f32,
-}
-
-fn still_water(integrator: Integrator, dp: f32, end: f64) -> Still {
+fn still_water_with(integrator: Integrator, dp: f32, end: f64) -> Still {
     let mut scene: Scene = shipped("still_water.ron", dp);
     scene.physics.integrator = integrator;
-    let mut sim = simulation(&scene);
-    while sim.state.time < end {
-        sim.step().unwrap();
-    }
-    assert!(sim.state.exclusions.is_empty(), "{integrator:?} excluded");
-    let s = &sim.state;
-    let p = &s.particles;
-    let (rho0, b, dp) = (s.params.rho0, s.params.tait_b, s.params.dp);
-    let g = 9.81f32;
-    let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::FLUID).collect();
-    // The free surface half a spacing above the highest particle.
-    let surface = fluid.iter().map(|&i| p.pos[i].y).fold(f32::MIN, f32::max) + 0.5 * dp;
-    let hydrostatic = |y: f32| rho0 * (1.0 + rho0 * g * (surface - y) / b).powf(1.0 / 7.0);
-    let deviation = fluid
-        .iter()
-        .map(|&i| (p.rho[i] - hydrostatic(p.pos[i].y)).abs())
-        .fold(0.0, f32::max);
-    let m = s.params.mass as f64;
-    let kinetic = fluid
-        .iter()
-        .map(|&i| 0.5 * m * p.vel[i].length_squared() as f64)
-        .sum();
-    let floor: Vec<usize> = fluid
-        .iter()
-        .copied()
-        .filter(|&i| p.pos[i].y < 3.0 * dp && p.pos[i].x > 0.2 && p.pos[i].x < 0.8)
-        .collect();
-    assert!(floor.len() >= 40, "only {} floor particles", floor.len());
-    let n = floor.len() as f32;
-    let mean_p = floor.iter().map(|&i| p.press[i]).sum::<f32>() / n;
-    let mean_depth = floor.iter().map(|&i| surface - p.pos[i].y).sum::<f32>() / n;
-    Still {
-        deviation,
-        kinetic,
-        floor_ratio: mean_p / (rho0 * g * mean_depth),
-    }
+    still_water(&scene, end)
 }
 
 /// Still water at dp 0.02 to 2 s: Symplectic's largest density deviation from the
@@ -186,26 +142,10 @@ fn still_water(integrator: Integrator, dp: f32, end: f64) -> Still {
             hydrostatic (Verlet 0.999)"]
 fn still_water_with_symplectic_is_no_worse_than_verlet() {
     let end = 2.0;
-    let verlet = still_water(Integrator::Verlet, 0.02, end);
-    let sym = still_water(Integrator::Symplectic, 0.02, end);
+    let verlet = still_water_with(Integrator::Verlet, 0.02, end);
+    let sym = still_water_with(Integrator::Symplectic, 0.02, end);
     println!("at {end} s: Verlet {verlet:?}, Symplectic {sym:?}");
-    assert!(
-        sym.deviation <= verlet.deviation,
-        "density deviation {} > Verlet's {}",
-        sym.deviation,
-        verlet.deviation
-    );
-    assert!(
-        sym.kinetic <= verlet.kinetic,
-        "kinetic energy {} > Verlet's {}",
-        sym.kinetic,
-        verlet.kinetic
-    );
-    assert!(
-        (sym.floor_ratio - 1.0).abs() < 0.02,
-        "floor pressure {} of hydrostatic",
-        sym.floor_ratio
-    );
+    assert_no_worse(&sym, &verlet, 1.0);
 }
 
 /// The figures of the issue: still water at the shipped resolution to 5 s with each
@@ -215,7 +155,7 @@ fn still_water_with_symplectic_is_no_worse_than_verlet() {
 fn still_water_figures_at_the_shipped_resolution() {
     for integrator in [Integrator::Verlet, Integrator::Symplectic] {
         let start = std::time::Instant::now();
-        let still = still_water(integrator, 0.01, 5.0);
+        let still = still_water_with(integrator, 0.01, 5.0);
         println!(
             "{integrator:?} at 5 s, dp 0.01: {still:?}, {:.1} s wall",
             start.elapsed().as_secs_f64()
