@@ -4,9 +4,12 @@
 //! SLUICE_REQUIRE_GPU is set, which makes "no adapter" a failure).
 
 mod common;
+#[path = "common/momentum.rs"]
+mod momentum;
 
 use common::{parse, shipped, simulation};
 use glam::Vec3;
+use momentum::momentum;
 use sluice_engine::Kind;
 
 /// A 2D blob of fluid with no gravity and no walls, stirred by a velocity field.
@@ -31,18 +34,6 @@ fn free_blob() -> sluice_engine::Simulation {
         p.vel_prev[i] = p.vel[i];
     }
     sim
-}
-
-fn momentum(sim: &sluice_engine::Simulation) -> (glam::DVec3, f64) {
-    let p = &sim.state.particles;
-    let m = sim.state.params.mass as f64;
-    let mut total = glam::DVec3::ZERO;
-    let mut scale = 0.0;
-    for v in &p.vel {
-        total += v.as_dvec3() * m;
-        scale += v.length() as f64 * m;
-    }
-    (total, scale)
 }
 
 #[test]

@@ -4,12 +4,15 @@
 
 mod common;
 mod launch;
+#[path = "common/momentum.rs"]
+mod momentum;
 mod scratch;
 #[path = "common/still.rs"]
 mod still;
 
 use common::{parse, shipped, simulation};
 use glam::Vec3;
+use momentum::momentum;
 use sluice_engine::scene::{Integrator, Scene};
 use sluice_engine::{Kind, Simulation};
 use still::{Still, assert_no_worse, still_water};
@@ -98,18 +101,6 @@ fn symplectic_is_second_order_in_dt() {
             "Symplectic's error fell by {ratio} when dt halved (second order: 4): {sym:?}"
         );
     }
-}
-
-fn momentum(sim: &Simulation) -> (glam::DVec3, f64) {
-    let p = &sim.state.particles;
-    let m = sim.state.params.mass as f64;
-    let mut total = glam::DVec3::ZERO;
-    let mut scale = 0.0;
-    for v in &p.vel {
-        total += v.as_dvec3() * m;
-        scale += v.length() as f64 * m;
-    }
-    (total, scale)
 }
 
 /// Pairwise forces are equal and opposite in both sweeps, and each half moves every
