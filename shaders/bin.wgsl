@@ -3,10 +3,8 @@
 // 2 ncells).
 #include "common/params.wgsl"
 
-@group(0) @binding(0) var<uniform> grid: Grid;
-@group(0) @binding(1) var<storage, read> pos: array<f32>;
-@group(0) @binding(2) var<storage, read> kind: array<u32>;
-@group(0) @binding(3) var<storage, read_write> key: array<u32>;
+// Group 0, generated from `BINDINGS` in `systems/src/bin/gpu.rs`:
+#bindings
 
 fn coord(x: f32, origin: f32, n: u32) -> u32 {
     // As the CPU: a product, not a division (WGSL's division is not correctly

@@ -13,23 +13,8 @@ struct Step {
     _pad2: u32,
 }
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> grid: Grid;
-@group(0) @binding(2) var<uniform> step: Step;
-@group(0) @binding(3) var<storage, read> cell_begin: array<u32>;
-// dt is the first word of the time-step buffer `reduce` wrote.
-@group(0) @binding(4) var<storage, read> dt: array<f32>;
-@group(0) @binding(5) var<storage, read> acc: array<f32>;
-@group(0) @binding(6) var<storage, read> drho: array<f32>;
-// The XSPH velocity, or an unused buffer when the scene has no XSPH.
-@group(0) @binding(7) var<storage, read> vel_move: array<f32>;
-@group(0) @binding(8) var<storage, read> pos_prev: array<f32>;
-@group(0) @binding(9) var<storage, read> vel_prev: array<f32>;
-@group(0) @binding(10) var<storage, read> rho_prev: array<f32>;
-@group(0) @binding(11) var<storage, read_write> pos: array<f32>;
-@group(0) @binding(12) var<storage, read_write> vel: array<f32>;
-@group(0) @binding(13) var<storage, read_write> rho: array<f32>;
-@group(0) @binding(14) var<storage, read_write> press: array<f32>;
+// Group 0, generated from `BINDINGS` in `systems/src/correct/gpu.rs`:
+#bindings
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

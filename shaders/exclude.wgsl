@@ -7,14 +7,8 @@
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> grid: Grid;
-@group(0) @binding(2) var<storage, read> cell_begin: array<u32>;
-@group(0) @binding(3) var<storage, read> pos: array<f32>;
-@group(0) @binding(4) var<storage, read> vel: array<f32>;
-@group(0) @binding(5) var<storage, read> rho: array<f32>;
-@group(0) @binding(6) var<storage, read_write> kind: array<u32>;
-@group(0) @binding(7) var<storage, read_write> counters: Counters;
+// Group 0, generated from `BINDINGS` in `systems/src/exclude/gpu.rs`:
+#bindings
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -7,18 +7,8 @@
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
 
-// `store` binds 0..3 and `gather` all of them: each entry point's bind group is the
-// prefix of bindings it uses.
-@group(0) @binding(0) var<uniform> grid: Grid;
-@group(0) @binding(1) var<storage, read> cell_begin: array<u32>;
-// Full length; only the fluid particles' entries are written and read.
-@group(0) @binding(2) var<storage, read_write> filtered: array<f32>;
-@group(0) @binding(3) var<storage, read_write> rho: array<f32>;
-@group(0) @binding(4) var<uniform> params: Params;
-@group(0) @binding(5) var<storage, read> pos: array<f32>;
-@group(0) @binding(6) var<storage, read> key: array<u32>;
-// No thread reads pressure, so the first pass writes it in place.
-@group(0) @binding(7) var<storage, read_write> press: array<f32>;
+// Group 0, generated from `BINDINGS` in `systems/src/filter/gpu.rs`:
+#bindings
 
 fn pos_of(i: u32) -> vec3<f32> {
     return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);

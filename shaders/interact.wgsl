@@ -15,21 +15,8 @@ struct Sweep {
     _pad2: u32,
 }
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> grid: Grid;
-@group(0) @binding(2) var<uniform> sweep: Sweep;
-@group(0) @binding(3) var<storage, read> pos: array<f32>;
-@group(0) @binding(4) var<storage, read> vel: array<f32>;
-@group(0) @binding(5) var<storage, read> rho: array<f32>;
-@group(0) @binding(6) var<storage, read> press: array<f32>;
-@group(0) @binding(7) var<storage, read> key: array<u32>;
-@group(0) @binding(8) var<storage, read> cell_begin: array<u32>;
-// Outputs, full columns (only the fluid particles' entries are written).
-@group(0) @binding(9) var<storage, read_write> acc: array<f32>;
-@group(0) @binding(10) var<storage, read_write> drho: array<f32>;
-@group(0) @binding(11) var<storage, read_write> visc_max: array<f32>;
-@group(0) @binding(12) var<storage, read_write> vel_move: array<f32>;
-@group(0) @binding(13) var<storage, read_write> counters: Counters;
+// Group 0, generated from `BINDINGS` in `systems/src/interact/gpu.rs`:
+#bindings
 
 var<workgroup> group_pairs: atomic<u32>;
 

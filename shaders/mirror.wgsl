@@ -6,14 +6,8 @@
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> grid: Grid;
-@group(0) @binding(2) var<storage, read> pos: array<f32>;
-@group(0) @binding(3) var<storage, read> ghost: array<f32>;
-@group(0) @binding(4) var<storage, read> cell_begin: array<u32>;
-// Full columns: the fluid's densities are read, the boundary's written.
-@group(0) @binding(5) var<storage, read_write> rho: array<f32>;
-@group(0) @binding(6) var<storage, read_write> press: array<f32>;
+// Group 0, generated from `BINDINGS` in `systems/src/mirror/gpu.rs`:
+#bindings
 
 // DualSPHysics' fixed threshold on the unscaled determinant (`DET_MIN`).
 const DET_MIN: f32 = 1e-3;

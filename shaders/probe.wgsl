@@ -39,17 +39,8 @@ struct Gauge {
     _pad2: u32,
 }
 
-// Bindings 0-3 are those `pick` uses, so that it binds a prefix of `scan`'s list.
-@group(0) @binding(0) var<uniform> setup: Setup;
-@group(0) @binding(1) var<storage, read> gauges: array<Gauge>;
-@group(0) @binding(2) var<storage, read_write> masses: array<f32>;
-@group(0) @binding(3) var<storage, read_write> out: array<f32>;
-@group(0) @binding(4) var<uniform> params: Params;
-@group(0) @binding(5) var<uniform> grid: Grid;
-@group(0) @binding(6) var<storage, read> pos: array<f32>;
-@group(0) @binding(7) var<storage, read> rho: array<f32>;
-@group(0) @binding(8) var<storage, read> press: array<f32>;
-@group(0) @binding(9) var<storage, read> cell_begin: array<u32>;
+// Group 0, generated from `BINDINGS` in `systems/src/probe/gpu.rs`:
+#bindings
 
 fn pos_of(i: u32) -> vec3<f32> {
     return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);

@@ -8,16 +8,8 @@
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> grid: Grid;
-@group(0) @binding(2) var<storage, read> cell_begin: array<u32>;
-@group(0) @binding(3) var<storage, read> acc: array<f32>;
-@group(0) @binding(4) var<storage, read> vel: array<f32>;
-@group(0) @binding(5) var<storage, read> visc_max: array<f32>;
-// Per workgroup of `partial`: max |a|^2, max |v|^2, max visc, and 1 if any is not finite.
-@group(0) @binding(6) var<storage, read_write> partials: array<vec4<f32>>;
-// dt is its first word (the time-step field).
-@group(0) @binding(7) var<storage, read_write> dt: array<f32>;
+// Group 0, generated from `BINDINGS` in `systems/src/reduce/gpu.rs`:
+#bindings
 
 var<workgroup> shared_max: array<vec4<f32>, 64>;
 
@@ -74,10 +66,6 @@ struct Reduction {
     _pad1: u32,
     _pad2: u32,
 }
-
-@group(0) @binding(8) var<uniform> reduction: Reduction;
-// Symplectic's dt for the next step (its first word); an unused buffer for Verlet.
-@group(0) @binding(9) var<storage, read_write> dt_next: array<f32>;
 
 @compute @workgroup_size(64)
 fn finish(@builtin(local_invocation_index) li: u32) {

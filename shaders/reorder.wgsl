@@ -9,10 +9,8 @@ struct Gather {
     _pad1: u32,
 }
 
-@group(0) @binding(0) var<uniform> gather: Gather;
-@group(0) @binding(1) var<storage, read> order: array<u32>;
-@group(0) @binding(2) var<storage, read> src: array<u32>;
-@group(0) @binding(3) var<storage, read_write> dst: array<u32>;
+// Group 0, generated from `BINDINGS` in `systems/src/reorder/gpu.rs`:
+#bindings
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -39,18 +39,8 @@ const BLOCK: u32 = 1024u;
 const FIRST: u32 = 1u;
 const WRITE_KEYS: u32 = 2u;
 
-@group(0) @binding(0) var<uniform> radix: Radix;
-// Every pass's buffers, one binding each; an entry point's layout holds only those it
-// uses. The keys in the order of the previous pass:
-@group(0) @binding(1) var<storage, read> keys_in: array<u32>;
-// Per-tile digit counts (`count`), then their exclusive scan (`scan_down`), digit-major.
-@group(0) @binding(2) var<storage, read_write> hist: array<u32>;
-// Per-block sums of `hist` (`scan_reduce`), then their exclusive scan (`scan_blocks`).
-@group(0) @binding(3) var<storage, read_write> sums: array<u32>;
-// The permutation so far (read unless this is the first pass) and the one it becomes.
-@group(0) @binding(4) var<storage, read> index_in: array<u32>;
-@group(0) @binding(5) var<storage, read_write> keys_out: array<u32>;
-@group(0) @binding(6) var<storage, read_write> index_out: array<u32>;
+// Group 0, generated from `BINDINGS` in `systems/src/sort/gpu.rs`:
+#bindings
 
 // Inclusive sums of the thread totals in `exclusive_in_workgroup`.
 var<workgroup> partial: array<u32, 256>;

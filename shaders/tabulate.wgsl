@@ -12,9 +12,8 @@ struct Table {
     _pad1: u32,
 }
 
-@group(0) @binding(0) var<uniform> table: Table;
-@group(0) @binding(1) var<storage, read> key: array<u32>;
-@group(0) @binding(2) var<storage, read_write> cell_begin: array<u32>;
+// Group 0, generated from `BINDINGS` in `systems/src/tabulate/gpu.rs`:
+#bindings
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {

@@ -1,5 +1,6 @@
-//! The WGSL, checked without a GPU: every shader parses and validates, `shaders/` holds
-//! exactly the embedded files, and the parameter structs match their Rust twins.
+//! The WGSL, checked without a GPU: every shader parses and validates with the bindings
+//! its twin declares, `shaders/` holds exactly the embedded files, what a twin binds is
+//! what its system declares, and the parameter structs match their Rust twins.
 
 use std::collections::BTreeSet;
 use std::mem::{offset_of, size_of};
@@ -9,15 +10,34 @@ use sluice_engine::gpu::{Binding, SHADERS, StepCounters, source};
 use sluice_engine::scene;
 use sluice_engine::{GridUniform, Params, SystemInfo};
 
-fn module(name: &str) -> naga::Module {
-    let code = source(name).unwrap();
+fn module(name: &str, bindings: &[Binding]) -> naga::Module {
+    let code = source(name, bindings).unwrap();
     naga::front::wgsl::parse_str(&code)
         .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(&code)))
 }
 
-/// Every system's shader, with its includes expanded; the shared files under `common/`
-/// may use the bindings of the shaders that include them, so they are checked through
-/// those, and each must be included by one.
+fn validate(name: &str, m: &naga::Module) -> naga::valid::ModuleInfo {
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(m)
+    .unwrap_or_else(|e| panic!("{name}: {e:?}"))
+}
+
+/// The declared bindings of a system's shader.
+fn bindings_of(shader: &str) -> &'static [Binding] {
+    twins()
+        .into_iter()
+        .find(|(n, _)| format!("{n}.wgsl") == shader)
+        .unwrap_or_else(|| panic!("{shader} is no twin's shader"))
+        .1
+}
+
+/// Every system's shader, with its includes expanded and its twin's bindings declared,
+/// so a shader that writes a column its twin binds read-only fails here; the shared
+/// files under `common/` may use the bindings of the shaders that include them, so they
+/// are checked through those, and each must be included by one.
 #[test]
 fn every_shader_parses_and_validates() {
     assert!(!SHADERS.is_empty());
@@ -29,14 +49,25 @@ fn every_shader_parses_and_validates() {
         );
     }
     for (name, _) in SHADERS.iter().filter(|(n, _)| !n.starts_with("common/")) {
-        let m = module(name);
-        naga::valid::Validator::new(
-            naga::valid::ValidationFlags::all(),
-            naga::valid::Capabilities::all(),
-        )
-        .validate(&m)
-        .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+        validate(name, &module(name, bindings_of(name)));
     }
+}
+
+/// No shader writes a binding out by hand: each system's shader has one `#bindings`
+/// line, which its twin's `BINDINGS` fills, and a shader that lacks it, or binds with
+/// no declaration, is refused.
+#[test]
+fn every_binding_is_generated_from_its_declaration() {
+    for (name, text) in SHADERS {
+        let lines = text.lines().map(str::trim);
+        let generated = lines.clone().filter(|l| *l == "#bindings").count();
+        let by_hand = lines.filter(|l| l.contains("@binding(")).count();
+        let expected = usize::from(!name.starts_with("common/"));
+        assert_eq!(generated, expected, "{name}: `#bindings` lines");
+        assert_eq!(by_hand, 0, "{name} declares a binding by hand");
+    }
+    let err = source("common/params.wgsl", sluice_systems::bin::BINDINGS).unwrap_err();
+    assert!(err.contains("no `#bindings` line"), "{err}");
 }
 
 #[test]
@@ -130,7 +161,7 @@ fn layout(m: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
 
 #[test]
 fn params_struct_matches_its_wgsl_twin() {
-    let m = module("common/params.wgsl");
+    let m = module("common/params.wgsl", &[]);
     let (members, size) = layout(&m, "Params");
     let rust = [
         ("gravity", offset_of!(Params, gravity)),
@@ -216,13 +247,16 @@ fn twins() -> Vec<(&'static str, &'static [Binding])> {
     ]
 }
 
-/// Whether binding i of `shader` is the variable `bindings[i]` names (every binding of
-/// the shader declared, none declared that the shader lacks), and every column bound is
-/// one the system reads or writes.
+/// Whether binding i of `shader` is the variable `bindings[i]` names with the access it
+/// declares (every binding of the shader declared, none declared that the shader lacks),
+/// every column bound read is one the system reads or writes, every column bound for
+/// writing one it writes, and every binding declared for writing is written by some
+/// entry point (a read_write binding the shader only reads hides a read-only one).
 fn check_bindings(shader: &str, bindings: &[Binding], info: &SystemInfo) -> Result<(), String> {
-    let m = module(shader);
+    let m = module(shader, bindings);
+    let valid = validate(shader, &m);
     let mut seen = BTreeSet::new();
-    for (_, var) in m.global_variables.iter() {
+    for (handle, var) in m.global_variables.iter() {
         let Some(at) = &var.binding else { continue };
         let name = var.name.as_deref().unwrap_or("?");
         let i = at.binding as usize;
@@ -237,6 +271,19 @@ fn check_bindings(shader: &str, bindings: &[Binding], info: &SystemInfo) -> Resu
                 declared.name()
             ));
         }
+        let writable = matches!(
+            var.space,
+            naga::AddressSpace::Storage { access } if access.contains(naga::StorageAccess::STORE)
+        );
+        let written = (0..m.entry_points.len()).any(|e| {
+            let uses = valid.get_entry_point(e)[handle];
+            uses.intersects(naga::valid::GlobalUse::WRITE | naga::valid::GlobalUse::ATOMIC)
+        });
+        if writable && !written {
+            return Err(format!(
+                "{shader}: `{name}` is bound read_write, and no entry point writes it"
+            ));
+        }
         seen.insert(i);
     }
     if seen.len() != bindings.len() {
@@ -247,12 +294,20 @@ fn check_bindings(shader: &str, bindings: &[Binding], info: &SystemInfo) -> Resu
         ));
     }
     for b in bindings {
-        if let Binding::Column(f) = b
-            && !info.reads.contains(f)
-            && !info.writes.contains(f)
-        {
+        let undeclared = match b {
+            Binding::Read(f) => !info.reads.contains(f) && !info.writes.contains(f),
+            Binding::Write(f) => !info.writes.contains(f),
+            _ => false,
+        };
+        if undeclared {
             return Err(format!(
-                "{shader}: binds `{f}`, which `{}` does not declare",
+                "{shader}: binds `{}` {}, which `{}` does not declare",
+                b.name(),
+                if matches!(b, Binding::Write(_)) {
+                    "for writing"
+                } else {
+                    "for reading"
+                },
                 info.name
             ));
         }
@@ -274,25 +329,35 @@ fn every_shader_binds_what_its_twin_declares() {
     }
 }
 
-/// The check catches a twin whose declaration disagrees with its shader: two columns
-/// swapped, one missing, or a column the system does not declare.
+/// The checks catch a twin whose declaration disagrees with its shader or its system:
+/// a column missing, one the system does not declare, one bound for writing that the
+/// system only reads, one bound for writing that the shader only reads, and one bound
+/// read-only that the shader writes. (Two columns swapped in `BINDINGS` are harmless:
+/// the header and the dispatch both follow it.)
 #[test]
 fn a_wrong_binding_declaration_is_caught() {
     use sluice_engine::Field;
     use sluice_engine::System;
+    use sluice_engine::gpu::Access;
     let bin = sluice_systems::bin::Bin::default();
     let info = bin.info();
-    let swapped = [
-        Binding::Grid,
-        Binding::Column(Field::Kind),
-        Binding::Column(Field::Position),
-        Binding::Column(Field::CellKey),
-    ];
-    let err = check_bindings("bin.wgsl", &swapped, info).unwrap_err();
-    assert!(err.contains("binding 1") && err.contains("`pos`"), "{err}");
+    let parses = |bindings: &[Binding]| {
+        let code = source("bin.wgsl", bindings).unwrap();
+        naga::front::wgsl::parse_str(&code)
+            .map_err(|e| e.emit_to_string(&code))
+            .and_then(|m| {
+                naga::valid::Validator::new(
+                    naga::valid::ValidationFlags::all(),
+                    naga::valid::Capabilities::all(),
+                )
+                .validate(&m)
+                .map(|_| ())
+                .map_err(|e| format!("{e:?}"))
+            })
+    };
     let short = &sluice_systems::bin::BINDINGS[..3];
-    let err = check_bindings("bin.wgsl", short, info).unwrap_err();
-    assert!(err.contains("binding 3"), "{err}");
+    let err = parses(short).unwrap_err();
+    assert!(err.contains("key"), "{err}");
     let undeclared = SystemInfo {
         name: "bin",
         category: info.category,
@@ -300,7 +365,34 @@ fn a_wrong_binding_declaration_is_caught() {
         writes: &[Field::CellKey],
     };
     let err = check_bindings("bin.wgsl", sluice_systems::bin::BINDINGS, &undeclared).unwrap_err();
-    assert!(err.contains("`kind`"), "{err}");
+    assert!(err.contains("`kind` for reading"), "{err}");
+    let read_only = SystemInfo {
+        name: "bin",
+        category: info.category,
+        reads: &[Field::Position, Field::Kind, Field::CellKey],
+        writes: &[],
+    };
+    let err = check_bindings("bin.wgsl", sluice_systems::bin::BINDINGS, &read_only).unwrap_err();
+    assert!(err.contains("`key` for writing"), "{err}");
+    let kind_written = [
+        Binding::Grid,
+        Binding::Read(Field::Position),
+        Binding::Write(Field::Kind),
+        Binding::Write(Field::CellKey),
+    ];
+    let writes_kind = SystemInfo {
+        writes: &[Field::Kind, Field::CellKey],
+        ..read_only
+    };
+    let err = check_bindings("bin.wgsl", &kind_written, &writes_kind).unwrap_err();
+    assert!(err.contains("`kind` is bound read_write"), "{err}");
+    let key_read = [
+        Binding::Grid,
+        Binding::Read(Field::Position),
+        Binding::Read(Field::Kind),
+        Binding::Buffer("key", "u32", Access::Read),
+    ];
+    assert!(parses(&key_read).is_err(), "the shader writes `key`");
 }
 
 /// The kernel's coefficients appear only in `common/physics.wgsl`: a shader that writes

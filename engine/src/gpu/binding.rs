@@ -1,10 +1,27 @@
 //! What each binding of a GPU twin's shader holds, declared once per twin
-//! (`BINDINGS: &[Binding]`, binding i at index i) and checked against the shader's
-//! variable names by a naga test: a column bound in the wrong place, or one the system
-//! does not declare, fails there rather than giving wrong numbers.
+//! (`BINDINGS: &[Binding]`, binding i at index i). The shader's header of bindings is
+//! generated from it (`#bindings`, see `shader.rs`), and the buffers of a dispatch are
+//! bound by it (`Kernel`), so the two cannot disagree; a naga test checks that every
+//! column a twin binds is one its system declares, written only if it declares it
+//! written.
 
-use super::GpuContext;
 use crate::field::Field;
+
+/// How a shader may use a storage buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    Read,
+    ReadWrite,
+}
+
+impl Access {
+    fn wgsl(self) -> &'static str {
+        match self {
+            Access::Read => "read",
+            Access::ReadWrite => "read_write",
+        }
+    }
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Binding {
@@ -12,12 +29,27 @@ pub enum Binding {
     Params,
     /// The `Grid` uniform (`grid`), shared by every twin.
     Grid,
-    /// A particle column, named in WGSL as `Field::as_str` names it.
-    Column(Field),
+    /// A particle column the shader only reads, named in WGSL as `Field::as_str` names
+    /// it.
+    Read(Field),
+    /// A particle column the shader writes (and may read).
+    Write(Field),
     /// The step's `Counters` (`counters`).
     Counters,
-    /// A buffer the twin owns (a scratch column, a per-pass uniform), by its WGSL name.
-    Own(&'static str),
+    /// A uniform the twin owns (a per-pass value): its WGSL name and struct type.
+    Uniform(&'static str, &'static str),
+    /// A storage buffer the twin owns (a scratch column, a placeholder): its WGSL name,
+    /// element type (the variable is a runtime-sized array of it) and access.
+    Buffer(&'static str, &'static str, Access),
+}
+
+/// The WGSL element type of a column's buffer: vectors are packed `f32` triples, so a
+/// vector column is an `array<f32>` of 3n, as a scalar one is of n.
+fn element(f: Field) -> &'static str {
+    match f {
+        Field::Kind | Field::Id | Field::CellKey | Field::Order | Field::CellBegin => "u32",
+        _ => "f32",
+    }
 }
 
 impl Binding {
@@ -26,10 +58,41 @@ impl Binding {
         match self {
             Binding::Params => "params",
             Binding::Grid => "grid",
-            Binding::Column(f) => f.as_str(),
+            Binding::Read(f) | Binding::Write(f) => f.as_str(),
             Binding::Counters => "counters",
-            Binding::Own(name) => name,
+            Binding::Uniform(name, _) | Binding::Buffer(name, _, _) => name,
         }
+    }
+
+    /// The column bound here, if a column is.
+    pub fn field(self) -> Option<Field> {
+        match self {
+            Binding::Read(f) | Binding::Write(f) => Some(f),
+            _ => None,
+        }
+    }
+
+    /// The WGSL declaration of the variable bound at `index` of group 0.
+    pub fn declaration(self, index: usize) -> String {
+        let (space, ty) = match self {
+            Binding::Params => ("uniform".to_owned(), "Params".to_owned()),
+            Binding::Grid => ("uniform".to_owned(), "Grid".to_owned()),
+            Binding::Read(f) => ("storage, read".to_owned(), format!("array<{}>", element(f))),
+            Binding::Write(f) => (
+                "storage, read_write".to_owned(),
+                format!("array<{}>", element(f)),
+            ),
+            Binding::Counters => ("storage, read_write".to_owned(), "Counters".to_owned()),
+            Binding::Uniform(_, ty) => ("uniform".to_owned(), ty.to_owned()),
+            Binding::Buffer(_, ty, access) => (
+                format!("storage, {}", access.wgsl()),
+                format!("array<{ty}>"),
+            ),
+        };
+        format!(
+            "@group(0) @binding({index}) var<{space}> {}: {ty};",
+            self.name()
+        )
     }
 
     /// The binding number of `b` in `bindings`; a twin asks only for what it declares.
@@ -42,40 +105,12 @@ impl Binding {
     }
 }
 
-/// The fields of the columns among `bindings`, in binding order.
-pub fn columns(bindings: &[Binding]) -> impl Iterator<Item = Field> + '_ {
-    bindings.iter().filter_map(|b| match b {
-        Binding::Column(f) => Some(*f),
-        _ => None,
-    })
-}
-
-/// The bind list of `bindings` (binding i holds `bindings[i]`): the shared uniforms from
-/// `gpu`, the columns from `columns` (in the order `columns()` gives them), and the
-/// counters and the twin's own buffers from `own`.
-pub fn resolve<'a>(
-    gpu: &'a GpuContext,
-    bindings: &[Binding],
-    columns: &[&'a wgpu::Buffer],
-    own: impl Fn(Binding) -> wgpu::BufferBinding<'a>,
-) -> Vec<(u32, wgpu::BufferBinding<'a>)> {
-    let mut next = columns.iter();
-    let list: Vec<(u32, wgpu::BufferBinding<'a>)> = bindings
+/// The header of a shader that binds `bindings`: one declaration a line, binding i at
+/// index i.
+pub fn header(bindings: &[Binding]) -> String {
+    bindings
         .iter()
-        .zip(0..)
-        .map(|(b, i)| {
-            let buffer = match b {
-                Binding::Params => gpu.uniforms.params().as_entire_buffer_binding(),
-                Binding::Grid => gpu.uniforms.grid().as_entire_buffer_binding(),
-                Binding::Column(f) => next
-                    .next()
-                    .unwrap_or_else(|| panic!("no buffer given for column {f}"))
-                    .as_entire_buffer_binding(),
-                Binding::Counters | Binding::Own(_) => own(*b),
-            };
-            (i, buffer)
-        })
-        .collect();
-    assert!(next.next().is_none(), "more columns given than bound");
-    list
+        .enumerate()
+        .map(|(i, b)| b.declaration(i) + "\n")
+        .collect()
 }

@@ -3,8 +3,8 @@
 
 use std::collections::HashMap;
 
-use super::GpuContext;
 use super::transfer::{download_bytes, read_mapped};
+use super::{Binding, GpuContext};
 use crate::field::Field;
 use crate::grid::GridUniform;
 use crate::params::Params;
@@ -228,30 +228,20 @@ impl GpuColumns {
         self.current.get(&f).copied().unwrap_or(Current::Host)
     }
 
-    /// The buffers of the columns among a twin's `bindings`, in binding order.
-    pub fn columns_for<const N: usize>(&self, bindings: &[super::Binding]) -> [&wgpu::Buffer; N] {
-        let mut fields = super::columns(bindings);
-        let buffers = std::array::from_fn(|_| {
-            self.buffer(fields.next().expect("as many columns as bindings"))
-        });
-        assert!(fields.next().is_none(), "more columns bound than {N}");
-        buffers
-    }
-
-    /// As `columns_for`, with `None` for the columns `bound` leaves out (a twin binds
-    /// a placeholder there, as without XSPH).
-    pub fn columns_where<const N: usize>(
-        &self,
-        bindings: &[super::Binding],
-        bound: impl Fn(Field) -> bool,
-    ) -> [Option<&wgpu::Buffer>; N] {
-        let mut fields = super::columns(bindings);
-        let buffers = std::array::from_fn(|_| {
-            let f = fields.next().expect("as many columns as bindings");
-            bound(f).then(|| self.buffer(f))
-        });
-        assert!(fields.next().is_none(), "more columns bound than {N}");
-        buffers
+    /// The buffer of each binding of a dispatch that is not a shared uniform: what `own`
+    /// gives (the twin's own buffers, a placeholder in place of a column), else the
+    /// column (checked against the running system's declaration) or the counters.
+    pub fn bind<'a>(
+        &'a self,
+        own: impl Fn(Binding) -> Option<wgpu::BufferBinding<'a>>,
+    ) -> impl Fn(Binding) -> wgpu::BufferBinding<'a> {
+        move |b| {
+            own(b).unwrap_or_else(|| match b {
+                Binding::Read(f) | Binding::Write(f) => self.buffer(f).as_entire_buffer_binding(),
+                Binding::Counters => self.counters.as_entire_buffer_binding(),
+                _ => panic!("the twin gives no buffer for `{}`", b.name()),
+            })
+        }
     }
 
     /// Hands the columns to `system`'s GPU twin (until `leave`): from now on only those

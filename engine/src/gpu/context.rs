@@ -17,6 +17,9 @@ pub struct GpuContext {
     /// The dispatches and copies not yet submitted.
     pub recording: Recording,
     pub uniforms: Uniforms,
+    /// Bound where a shader declares a column the run does not have (XSPH's velocity
+    /// without XSPH, the next dt without Symplectic) and does not touch it.
+    placeholder: wgpu::Buffer,
     /// The mappable buffer downloads go through, grown to the largest one so far.
     pub(super) staging: Mutex<Option<wgpu::Buffer>>,
     /// Buffers made through `create_buffer` so far: a step that makes none is checked.
@@ -131,8 +134,15 @@ impl GpuContext {
             found: found(),
         })?;
         let timer = (!timestamps.is_empty()).then(|| super::Timer::new(&device, &queue));
+        let placeholder = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("placeholder"),
+            size: 16,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         Ok(GpuContext {
             uniforms: Uniforms::new(&device),
+            placeholder,
             device,
             queue,
             info: adapter.get_info(),
@@ -141,6 +151,11 @@ impl GpuContext {
             staging: Mutex::new(None),
             created: AtomicU64::new(0),
         })
+    }
+
+    /// The buffer bound in place of a column a shader declares but the run lacks.
+    pub fn placeholder(&self) -> wgpu::BufferBinding<'_> {
+        self.placeholder.as_entire_buffer_binding()
     }
 
     /// Makes a buffer, counted: every buffer of the systems is made here.

@@ -12,7 +12,7 @@ mod timer;
 mod transfer;
 mod uniforms;
 
-pub use binding::{Binding, columns, resolve};
+pub use binding::{Access, Binding};
 pub use columns::{GpuColumns, StepCounters, StepReadback};
 pub use context::{GpuContext, GpuError};
 pub use kernel::{Kernel, WORKGROUP};

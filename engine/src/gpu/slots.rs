@@ -31,6 +31,16 @@ impl<T: bytemuck::Pod> Slots<T> {
         }
     }
 
+    /// A slot for each of `values`, written now: the variants of a kernel's settings
+    /// (with or without XSPH, say), one bound per dispatch.
+    pub fn of(gpu: &GpuContext, label: &str, values: &[T]) -> Slots<T> {
+        let slots = Slots::new(gpu, label, values.len());
+        for (i, value) in values.iter().enumerate() {
+            slots.set(gpu, i, value);
+        }
+        slots
+    }
+
     /// Makes slot `i` hold `value` (a write only if it held another).
     pub fn set(&self, gpu: &GpuContext, i: usize, value: &T) {
         let mut held = self.held.lock().expect("slots lock");

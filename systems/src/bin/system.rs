@@ -1,10 +1,10 @@
-use sluice_engine::gpu::GpuColumns;
+use sluice_engine::gpu::{GpuColumns, Kernel};
 use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
 /// Cell binning: the sort key of every particle from its cell and kind.
 #[derive(Default)]
 pub struct Bin {
-    gpu: Option<super::BinGpu>,
+    gpu: Option<Kernel>,
 }
 
 static INFO: SystemInfo = SystemInfo {
@@ -23,8 +23,8 @@ impl System for Bin {
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
-        let kernel = self.gpu.get_or_insert_with(|| super::BinGpu::new(&g.ctx));
-        kernel.dispatch(&g.ctx, v.len, g.columns_for(super::BINDINGS));
+        let kernel = self.gpu.get_or_insert_with(|| super::kernel(&g.ctx));
+        kernel.dispatch_over(g, v.len as u32, |_| None);
         Ok(())
     }
 }

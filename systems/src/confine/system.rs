@@ -1,4 +1,4 @@
-use sluice_engine::gpu::GpuColumns;
+use sluice_engine::gpu::{GpuColumns, Kernel};
 use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
 /// Dynamic boundary condition: the density rate of boundary particles from their fluid
@@ -6,7 +6,7 @@ use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 /// without boundary particles.
 #[derive(Default)]
 pub struct Confine {
-    gpu: Option<super::ConfineGpu>,
+    gpu: Option<Kernel>,
 }
 
 static INFO: SystemInfo = SystemInfo {
@@ -42,11 +42,8 @@ impl System for Confine {
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
-        let kernel = self
-            .gpu
-            .get_or_insert_with(|| super::ConfineGpu::new(&g.ctx));
-        let columns = g.columns_for(super::BINDINGS);
-        kernel.dispatch(&g.ctx, v.len, columns, g.counters());
+        let kernel = self.gpu.get_or_insert_with(|| super::kernel(&g.ctx));
+        kernel.dispatch_over(g, v.len as u32, |_| None);
         Ok(())
     }
 }

@@ -1,6 +1,6 @@
 use bytemuck::{Pod, Zeroable};
 use sluice_engine::Field;
-use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, WORKGROUP, resolve, storage};
+use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots};
 
 /// `Step` in `shaders/correct.wgsl`.
 #[repr(C)]
@@ -10,58 +10,48 @@ struct Step {
     _pad: [u32; 3],
 }
 
+/// What `shaders/correct.wgsl` binds, binding i at index i; dt is the first word of the
+/// time-step column `reduce` wrote, and `vel_move` a placeholder without XSPH.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Uniform("step", "Step"),
+    Binding::Read(Field::CellBegin),
+    Binding::Read(Field::TimeStep),
+    Binding::Read(Field::Acceleration),
+    Binding::Read(Field::DensityRate),
+    Binding::Read(Field::MoveVelocity),
+    Binding::Read(Field::PositionPrev),
+    Binding::Read(Field::VelocityPrev),
+    Binding::Read(Field::DensityPrev),
+    Binding::Write(Field::Position),
+    Binding::Write(Field::Velocity),
+    Binding::Write(Field::Density),
+    Binding::Write(Field::Pressure),
+];
+
 /// The GPU twin of `correct`: `shaders/correct.wgsl`, one thread per particle.
 pub struct CorrectGpu {
     kernel: Kernel,
-    /// Bound in place of `vel_move` when XSPH is off.
-    unused: wgpu::Buffer,
     /// `Step` without (slot 0) and with (slot 1) XSPH, written once.
     steps: Slots<Step>,
 }
 
-/// What `shaders/correct.wgsl` binds, binding i at index i.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Params,
-    Binding::Grid,
-    Binding::Own("step"),
-    Binding::Column(Field::CellBegin),
-    Binding::Column(Field::TimeStep),
-    Binding::Column(Field::Acceleration),
-    Binding::Column(Field::DensityRate),
-    Binding::Column(Field::MoveVelocity),
-    Binding::Column(Field::PositionPrev),
-    Binding::Column(Field::VelocityPrev),
-    Binding::Column(Field::DensityPrev),
-    Binding::Column(Field::Position),
-    Binding::Column(Field::Velocity),
-    Binding::Column(Field::Density),
-    Binding::Column(Field::Pressure),
-];
-
 impl CorrectGpu {
     pub fn new(gpu: &GpuContext) -> CorrectGpu {
-        let steps = Slots::new(gpu, "step", 2);
-        for slot in 0..2 {
-            let step = Step {
-                xsph: slot as u32,
-                _pad: [0; 3],
-            };
-            steps.set(gpu, slot, &step);
-        }
+        let step = |xsph| Step { xsph, _pad: [0; 3] };
         CorrectGpu {
-            kernel: Kernel::new(gpu, "correct.wgsl"),
-            unused: storage(gpu, "unused", &[0u32; 4]),
-            steps,
+            kernel: Kernel::new(gpu, "correct.wgsl", BINDINGS),
+            steps: Slots::of(gpu, "step", &[step(0), step(1)]),
         }
     }
 
-    /// Dispatches over the `n` particles with `columns` in `BINDINGS` order (`None` for
-    /// `MoveVelocity` without XSPH).
-    pub fn dispatch(&self, gpu: &GpuContext, n: usize, columns: [Option<&wgpu::Buffer>; 12]) {
-        let slot = columns[4].is_some() as usize;
-        let columns = columns.map(|c| c.unwrap_or(&self.unused));
-        let bound = resolve(gpu, BINDINGS, &columns, |_| self.steps.binding(slot));
-        self.kernel
-            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
+    /// Dispatches over the `n` particles with the columns of `g`.
+    pub fn dispatch(&self, g: &GpuColumns, n: usize, xsph: bool) {
+        self.kernel.dispatch_over(g, n as u32, |b| match b {
+            Binding::Uniform(..) => Some(self.steps.binding(xsph as usize)),
+            Binding::Read(Field::MoveVelocity) if !xsph => Some(g.ctx.placeholder()),
+            _ => None,
+        });
     }
 }

@@ -1,7 +1,7 @@
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
-use super::{BINDINGS, CorrectGpu, Densities, Fluid};
+use super::{CorrectGpu, Densities, Fluid};
 
 /// Symplectic's corrector (PHYSICS.md, "Symplectic position-Verlet"): from the rates at
 /// n+1/2 and the state n the predictor saved, fluid particles to r, v, rho at n+1 and
@@ -106,8 +106,7 @@ impl System for Correct {
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| CorrectGpu::new(&g.ctx));
-        let columns = g.columns_where(BINDINGS, |f| f != Field::MoveVelocity || self.xsph);
-        kernel.dispatch(&g.ctx, v.len, columns);
+        kernel.dispatch(g, v.len, self.xsph);
         Ok(())
     }
 }

@@ -1,15 +1,13 @@
-use sluice_engine::gpu::GpuColumns;
+use sluice_engine::gpu::{GpuColumns, Kernel};
 use sluice_engine::{
     Category, Exclusion, Field, Finish, Kind, StepError, System, SystemInfo, View,
 };
-
-use super::{BINDINGS, ExcludeGpu};
 
 /// Exclusion of fluid particles that left the domain, left the density range or went
 /// non-finite: marked here, dropped by the next reorder, and every one logged.
 #[derive(Default)]
 pub struct Exclude {
-    gpu: Option<ExcludeGpu>,
+    gpu: Option<Kernel>,
 }
 
 static INFO: SystemInfo = SystemInfo {
@@ -77,9 +75,8 @@ impl System for Exclude {
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
-        let kernel = self.gpu.get_or_insert_with(|| ExcludeGpu::new(&g.ctx));
-        let columns = g.columns_for(BINDINGS);
-        kernel.dispatch(&g.ctx, v.len, columns, g.counters());
+        let kernel = self.gpu.get_or_insert_with(|| super::kernel(&g.ctx));
+        kernel.dispatch_over(g, v.len as u32, |_| None);
         Ok(())
     }
 

@@ -1,23 +1,24 @@
-use sluice_engine::gpu::{Binding, GpuContext, Kernel, WORKGROUP, download, resolve, storage};
+use sluice_engine::gpu::{Access, Binding, GpuColumns, GpuContext, Kernel, download, storage};
 use sluice_engine::{Field, SimState};
 
-/// What `shaders/filter.wgsl` binds, binding i at index i; `store` binds the first four.
+/// What `shaders/filter.wgsl` binds, binding i at index i; each pass binds those it
+/// uses. `filtered` is the scratch column between the passes, full length, of which only
+/// the fluid's entries are written and read; no thread reads pressure, so the first pass
+/// writes it in place.
 pub const BINDINGS: &[Binding] = &[
     Binding::Grid,
-    Binding::Column(Field::CellBegin),
-    Binding::Own("filtered"),
-    Binding::Column(Field::Density),
+    Binding::Read(Field::CellBegin),
+    Binding::Buffer("filtered", "f32", Access::ReadWrite),
+    Binding::Write(Field::Density),
     Binding::Params,
-    Binding::Column(Field::Position),
-    Binding::Column(Field::CellKey),
-    Binding::Column(Field::Pressure),
+    Binding::Read(Field::Position),
+    Binding::Read(Field::CellKey),
+    Binding::Write(Field::Pressure),
 ];
 
-/// Bindings of the `store` pass: the first ones of `BINDINGS`.
-const STORE: usize = 4;
-
-/// The GPU twin of `filter`: `shaders/filter.wgsl`, one thread per fluid particle, in two
-/// passes (gather into a scratch column, then store into the densities).
+/// The GPU twin of `filter`: `shaders/filter.wgsl`, one thread per particle (every
+/// particle is an upper bound on the fluid ones), in two passes (gather into a scratch
+/// column, then store into the densities).
 pub struct FilterGpu {
     gather: Kernel,
     store: Kernel,
@@ -28,29 +29,20 @@ pub struct FilterGpu {
 impl FilterGpu {
     pub fn new(gpu: &GpuContext) -> FilterGpu {
         FilterGpu {
-            gather: Kernel::entry(gpu, "filter.wgsl", "gather"),
-            store: Kernel::entry(gpu, "filter.wgsl", "store"),
+            gather: Kernel::entry(gpu, "filter.wgsl", "gather", BINDINGS),
+            store: Kernel::entry(gpu, "filter.wgsl", "store", BINDINGS),
             scratch: None,
         }
     }
 
     /// Filters the densities of the fluid among `n` particles and updates their
-    /// pressures, with the columns of `BINDINGS` (in its order: cell_begin, rho, pos,
-    /// key, press). The fluid's range comes from `cell_begin` on the GPU; the other
-    /// entries of rho and press are left as they are.
-    pub fn dispatch(&mut self, gpu: &GpuContext, n: usize, columns: [&wgpu::Buffer; 5]) {
-        let bytes = (4 * n as u64).max(4);
-        if self.scratch.as_ref().is_none_or(|b| b.size() < bytes) {
-            self.scratch = Some(storage(gpu, "filtered density", &vec![0f32; n]));
-        }
-        let scratch = self.scratch.as_ref().expect("allocated above");
-        let bound = resolve(gpu, BINDINGS, &columns, |_| {
-            scratch.as_entire_buffer_binding()
-        });
-        // Every particle is an upper bound on the fluid ones.
-        let groups = (n as u32).div_ceil(WORKGROUP).max(1);
-        self.gather.dispatch_ranges(gpu, &bound, groups);
-        self.store.dispatch_ranges(gpu, &bound[..STORE], groups);
+    /// pressures, with the columns of `g`; the other entries of rho and press are left
+    /// as they are.
+    pub fn dispatch(&mut self, g: &GpuColumns, n: usize) {
+        let scratch = scratch(&mut self.scratch, &g.ctx, n).as_entire_buffer_binding();
+        let own = |b| matches!(b, Binding::Buffer(..)).then(|| scratch.clone());
+        self.gather.dispatch_over(g, n as u32, own);
+        self.store.dispatch_over(g, n as u32, own);
     }
 
     /// Uploads the state's columns, filters and downloads the whole density and pressure
@@ -65,7 +57,29 @@ impl FilterGpu {
         let press = storage(gpu, "press", &p.press);
         gpu.set_params(&s.params);
         gpu.set_grid(&s.grid.uniform(n as u32));
-        self.dispatch(gpu, n, [&cell_begin, &rho, &pos, &key, &press]);
+        let scratch = scratch(&mut self.scratch, gpu, n).as_entire_buffer_binding();
+        let bind = |b: Binding| match b.field() {
+            Some(f) => match f {
+                Field::CellBegin => &cell_begin,
+                Field::Density => &rho,
+                Field::Position => &pos,
+                Field::CellKey => &key,
+                _ => &press,
+            }
+            .as_entire_buffer_binding(),
+            None => scratch.clone(),
+        };
+        self.gather.dispatch(gpu, n as u32, bind);
+        self.store.dispatch(gpu, n as u32, bind);
         (download(gpu, &rho, n), download(gpu, &press, n))
     }
+}
+
+/// The scratch column in `held`, for `n` particles.
+fn scratch<'a>(held: &'a mut Option<wgpu::Buffer>, gpu: &GpuContext, n: usize) -> &'a wgpu::Buffer {
+    let bytes = (4 * n as u64).max(4);
+    if held.as_ref().is_none_or(|b| b.size() < bytes) {
+        *held = Some(storage(gpu, "filtered density", &vec![0f32; n]));
+    }
+    held.as_ref().expect("allocated above")
 }

@@ -63,8 +63,7 @@ impl System for Filter {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::FilterGpu::new(&g.ctx));
-        let columns = g.columns_for(super::BINDINGS);
-        kernel.dispatch(&g.ctx, v.len, columns);
+        kernel.dispatch(g, v.len);
         Ok(())
     }
 }

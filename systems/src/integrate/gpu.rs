@@ -1,6 +1,6 @@
 use bytemuck::{Pod, Zeroable};
 use sluice_engine::Field;
-use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, WORKGROUP, resolve, storage};
+use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots};
 
 /// `Step` in `shaders/integrate.wgsl`.
 #[repr(C)]
@@ -11,64 +11,53 @@ struct Step {
     _pad: [u32; 2],
 }
 
+/// What `shaders/integrate.wgsl` binds, binding i at index i; dt is the first word of
+/// the time-step column `reduce` wrote, and `vel_move` a placeholder without XSPH.
+pub const BINDINGS: &[Binding] = &[
+    Binding::Params,
+    Binding::Grid,
+    Binding::Uniform("step", "Step"),
+    Binding::Read(Field::CellBegin),
+    Binding::Read(Field::TimeStep),
+    Binding::Read(Field::Acceleration),
+    Binding::Read(Field::DensityRate),
+    Binding::Read(Field::MoveVelocity),
+    Binding::Write(Field::Position),
+    Binding::Write(Field::Velocity),
+    Binding::Write(Field::VelocityPrev),
+    Binding::Write(Field::Density),
+    Binding::Write(Field::DensityPrev),
+    Binding::Write(Field::Pressure),
+];
+
 /// The GPU twin of `integrate`: `shaders/integrate.wgsl`, one thread per particle.
 pub struct IntegrateGpu {
     kernel: Kernel,
-    /// Bound in place of `vel_move` when XSPH is off.
-    unused: wgpu::Buffer,
     /// `Step` for each (euler, xsph), slot `euler + 2 xsph`, written once.
     steps: Slots<Step>,
 }
 
-/// What `shaders/integrate.wgsl` binds, binding i at index i.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Params,
-    Binding::Grid,
-    Binding::Own("step"),
-    Binding::Column(Field::CellBegin),
-    Binding::Column(Field::TimeStep),
-    Binding::Column(Field::Acceleration),
-    Binding::Column(Field::DensityRate),
-    Binding::Column(Field::MoveVelocity),
-    Binding::Column(Field::Position),
-    Binding::Column(Field::Velocity),
-    Binding::Column(Field::VelocityPrev),
-    Binding::Column(Field::Density),
-    Binding::Column(Field::DensityPrev),
-    Binding::Column(Field::Pressure),
-];
-
 impl IntegrateGpu {
     pub fn new(gpu: &GpuContext) -> IntegrateGpu {
-        let steps = Slots::new(gpu, "step", 4);
-        for slot in 0..4 {
-            let step = Step {
-                euler: (slot & 1) as u32,
-                xsph: (slot >> 1) as u32,
-                _pad: [0; 2],
-            };
-            steps.set(gpu, slot, &step);
-        }
+        let step = |slot: u32| Step {
+            euler: slot & 1,
+            xsph: slot >> 1,
+            _pad: [0; 2],
+        };
         IntegrateGpu {
-            kernel: Kernel::new(gpu, "integrate.wgsl"),
-            unused: storage(gpu, "unused", &[0u32; 4]),
-            steps,
+            kernel: Kernel::new(gpu, "integrate.wgsl", BINDINGS),
+            steps: Slots::of(gpu, "step", &[step(0), step(1), step(2), step(3)]),
         }
     }
 
-    /// Dispatches over the `n` particles with `columns` in `BINDINGS` order (`None` for
-    /// `MoveVelocity` without XSPH); `euler` for the Verlet scheme's Euler step.
-    pub fn dispatch(
-        &self,
-        gpu: &GpuContext,
-        n: usize,
-        euler: bool,
-        columns: [Option<&wgpu::Buffer>; 11],
-    ) {
-        let slot = euler as usize + 2 * columns[4].is_some() as usize;
-        let columns = columns.map(|c| c.unwrap_or(&self.unused));
-        let bound = resolve(gpu, BINDINGS, &columns, |_| self.steps.binding(slot));
-        self.kernel
-            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
+    /// Dispatches over the `n` particles with the columns of `g`; `euler` for the
+    /// Verlet scheme's Euler step.
+    pub fn dispatch(&self, g: &GpuColumns, n: usize, euler: bool, xsph: bool) {
+        let slot = euler as usize + 2 * xsph as usize;
+        self.kernel.dispatch_over(g, n as u32, |b| match b {
+            Binding::Uniform(..) => Some(self.steps.binding(slot)),
+            Binding::Read(Field::MoveVelocity) if !xsph => Some(g.ctx.placeholder()),
+            _ => None,
+        });
     }
 }

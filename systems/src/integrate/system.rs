@@ -1,7 +1,7 @@
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
 
-use super::{BINDINGS, Columns, IntegrateGpu};
+use super::{Columns, IntegrateGpu};
 
 /// Verlet update (an Euler step every N_s steps): positions, velocities and densities
 /// of fluid particles, densities of boundary particles.
@@ -105,8 +105,7 @@ impl System for Integrate {
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| IntegrateGpu::new(&g.ctx));
-        let columns = g.columns_where(BINDINGS, |f| f != Field::MoveVelocity || self.xsph);
-        kernel.dispatch(&g.ctx, v.len, v.is_euler_step(), columns);
+        kernel.dispatch(g, v.len, v.is_euler_step(), self.xsph);
         Ok(())
     }
 }

@@ -1,7 +1,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use sluice_engine::gpu::{
-    Binding, GpuContext, Kernel, Slots, StepCounters, WORKGROUP, download, resolve, storage,
+    Binding, GpuColumns, GpuContext, Kernel, Slots, StepCounters, download, storage,
 };
 use sluice_engine::{Field, SimState};
 
@@ -17,21 +17,24 @@ struct Sweep {
     _pad: [u32; 2],
 }
 
-/// What `shaders/interact.wgsl` binds, binding i at index i.
+/// What `shaders/interact.wgsl` binds, binding i at index i: the system's columns in
+/// its declaration order (reads, then writes), `vel_move` a placeholder without XSPH.
+/// The fluid's range comes from `cell_begin` on the GPU; the outputs are full columns,
+/// of which only the fluid's entries are written; the pairs are added to the counters.
 pub const BINDINGS: &[Binding] = &[
     Binding::Params,
     Binding::Grid,
-    Binding::Own("sweep"),
-    Binding::Column(Field::Position),
-    Binding::Column(Field::Velocity),
-    Binding::Column(Field::Density),
-    Binding::Column(Field::Pressure),
-    Binding::Column(Field::CellKey),
-    Binding::Column(Field::CellBegin),
-    Binding::Column(Field::Acceleration),
-    Binding::Column(Field::DensityRate),
-    Binding::Column(Field::ViscMax),
-    Binding::Column(Field::MoveVelocity),
+    Binding::Uniform("sweep", "Sweep"),
+    Binding::Read(Field::Position),
+    Binding::Read(Field::Velocity),
+    Binding::Read(Field::Density),
+    Binding::Read(Field::Pressure),
+    Binding::Read(Field::CellKey),
+    Binding::Read(Field::CellBegin),
+    Binding::Write(Field::Acceleration),
+    Binding::Write(Field::DensityRate),
+    Binding::Write(Field::ViscMax),
+    Binding::Write(Field::MoveVelocity),
     Binding::Counters,
 ];
 
@@ -45,11 +48,10 @@ pub struct GpuRates {
     pub pairs: u64,
 }
 
-/// The GPU twin of `interact`: `shaders/interact.wgsl`, one thread per fluid particle.
+/// The GPU twin of `interact`: `shaders/interact.wgsl`, one thread per particle (every
+/// particle is an upper bound on the fluid ones).
 pub struct InteractGpu {
     kernel: Kernel,
-    /// Bound in place of `vel_move` when XSPH is off.
-    unused: wgpu::Buffer,
     /// `Sweep` without and with XSPH, written once.
     sweeps: Slots<Sweep>,
 }
@@ -61,43 +63,24 @@ impl InteractGpu {
 
     /// The kernel with density diffusion by `rule` (None: without).
     pub fn with_diffusion(gpu: &GpuContext, rule: Option<DiffusionRule>) -> InteractGpu {
-        let sweeps = Slots::new(gpu, "sweep", 2);
-        for xsph in 0..2 {
-            let sweep = Sweep {
-                xsph,
-                diffusion: DiffusionRule::bits(rule),
-                _pad: [0; 2],
-            };
-            sweeps.set(gpu, xsph as usize, &sweep);
-        }
+        let sweep = |xsph| Sweep {
+            xsph,
+            diffusion: DiffusionRule::bits(rule),
+            _pad: [0; 2],
+        };
         InteractGpu {
-            kernel: Kernel::new(gpu, "interact.wgsl"),
-            unused: storage(gpu, "unused", &[0u32; 4]),
-            sweeps,
+            kernel: Kernel::new(gpu, "interact.wgsl", BINDINGS),
+            sweeps: Slots::of(gpu, "sweep", &[sweep(0), sweep(1)]),
         }
     }
 
-    /// Dispatches over the fluid among `n` particles with its columns in `columns`, in the
-    /// shader's binding order, which is the system's declaration order (reads, then
-    /// writes): pos, vel, rho, press, key, cell_begin, acc, drho, visc_max, vel_move
-    /// (`None` without XSPH). The fluid's range comes from `cell_begin` on the GPU; the
-    /// pairs are added to `counters`.
-    pub fn dispatch(
-        &self,
-        gpu: &GpuContext,
-        n: usize,
-        columns: [Option<&wgpu::Buffer>; 10],
-        counters: &wgpu::Buffer,
-    ) {
-        let xsph = columns[9].is_some();
-        let columns = columns.map(|c| c.unwrap_or(&self.unused));
-        let bound = resolve(gpu, BINDINGS, &columns, |b| match b {
-            Binding::Counters => counters.as_entire_buffer_binding(),
-            _ => self.sweeps.binding(xsph as usize),
+    /// Dispatches over the `n` particles with the columns and counters of `g`.
+    pub fn dispatch(&self, g: &GpuColumns, n: usize, xsph: bool) {
+        self.kernel.dispatch_over(g, n as u32, |b| match b {
+            Binding::Uniform(..) => Some(self.sweeps.binding(xsph as usize)),
+            Binding::Write(Field::MoveVelocity) if !xsph => Some(g.ctx.placeholder()),
+            _ => None,
         });
-        // Every particle is an upper bound on the fluid ones.
-        self.kernel
-            .dispatch_ranges(gpu, &bound, (n as u32).div_ceil(WORKGROUP).max(1));
     }
 
     /// Uploads the state's columns, dispatches and downloads the rates: the GPU twin
@@ -118,23 +101,24 @@ impl InteractGpu {
         let counters = storage(gpu, "counters", &[StepCounters::default()]);
         gpu.set_params(&s.params);
         gpu.set_grid(&s.grid.uniform(n as u32));
-        self.dispatch(
-            gpu,
-            n,
-            [
-                Some(&pos),
-                Some(&vel),
-                Some(&rho),
-                Some(&press),
-                Some(&key),
-                Some(&cell_begin),
-                Some(&acc),
-                Some(&drho),
-                Some(&visc),
-                xsph.then_some(&vel_move),
-            ],
-            &counters,
-        );
+        let sweep = self.sweeps.binding(xsph as usize);
+        self.kernel.dispatch(gpu, n as u32, |b| match b.field() {
+            Some(f) => match f {
+                Field::Position => &pos,
+                Field::Velocity => &vel,
+                Field::Density => &rho,
+                Field::Pressure => &press,
+                Field::CellKey => &key,
+                Field::CellBegin => &cell_begin,
+                Field::Acceleration => &acc,
+                Field::DensityRate => &drho,
+                Field::ViscMax => &visc,
+                _ => &vel_move,
+            }
+            .as_entire_buffer_binding(),
+            None if b == Binding::Counters => counters.as_entire_buffer_binding(),
+            None => sweep.clone(),
+        });
         let pairs = download::<StepCounters>(gpu, &counters, 1)[0].pairs as u64;
         GpuRates {
             acc: download(gpu, &acc, n),

@@ -117,8 +117,7 @@ impl System for Interact {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::InteractGpu::with_diffusion(&g.ctx, diffusion));
-        let columns = g.columns_where(super::BINDINGS, |f| f != Field::MoveVelocity || self.xsph);
-        kernel.dispatch(&g.ctx, v.len, columns, g.counters());
+        kernel.dispatch(g, v.len, self.xsph);
         Ok(())
     }
 }

@@ -1,4 +1,4 @@
-use sluice_engine::gpu::GpuColumns;
+use sluice_engine::gpu::{GpuColumns, Kernel};
 use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
 /// Modified dynamic boundary condition (mDBC): before the step's interactions, each
@@ -12,7 +12,7 @@ use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 /// keeps the dt rule the 2011 scheme's, and particles with no ghost stay dynamic.
 #[derive(Default)]
 pub struct Mirror {
-    gpu: Option<super::MirrorGpu>,
+    gpu: Option<Kernel>,
 }
 
 static INFO: SystemInfo = SystemInfo {
@@ -51,11 +51,8 @@ impl System for Mirror {
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
-        let kernel = self
-            .gpu
-            .get_or_insert_with(|| super::MirrorGpu::new(&g.ctx));
-        let columns = g.columns_for(super::BINDINGS);
-        kernel.dispatch(&g.ctx, v.len, columns);
+        let kernel = self.gpu.get_or_insert_with(|| super::kernel(&g.ctx));
+        kernel.dispatch_over(g, v.len as u32, |_| None);
         Ok(())
     }
 }

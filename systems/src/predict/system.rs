@@ -1,14 +1,14 @@
-use sluice_engine::gpu::GpuColumns;
+use sluice_engine::gpu::{GpuColumns, Kernel};
 use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
-use super::{BINDINGS, Densities, Fluid, PredictGpu};
+use super::{Densities, Fluid};
 
 /// Symplectic's predictor (PHYSICS.md, "Symplectic position-Verlet"): from the rates of
 /// state n, fluid particles to r, v, rho at n+1/2 and boundary particles' densities,
 /// saving state n for the corrector. Boundary particles do not move.
 #[derive(Default)]
 pub struct Predict {
-    gpu: Option<PredictGpu>,
+    gpu: Option<Kernel>,
 }
 
 static INFO: SystemInfo = SystemInfo {
@@ -66,8 +66,8 @@ impl System for Predict {
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
-        let kernel = self.gpu.get_or_insert_with(|| PredictGpu::new(&g.ctx));
-        kernel.dispatch(&g.ctx, v.len, g.columns_for(BINDINGS));
+        let kernel = self.gpu.get_or_insert_with(|| super::kernel(&g.ctx));
+        kernel.dispatch_over(g, v.len as u32, |_| None);
         Ok(())
     }
 }

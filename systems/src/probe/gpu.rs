@@ -1,28 +1,26 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use sluice_engine::gpu::{
-    Binding, GpuContext, Kernel, WORKGROUP, read_mapped, resolve, storage, uniform,
+    Access, Binding, GpuColumns, GpuContext, Kernel, read_mapped, storage, uniform,
 };
 use sluice_engine::scene::{HeightProbe, PressureProbe};
 use sluice_engine::{Field, Params};
 use sluice_profiling::GAUGE_BATCH_TARGET;
 
-/// What `shaders/probe.wgsl` binds, binding i at index i; `pick` binds the first four.
+/// What `shaders/probe.wgsl` binds, binding i at index i; each pass binds those it
+/// uses. `out` is the gauge log's row.
 pub const BINDINGS: &[Binding] = &[
-    Binding::Own("setup"),
-    Binding::Own("gauges"),
-    Binding::Own("masses"),
-    Binding::Own("out"),
+    Binding::Uniform("setup", "Setup"),
+    Binding::Buffer("gauges", "Gauge", Access::Read),
+    Binding::Buffer("masses", "f32", Access::ReadWrite),
+    Binding::Buffer("out", "f32", Access::ReadWrite),
     Binding::Params,
     Binding::Grid,
-    Binding::Column(Field::Position),
-    Binding::Column(Field::Density),
-    Binding::Column(Field::Pressure),
-    Binding::Column(Field::CellBegin),
+    Binding::Read(Field::Position),
+    Binding::Read(Field::Density),
+    Binding::Read(Field::Pressure),
+    Binding::Read(Field::CellBegin),
 ];
-
-/// Bindings of the `pick` pass: the first ones of `BINDINGS`.
-const PICK: usize = 4;
 
 /// `Setup` in `shaders/probe.wgsl`.
 #[repr(C)]
@@ -142,8 +140,8 @@ impl ProbeGpu {
             mapped_at_creation: false,
         });
         ProbeGpu {
-            scan: Kernel::entry(gpu, "probe.wgsl", "scan"),
-            pick: Kernel::entry(gpu, "probe.wgsl", "pick"),
+            scan: Kernel::entry(gpu, "probe.wgsl", "scan", BINDINGS),
+            pick: Kernel::entry(gpu, "probe.wgsl", "pick", BINDINGS),
             setup: uniform(gpu, "probe setup", &setup),
             gauges: storage(gpu, "gauges", &gauges),
             masses: storage(gpu, "scan masses", &vec![0f32; scans.max(1) as usize]),
@@ -161,28 +159,28 @@ impl ProbeGpu {
         self.pending.len() == BATCH
     }
 
-    /// Records one sample, at simulated time `time`, of the columns on the GPU (pos,
-    /// rho, press, cell_begin) into the next row of the batch; the particle ranges come
-    /// from `cell_begin` on the GPU. The batch must have room (`is_full`).
-    pub fn sample(&mut self, gpu: &GpuContext, columns: [&wgpu::Buffer; 4], time: f64) {
+    /// Records one sample, at simulated time `time`, of the columns of `g` into the
+    /// next row of the batch; the particle ranges come from `cell_begin` on the GPU. The
+    /// batch must have room (`is_full`).
+    pub fn sample(&mut self, g: &GpuColumns, time: f64) {
         assert!(
             !self.is_full(),
             "a full gauge batch is taken before the next sample"
         );
-        let bound = resolve(gpu, BINDINGS, &columns, |b| {
-            match b {
-                Binding::Own("setup") => &self.setup,
-                Binding::Own("gauges") => &self.gauges,
-                Binding::Own("masses") => &self.masses,
-                _ => &self.out,
-            }
-            .as_entire_buffer_binding()
+        let gpu = &g.ctx;
+        let bind = g.bind(|b| {
+            let buffer = match b {
+                Binding::Uniform(..) => &self.setup,
+                Binding::Buffer("gauges", ..) => &self.gauges,
+                Binding::Buffer("masses", ..) => &self.masses,
+                Binding::Buffer(..) => &self.out,
+                _ => return None,
+            };
+            Some(buffer.as_entire_buffer_binding())
         });
-        self.scan
-            .dispatch_ranges(gpu, &bound, self.threads.div_ceil(WORKGROUP).max(1));
+        self.scan.dispatch(gpu, self.threads, &bind);
         if self.heights > 0 {
-            self.pick
-                .dispatch_ranges(gpu, &bound[..PICK], self.heights.div_ceil(WORKGROUP));
+            self.pick.dispatch(gpu, self.heights, &bind);
         }
         let row = 4 * self.columns as u64;
         if row > 0 {

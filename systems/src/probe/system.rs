@@ -99,7 +99,7 @@ impl System for Probe {
         let twin = self.gpu.get_or_insert_with(|| {
             super::ProbeGpu::new(&g.ctx, &self.heights, &self.pressures, v.params)
         });
-        twin.sample(&g.ctx, g.columns_for(super::BINDINGS), v.time);
+        twin.sample(g, v.time);
         Ok(())
     }
 

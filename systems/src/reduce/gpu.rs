@@ -1,7 +1,9 @@
 use std::cell::Cell;
 
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, WORKGROUP, download, resolve};
+use sluice_engine::gpu::{
+    Access, Binding, GpuColumns, GpuContext, Kernel, Slots, WORKGROUP, download,
+};
 use sluice_engine::{Field, Params};
 
 use super::{Maxima, Role};
@@ -30,36 +32,33 @@ pub struct ReduceGpu {
     /// `Reduction` (rewritten only when the particle count changes the groups).
     reduction: Slots<Reduction>,
     role: Role,
-    /// Bound as `dt_next` for Verlet, which has none.
-    unused: wgpu::Buffer,
 }
 
-/// What `shaders/reduce.wgsl` binds, binding i at index i.
+/// What `shaders/reduce.wgsl` binds, binding i at index i; each pass binds those it
+/// uses. dt is the first word of its column.
 pub const BINDINGS: &[Binding] = &[
     Binding::Params,
     Binding::Grid,
-    Binding::Column(Field::CellBegin),
-    Binding::Column(Field::Acceleration),
-    Binding::Column(Field::Velocity),
-    Binding::Column(Field::ViscMax),
-    Binding::Own("partials"),
-    Binding::Column(Field::TimeStep),
-    Binding::Own("reduction"),
+    Binding::Read(Field::CellBegin),
+    Binding::Read(Field::Acceleration),
+    Binding::Read(Field::Velocity),
+    Binding::Read(Field::ViscMax),
+    // Per workgroup of `partial`: max |a|^2, max |v|^2, max visc, and 1 if any is not
+    // finite.
+    Binding::Buffer("partials", "vec4<f32>", Access::ReadWrite),
+    Binding::Write(Field::TimeStep),
+    Binding::Uniform("reduction", "Reduction"),
     // The `TimeStepNext` column where the system declares it (Symplectic), else a
     // placeholder the shader does not touch: an own buffer so that Verlet's reduction
     // binds no column it does not declare.
-    Binding::Own("dt_next"),
+    Binding::Buffer("dt_next", "f32", Access::ReadWrite),
 ];
-
-/// The bindings each pass uses.
-const PARTIAL: &[u32] = &[1, 2, 3, 4, 5, 6];
-const FINISH: &[u32] = &[0, 6, 7, 8, 9];
 
 impl ReduceGpu {
     pub fn new(gpu: &GpuContext, role: Role) -> ReduceGpu {
         ReduceGpu {
-            partial: Kernel::entry(gpu, "reduce.wgsl", "partial"),
-            finish: Kernel::entry(gpu, "reduce.wgsl", "finish"),
+            partial: Kernel::entry(gpu, "reduce.wgsl", "partial", BINDINGS),
+            finish: Kernel::entry(gpu, "reduce.wgsl", "finish", BINDINGS),
             partials: gpu.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("reduce partials"),
                 // One more than the groups: the predictor's unclamped dt.
@@ -71,7 +70,6 @@ impl ReduceGpu {
             groups: Cell::new(0),
             reduction: Slots::new(gpu, "reduction", 1),
             role,
-            unused: sluice_engine::gpu::storage(gpu, "unused", &[0u32; 4]),
         }
     }
 
@@ -98,15 +96,8 @@ impl ReduceGpu {
     }
 
     /// Writes dt (NaN if any maximum is not finite) to the first word of the `dt`
-    /// column, with the columns of `BINDINGS` (cell_begin, acc, vel, visc_max, dt), and
-    /// `dt_next` for Symplectic.
-    pub fn dispatch(
-        &self,
-        gpu: &GpuContext,
-        n: usize,
-        columns: [&wgpu::Buffer; 5],
-        dt_next: Option<&wgpu::Buffer>,
-    ) {
+    /// column of `g`, over `n` particles.
+    pub fn dispatch(&self, g: &GpuColumns, n: usize) {
         let groups = (n as u32).div_ceil(WORKGROUP).clamp(1, MAX_GROUPS);
         self.groups.set(groups);
         let reduction = Reduction {
@@ -114,21 +105,15 @@ impl ReduceGpu {
             role: self.role as u32,
             _pad: [0; 2],
         };
-        let dt_next = dt_next.unwrap_or(&self.unused);
-        self.reduction.set(gpu, 0, &reduction);
-        let bound = resolve(gpu, BINDINGS, &columns, |b| match b {
-            Binding::Own("partials") => self.partials.as_entire_buffer_binding(),
-            Binding::Own("dt_next") => dt_next.as_entire_buffer_binding(),
-            _ => self.reduction.binding(0),
+        self.reduction.set(&g.ctx, 0, &reduction);
+        let bind = g.bind(|b| match b {
+            Binding::Buffer("partials", ..) => Some(self.partials.as_entire_buffer_binding()),
+            Binding::Buffer(..) if self.role == Role::Verlet => Some(g.ctx.placeholder()),
+            Binding::Buffer(..) => Some(g.buffer(Field::TimeStepNext).as_entire_buffer_binding()),
+            Binding::Uniform(..) => Some(self.reduction.binding(0)),
+            _ => None,
         });
-        let pass = |uses: &[u32]| -> Vec<(u32, wgpu::BufferBinding)> {
-            bound
-                .iter()
-                .filter(|(i, _)| uses.contains(i))
-                .cloned()
-                .collect()
-        };
-        self.partial.dispatch_ranges(gpu, &pass(PARTIAL), groups);
-        self.finish.dispatch_ranges(gpu, &pass(FINISH), 1);
+        self.partial.dispatch_groups(&g.ctx, groups, &bind);
+        self.finish.dispatch_groups(&g.ctx, 1, &bind);
     }
 }

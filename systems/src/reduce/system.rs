@@ -2,7 +2,7 @@ use sluice_engine::gpu::GpuColumns;
 use sluice_engine::state::RunStats;
 use sluice_engine::{Category, Field, Finish, Kind, Params, StepError, System, SystemInfo, View};
 
-use super::{BINDINGS, ReduceGpu};
+use super::ReduceGpu;
 
 /// Which dt a reduction decides.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -204,8 +204,7 @@ impl System for Reduce {
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let role = self.role;
         let kernel = self.gpu.get_or_insert_with(|| ReduceGpu::new(&g.ctx, role));
-        let dt_next = (role != Role::Verlet).then(|| g.buffer(Field::TimeStepNext));
-        kernel.dispatch(&g.ctx, v.len, g.columns_for(BINDINGS), dt_next);
+        kernel.dispatch(g, v.len);
         Ok(())
     }
 

@@ -1,6 +1,6 @@
 use bytemuck::{Pod, Zeroable};
 use sluice_engine::Field;
-use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, WORKGROUP};
+use sluice_engine::gpu::{Access, Binding, GpuColumns, GpuContext, Kernel, Slots};
 
 /// `Gather` in `shaders/reorder.wgsl`.
 #[repr(C)]
@@ -14,10 +14,10 @@ struct Gather {
 /// What `shaders/reorder.wgsl` binds, binding i at index i: the column permuted (`src`)
 /// changes from dispatch to dispatch, through the scratch `dst`.
 pub const BINDINGS: &[Binding] = &[
-    Binding::Own("gather"),
-    Binding::Column(Field::Order),
-    Binding::Own("src"),
-    Binding::Own("dst"),
+    Binding::Uniform("gather", "Gather"),
+    Binding::Read(Field::Order),
+    Binding::Buffer("src", "u32", Access::Read),
+    Binding::Buffer("dst", "u32", Access::ReadWrite),
 ];
 
 /// The GPU twin of `reorder`: `shaders/reorder.wgsl`, one thread per particle and a
@@ -35,26 +35,19 @@ impl ReorderGpu {
     /// The twin for `columns` columns a step.
     pub fn new(gpu: &GpuContext, columns: usize) -> ReorderGpu {
         ReorderGpu {
-            kernel: Kernel::new(gpu, "reorder.wgsl"),
+            kernel: Kernel::new(gpu, "reorder.wgsl", BINDINGS),
             scratch: None,
             gathers: Slots::new(gpu, "gather", columns),
         }
     }
 
-    /// `column[i] = column[order[i]]` for the first `n` elements of `width` words, the
-    /// step's column number `index`.
-    pub fn permute(
-        &mut self,
-        gpu: &GpuContext,
-        index: usize,
-        order: &wgpu::Buffer,
-        column: &wgpu::Buffer,
-        n: usize,
-        width: u32,
-    ) {
+    /// `column[i] = column[order[i]]` for the first `n` particles of the column of
+    /// `field` in `g`, the step's column number `index`.
+    pub fn permute(&mut self, g: &GpuColumns, index: usize, field: Field, n: usize) {
+        let width = field.words();
         let bytes = (n as u64 * width as u64 * 4).max(4);
         if self.scratch.as_ref().is_none_or(|b| b.size() < bytes) {
-            self.scratch = Some(gpu.create_buffer(&wgpu::BufferDescriptor {
+            self.scratch = Some(g.ctx.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("reorder scratch"),
                 size: bytes,
                 usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
@@ -67,21 +60,15 @@ impl ReorderGpu {
             width,
             _pad: [0; 2],
         };
-        self.gathers.set(gpu, index, &gather);
-        let at = |b| Binding::at(BINDINGS, b);
-        self.kernel.dispatch_ranges(
-            gpu,
-            &[
-                (at(Binding::Own("gather")), self.gathers.binding(index)),
-                (
-                    at(Binding::Column(Field::Order)),
-                    order.as_entire_buffer_binding(),
-                ),
-                (at(Binding::Own("src")), column.as_entire_buffer_binding()),
-                (at(Binding::Own("dst")), scratch.as_entire_buffer_binding()),
-            ],
-            (n as u32).div_ceil(WORKGROUP).max(1),
-        );
-        gpu.encode(|e| e.copy_buffer_to_buffer(scratch, 0, column, 0, bytes));
+        self.gathers.set(&g.ctx, index, &gather);
+        let column = g.buffer(field);
+        self.kernel.dispatch_over(g, n as u32, |b| match b {
+            Binding::Uniform(..) => Some(self.gathers.binding(index)),
+            Binding::Buffer("src", ..) => Some(column.as_entire_buffer_binding()),
+            Binding::Buffer(..) => Some(scratch.as_entire_buffer_binding()),
+            _ => None,
+        });
+        g.ctx
+            .encode(|e| e.copy_buffer_to_buffer(scratch, 0, column, 0, bytes));
     }
 }

@@ -103,16 +103,8 @@ impl System for Reorder {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::ReorderGpu::new(&g.ctx, writes.len()));
-        let n = v.len;
         for (index, &field) in writes.iter().enumerate() {
-            kernel.permute(
-                &g.ctx,
-                index,
-                g.buffer(Field::Order),
-                g.buffer(field),
-                n,
-                field.words(),
-            );
+            kernel.permute(g, index, field, v.len);
         }
         Ok(())
     }

@@ -1,5 +1,5 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots, download, storage};
+use sluice_engine::gpu::{Access, Binding, GpuContext, Kernel, Slots, download, storage};
 
 /// `Radix` in `shaders/sort.wgsl`.
 #[repr(C)]
@@ -18,13 +18,20 @@ struct Radix {
 /// keys come in from the `key` column and the last pass writes the `order` column, in
 /// place of `keys_in` and `index_out`.
 pub const BINDINGS: &[Binding] = &[
-    Binding::Own("radix"),
-    Binding::Own("keys_in"),
-    Binding::Own("hist"),
-    Binding::Own("sums"),
-    Binding::Own("index_in"),
-    Binding::Own("keys_out"),
-    Binding::Own("index_out"),
+    Binding::Uniform("radix", "Radix"),
+    // The keys in the order of the previous pass.
+    Binding::Buffer("keys_in", "u32", Access::Read),
+    // Per-tile digit counts (`count`), then their exclusive scan (`scan_down`),
+    // digit-major.
+    Binding::Buffer("hist", "u32", Access::ReadWrite),
+    // Per-block sums of `hist` (`scan_reduce`), then their exclusive scan
+    // (`scan_blocks`).
+    Binding::Buffer("sums", "u32", Access::ReadWrite),
+    // The permutation so far (read unless this is the first pass) and the one it
+    // becomes.
+    Binding::Buffer("index_in", "u32", Access::Read),
+    Binding::Buffer("keys_out", "u32", Access::ReadWrite),
+    Binding::Buffer("index_out", "u32", Access::ReadWrite),
 ];
 
 /// Keys a workgroup counts and scatters (`TILE` in the shader).
@@ -101,8 +108,7 @@ pub struct SortGpu {
 impl SortGpu {
     pub fn new(gpu: &GpuContext) -> SortGpu {
         // Every pass binds its `Radix` at a dynamic offset into `radices`.
-        let radix = Binding::at(BINDINGS, Binding::Own("radix"));
-        let entry = |name| Kernel::with_dynamic(gpu, "sort.wgsl", name, radix);
+        let entry = |name| Kernel::with_dynamic(gpu, "sort.wgsl", name, BINDINGS, BINDINGS[0]);
         SortGpu {
             count: entry("count"),
             scan_reduce: entry("scan_reduce"),
@@ -157,7 +163,6 @@ impl SortGpu {
                 _pad: [0; 2],
             };
             self.radices.set(gpu, pass as usize, &radix);
-            let (radix, at_radix) = (self.radices.dynamic(), [self.radices.offset(pass as usize)]);
             let keys_in = if pass == 0 {
                 keys
             } else {
@@ -170,53 +175,25 @@ impl SortGpu {
             } else {
                 (order, &scratch.index)
             };
-            let (hist, sums) = (&scratch.hist, &scratch.sums);
-            // The shader's bindings 1 to 6 (`BINDINGS`); each entry point binds its own.
-            let bind = |buffers: &[(u32, &'a wgpu::Buffer)]| {
-                let mut bound = vec![(0, radix.clone())];
-                bound.extend(
-                    buffers
-                        .iter()
-                        .map(|(i, b)| (*i, b.as_entire_buffer_binding())),
-                );
-                bound
+            // Each entry point binds those of its pass's buffers it uses.
+            let bind = |b: Binding| {
+                let buffer = match b.name() {
+                    "radix" => return self.radices.dynamic(),
+                    "keys_in" => keys_in,
+                    "hist" => &scratch.hist,
+                    "sums" => &scratch.sums,
+                    "index_in" => index_in,
+                    "keys_out" => keys_out,
+                    _ => index_out,
+                };
+                buffer.as_entire_buffer_binding()
             };
-            let at = |name| Binding::at(BINDINGS, Binding::Own(name));
-            let (keys_at, hist_at, sums_at) = (at("keys_in"), at("hist"), at("sums"));
-            let (index_at, keys_out_at, index_out_at) =
-                (at("index_in"), at("keys_out"), at("index_out"));
-            self.count.dispatch_at(
-                gpu,
-                &bind(&[(keys_at, keys_in), (hist_at, hist)]),
-                &at_radix,
-                tiles,
-            );
-            self.scan_reduce.dispatch_at(
-                gpu,
-                &bind(&[(hist_at, hist), (sums_at, sums)]),
-                &at_radix,
-                blocks,
-            );
-            self.scan_blocks
-                .dispatch_at(gpu, &bind(&[(sums_at, sums)]), &at_radix, 1);
-            self.scan_down.dispatch_at(
-                gpu,
-                &bind(&[(hist_at, hist), (sums_at, sums)]),
-                &at_radix,
-                blocks,
-            );
-            self.scatter.dispatch_at(
-                gpu,
-                &bind(&[
-                    (keys_at, keys_in),
-                    (hist_at, hist),
-                    (index_at, index_in),
-                    (keys_out_at, keys_out),
-                    (index_out_at, index_out),
-                ]),
-                &at_radix,
-                tiles,
-            );
+            let at = self.radices.offset(pass as usize);
+            self.count.dispatch_at(gpu, tiles, at, bind);
+            self.scan_reduce.dispatch_at(gpu, blocks, at, bind);
+            self.scan_blocks.dispatch_at(gpu, 1, at, bind);
+            self.scan_down.dispatch_at(gpu, blocks, at, bind);
+            self.scatter.dispatch_at(gpu, tiles, at, bind);
         }
     }
 

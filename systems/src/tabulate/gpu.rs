@@ -1,8 +1,6 @@
 use bytemuck::{Pod, Zeroable};
 use sluice_engine::Field;
-use sluice_engine::gpu::{
-    Binding, GpuContext, Kernel, Slots, WORKGROUP, download, resolve, storage,
-};
+use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots, download, storage};
 
 /// `Table` in `shaders/tabulate.wgsl`.
 #[repr(C)]
@@ -15,9 +13,9 @@ struct Table {
 
 /// What `shaders/tabulate.wgsl` binds, binding i at index i.
 pub const BINDINGS: &[Binding] = &[
-    Binding::Own("table"),
-    Binding::Column(Field::CellKey),
-    Binding::Column(Field::CellBegin),
+    Binding::Uniform("table", "Table"),
+    Binding::Read(Field::CellKey),
+    Binding::Write(Field::CellBegin),
 ];
 
 /// The GPU twin of `tabulate`: `shaders/tabulate.wgsl`, one thread per entry of
@@ -31,32 +29,28 @@ pub struct TabulateGpu {
 impl TabulateGpu {
     pub fn new(gpu: &GpuContext) -> TabulateGpu {
         TabulateGpu {
-            kernel: Kernel::new(gpu, "tabulate.wgsl"),
+            kernel: Kernel::new(gpu, "tabulate.wgsl", BINDINGS),
             table: Slots::new(gpu, "table", 1),
         }
     }
 
-    /// Fills the `entries` (nkeys + 1) of `cell_begin` from the first `n` sorted keys,
-    /// with the columns already on the GPU.
-    pub fn dispatch(
-        &self,
-        gpu: &GpuContext,
-        n: usize,
-        entries: usize,
-        keys: &wgpu::Buffer,
-        cell_begin: &wgpu::Buffer,
-    ) {
+    /// `Table` for `n` keys into `entries` (nkeys + 1) entries, bound.
+    fn table(&self, gpu: &GpuContext, n: usize, entries: usize) -> wgpu::BufferBinding<'_> {
         let table = Table {
             count: n as u32,
             entries: entries as u32,
             _pad: [0; 2],
         };
         self.table.set(gpu, 0, &table);
-        let bound = resolve(gpu, BINDINGS, &[keys, cell_begin], |_| {
-            self.table.binding(0)
-        });
-        self.kernel
-            .dispatch_ranges(gpu, &bound, (entries as u32).div_ceil(WORKGROUP).max(1));
+        self.table.binding(0)
+    }
+
+    /// Fills the `entries` (nkeys + 1) of `cell_begin` from the first `n` sorted keys,
+    /// with the columns of `g`.
+    pub fn dispatch(&self, g: &GpuColumns, n: usize, entries: usize) {
+        let table = self.table(&g.ctx, n, entries);
+        let own = |b| matches!(b, Binding::Uniform(..)).then(|| table.clone());
+        self.kernel.dispatch_over(g, entries as u32, own);
     }
 
     /// `cell_begin` for keys below `nkeys`, as `tabulate` computes it on the CPU, from
@@ -65,7 +59,13 @@ impl TabulateGpu {
         let entries = nkeys as usize + 1;
         let keys = storage(gpu, "key", sorted_keys);
         let cell_begin = storage(gpu, "cell_begin", &vec![0u32; entries]);
-        self.dispatch(gpu, sorted_keys.len(), entries, &keys, &cell_begin);
+        let table = self.table(gpu, sorted_keys.len(), entries);
+        self.kernel
+            .dispatch(gpu, entries as u32, |b| match b.field() {
+                Some(Field::CellKey) => keys.as_entire_buffer_binding(),
+                Some(_) => cell_begin.as_entire_buffer_binding(),
+                None => table.clone(),
+            });
         download(gpu, &cell_begin, entries)
     }
 }

@@ -26,13 +26,7 @@ impl System for Tabulate {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::TabulateGpu::new(&g.ctx));
-        kernel.dispatch(
-            &g.ctx,
-            v.len,
-            v.cell_begin.get().len(),
-            g.buffer(Field::CellKey),
-            g.buffer(Field::CellBegin),
-        );
+        kernel.dispatch(g, v.len, v.cell_begin.get().len());
         Ok(())
     }
 }

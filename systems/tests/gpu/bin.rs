@@ -2,7 +2,7 @@ use glam::Vec3;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sluice_engine::{Grid, Kind};
-use sluice_systems::bin::{BinGpu, bin};
+use sluice_systems::bin::{bin, gpu_keys};
 
 use crate::common::gpu;
 
@@ -38,7 +38,7 @@ fn bin_gives_the_same_keys_on_cpu_and_gpu() {
         }
         let mut cpu = vec![0; n];
         bin(&grid, &pos, &kind, &mut cpu);
-        let gpu_keys = BinGpu::new(&gpu).keys(&gpu, &grid, &pos, &kind);
+        let gpu_keys = gpu_keys(&gpu, &grid, &pos, &kind);
         let differ = (0..n).filter(|&i| cpu[i] != gpu_keys[i]).count();
         assert_eq!(
             differ, 0,

@@ -1,4 +1,4 @@
-use sluice_systems::confine::{ConfineGpu, confine};
+use sluice_systems::confine::{confine, gpu_rates};
 
 use crate::common::{DAM_2D, DAM_3D, gpu, moving_state, relative_gap};
 
@@ -12,7 +12,6 @@ fn confine_agrees_on_cpu_and_gpu() {
     };
     // What the GPU must leave alone: a value neither side computes.
     let sentinel = -1234.5f32;
-    let twin = ConfineGpu::new(&gpu);
     for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
         let mut s = moving_state(text, 300);
         s.particles.drho.fill(sentinel);
@@ -34,7 +33,7 @@ fn confine_agrees_on_cpu_and_gpu() {
             &mut drho,
             &mut visc,
         );
-        let g = twin.rates(&gpu, &s);
+        let g = gpu_rates(&gpu, &s);
 
         // The same pairs: one could only flip where its r^2 lies within an ulp of 4h^2
         // (the GPU may fuse the multiply-adds of r^2), as in the interaction's test.
