@@ -247,6 +247,36 @@ fn twins() -> Vec<(&'static str, &'static [Binding])> {
     ]
 }
 
+/// The generated header is WGSL as it was written by hand: vector columns are `f32`
+/// arrays (three words a particle), keys `u32`, the counters their struct, each with the
+/// access its binding declares.
+#[test]
+fn the_generated_header_declares_each_binding_as_wgsl_would() {
+    let bin = source("bin.wgsl", sluice_systems::bin::BINDINGS).unwrap();
+    for line in [
+        "@group(0) @binding(0) var<uniform> grid: Grid;",
+        "@group(0) @binding(1) var<storage, read> pos: array<f32>;",
+        "@group(0) @binding(2) var<storage, read> kind: array<u32>;",
+        "@group(0) @binding(3) var<storage, read_write> key: array<u32>;",
+    ] {
+        assert!(bin.lines().any(|l| l == line), "bin.wgsl lacks `{line}`");
+    }
+    let reduce = source("reduce.wgsl", sluice_systems::reduce::BINDINGS).unwrap();
+    for line in [
+        "@group(0) @binding(0) var<uniform> params: Params;",
+        "@group(0) @binding(6) var<storage, read_write> partials: array<vec4<f32>>;",
+        "@group(0) @binding(8) var<uniform> reduction: Reduction;",
+    ] {
+        assert!(
+            reduce.lines().any(|l| l == line),
+            "reduce.wgsl lacks `{line}`"
+        );
+    }
+    let confine = source("confine.wgsl", sluice_systems::confine::BINDINGS).unwrap();
+    let counters = "@group(0) @binding(8) var<storage, read_write> counters: Counters;";
+    assert!(confine.lines().any(|l| l == counters), "{counters}");
+}
+
 /// Whether binding i of `shader` is the variable `bindings[i]` names with the access it
 /// declares (every binding of the shader declared, none declared that the shader lacks),
 /// every column bound read is one the system reads or writes, every column bound for

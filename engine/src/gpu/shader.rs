@@ -5,58 +5,32 @@
 
 use super::Binding;
 
+/// `(name, text)` of each file named, read from `shaders/` at build time.
+macro_rules! embedded {
+    ($($name:literal),* $(,)?) => {
+        &[$(($name, include_str!(concat!("../../../shaders/", $name)))),*]
+    };
+}
+
 /// Every shader file, by its path under `shaders/`.
-pub const SHADERS: &[(&str, &str)] = &[
-    (
-        "common/params.wgsl",
-        include_str!("../../../shaders/common/params.wgsl"),
-    ),
-    (
-        "common/physics.wgsl",
-        include_str!("../../../shaders/common/physics.wgsl"),
-    ),
-    (
-        "common/neighbours.wgsl",
-        include_str!("../../../shaders/common/neighbours.wgsl"),
-    ),
-    ("bin.wgsl", include_str!("../../../shaders/bin.wgsl")),
-    ("sort.wgsl", include_str!("../../../shaders/sort.wgsl")),
-    (
-        "tabulate.wgsl",
-        include_str!("../../../shaders/tabulate.wgsl"),
-    ),
-    ("filter.wgsl", include_str!("../../../shaders/filter.wgsl")),
-    (
-        "confine.wgsl",
-        include_str!("../../../shaders/confine.wgsl"),
-    ),
-    ("probe.wgsl", include_str!("../../../shaders/probe.wgsl")),
-    ("mirror.wgsl", include_str!("../../../shaders/mirror.wgsl")),
-    (
-        "reorder.wgsl",
-        include_str!("../../../shaders/reorder.wgsl"),
-    ),
-    (
-        "integrate.wgsl",
-        include_str!("../../../shaders/integrate.wgsl"),
-    ),
-    ("reduce.wgsl", include_str!("../../../shaders/reduce.wgsl")),
-    (
-        "predict.wgsl",
-        include_str!("../../../shaders/predict.wgsl"),
-    ),
-    (
-        "correct.wgsl",
-        include_str!("../../../shaders/correct.wgsl"),
-    ),
-    (
-        "exclude.wgsl",
-        include_str!("../../../shaders/exclude.wgsl"),
-    ),
-    (
-        "interact.wgsl",
-        include_str!("../../../shaders/interact.wgsl"),
-    ),
+pub const SHADERS: &[(&str, &str)] = embedded![
+    "common/params.wgsl",
+    "common/physics.wgsl",
+    "common/neighbours.wgsl",
+    "bin.wgsl",
+    "sort.wgsl",
+    "tabulate.wgsl",
+    "filter.wgsl",
+    "confine.wgsl",
+    "probe.wgsl",
+    "mirror.wgsl",
+    "reorder.wgsl",
+    "integrate.wgsl",
+    "reduce.wgsl",
+    "predict.wgsl",
+    "correct.wgsl",
+    "exclude.wgsl",
+    "interact.wgsl",
 ];
 
 fn raw(name: &str) -> Option<&'static str> {
