@@ -19,7 +19,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if (i >= grid.count) {
         return;
     }
-    let p = vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
+    let p = pos_of(i);
     let c = vec3<u32>(
         coord(p.x, grid.origin.x, grid.dims.x),
         coord(p.y, grid.origin.y, grid.dims.y),

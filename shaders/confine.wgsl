@@ -10,14 +10,6 @@
 
 var<workgroup> group_pairs: atomic<u32>;
 
-fn pos_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
-}
-
-fn vel_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(vel[3u * i], vel[3u * i + 1u], vel[3u * i + 2u]);
-}
-
 // Pairs are summed per workgroup, then added once to the step's counter; every thread
 // reaches the barrier, so none returns early.
 @compute @workgroup_size(64)

@@ -30,23 +30,18 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     }
     let is_fluid = i >= fluid.x;
     if (is_fluid) {
-        let j = 3u * i;
-        let rp = vec3<f32>(pos_prev[j], pos_prev[j + 1u], pos_prev[j + 2u]);
-        let vp = vec3<f32>(vel_prev[j], vel_prev[j + 1u], vel_prev[j + 2u]);
-        let a = vec3<f32>(acc[j], acc[j + 1u], acc[j + 2u]);
+        let rp = pos_prev_of(i);
+        let vp = vel_prev_of(i);
+        let a = acc_of(i);
         let next = vp + a * step_dt;
         var moved = rp + (vp + next) * (0.5 * step_dt);
         if (step.xsph != 0u) {
-            let v_half = vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]);
-            let xsph = vec3<f32>(vel_move[j], vel_move[j + 1u], vel_move[j + 2u]);
+            let v_half = vel_of(i);
+            let xsph = vel_move_of(i);
             moved += (xsph - v_half) * step_dt;
         }
-        pos[j] = moved.x;
-        pos[j + 1u] = moved.y;
-        pos[j + 2u] = moved.z;
-        vel[j] = next.x;
-        vel[j + 1u] = next.y;
-        vel[j + 2u] = next.z;
+        set_pos(i, moved);
+        set_vel(i, next);
     }
     let eps = -(drho[i] / rho[i]) * step_dt;
     var rho_next = rho_prev[i] * (2.0 - eps) / (2.0 + eps);

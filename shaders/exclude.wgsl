@@ -24,9 +24,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         }
         return;
     }
-    let j = 3u * i;
-    let r = vec3<f32>(pos[j], pos[j + 1u], pos[j + 2u]);
-    let v = vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]);
+    let r = pos_of(i);
+    let v = vel_of(i);
     let broken = not_finite(r.x) || not_finite(r.y) || not_finite(r.z) || not_finite(v.x) || not_finite(v.y) || not_finite(v.z) || not_finite(d);
     let outside = any(r < params.domain_min.xyz) || any(r > params.domain_max.xyz);
     let out_of_range = d < params.rho_min || d > params.rho_max;

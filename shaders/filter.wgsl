@@ -10,10 +10,6 @@
 // Group 0, generated from `BINDINGS` in `systems/src/filter/gpu.rs`:
 #bindings
 
-fn pos_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
-}
-
 @compute @workgroup_size(64)
 fn gather(@builtin(global_invocation_id) id: vec3<u32>) {
     let fluid = fluid_range();

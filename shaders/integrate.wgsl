@@ -15,17 +15,6 @@ struct Step {
 // Group 0, generated from `BINDINGS` in `systems/src/integrate/gpu.rs`:
 #bindings
 
-fn load3(i: u32, which: u32) -> vec3<f32> {
-    let j = 3u * i;
-    switch which {
-        case 0u: { return vec3<f32>(acc[j], acc[j + 1u], acc[j + 2u]); }
-        case 1u: { return vec3<f32>(vel_move[j], vel_move[j + 1u], vel_move[j + 2u]); }
-        case 2u: { return vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]); }
-        case 3u: { return vec3<f32>(vel_prev[j], vel_prev[j + 1u], vel_prev[j + 2u]); }
-        default: { return vec3<f32>(pos[j], pos[j + 1u], pos[j + 2u]); }
-    }
-}
-
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
@@ -42,27 +31,20 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let euler = step.euler != 0u;
     let is_fluid = i >= fluid.x;
     if (is_fluid) {
-        let f = load3(i, 0u);
-        let v = load3(i, 2u);
+        let f = acc_of(i);
+        let v = vel_of(i);
         var moved = v;
         if (step.xsph != 0u) {
-            moved = load3(i, 1u);
+            moved = vel_move_of(i);
         }
-        let r = load3(i, 4u) + (moved * step_dt + f * (0.5 * step_dt * step_dt));
-        var next = load3(i, 3u) + f * (2.0 * step_dt);
+        let r = pos_of(i) + (moved * step_dt + f * (0.5 * step_dt * step_dt));
+        var next = vel_prev_of(i) + f * (2.0 * step_dt);
         if (euler) {
             next = v + f * step_dt;
         }
-        let j = 3u * i;
-        pos[j] = r.x;
-        pos[j + 1u] = r.y;
-        pos[j + 2u] = r.z;
-        vel_prev[j] = v.x;
-        vel_prev[j + 1u] = v.y;
-        vel_prev[j + 2u] = v.z;
-        vel[j] = next.x;
-        vel[j + 1u] = next.y;
-        vel[j + 2u] = next.z;
+        set_pos(i, r);
+        set_vel_prev(i, v);
+        set_vel(i, next);
     }
     var rho_next = rho_prev[i] + drho[i] * (2.0 * step_dt);
     if (euler) {

@@ -20,14 +20,6 @@ struct Sweep {
 
 var<workgroup> group_pairs: atomic<u32>;
 
-fn pos_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
-}
-
-fn vel_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(vel[3u * i], vel[3u * i + 1u], vel[3u * i + 2u]);
-}
-
 // Pairs are summed per workgroup, then added once to the step's counter.
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) li: u32) {
@@ -114,9 +106,7 @@ fn interact(a: u32, first: u32) -> u32 {
     }
     let out = a;
     let total = f + p.gravity.xyz;
-    acc[3u * out] = total.x;
-    acc[3u * out + 1u] = total.y;
-    acc[3u * out + 2u] = total.z;
+    set_acc(out, total);
     if (diffuse && !(none_near_walls && near_wall)) {
         drho[out] = d + p.ddt_coef * diffusion;
     } else {
@@ -125,9 +115,7 @@ fn interact(a: u32, first: u32) -> u32 {
     visc_max[out] = visc;
     if (sweep.xsph != 0u) {
         let v = va + xsph * (2.0 * p.mass * p.xsph_eps);
-        vel_move[3u * out] = v.x;
-        vel_move[3u * out + 1u] = v.y;
-        vel_move[3u * out + 2u] = v.z;
+        set_vel_move(out, v);
     }
     return n;
 }

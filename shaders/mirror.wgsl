@@ -12,10 +12,6 @@
 // DualSPHysics' fixed threshold on the unscaled determinant (`DET_MIN`).
 const DET_MIN: f32 = 1e-3;
 
-fn pos_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
-}
-
 // As `bin.wgsl`: a product, truncated and clamped into the grid.
 fn coord(x: f32, origin: f32, n: u32) -> u32 {
     let c = max((x - origin) * grid.inv_cell, 0.0);

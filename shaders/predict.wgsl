@@ -24,24 +24,15 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let half = 0.5 * step_dt;
     let is_fluid = i >= fluid.x;
     if (is_fluid) {
-        let j = 3u * i;
-        let r = vec3<f32>(pos[j], pos[j + 1u], pos[j + 2u]);
-        let v = vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]);
-        let a = vec3<f32>(acc[j], acc[j + 1u], acc[j + 2u]);
+        let r = pos_of(i);
+        let v = vel_of(i);
+        let a = acc_of(i);
         let r_half = r + v * half;
         let v_half = v + a * half;
-        pos_prev[j] = r.x;
-        pos_prev[j + 1u] = r.y;
-        pos_prev[j + 2u] = r.z;
-        vel_prev[j] = v.x;
-        vel_prev[j + 1u] = v.y;
-        vel_prev[j + 2u] = v.z;
-        pos[j] = r_half.x;
-        pos[j + 1u] = r_half.y;
-        pos[j + 2u] = r_half.z;
-        vel[j] = v_half.x;
-        vel[j + 1u] = v_half.y;
-        vel[j + 2u] = v_half.z;
+        set_pos_prev(i, r);
+        set_vel_prev(i, v);
+        set_pos(i, r_half);
+        set_vel(i, v_half);
     }
     let rho_n = rho[i];
     var rho_next = rho_n + drho[i] * half;

@@ -42,10 +42,6 @@ struct Gauge {
 // Group 0, generated from `BINDINGS` in `systems/src/probe/gpu.rs`:
 #bindings
 
-fn pos_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
-}
-
 // The block of cells around a point, as `Grid::coords` clamps it into the grid.
 fn block_at(point: vec3<f32>) -> Block {
     let c = (point - grid.origin.xyz) * grid.inv_cell;

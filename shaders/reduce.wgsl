@@ -43,9 +43,8 @@ fn partial(
         var v2 = 0.0;
         var broken = not_finite(v);
         if (i >= fluid.x) {
-            let j = 3u * i;
-            let a = vec3<f32>(acc[j], acc[j + 1u], acc[j + 2u]);
-            let u = vec3<f32>(vel[j], vel[j + 1u], vel[j + 2u]);
+            let a = acc_of(i);
+            let u = vel_of(i);
             a2 = dot(a, a);
             v2 = dot(u, u);
             broken = broken || not_finite(a2) || not_finite(v2);

@@ -106,11 +106,29 @@ impl Binding {
 }
 
 /// The header of a shader that binds `bindings`: one declaration a line, binding i at
-/// index i.
+/// index i, then the accessors of the vector columns (`pos_of(i)`, and `set_pos(i, v)`
+/// where it is written), so that no shader writes out the packing of a vector.
 pub fn header(bindings: &[Binding]) -> String {
-    bindings
+    let mut out: String = bindings
         .iter()
         .enumerate()
         .map(|(i, b)| b.declaration(i) + "\n")
-        .collect()
+        .collect();
+    for b in bindings {
+        let Some(f) = b.field().filter(|f| f.words() == 3) else {
+            continue;
+        };
+        let name = f.as_str();
+        out += &format!(
+            "fn {name}_of(i: u32) -> vec3<f32> {{\n    \
+             return vec3<f32>({name}[3u * i], {name}[3u * i + 1u], {name}[3u * i + 2u]);\n}}\n"
+        );
+        if matches!(b, Binding::Write(_)) {
+            out += &format!(
+                "fn set_{name}(i: u32, v: vec3<f32>) {{\n    {name}[3u * i] = v.x;\n    \
+                 {name}[3u * i + 1u] = v.y;\n    {name}[3u * i + 2u] = v.z;\n}}\n"
+            );
+        }
+    }
+    out
 }
