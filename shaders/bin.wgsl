@@ -3,10 +3,8 @@
 // 2 ncells).
 #include "common/params.wgsl"
 
-@group(0) @binding(0) var<uniform> grid: Grid;
-@group(0) @binding(1) var<storage, read> pos: array<f32>;
-@group(0) @binding(2) var<storage, read> kind: array<u32>;
-@group(0) @binding(3) var<storage, read_write> key: array<u32>;
+// Group 0, generated from `BINDINGS` in `systems/src/bin/gpu.rs`:
+#bindings
 
 fn coord(x: f32, origin: f32, n: u32) -> u32 {
     // As the CPU: a product, not a division (WGSL's division is not correctly
@@ -21,7 +19,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if (i >= grid.count) {
         return;
     }
-    let p = vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
+    let p = pos_of(i);
     let c = vec3<u32>(
         coord(p.x, grid.origin.x, grid.dims.x),
         coord(p.y, grid.origin.y, grid.dims.y),

@@ -5,26 +5,10 @@
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> grid: Grid;
-@group(0) @binding(2) var<storage, read> pos: array<f32>;
-@group(0) @binding(3) var<storage, read> vel: array<f32>;
-@group(0) @binding(4) var<storage, read> key: array<u32>;
-@group(0) @binding(5) var<storage, read> cell_begin: array<u32>;
-// Outputs, full columns (only the boundary particles' entries are written).
-@group(0) @binding(6) var<storage, read_write> drho: array<f32>;
-@group(0) @binding(7) var<storage, read_write> visc_max: array<f32>;
-@group(0) @binding(8) var<storage, read_write> counters: Counters;
+// Group 0, generated from `BINDINGS` in `systems/src/confine/gpu.rs`:
+#bindings
 
 var<workgroup> group_pairs: atomic<u32>;
-
-fn pos_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
-}
-
-fn vel_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(vel[3u * i], vel[3u * i + 1u], vel[3u * i + 2u]);
-}
 
 // Pairs are summed per workgroup, then added once to the step's counter; every thread
 // reaches the barrier, so none returns early.

@@ -15,31 +15,10 @@ struct Sweep {
     _pad2: u32,
 }
 
-@group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<uniform> grid: Grid;
-@group(0) @binding(2) var<uniform> sweep: Sweep;
-@group(0) @binding(3) var<storage, read> pos: array<f32>;
-@group(0) @binding(4) var<storage, read> vel: array<f32>;
-@group(0) @binding(5) var<storage, read> rho: array<f32>;
-@group(0) @binding(6) var<storage, read> press: array<f32>;
-@group(0) @binding(7) var<storage, read> key: array<u32>;
-@group(0) @binding(8) var<storage, read> cell_begin: array<u32>;
-// Outputs, full columns (only the fluid particles' entries are written).
-@group(0) @binding(9) var<storage, read_write> acc: array<f32>;
-@group(0) @binding(10) var<storage, read_write> drho: array<f32>;
-@group(0) @binding(11) var<storage, read_write> visc_max: array<f32>;
-@group(0) @binding(12) var<storage, read_write> vel_move: array<f32>;
-@group(0) @binding(13) var<storage, read_write> counters: Counters;
+// Group 0, generated from `BINDINGS` in `systems/src/interact/gpu.rs`:
+#bindings
 
 var<workgroup> group_pairs: atomic<u32>;
-
-fn pos_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
-}
-
-fn vel_of(i: u32) -> vec3<f32> {
-    return vec3<f32>(vel[3u * i], vel[3u * i + 1u], vel[3u * i + 2u]);
-}
 
 // Pairs are summed per workgroup, then added once to the step's counter.
 @compute @workgroup_size(64)
@@ -127,9 +106,7 @@ fn interact(a: u32, first: u32) -> u32 {
     }
     let out = a;
     let total = f + p.gravity.xyz;
-    acc[3u * out] = total.x;
-    acc[3u * out + 1u] = total.y;
-    acc[3u * out + 2u] = total.z;
+    set_acc(out, total);
     if (diffuse && !(none_near_walls && near_wall)) {
         drho[out] = d + p.ddt_coef * diffusion;
     } else {
@@ -138,9 +115,7 @@ fn interact(a: u32, first: u32) -> u32 {
     visc_max[out] = visc;
     if (sweep.xsph != 0u) {
         let v = va + xsph * (2.0 * p.mass * p.xsph_eps);
-        vel_move[3u * out] = v.x;
-        vel_move[3u * out + 1u] = v.y;
-        vel_move[3u * out + 2u] = v.z;
+        set_vel_move(out, v);
     }
     return n;
 }
