@@ -17,6 +17,8 @@
 
 // DualSPHysics' fixed threshold on the unscaled determinant (`DET_MIN`).
 const DET_MIN: f32 = 1e-3;
+// The kernel sum below which a ghost's fluid is too sparse (`SPARSE`).
+const SPARSE: f32 = 0.1;
 
 fn pos_of(i: u32) -> vec3<f32> {
     return vec3<f32>(pos[3u * i], pos[3u * i + 1u], pos[3u * i + 2u]);
@@ -101,7 +103,22 @@ fn density_at(r: vec3<f32>, n: vec3<f32>) -> f32 {
     }
     let shepard_num = a[0][dim + 1u];
     let shepard_den = a[0][0];
+    if (shepard_den <= 0.0) {
+        return p.rho0;
+    }
+    var ghost = shepard_num / shepard_den;
+    if (shepard_den < SPARSE) {
+        ghost = max(ghost, p.rho0);
+    } else {
+        ghost = corrected(a, size, ghost);
+    }
+    // The hydrostatic step back to the particle, as `density_at`.
+    return density_for_pressure(p, pressure(p, ghost) - p.rho0 * dot(p.gravity.xyz, n));
+}
 
+// The corrected kernel's density at the ghost where `|det| >= DET_MIN`, else `shepard`.
+fn corrected(system: array<array<f32, 5>, 4>, size: u32, shepard: f32) -> f32 {
+    var a = system;
     // Gaussian elimination with partial pivoting, as `eliminate`.
     var det = 1.0;
     for (var col = 0u; col < size; col = col + 1u) {
@@ -132,7 +149,7 @@ fn density_at(r: vec3<f32>, n: vec3<f32>) -> f32 {
     }
 
     if (abs(det) >= DET_MIN) {
-        // Back substitution, as `back_substitute`.
+        // Back substitution, as `back_substitute`: only the density is needed.
         var x: array<f32, 4>;
         for (var i = 0u; i < size; i = i + 1u) {
             let row = size - 1u - i;
@@ -142,14 +159,7 @@ fn density_at(r: vec3<f32>, n: vec3<f32>) -> f32 {
             }
             x[row] = s / a[row][row];
         }
-        // rho_k = rho_g + (r_k - g_k) . grad rho, with r_k - g_k = -n.
-        var result = x[0];
-        for (var i = 0u; i < dim; i = i + 1u) {
-            result = result - n[i] * x[i + 1u];
-        }
-        return result;
-    } else if (shepard_den > 0.0) {
-        return shepard_num / shepard_den;
+        return x[0];
     }
-    return p.rho0;
+    return shepard;
 }

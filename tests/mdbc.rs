@@ -7,13 +7,26 @@ mod common;
 mod still;
 
 use common::{parse, setup, shipped, simulation};
-use sluice_engine::scene::{Body, BoundaryKind, Scene};
+use sluice_engine::scene::{
+    Body, BoundaryKind, DensityDiffusion, DiffusionKind, Integrator, Scene,
+};
 use sluice_engine::{Kind, SimState, Simulation, physics, run_alone};
 use sluice_systems::{bin::Bin, mirror::Mirror, reorder::Reorder, sort::Sort, tabulate::Tabulate};
 use still::{assert_no_worse, still_water};
 
 fn with(mut scene: Scene, kind: BoundaryKind) -> Scene {
     scene.physics.boundary = kind;
+    scene
+}
+
+/// The modern scheme: mDBC, Fourtakas density diffusion (delta 0.1), Symplectic.
+fn modern(mut scene: Scene) -> Scene {
+    scene.physics.boundary = BoundaryKind::Modified;
+    scene.physics.density_diffusion = Some(DensityDiffusion {
+        kind: DiffusionKind::Fourtakas,
+        delta: 0.1,
+    });
+    scene.physics.integrator = Integrator::Symplectic;
     scene
 }
 
@@ -129,9 +142,9 @@ fn a_dry_wall_takes_rho0() {
 /// dynamic boundary: the largest density deviation from hydrostatic and the kinetic
 /// energy at the end; and the bottom pressure is within 2% of hydrostatic.
 #[test]
-#[ignore = "not met yet: at dp 0.02, 2 s, mDBC ends with a density deviation of 3.3 kg/m^3 \
-            (2011 scheme 0.10), kinetic energy 1.9 J/m (8.6e-4) and the bottom pressure 15% \
-            over hydrostatic (2%)"]
+#[ignore = "not met yet: at dp 0.02, 2 s, mDBC alone ends with a density deviation of \
+            0.0917 kg/m^3 (2011 scheme 0.0886), kinetic energy 1.35e-3 J/m (8.6e-4), floor \
+            1.011 of hydrostatic; the modern scheme 0.0449, 1.14e-3, 1.0004"]
 fn still_water_stays_still_with_modified_boundaries() {
     let (dp, end) = (0.02, 2.0);
     let dynamic = still_water(
@@ -142,14 +155,15 @@ fn still_water_stays_still_with_modified_boundaries() {
         &with(shipped("still_water.ron", dp), BoundaryKind::Modified),
         end,
     );
-    println!("dynamic {dynamic:?}\nmodified {modified:?}");
+    let both = still_water(&modern(shipped("still_water.ron", dp)), end);
+    println!("dynamic {dynamic:?}\nmodified {modified:?}\nmodern {both:?}");
     assert_no_worse(&modified, &dynamic, 1.0);
 }
 
 /// The largest boundary-particle pressure over the fluid's 99th-percentile pressure, at
 /// each output time of `dam_break_2d` at spacing `dp`: the largest over the run, and when.
-fn boundary_noise(kind: BoundaryKind, dp: f32, layers: u32) -> (f32, f64) {
-    let mut scene = with(shipped("dam_break_2d.ron", dp), kind);
+fn boundary_noise(scheme: fn(Scene) -> Scene, dp: f32, layers: u32) -> (f32, f64) {
+    let mut scene = scheme(shipped("dam_break_2d.ron", dp));
     for body in &mut scene.bodies {
         if let Body::Tank { layers: l, .. } = body {
             *l = layers;
@@ -185,17 +199,22 @@ fn boundary_noise(kind: BoundaryKind, dp: f32, layers: u32) -> (f32, f64) {
     worst
 }
 
-/// The issue's bar: with mDBC no boundary particle of the 2D dam break exceeds 3 times
+/// The issue's bar: with the modern scheme no boundary particle of the 2D dam break exceeds 3 times
 /// the fluid's 99th-percentile pressure at any snapshot. With three-layer walls: over the
 /// shipped one-layer tank the fluid leaks through the left wall (more than 10% of it by
 /// t = 0.31 s at dp 0.01), since one layer covers too little of a wall-side particle's
 /// kernel for a boundary at hydrostatic density to hold it off.
 #[test]
 #[ignore = "not met yet: with three-layer walls at dp 0.01 the worst boundary particle \
-            reads 301 times the fluid's 99th percentile (t = 0.60 s)"]
+            reads 8.77 times the fluid's 99th percentile with the modern scheme (t = 0.54 s), \
+            12.5 with mDBC alone (t = 0.56 s)"]
 fn dam_break_boundary_pressure_stays_within_three_times_the_fluids() {
-    let (ratio, at) = boundary_noise(BoundaryKind::Modified, 0.01, 3);
-    println!("mDBC, dp 0.01, 3 layers: worst boundary / fluid p99 = {ratio:.2} at t = {at:.2} s");
+    let (alone, at) = boundary_noise(|s| with(s, BoundaryKind::Modified), 0.01, 3);
+    println!(
+        "mDBC alone, dp 0.01, 3 layers: worst boundary / fluid p99 = {alone:.2} at t = {at:.2} s"
+    );
+    let (ratio, at) = boundary_noise(modern, 0.01, 3);
+    println!("modern, dp 0.01, 3 layers: worst boundary / fluid p99 = {ratio:.2} at t = {at:.2} s");
     assert!(ratio <= 3.0, "{ratio:.2} at t = {at:.2} s");
 }
 

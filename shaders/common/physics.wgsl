@@ -59,6 +59,11 @@ fn pressure(p: Params, rho: f32) -> f32 {
     return p.tait_b * (x3 * x3 * x - 1.0);
 }
 
+// The density the Tait equation gives a pressure: `density_for_pressure` in physics.rs.
+fn density_for_pressure(p: Params, press: f32) -> f32 {
+    return p.rho0 * pow(1.0 + press / p.tait_b, 1.0 / 7.0);
+}
+
 // Speed of sound c0 (rho/rho0)^3.
 fn sound_speed(p: Params, rho: f32) -> f32 {
     let x = rho * p.inv_rho0;

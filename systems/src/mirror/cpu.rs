@@ -1,6 +1,6 @@
 use glam::Vec3;
 use rayon::prelude::*;
-use sluice_engine::physics::{gradient_factor, pressure, q_of, wendland};
+use sluice_engine::physics::{density_for_pressure, gradient_factor, pressure, q_of, wendland};
 use sluice_engine::{Grid, Params};
 
 use crate::neighbours::{hits, rows};
@@ -8,6 +8,10 @@ use crate::neighbours::{hits, rows};
 /// DualSPHysics' fixed threshold on the unscaled determinant of the corrected-kernel
 /// matrix, below which the first-order correction is not trusted.
 pub const DET_MIN: f32 = 1e-3;
+
+/// DualSPHysics 5.4's bound on a ghost node's kernel sum `sum V_b W` below which its
+/// fluid is too sparse for the corrected kernel: a ghost at the free surface.
+pub const SPARSE: f32 = 0.1;
 
 /// What a ghost node's interpolation reads: the constants, the cell table, the sorted
 /// positions, and the densities from the first fluid particle (index `first_fluid`) on.
@@ -81,28 +85,38 @@ impl Fluid<'_> {
         a
     }
 
-    /// The density of a boundary particle at `r` with ghost offset `n`: the ghost
-    /// node's, extrapolated back with the corrected gradient where `|det| >= DET_MIN`,
-    /// else the Shepard average where any fluid is near, else rho0. Not clamped: it may
-    /// fall below rho0.
+    /// The density of a boundary particle at `r` with ghost offset `n`.
+    ///
+    /// The ghost node's density comes from the first-order corrected kernel where
+    /// `|det| >= DET_MIN`, else from the Shepard average (PHYSICS.md). Where the ghost's
+    /// kernel sum is below `SPARSE` (a ghost at the free surface), the Shepard average
+    /// kept at or above rho0. With no fluid near, rho0.
+    ///
+    /// Deviation from PHYSICS.md, measured: the ghost's density is carried back to the
+    /// particle by the hydrostatic pressure step `-rho0 g . n`, not by the corrected
+    /// density gradient. Extrapolating with the gradient, over levers of up to 5 dp for
+    /// a third wall layer, amplifies the gradient's noise. On still water at dp 0.02
+    /// with Verlet it grows into a standing wave: kinetic energy 0.01 at 0.5 s and 40
+    /// at 1.5 s. With Symplectic it grows too, later. The hydrostatic step keeps
+    /// kinetic energy at the 2011 scheme's level. DualSPHysics 5.4's mDBC2 clones the
+    /// pressure this way, and the kernel-sum guard is its too.
     pub fn density_at(&self, r: Vec3, n: Vec3) -> f32 {
-        let dim = self.p.dim as usize;
+        let p = self.p;
+        let dim = p.dim as usize;
         let mut a = self.gather(r + n);
         let (shepard_num, shepard_den) = (a[0][dim + 1], a[0][0]);
-        let det = eliminate(&mut a, dim + 1);
-        if det.abs() >= DET_MIN {
-            let x = back_substitute(&a, dim + 1);
-            // rho_k = rho_g + (r_k - g_k) . grad rho, with r_k - g_k = -n.
-            let mut rho = x[0];
-            for i in 0..dim {
-                rho -= n[i] * x[i + 1];
-            }
-            rho
-        } else if shepard_den > 0.0 {
-            shepard_num / shepard_den
-        } else {
-            self.p.rho0
+        if shepard_den <= 0.0 {
+            return p.rho0;
         }
+        let ghost = if shepard_den < SPARSE {
+            (shepard_num / shepard_den).max(p.rho0)
+        } else if eliminate(&mut a, dim + 1).abs() >= DET_MIN {
+            back_substitute(&a, dim + 1)[0]
+        } else {
+            shepard_num / shepard_den
+        };
+        let gravity = Vec3::from_slice(&p.gravity[..3]);
+        density_for_pressure(p, pressure(p, ghost) - p.rho0 * gravity.dot(n))
     }
 }
 

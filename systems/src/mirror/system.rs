@@ -3,8 +3,8 @@ use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 
 /// Modified dynamic boundary condition (mDBC): before the step's interactions, each
 /// boundary particle with a ghost offset takes the density the fluid has at its ghost
-/// node across the wall, extrapolated back to it, and its pressure from the EOS. Only
-/// with `physics.boundary: Modified`.
+/// node across the wall, carried back to it by the hydrostatic step, and its pressure
+/// from the EOS. Only with `physics.boundary: Modified`.
 ///
 /// `confine` still runs after it (as DualSPHysics integrates the boundary's continuity
 /// between corrections): with Verlet its rate only reaches the density this system
