@@ -1,57 +1,53 @@
-use sluice_systems::confine::{ConfineGpu, confine};
+//! `confine` (the dynamic boundary condition) gives the boundary the same density rates
+//! on both backends, each as a one-stage pipeline.
 
-use crate::common::{DAM_2D, DAM_3D, gpu, moving_state, relative_gap};
+use sluice_engine::Backend;
+use sluice_systems::confine::Confine;
+
+use crate::common::{
+    DAM_2D, DAM_3D, OneStage, assert_same_pairs, gpu, moving_state, one_stage, relative_gap,
+};
 
 /// The GPU's boundary continuity gives the CPU's density rates, largest viscous terms and
 /// pair count for the boundary particles of a moving 2D and 3D dam break, and writes no
 /// entry of the fluid's.
 #[test]
 fn confine_agrees_on_cpu_and_gpu() {
-    let Some(gpu) = gpu("confine_agrees_on_cpu_and_gpu") else {
+    let Some(ctx) = gpu("confine_agrees_on_cpu_and_gpu") else {
         return;
     };
     // What the GPU must leave alone: a value neither side computes.
     let sentinel = -1234.5f32;
-    let twin = ConfineGpu::new(&gpu);
+    let mut twin = OneStage::new(Confine::default(), Backend::Gpu, Some(ctx));
     for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
         let mut s = moving_state(text, 300);
+        s.pairs = 0;
         s.particles.drho.fill(sentinel);
         s.particles.visc_max.fill(sentinel);
         let boundary = s.boundary_range();
-        let p = &s.particles;
-        let cols = sluice_systems::confine::Columns {
-            pos: &p.pos,
-            vel: &p.vel,
-            key: &p.key,
-        };
         let n = boundary.len();
-        let (mut drho, mut visc) = (vec![0.0; n], vec![0.0; n]);
-        let pairs = confine(
-            &s.params,
-            &s.grid,
-            &s.cell_begin,
-            &cols,
-            &mut drho,
-            &mut visc,
-        );
-        let g = twin.rates(&gpu, &s);
-
-        // The same pairs: one could only flip where its r^2 lies within an ulp of 4h^2
-        // (the GPU may fuse the multiply-adds of r^2), as in the interaction's test.
-        assert!(pairs > n as u64, "{name}: too few pairs ({pairs})");
-        assert!(
-            pairs.abs_diff(g.pairs) <= pairs / 100_000,
-            "{name}: pairs {pairs} vs {}",
-            g.pairs
-        );
+        let cpu = one_stage(Confine::default(), Backend::Cpu, &s, None).unwrap();
+        let g = twin.run(&s).unwrap();
+        let pairs = cpu.pairs;
+        // The same pairs, as in the interaction's test.
+        assert_same_pairs(name, pairs, g.pairs, n as u64);
+        let (c, g) = (&cpu.particles, &g.particles);
         // The same terms in the same order, so only rounding differs (WGSL's division and
         // square root are not correctly rounded, and it may fuse multiply-adds); the rate
         // is a sum with cancellation, hence a bound of the largest rate, not of each.
         let bound = 1e-4;
         for (what, cpu, gpu) in [
-            ("drho", &drho, &g.drho[boundary.clone()]),
-            ("visc_max", &visc, &g.visc_max[boundary.clone()]),
+            ("drho", &c.drho[boundary.clone()], &g.drho[boundary.clone()]),
+            (
+                "visc_max",
+                &c.visc_max[boundary.clone()],
+                &g.visc_max[boundary.clone()],
+            ),
         ] {
+            assert!(
+                cpu.iter().all(|x| x.to_bits() != sentinel.to_bits()),
+                "{name}: the CPU left a boundary {what} unwritten"
+            );
             assert!(
                 cpu.iter().any(|x| *x != 0.0),
                 "{name}: every {what} is 0, nothing to compare"

@@ -3,11 +3,9 @@
 //! than reading a copy the executor did not keep current.
 
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{
-    Backend, Category, Field, Pipeline, StepError, System, SystemInfo, View, scene,
-};
+use sluice_engine::{Backend, Category, Field, Pipeline, StepError, System, SystemInfo, View};
 
-use crate::common::{DAM_2D, gpu};
+use crate::common::{DAM_2D, gpu, setup};
 
 /// Declares that it reads positions; its GPU twin binds the velocities too.
 struct BindsUndeclared;
@@ -38,9 +36,7 @@ fn a_gpu_twin_binding_an_undeclared_column_is_caught_and_named() {
     let Some(ctx) = gpu("a_gpu_twin_binding_an_undeclared_column_is_caught_and_named") else {
         return;
     };
-    let path = std::path::Path::new("declared.ron");
-    let setup = scene::build(&scene::parse(path, DAM_2D).unwrap(), path).unwrap();
-    let mut s = setup.state;
+    let mut s = setup(DAM_2D).state;
     let mut pipeline = Pipeline::default();
     pipeline.push(BindsUndeclared, Backend::Gpu);
     // The velocities are on the GPU (as an earlier stage would leave them): only the

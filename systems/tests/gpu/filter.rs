@@ -1,15 +1,19 @@
-use sluice_engine::params::GAMMA;
-use sluice_systems::filter::{FilterGpu, filter, update_pressure};
+//! `filter` (Shepard) gives the same fluid densities and pressures on both backends,
+//! each as a one-stage pipeline.
 
-use crate::common::{DAM_2D, DAM_3D, gpu, moving_state, relative_gap};
+use sluice_engine::Backend;
+use sluice_engine::params::GAMMA;
+use sluice_systems::filter::Filter;
+
+use crate::common::{DAM_2D, DAM_3D, OneStage, gpu, moving_state, one_stage, relative_gap};
 
 /// The GPU's Shepard filter gives the CPU's fluid densities, and pressures that follow
 /// them through the EOS, on a moving 2D and 3D dam break; it leaves every other entry of
 /// the density and pressure columns (the boundary's) as it found them. One twin serves
-/// both scenes, so its scratch column is also regrown for the larger one.
+/// both scenes (one GPU stage), so its scratch column is also regrown for the larger one.
 #[test]
 fn filter_agrees_on_cpu_and_gpu() {
-    let Some(gpu) = gpu("filter_agrees_on_cpu_and_gpu") else {
+    let Some(ctx) = gpu("filter_agrees_on_cpu_and_gpu") else {
         return;
     };
     // Both sides sum the same terms in the same order, so only rounding differs: WGSL's
@@ -18,28 +22,17 @@ fn filter_agrees_on_cpu_and_gpu() {
     // a few ulp at most, so their ratio is within about 1e-5 of itself; the filter moves
     // densities by some 1e-3 of their value, which a shader doing nothing would miss by.
     let rho_bound = 2e-5;
-    let mut twin = FilterGpu::new(&gpu);
+    let mut twin = OneStage::new(Filter::new(1), Backend::Gpu, Some(ctx));
     for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
+        // 300 steps in: a filter of every step is due.
         let s = moving_state(text, 300);
         let fluid = s.fluid_range();
         let p = &s.particles;
-        let cols = sluice_systems::filter::Columns {
-            pos: &p.pos,
-            rho: &p.rho,
-            key: &p.key,
-        };
-        let mut rho = Vec::new();
-        filter(
-            &s.params,
-            &s.grid,
-            &s.cell_begin,
-            &cols,
-            fluid.clone(),
-            &mut rho,
-        );
-        let mut press = vec![0.0; fluid.len()];
-        update_pressure(&s.params, &rho, &mut press);
-        let (g_rho, g_press) = twin.densities(&gpu, &s);
+        let cpu = one_stage(Filter::new(1), Backend::Cpu, &s, None).unwrap();
+        let rho = cpu.particles.rho[fluid.clone()].to_vec();
+        let press = cpu.particles.press[fluid.clone()].to_vec();
+        let g = twin.run(&s).unwrap().particles;
+        let (g_rho, g_press) = (g.rho, g.press);
 
         let moved = relative_gap(&rho, &p.rho[fluid.clone()]);
         assert!(

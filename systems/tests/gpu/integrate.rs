@@ -2,17 +2,19 @@
 //! Euler and on a Verlet step: the update is a few multiply-adds per particle, which
 //! WGSL may fuse, and the EOS a `pow`, which is not correctly rounded.
 
-use sluice_engine::{Backend, Kind};
+use sluice_engine::Backend;
 use sluice_systems::integrate::Integrate;
 
-use crate::common::{DAM_2D, DAM_3D, flat, gpu, moving_state, one_stage, relative_gap};
+use crate::common::{
+    DAMS, assert_boundary_held, assert_within, flat, gpu, motion, moving_state, one_stage,
+};
 
 /// On a mid-run 2D and 3D dam break, each column the step writes is within 1e-6 of its
 /// largest magnitude of the CPU's (positions, velocities, densities) and the pressure
 /// within 1e-5; boundary particles are left as they are on both.
 #[test]
 fn integrate_agrees_on_cpu_and_gpu() {
-    for (name, scene, steps) in [("2D", DAM_2D, 50), ("3D", DAM_3D, 20)] {
+    for (name, scene, steps) in DAMS {
         let s = moving_state(scene, steps);
         for step in [0, 1] {
             let Some(ctx) = gpu("integrate_agrees_on_cpu_and_gpu") else {
@@ -27,22 +29,11 @@ fn integrate_agrees_on_cpu_and_gpu() {
             let (c, g) = (&cpu.particles, &gpu.particles);
             let what = format!("{name}, euler {euler}");
             assert_ne!(c.pos, s.particles.pos, "{what}: nothing moved");
-            for (column, a, b, bound) in [
-                ("pos", flat(&c.pos), flat(&g.pos), 1e-6),
-                ("vel", flat(&c.vel), flat(&g.vel), 1e-6),
-                ("vel_prev", flat(&c.vel_prev), flat(&g.vel_prev), 1e-6),
-                ("rho", c.rho.clone(), g.rho.clone(), 1e-6),
-                ("rho_prev", c.rho_prev.clone(), g.rho_prev.clone(), 1e-6),
-                ("press", c.press.clone(), g.press.clone(), 1e-5),
-            ] {
-                let gap = relative_gap(&a, &b);
-                assert!(gap <= bound, "{what}: {column} apart by {gap}");
-            }
-            for (i, k) in s.particles.kind.iter().enumerate() {
-                if *k == Kind::BOUNDARY {
-                    assert_eq!(g.pos[i], s.particles.pos[i], "{what}: boundary {i} moved");
-                }
-            }
+            let mut columns = motion(c, g);
+            columns.push(("vel_prev", flat(&c.vel_prev), flat(&g.vel_prev), 1e-6));
+            columns.push(("rho_prev", c.rho_prev.clone(), g.rho_prev.clone(), 1e-6));
+            assert_within(&what, &columns);
+            assert_boundary_held(&what, &s, g, false);
         }
     }
 }

@@ -1,36 +1,26 @@
 //! `mirror` (mDBC) gives the boundary the same densities and pressures on both backends,
 //! each run as a one-stage pipeline.
 
-use sluice_engine::{Backend, Kind, SimState, Simulation, run_alone, scene};
+use sluice_engine::{Backend, Kind, SimState, run_alone};
 use sluice_systems::mirror::Mirror;
-use sluice_systems::{bin::Bin, reorder::Reorder, sort::Sort, tabulate::Tabulate};
+use sluice_systems::{bin::Bin, reorder::Reorder, sort::Sort};
 
-use crate::common::{DAM_2D, DAM_3D, gpu, one_stage, relative_gap};
+use crate::common::{DAM_2D, DAM_3D, assembled, gpu, moved, one_stage, relative_gap, setup};
+
+/// A scene text with mDBC.
+fn modified(text: &str) -> String {
+    text.replace(
+        "run: (end_time",
+        "physics: (boundary: Modified), run: (end_time",
+    )
+}
 
 /// A scene's state after `steps` CPU steps with mDBC, its neighbour list rebuilt (the
 /// ghost offsets permuted with the rest).
 fn modified_state(text: &str, steps: usize) -> SimState {
-    let text = text.replace(
-        "run: (end_time",
-        "physics: (boundary: Modified), run: (end_time",
-    );
-    let path = std::path::Path::new("parity.ron");
-    let setup = scene::build(&scene::parse(path, &text).unwrap(), path).unwrap();
-    let pipeline = sluice_systems::assemble(&setup);
-    assert!(pipeline.contains("mirror"));
-    let mut sim = Simulation {
-        state: setup.state,
-        pipeline,
-    };
-    for _ in 0..steps {
-        sim.step().unwrap();
-    }
-    let mut s = sim.state;
-    run_alone(&mut Bin::default(), &mut s).unwrap();
-    run_alone(&mut Sort::default(), &mut s).unwrap();
-    run_alone(&mut Reorder::new(true), &mut s).unwrap();
-    run_alone(&mut Tabulate::default(), &mut s).unwrap();
-    s
+    let sim = assembled(&modified(text));
+    assert!(sim.pipeline.contains("mirror"));
+    moved(sim, steps)
 }
 
 /// On a moving 2D and 3D dam break (tank walls, floor, their edges and corners, and a
@@ -105,14 +95,7 @@ fn mirror_agrees_on_cpu_and_gpu() {
 /// order into their cells' order.
 #[test]
 fn reorder_carries_the_ghost_offsets_on_cpu_and_gpu() {
-    let text = DAM_3D.replace(
-        "run: (end_time",
-        "physics: (boundary: Modified), run: (end_time",
-    );
-    let path = std::path::Path::new("parity.ron");
-    let mut s = scene::build(&scene::parse(path, &text).unwrap(), path)
-        .unwrap()
-        .state;
+    let mut s = setup(&modified(DAM_3D)).state;
     run_alone(&mut Bin::default(), &mut s).unwrap();
     run_alone(&mut Sort::default(), &mut s).unwrap();
     // The cell table of the order the reorder makes: the executor reads the live count

@@ -2,10 +2,12 @@
 //! saves the same state n: a few multiply-adds per particle, which WGSL may fuse, and
 //! the EOS a `pow`, which is not correctly rounded.
 
-use sluice_engine::{Backend, Kind};
+use sluice_engine::Backend;
 use sluice_systems::predict::Predict;
 
-use crate::common::{DAM_2D, DAM_3D, flat, gpu, moving_state, one_stage, relative_gap};
+use crate::common::{
+    DAMS, assert_boundary_held, assert_within, gpu, motion, moving_state, one_stage,
+};
 
 /// A shared scene text with Symplectic stepping.
 pub fn symplectic(scene: &str) -> String {
@@ -17,7 +19,7 @@ pub fn symplectic(scene: &str) -> String {
 /// state n is saved exactly and boundary particles do not move.
 #[test]
 fn predict_agrees_on_cpu_and_gpu() {
-    for (name, scene, steps) in [("2D", DAM_2D, 50), ("3D", DAM_3D, 20)] {
+    for (name, scene, steps) in DAMS {
         let Some(ctx) = gpu("predict_agrees_on_cpu_and_gpu") else {
             return;
         };
@@ -31,20 +33,7 @@ fn predict_agrees_on_cpu_and_gpu() {
         assert_eq!(g.pos_prev[fluid.clone()], s.particles.pos[fluid.clone()]);
         assert_eq!(g.vel_prev[fluid.clone()], s.particles.vel[fluid]);
         assert_eq!(g.rho_prev, s.particles.rho, "{name}: rho^n saved");
-        for (column, a, b, bound) in [
-            ("pos", flat(&c.pos), flat(&g.pos), 1e-6),
-            ("vel", flat(&c.vel), flat(&g.vel), 1e-6),
-            ("rho", c.rho.clone(), g.rho.clone(), 1e-6),
-            ("press", c.press.clone(), g.press.clone(), 1e-5),
-        ] {
-            let gap = relative_gap(&a, &b);
-            assert!(gap <= bound, "{name}: {column} apart by {gap}");
-        }
-        for (i, k) in s.particles.kind.iter().enumerate() {
-            if *k == Kind::BOUNDARY {
-                assert_eq!(g.pos[i], s.particles.pos[i], "{name}: boundary {i} moved");
-                assert!(g.rho[i] >= s.params.rho0, "{name}: boundary {i} below rho0");
-            }
-        }
+        assert_within(name, &motion(c, g));
+        assert_boundary_held(name, &s, g, true);
     }
 }

@@ -1,8 +1,8 @@
 use sluice_engine::gpu::{GpuColumns, GpuContext};
-use sluice_engine::{Backend, GaugeLog, Pipeline, SimState, scene};
+use sluice_engine::{Backend, GaugeLog, Pipeline, SimState};
 use sluice_systems::probe::{BATCH, Probe};
 
-use crate::common::{DAM_2D, DAM_3D, gpu, moving_state, one_stage};
+use crate::common::{DAM_2D, DAM_3D, gpu, moving_state, one_stage, setup};
 
 /// A scene text with `gauges` added before its run.
 fn with_gauges(scene: &str, gauges: &str) -> String {
@@ -29,9 +29,7 @@ const GAUGES_3D: &str = "(interval: 0.001, heights: [
 
 /// The scene's probe system, as `assemble` builds it.
 fn probe(text: &str) -> Probe {
-    let path = std::path::Path::new("parity.ron");
-    let setup = scene::build(&scene::parse(path, text).unwrap(), path).unwrap();
-    Probe::from_setup(&setup)
+    Probe::from_setup(&setup(text))
 }
 
 /// The one row a fresh sample of `s` appends, as a one-stage pipeline on `backend`

@@ -2,25 +2,19 @@
 //! and makes the twins' buffers), a step of a scene that excludes nothing makes one
 //! `queue.submit` and no buffer.
 
+use sluice_engine::Simulation;
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Simulation, scene};
 
-use crate::common::{DAM_2D, gpu};
+use crate::common::{DAM_2D, assembled, gpu};
 
 #[test]
 fn an_all_gpu_step_submits_once_and_makes_no_buffer() {
     let Some(ctx) = gpu("an_all_gpu_step_submits_once_and_makes_no_buffer") else {
         return;
     };
-    let path = std::path::Path::new("recording.ron");
-    let setup = scene::build(&scene::parse(path, DAM_2D).unwrap(), path).unwrap();
-    let mut pipeline = sluice_systems::assemble(&setup);
-    sluice_systems::apply_backends(&mut pipeline, "gpu").unwrap();
-    pipeline.set_gpu(GpuColumns::new(ctx));
-    let mut sim = Simulation {
-        state: setup.state,
-        pipeline,
-    };
+    let mut sim = assembled(DAM_2D);
+    sluice_systems::apply_backends(&mut sim.pipeline, "gpu").unwrap();
+    sim.pipeline.set_gpu(GpuColumns::new(ctx));
     sim.step().unwrap();
     let counts = |sim: &Simulation| {
         let ctx = &sim.pipeline.gpu().expect("a GPU pipeline").ctx;

@@ -5,14 +5,14 @@ use glam::Vec3;
 use sluice_engine::{Backend, Kind, StepError};
 use sluice_systems::reduce::Reduce;
 
-use crate::common::{DAM_2D, DAM_3D, gpu, moving_state, one_stage};
+use crate::common::{DAMS, gpu, moving_state, one_stage};
 
 /// On a mid-run 2D and 3D dam break, the GPU's dt is within 1e-6 (relative) of the
 /// CPU's and the run's dt statistics follow it; a non-finite acceleration stops the
 /// step on both, naming the same particle.
 #[test]
 fn reduce_finds_the_same_dt_on_cpu_and_gpu() {
-    for (name, scene, steps) in [("2D", DAM_2D, 50), ("3D", DAM_3D, 20)] {
+    for (name, scene, steps) in DAMS {
         let Some(ctx) = gpu("reduce_finds_the_same_dt_on_cpu_and_gpu") else {
             return;
         };

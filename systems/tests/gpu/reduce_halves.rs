@@ -5,7 +5,7 @@
 use sluice_engine::{Backend, SimState};
 use sluice_systems::reduce::{Reduce, Role};
 
-use crate::common::{DAM_2D, DAM_3D, gpu, moving_state, one_stage};
+use crate::common::{DAMS, gpu, moving_state, one_stage};
 use crate::predict::symplectic;
 
 fn near(a: f32, b: f32) -> bool {
@@ -17,7 +17,7 @@ fn near(a: f32, b: f32) -> bool {
 /// the corrector's taken both where it lowers `dt_next` and where it does not.
 #[test]
 fn both_halves_find_the_same_dt_on_cpu_and_gpu() {
-    for (name, scene, steps) in [("2D", DAM_2D, 50), ("3D", DAM_3D, 20)] {
+    for (name, scene, steps) in DAMS {
         let s = moving_state(&symplectic(scene), steps);
         let run = |role, s: &SimState| -> [SimState; 2] {
             let ctx = gpu("both_halves_find_the_same_dt_on_cpu_and_gpu").expect("an adapter");

@@ -6,7 +6,7 @@ use rand::seq::SliceRandom;
 use sluice_engine::Backend;
 use sluice_systems::reorder::Reorder;
 
-use crate::common::{DAM_2D, DAM_3D, gpu, moving_state, one_stage};
+use crate::common::{DAMS, gpu, moving_state, one_stage};
 
 fn bits(v: &[f32]) -> Vec<u32> {
     v.iter().map(|x| x.to_bits()).collect()
@@ -16,7 +16,7 @@ fn bits(v: &[f32]) -> Vec<u32> {
 /// holds the bits the CPU's reorder gives.
 #[test]
 fn reorder_permutes_the_columns_bit_for_bit_on_cpu_and_gpu() {
-    for (name, scene, steps) in [("2D", DAM_2D, 50), ("3D", DAM_3D, 20)] {
+    for (name, scene, steps) in DAMS {
         let Some(ctx) = gpu("reorder_permutes_the_columns_bit_for_bit_on_cpu_and_gpu") else {
             return;
         };

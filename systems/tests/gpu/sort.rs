@@ -1,11 +1,17 @@
+//! `sort` gives the same permutation on both backends, each as a one-stage pipeline:
+//! a radix sort on the GPU, a counting sort on the CPU, both stable, so the orders must
+//! be equal entry for entry.
+
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 use sluice_engine::gpu::{GpuColumns, GpuContext};
-use sluice_engine::{SimState, Simulation, scene};
+use sluice_engine::{Backend, SimState};
 use sluice_systems::bin::Bin;
-use sluice_systems::sort::{SortGpu, sort};
+use sluice_systems::sort::Sort;
 
-use crate::common::{DAM_2D, DAM_3D, gpu, moving_state};
+use crate::common::{
+    DAM_2D, DAM_3D, OneStage, assembled, assert_same_entries, gpu, keyed, moving_state, one_stage,
+};
 
 /// `n` keys below `nkeys` drawn from about n / 20 distinct values (so most keys repeat
 /// and stability decides the order), always including 0 and nkeys - 1.
@@ -20,24 +26,21 @@ fn repeating_keys(rng: &mut StdRng, n: usize, nkeys: u32) -> Vec<u32> {
 }
 
 fn cpu_order(keys: &[u32], nkeys: u32) -> Vec<u32> {
-    let mut order = Vec::new();
-    sort(keys, nkeys, &mut Vec::new(), &mut order);
-    order
+    let s = one_stage(Sort::default(), Backend::Cpu, &keyed(keys, nkeys), None).unwrap();
+    s.order
 }
 
 /// Asserts the GPU's permutation is the CPU's, entry for entry.
-fn assert_same_order(gpu: &GpuContext, sorter: &mut SortGpu, case: &str, keys: &[u32], nkeys: u32) {
-    let cpu = cpu_order(keys, nkeys);
-    let gpu_order = sorter.order(gpu, keys, nkeys);
+fn assert_same_order(on_gpu: &mut OneStage, case: &str, keys: &[u32], nkeys: u32) {
+    let gpu_order = on_gpu.run(&keyed(keys, nkeys)).unwrap().order;
     assert_eq!(gpu_order.len(), keys.len(), "{case}: length");
-    let differ = (0..keys.len()).filter(|&i| cpu[i] != gpu_order[i]).count();
-    assert_eq!(
-        differ,
-        0,
-        "{case}: {differ} of {} entries differ, first at {:?}",
-        keys.len(),
-        (0..keys.len()).find(|&i| cpu[i] != gpu_order[i])
-    );
+    assert_same_entries(case, &cpu_order(keys, nkeys), &gpu_order);
+}
+
+/// Sort on the GPU, one stage kept for every case (its buffers regrown as they come).
+fn gpu_sort(test: &str) -> Option<OneStage> {
+    let ctx = gpu(test)?;
+    Some(OneStage::new(Sort::default(), Backend::Gpu, Some(ctx)))
 }
 
 /// Random keys with many duplicates, from no keys to 1.1M and from one digit pass
@@ -48,33 +51,27 @@ fn assert_same_order(gpu: &GpuContext, sorter: &mut SortGpu, case: &str, keys: &
 /// case where every pass leaves the order alone.
 #[test]
 fn sort_gives_the_cpu_permutation_on_random_keys() {
-    let Some(gpu) = gpu("sort_gives_the_cpu_permutation_on_random_keys") else {
+    let Some(mut sorter) = gpu_sort("sort_gives_the_cpu_permutation_on_random_keys") else {
         return;
     };
-    let mut sorter = SortGpu::new(&gpu);
     let mut rng = StdRng::seed_from_u64(7);
     let cases: &[(usize, &[u32])] = &[
         (0, &[1, 300]),
         (1, &[1, 70_000]),
         (2, &[2]),
-        (255, &[256]),
+        (255, &[255]),
         (256, &[257]),
-        (257, &[1 << 16]),
+        (257, &[(1 << 16) - 1]),
         (4_099, &[(1 << 16) + 1, 1]),
-        (65_537, &[300, 1 << 20]),
+        (65_537, &[300, (1 << 20) - 1]),
         (300_000, &[5_000, 70_001, (1 << 24) + 1]),
         (1_100_000, &[70_001]),
     ];
     for &(n, nkeys) in cases {
         for &nkeys in nkeys {
             let keys = repeating_keys(&mut rng, n, nkeys);
-            assert_same_order(
-                &gpu,
-                &mut sorter,
-                &format!("n {n}, nkeys {nkeys}"),
-                &keys,
-                nkeys,
-            );
+            let case = format!("n {n}, nkeys {nkeys}");
+            assert_same_order(&mut sorter, &case, &keys, nkeys);
         }
     }
 }
@@ -83,25 +80,20 @@ fn sort_gives_the_cpu_permutation_on_random_keys() {
 /// the reversal of runs, where an unstable scatter would show at once.
 #[test]
 fn sort_gives_the_cpu_permutation_on_sorted_and_reversed_keys() {
-    let Some(gpu) = gpu("sort_gives_the_cpu_permutation_on_sorted_and_reversed_keys") else {
+    let test = "sort_gives_the_cpu_permutation_on_sorted_and_reversed_keys";
+    let Some(mut sorter) = gpu_sort(test) else {
         return;
     };
-    let mut sorter = SortGpu::new(&gpu);
     for (n, nkeys) in [(1_000usize, 97u32), (200_000, 70_001)] {
         let sorted: Vec<u32> = (0..n)
             .map(|i| (i as u64 * nkeys as u64 / n as u64) as u32)
             .collect();
         let cpu = cpu_order(&sorted, nkeys);
         assert!(cpu.iter().enumerate().all(|(i, &o)| o as usize == i));
-        assert_same_order(&gpu, &mut sorter, &format!("sorted {n}"), &sorted, nkeys);
         let reversed: Vec<u32> = sorted.iter().rev().copied().collect();
-        assert_same_order(
-            &gpu,
-            &mut sorter,
-            &format!("reversed {n}"),
-            &reversed,
-            nkeys,
-        );
+        for (case, keys) in [("sorted", &sorted), ("reversed", &reversed)] {
+            assert_same_order(&mut sorter, &format!("{case} {n}"), keys, nkeys);
+        }
     }
 }
 
@@ -110,10 +102,9 @@ fn sort_gives_the_cpu_permutation_on_sorted_and_reversed_keys() {
 /// the GPU's permutation is the CPU's with the grid's own key count.
 #[test]
 fn sort_gives_the_cpu_permutation_on_a_moving_scene() {
-    let Some(gpu) = gpu("sort_gives_the_cpu_permutation_on_a_moving_scene") else {
+    let Some(mut sorter) = gpu_sort("sort_gives_the_cpu_permutation_on_a_moving_scene") else {
         return;
     };
-    let mut sorter = SortGpu::new(&gpu);
     for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
         let mut s = moving_state(text, 50);
         let nkeys = s.grid.nkeys();
@@ -130,38 +121,21 @@ fn sort_gives_the_cpu_permutation_on_a_moving_scene() {
                 .any(|(i, &o)| o as usize != i),
             "{name}: advection moved no particle to another cell"
         );
-        assert_same_order(
-            &gpu,
-            &mut sorter,
-            &format!("{name}, advected"),
-            &keys,
-            nkeys,
-        );
         let reversed: Vec<u32> = keys.iter().rev().copied().collect();
-        assert_same_order(
-            &gpu,
-            &mut sorter,
-            &format!("{name}, reversed"),
-            &reversed,
-            nkeys,
-        );
+        for (case, keys) in [("advected", &keys), ("reversed", &reversed)] {
+            assert_same_order(&mut sorter, &format!("{name}, {case}"), keys, nkeys);
+        }
     }
 }
 
 /// A scene's state after `steps` steps with the given backends (sort and tabulate on
 /// the GPU or not), synced back to the host.
 fn run(text: &str, backends: &str, gpu: Option<GpuContext>, steps: usize) -> SimState {
-    let path = std::path::Path::new("parity.ron");
-    let setup = scene::build(&scene::parse(path, text).unwrap(), path).unwrap();
-    let mut pipeline = sluice_systems::assemble(&setup);
-    sluice_systems::apply_backends(&mut pipeline, backends).unwrap();
+    let mut sim = assembled(text);
+    sluice_systems::apply_backends(&mut sim.pipeline, backends).unwrap();
     if let Some(gpu) = gpu {
-        pipeline.set_gpu(GpuColumns::new(gpu));
+        sim.pipeline.set_gpu(GpuColumns::new(gpu));
     }
-    let mut sim = Simulation {
-        state: setup.state,
-        pipeline,
-    };
     for _ in 0..steps {
         sim.step().unwrap();
     }

@@ -1,18 +1,27 @@
+//! `tabulate` gives the same cell table on both backends, each as a one-stage
+//! pipeline: counts of sorted keys, exact on either side.
+
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
-use sluice_systems::tabulate::{TabulateGpu, tabulate};
+use sluice_engine::Backend;
+use sluice_systems::tabulate::Tabulate;
 
-use crate::common::{DAM_2D, DAM_3D, gpu, moving_state};
+use crate::common::{DAM_2D, DAM_3D, OneStage, assert_same_entries, gpu, keyed, moving_state};
+
+/// Tabulate on the GPU, one stage kept for every case.
+fn gpu_table(test: &str) -> Option<OneStage> {
+    let ctx = gpu(test)?;
+    Some(OneStage::new(Tabulate::default(), Backend::Gpu, Some(ctx)))
+}
 
 /// Sorted keys below `nkeys` with many duplicates and long gaps (empty cells), from no
 /// keys to 300k and key counts up to past 2^20: the GPU's cell table is the CPU's, entry
 /// for entry, the total included.
 #[test]
 fn tabulate_gives_the_cpu_table_on_random_keys() {
-    let Some(gpu) = gpu("tabulate_gives_the_cpu_table_on_random_keys") else {
+    let Some(mut table) = gpu_table("tabulate_gives_the_cpu_table_on_random_keys") else {
         return;
     };
-    let table = TabulateGpu::new(&gpu);
     let mut rng = StdRng::seed_from_u64(11);
     let cases: &[(usize, &[u32])] = &[
         (0, &[1, 1_000]),
@@ -31,22 +40,15 @@ fn tabulate_gives_the_cpu_table_on_random_keys() {
                 .map(|_| values[rng.random_range(0..values.len())])
                 .collect();
             keys.sort_unstable();
-            let mut cpu = vec![0; nkeys as usize + 1];
-            tabulate(&keys, &mut cpu);
-            let gpu_table = table.cell_begin(&gpu, &keys, nkeys);
-            assert_eq!(gpu_table.len(), cpu.len());
-            let differ = (0..cpu.len()).filter(|&k| cpu[k] != gpu_table[k]).count();
-            assert_eq!(
-                differ,
-                0,
-                "n {n}, nkeys {nkeys}: {differ} of {} entries differ, first at {:?}",
-                cpu.len(),
-                (0..cpu.len()).find(|&k| cpu[k] != gpu_table[k])
-            );
-            assert_eq!(
-                gpu_table[nkeys as usize], n as u32,
-                "n {n}, nkeys {nkeys}: total"
-            );
+            let s = keyed(&keys, nkeys);
+            let cpu = OneStage::new(Tabulate::default(), Backend::Cpu, None)
+                .run(&s)
+                .unwrap()
+                .cell_begin;
+            let gpu_table = table.run(&s).unwrap().cell_begin;
+            let case = format!("n {n}, nkeys {nkeys}");
+            assert_same_entries(&case, &cpu, &gpu_table);
+            assert_eq!(gpu_table[nkeys as usize], n as u32, "{case}: total");
         }
     }
 }
@@ -55,18 +57,20 @@ fn tabulate_gives_the_cpu_table_on_random_keys() {
 /// for the state, so its fluid and boundary ranges are the CPU's.
 #[test]
 fn tabulate_gives_the_cpu_table_on_a_moving_scene() {
-    let Some(gpu) = gpu("tabulate_gives_the_cpu_table_on_a_moving_scene") else {
+    let Some(mut table) = gpu_table("tabulate_gives_the_cpu_table_on_a_moving_scene") else {
         return;
     };
-    let table = TabulateGpu::new(&gpu);
     for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
         let s = moving_state(text, 50);
-        let gpu_table = table.cell_begin(&gpu, &s.particles.key, s.grid.nkeys());
         assert!(
             s.fluid_range().len() > 1_000,
             "{name}: fluid {:?}",
             s.fluid_range()
         );
+        // The table handed to the GPU holds nothing it could leave in place.
+        let mut blank = s.clone();
+        blank.cell_begin.fill(u32::MAX);
+        let gpu_table = table.run(&blank).unwrap().cell_begin;
         assert!(gpu_table == s.cell_begin, "{name}: the cell tables differ");
     }
 }
