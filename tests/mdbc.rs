@@ -24,6 +24,19 @@ fn hydrostatic(s: &SimState, top: f32, y: f32) -> f32 {
     physics::density_for_pressure(p, press)
 }
 
+/// Bins, sorts (the ghost offsets with the rest) and tabulates a state as built, as a
+/// step's neighbour list does before `mirror` runs.
+fn build_neighbour_list(s: &mut SimState) {
+    for stage in [
+        &mut Bin::default() as &mut dyn sluice_engine::System,
+        &mut Sort::default(),
+        &mut Reorder::new(true),
+        &mut Tabulate::default(),
+    ] {
+        run_alone(stage, s).unwrap();
+    }
+}
+
 /// On the still-water tank as built (hydrostatic fluid, three-layer walls), with every
 /// boundary density first reset to rho0, one `mirror` gives each floor and wall particle
 /// the hydrostatic density at its own height: the ghost's density extrapolated back along
@@ -34,14 +47,7 @@ fn mirrored_density_is_the_hydrostatic_density_at_the_particles_depth() {
     let scene = with(shipped("still_water.ron", 0.02), BoundaryKind::Modified);
     let mut s = setup(&scene).state;
     let top = 0.5;
-    for stage in [
-        &mut Bin::default() as &mut dyn sluice_engine::System,
-        &mut Sort::default(),
-        &mut Reorder::new(true),
-        &mut Tabulate::default(),
-    ] {
-        run_alone(stage, &mut s).unwrap();
-    }
+    build_neighbour_list(&mut s);
     let rho0 = s.params.rho0;
     let boundary: Vec<usize> = (0..s.particles.len())
         .filter(|&i| s.particles.kind[i] == Kind::BOUNDARY)
@@ -108,14 +114,7 @@ fn a_dry_wall_takes_rho0() {
     );
     assert_eq!(scene.physics.boundary, BoundaryKind::Modified);
     let mut s = setup(&scene).state;
-    for stage in [
-        &mut Bin::default() as &mut dyn sluice_engine::System,
-        &mut Sort::default(),
-        &mut Reorder::new(true),
-        &mut Tabulate::default(),
-    ] {
-        run_alone(stage, &mut s).unwrap();
-    }
+    build_neighbour_list(&mut s);
     let far = (0..s.particles.len())
         .find(|&i| s.particles.kind[i] == Kind::BOUNDARY && s.particles.pos[i].x > 1.5)
         .unwrap();

@@ -7,33 +7,14 @@ mod common;
 #[path = "common/momentum.rs"]
 mod momentum;
 
-use common::{parse, shipped, simulation};
+use common::{shipped, simulation};
 use glam::Vec3;
-use momentum::momentum;
+use momentum::{momentum, stirred_blob};
 use sluice_engine::Kind;
 
 /// A 2D blob of fluid with no gravity and no walls, stirred by a velocity field.
 fn free_blob() -> sluice_engine::Simulation {
-    let scene = parse(
-        "Scene(
-            name: \"blob\",
-            dimension: 2,
-            domain: (min: [-1.0, -1.0], max: [2.0, 2.0]),
-            resolution: Dp(0.02),
-            physics: (gravity: Some([0.0, 0.0]), sound_speed: Some(20.0)),
-            bodies: [Fluid(min: [0.0, 0.0], max: [0.6, 0.4])],
-            run: (end_time: 1.0),
-        )",
-    );
-    let mut sim = simulation(&scene);
-    let p = &mut sim.state.particles;
-    for i in 0..p.len() {
-        let x = p.pos[i];
-        // A swirl plus a drift: non-zero momentum, strong compression and shear.
-        p.vel[i] = Vec3::new(0.3 - (x.y - 0.2) * 4.0, (x.x - 0.3) * 4.0, 0.0);
-        p.vel_prev[i] = p.vel[i];
-    }
-    sim
+    stirred_blob(0.02, "", "")
 }
 
 #[test]

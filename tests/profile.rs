@@ -4,10 +4,13 @@
 
 use std::path::Path;
 
+#[path = "common/adapter.rs"]
+mod adapter;
 mod command;
 mod launch;
 mod scratch;
 
+use adapter::gpu_or_skip;
 use command::{p, sluice, sluice_ok};
 
 use scratch::Scratch;
@@ -44,8 +47,8 @@ fn a_profile_accounts_for_the_step_and_names_every_system_of_the_plan() {
     let scene = scene_path("dam_break_2d.ron");
     let (report, text) = profile(&scene, dir.path(), 60, &["--threads=2"]);
 
-    assert_eq!(report.run.steps, 60);
-    assert_eq!(report.run.warmup_steps, 5);
+    assert_eq!(report.run.rate.steps, 60);
+    assert_eq!(report.run.rate.warmup_steps, 5);
     assert_eq!(report.step.count, 60);
     assert_eq!(
         report.scene.particles,
@@ -58,7 +61,7 @@ fn a_profile_accounts_for_the_step_and_names_every_system_of_the_plan() {
         .systems
         .iter()
         .filter(|s| s.category != "output")
-        .map(|s| s.host.total_s)
+        .map(|s| s.time.host.total_s)
         .sum();
     let steps = report.step.total_s;
     assert!(
@@ -67,9 +70,9 @@ fn a_profile_accounts_for_the_step_and_names_every_system_of_the_plan() {
     );
     // And the steps to the run's wall time.
     assert!(
-        (steps / report.run.wall_s - 1.0).abs() < 0.05,
+        (steps / report.run.rate.wall_s - 1.0).abs() < 0.05,
         "steps {steps} s, wall {} s",
-        report.run.wall_s
+        report.run.rate.wall_s
     );
 
     // Every system of the plan, with its category and backend, and nothing else.
@@ -84,12 +87,13 @@ fn a_profile_accounts_for_the_step_and_names_every_system_of_the_plan() {
             .unwrap_or_else(|| panic!("no row for {}", info.name));
         assert_eq!(row.category, info.category.as_str(), "{}", info.name);
         assert_eq!(row.backend, "cpu", "{}", info.name);
-        assert!(row.runs > 0 && row.host.total_s > 0.0, "{}", info.name);
+        assert!(row.runs > 0 && row.time.host.total_s > 0.0, "{}", info.name);
         assert!(
-            row.host.median_s <= row.host.p95_s && row.host.p95_s <= row.host.max_s,
+            row.time.host.median_s <= row.time.host.p95_s
+                && row.time.host.p95_s <= row.time.host.max_s,
             "{}: {:?}",
             info.name,
-            row.host
+            row.time.host
         );
     }
     for row in &report.systems {
@@ -101,7 +105,7 @@ fn a_profile_accounts_for_the_step_and_names_every_system_of_the_plan() {
     }
     // Shepard runs every 30 steps: twice in steps 6..=65.
     assert_eq!(report.system("filter").unwrap().runs, 2);
-    let shares: f64 = report.categories.iter().map(|c| c.share_pct).sum();
+    let shares: f64 = report.categories.iter().map(|c| c.time.share_pct).sum();
     assert!((shares - 100.0).abs() < 5.0, "category shares {shares}%");
 
     // The JSON round-trips, and every other file is there.
@@ -217,16 +221,10 @@ fn bench_reaches_the_particle_counts_asked_for() {
 fn a_gpu_profile_has_the_adapter_and_each_systems_gpu_time() {
     let scene = scene_path("dam_break_2d.ron");
     // One step on the GPU first, to tell a machine without one.
-    let probe = sluice(&[
-        "run",
+    if !gpu_or_skip(
         p(&scene),
-        "--steps=1",
-        "--no-output",
-        "--backend=gpu",
-    ]);
-    let stderr = String::from_utf8_lossy(&probe.stderr);
-    if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
-        println!("SKIPPED a_gpu_profile_has_the_adapter_and_each_systems_gpu_time: {stderr}");
+        "a_gpu_profile_has_the_adapter_and_each_systems_gpu_time",
+    ) {
         return;
     }
     let dir = Scratch::new("profile", "gpu");
@@ -238,6 +236,7 @@ fn a_gpu_profile_has_the_adapter_and_each_systems_gpu_time() {
         assert_eq!(row.backend, "gpu");
         if adapter.timestamps {
             let gpu = row
+                .time
                 .gpu
                 .as_ref()
                 .unwrap_or_else(|| panic!("no GPU time: {name}"));

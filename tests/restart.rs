@@ -6,11 +6,14 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
+#[path = "common/adapter.rs"]
+mod adapter;
 mod command;
 mod golden;
 mod launch;
 mod scratch;
 
+use adapter::gpu_or_skip;
 use command::{p, sluice, sluice_ok};
 use launch::BIN;
 use scratch::Scratch;
@@ -131,10 +134,7 @@ fn same_bits(a: &Checkpoint, b: &Checkpoint) {
 #[test]
 fn a_gpu_run_restarts_within_the_parity_bound() {
     let dir = Scratch::new("restart", "gpu");
-    let probe = sluice(&["run", SCENE, "--backend=gpu", "--no-output", "--steps=1"]);
-    let stderr = String::from_utf8_lossy(&probe.stderr);
-    if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
-        println!("SKIPPED a_gpu_run_restarts_within_the_parity_bound: {stderr}");
+    if !gpu_or_skip(SCENE, "a_gpu_run_restarts_within_the_parity_bound") {
         return;
     }
     let (whole, part) = (dir.path().join("whole"), dir.path().join("part"));

@@ -12,7 +12,7 @@ mod still;
 
 use common::{parse, shipped, simulation};
 use glam::Vec3;
-use momentum::momentum;
+use momentum::{momentum, stirred_blob};
 use sluice_engine::scene::{Integrator, Scene};
 use sluice_engine::{Kind, Simulation};
 use still::{Still, assert_no_worse, still_water};
@@ -23,29 +23,12 @@ use still::{Still, assert_no_worse, still_water};
 /// step is given `dt` in place of h / c0), so that runs at different dt reach the same
 /// time in a whole number of steps. `dt = 0` leaves the scene's own dt rule.
 fn blob(integrator: &str, dt: f32) -> Simulation {
-    let scene = parse(&format!(
-        "Scene(
-            name: \"blob\",
-            dimension: 2,
-            domain: (min: [-1.0, -1.0], max: [2.0, 2.0]),
-            resolution: Dp(0.05),
-            physics: (gravity: Some([0.0, 0.0]), sound_speed: Some(20.0),
-                      shepard_every: None, xsph: None, integrator: {integrator},
-                      cfl: {cfl}),
-            bodies: [Fluid(min: [0.0, 0.0], max: [0.6, 0.4])],
-            run: (end_time: 1.0, dt_min: {dt:e}),
-        )",
-        cfl = if dt > 0.0 { 0.01 } else { 0.2 }
-    ));
-    let mut sim = simulation(&scene);
+    let cfl = if dt > 0.0 { 0.01 } else { 0.2 };
+    let physics =
+        format!(", shepard_every: None, xsph: None, integrator: {integrator}, cfl: {cfl}");
+    let mut sim = stirred_blob(0.05, &physics, &format!(", dt_min: {dt:e}"));
     if dt > 0.0 {
         sim.state.dt_next = dt;
-    }
-    let p = &mut sim.state.particles;
-    for i in 0..p.len() {
-        let x = p.pos[i];
-        p.vel[i] = Vec3::new(0.3 - (x.y - 0.2) * 4.0, (x.x - 0.3) * 4.0, 0.0);
-        p.vel_prev[i] = p.vel[i];
     }
     sim
 }
@@ -154,19 +137,29 @@ fn still_water_figures_at_the_shipped_resolution() {
     }
 }
 
+/// The shipped 2D dam break at dp 0.02 with Symplectic stepping.
+fn symplectic_dam() -> Scene {
+    let mut scene = shipped("dam_break_2d.ron", 0.02);
+    scene.physics.integrator = Integrator::Symplectic;
+    scene
+}
+
+/// `symplectic_dam` after `steps` steps.
+fn dam_after(steps: usize) -> Simulation {
+    let mut sim = simulation(&symplectic_dam());
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    sim
+}
+
 /// The plan holds both halves: two sweeps, the predictor's and the corrector's
 /// reductions, and no `integrate`.
 #[test]
 fn the_pipeline_has_both_halves() {
-    let mut scene = shipped("dam_break_2d.ron", 0.02);
-    scene.physics.integrator = Integrator::Symplectic;
-    let sim = simulation(&scene);
-    let names: Vec<&str> = sim
-        .pipeline
-        .stages()
-        .iter()
-        .map(|s| s.system.info().name)
-        .collect();
+    let pipeline = simulation(&symplectic_dam()).pipeline;
+    let stages = pipeline.stages();
+    let names: Vec<&str> = stages.iter().map(|s| s.system.info().name).collect();
     let at = |n: &str| names.iter().position(|x| *x == n).unwrap();
     assert_eq!(names.iter().filter(|n| **n == "interact").count(), 2);
     assert_eq!(names.iter().filter(|n| **n == "confine").count(), 2);
@@ -184,9 +177,7 @@ fn the_pipeline_has_both_halves() {
 /// step's halves allowed, so dt never exceeds what either sweep allows.
 #[test]
 fn dt_comes_from_both_halves_of_the_last_step() {
-    let mut scene = shipped("dam_break_2d.ron", 0.02);
-    scene.physics.integrator = Integrator::Symplectic;
-    let mut sim = simulation(&scene);
+    let mut sim = simulation(&symplectic_dam());
     let first = sim.state.params.h / sim.state.params.c0;
     sim.step().unwrap();
     assert_eq!(sim.state.dt, first);
@@ -204,12 +195,7 @@ fn dt_comes_from_both_halves_of_the_last_step() {
 #[test]
 fn a_restart_is_bit_identical() {
     use sluice_engine::output::{Checkpoint, Context, write_checkpoint};
-    let mut scene = shipped("dam_break_2d.ron", 0.02);
-    scene.physics.integrator = Integrator::Symplectic;
-    let mut whole = simulation(&scene);
-    for _ in 0..40 {
-        whole.step().unwrap();
-    }
+    let mut whole = dam_after(40);
     let dir = scratch::Scratch::new("symplectic", "restart");
     let path = dir.path().join("checkpoint.bin");
     let mut file = std::fs::File::create(&path).unwrap();
@@ -227,7 +213,7 @@ fn a_restart_is_bit_identical() {
     };
     write_checkpoint(&mut file, &whole.state, context).unwrap();
     drop(file);
-    let mut resumed = simulation(&scene);
+    let mut resumed = simulation(&symplectic_dam());
     Checkpoint::read(&path).unwrap().restore(&mut resumed.state);
     for _ in 0..40 {
         whole.step().unwrap();
@@ -244,12 +230,7 @@ fn a_restart_is_bit_identical() {
 /// the field, as with Verlet.
 #[test]
 fn a_nan_is_diagnosed() {
-    let mut scene = shipped("dam_break_2d.ron", 0.02);
-    scene.physics.integrator = Integrator::Symplectic;
-    let mut sim = simulation(&scene);
-    for _ in 0..20 {
-        sim.step().unwrap();
-    }
+    let mut sim = dam_after(20);
     let p = &mut sim.state.particles;
     let i = (0..p.len()).find(|&i| p.kind[i] == Kind::FLUID).unwrap() + 10;
     let id = p.id[i];

@@ -55,13 +55,13 @@ pub fn breakdown_svg(report: &Report) -> Result<String, String> {
         report
             .categories
             .iter()
-            .map(|c| (c.name.as_str(), c.share_pct))
+            .map(|c| (c.name.as_str(), c.time.share_pct))
             .collect(),
     )];
     let gpu: Vec<(&str, f64)> = report
         .categories
         .iter()
-        .filter_map(|c| c.gpu_share_pct.map(|p| (c.name.as_str(), p)))
+        .filter_map(|c| c.time.gpu_share_pct.map(|p| (c.name.as_str(), p)))
         .collect();
     if !gpu.is_empty() {
         bars.push(("GPU", gpu));
@@ -69,7 +69,7 @@ pub fn breakdown_svg(report: &Report) -> Result<String, String> {
     let names: Vec<&str> = bars.iter().map(|b| b.0).collect();
     let title = format!(
         "{}: {} particles, {:.2} steps/s — time by category",
-        report.scene.name, report.scene.particles, report.run.steps_per_s
+        report.scene.name, report.scene.particles, report.run.rate.steps_per_s
     );
     render(SIZE, |root| {
         let n = bars.len();
@@ -125,7 +125,7 @@ pub fn systems_svg(report: &Report) -> Result<String, String> {
     let ms = |s: f64| s * 1e3;
     let top = rows
         .iter()
-        .map(|r| ms(r.host.mean_s).max(r.gpu.as_ref().map_or(0.0, |g| ms(g.mean_s))))
+        .map(|r| ms(r.time.host.mean_s).max(r.time.gpu.as_ref().map_or(0.0, |g| ms(g.mean_s))))
         .fold(0.0, f64::max)
         .max(1e-6);
     let names: Vec<String> = rows
@@ -161,19 +161,19 @@ pub fn systems_svg(report: &Report) -> Result<String, String> {
         for (i, r) in rows.iter().enumerate() {
             let y = (n - 1 - i) as f64;
             let c = colour(&r.category);
-            let host = ms(r.host.mean_s);
+            let host = ms(r.time.host.mean_s);
             chart.draw_series(std::iter::once(Rectangle::new(
                 [(0.0, y - 0.35), (host, y + 0.05)],
                 c.filled(),
             )))?;
-            if let Some(g) = &r.gpu {
+            if let Some(g) = &r.time.gpu {
                 chart.draw_series(std::iter::once(Rectangle::new(
                     [(0.0, y + 0.05), (ms(g.mean_s), y + 0.35)],
                     c.mix(0.45).filled(),
                 )))?;
             }
             chart.draw_series(std::iter::once(Text::new(
-                format!("{host:.3} ms, {:.1}%", r.share_pct),
+                format!("{host:.3} ms, {:.1}%", r.time.share_pct),
                 (host + top * 0.01, y - 0.1),
                 ("sans-serif", 13),
             )))?;

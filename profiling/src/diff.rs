@@ -21,9 +21,9 @@ pub fn diff_table<'a>(a: &'a Report, b: &'a Report, a_name: &str, b_name: &str) 
         "particles: A {} / B {}; steps/s: A {:.2} / B {:.2} (B/A {:.2})\n",
         a.scene.particles,
         b.scene.particles,
-        a.run.steps_per_s,
-        b.run.steps_per_s,
-        b.run.steps_per_s / a.run.steps_per_s
+        a.run.rate.steps_per_s,
+        b.run.rate.steps_per_s,
+        b.run.rate.steps_per_s / a.run.rate.steps_per_s
     );
     let _ = writeln!(t, "| row | A ms/step | B ms/step | B/A |");
     let _ = writeln!(t, "|---|---|---|---|");
@@ -41,7 +41,7 @@ pub fn diff_table<'a>(a: &'a Report, b: &'a Report, a_name: &str, b_name: &str) 
         r.categories
             .iter()
             .find(|c| c.name == n)
-            .map(|c| c.host.total_s / r.run.steps.max(1) as f64)
+            .map(|c| c.time.host.total_s / r.run.rate.steps.max(1) as f64)
     };
     let names = |r: &'a Report| r.categories.iter().map(|c| c.name.as_str());
     for c in union(names(a), names(b)) {
@@ -50,7 +50,7 @@ pub fn diff_table<'a>(a: &'a Report, b: &'a Report, a_name: &str, b_name: &str) 
     // Per step of the run, not per step the row ran in, so rare rows compare fairly.
     let per_step = |r: &Report, n: &str| {
         r.system(n)
-            .map(|s| s.host.total_s / r.run.steps.max(1) as f64)
+            .map(|s| s.time.host.total_s / r.run.rate.steps.max(1) as f64)
     };
     fn backend<'r>(r: &'r Report, n: &str) -> &'r str {
         r.system(n).map_or("-", |s| s.backend.as_str())

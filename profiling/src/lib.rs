@@ -19,5 +19,6 @@ pub use layer::{GAUGE_BATCH_TARGET, GPU_SUBMIT_TARGET, GPU_TIME_TARGET, ProfileL
 pub use profile::{Profile, Row, shares};
 pub use report::{
     Adapter, CategoryRow, GaugeBatches, Machine, Report, RunFigures, SceneFigures, SystemRow,
+    Throughput, Timing,
 };
 pub use stats::Stats;

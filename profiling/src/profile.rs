@@ -1,6 +1,7 @@
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
+use crate::report::GaugeBatches;
 use crate::stats::Stats;
 use crate::trace::Trace;
 
@@ -51,9 +52,7 @@ pub(crate) struct Inner {
     pub submits: u64,
     /// Gauge batches read back (in steps and at outputs), the samples in them, and the
     /// submits the read-backs added.
-    pub gauge_batches: u64,
-    pub gauge_rows: u64,
-    pub gauge_submits: u64,
+    pub gauges: GaugeBatches,
     pub categories: Vec<CategorySamples>,
     pub trace: Option<Trace>,
 }
@@ -131,9 +130,9 @@ impl Inner {
     }
 
     pub fn add_gauge_batch(&mut self, rows: u64, submits: u64) {
-        self.gauge_batches += 1;
-        self.gauge_rows += rows;
-        self.gauge_submits += submits;
+        self.gauges.count += 1;
+        self.gauges.rows += rows;
+        self.gauges.submits += submits;
     }
 
     pub fn open_step(&mut self) {

@@ -67,12 +67,13 @@ fn cpu_model() -> Option<String> {
         .map(|(_, v)| v.trim().to_owned())
 }
 
+/// How fast a run went: what `profile.json`'s run, a run's `--json` summary and a
+/// bench case all report, under the same names.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct RunFigures {
+pub struct Throughput {
     /// Timed steps (after any warm-up).
     pub steps: u64,
     pub warmup_steps: u64,
-    pub simulated_s: f64,
     pub wall_s: f64,
     pub steps_per_s: f64,
     pub pairs_per_step: f64,
@@ -81,16 +82,30 @@ pub struct RunFigures {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CategoryRow {
-    pub name: String,
+pub struct RunFigures {
+    #[serde(flatten)]
+    pub rate: Throughput,
+    pub simulated_s: f64,
+}
+
+/// Where a category's or a system's time went, per step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
     /// Host time per step.
     pub host: Stats,
     /// Percent of the timed wall (steps plus the output between them).
     pub share_pct: f64,
-    /// GPU time per step of the category's GPU systems, where timestamps exist.
+    /// GPU time per step of its GPU passes, where timestamps exist.
     pub gpu: Option<Stats>,
     /// Percent of all GPU time.
     pub gpu_share_pct: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CategoryRow {
+    pub name: String,
+    #[serde(flatten)]
+    pub time: Timing,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -101,10 +116,8 @@ pub struct SystemRow {
     pub backend: String,
     /// Times it ran.
     pub runs: u64,
-    pub host: Stats,
-    pub share_pct: f64,
-    pub gpu: Option<Stats>,
-    pub gpu_share_pct: Option<f64>,
+    #[serde(flatten)]
+    pub time: Timing,
 }
 
 /// A profiled run, as `profile.json` holds it.
@@ -128,7 +141,7 @@ pub struct Report {
 }
 
 /// The gauge samples a GPU probe read back in batches, over a run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct GaugeBatches {
     /// Batches read back: one each time a batch filled, and one at each output.
     pub count: u64,
@@ -160,11 +173,7 @@ impl Report {
         let step = Stats::of(&inner.steps);
         let submits_per_step =
             (inner.submits > 0).then(|| inner.submits as f64 / inner.steps.len().max(1) as f64);
-        let gauge_batches = (inner.gauge_batches > 0).then(|| GaugeBatches {
-            count: inner.gauge_batches,
-            rows: inner.gauge_rows,
-            submits: inner.gauge_submits,
-        });
+        let gauge_batches = (inner.gauges.count > 0).then_some(inner.gauges);
         let output: f64 = inner
             .rows
             .iter()
@@ -189,10 +198,12 @@ impl Report {
                     category: r.category.clone(),
                     backend: backend_of(r.name).unwrap_or_else(|| "host".to_owned()),
                     runs: r.count,
-                    host: r.stats(),
-                    share_pct: pct(r.total.as_secs_f64(), wall),
-                    gpu_share_pct: gpu.as_ref().map(|g| pct(g.total_s, gpu_all)),
-                    gpu,
+                    time: Timing {
+                        host: r.stats(),
+                        share_pct: pct(r.total.as_secs_f64(), wall),
+                        gpu_share_pct: gpu.as_ref().map(|g| pct(g.total_s, gpu_all)),
+                        gpu,
+                    },
                 }
             })
             .collect();
@@ -204,10 +215,12 @@ impl Report {
                 let gpu = (!c.gpu.is_empty()).then(|| Stats::of(&c.gpu));
                 CategoryRow {
                     name: c.name.clone(),
-                    share_pct: pct(host.total_s, wall),
-                    gpu_share_pct: gpu.as_ref().map(|g| pct(g.total_s, gpu_all)),
-                    host,
-                    gpu,
+                    time: Timing {
+                        share_pct: pct(host.total_s, wall),
+                        gpu_share_pct: gpu.as_ref().map(|g| pct(g.total_s, gpu_all)),
+                        host,
+                        gpu,
+                    },
                 }
             })
             .collect();
@@ -273,13 +286,13 @@ impl Report {
         let _ = writeln!(
             t,
             "- run: {} steps after {} warm-up, {:.4} s simulated in {:.2} s wall: {:.2} steps/s, {:.3e} PIPS ({:.0} pairs/step)",
-            r.steps,
-            r.warmup_steps,
+            r.rate.steps,
+            r.rate.warmup_steps,
             r.simulated_s,
-            r.wall_s,
-            r.steps_per_s,
-            r.pips,
-            r.pairs_per_step
+            r.rate.wall_s,
+            r.rate.steps_per_s,
+            r.rate.pips,
+            r.rate.pairs_per_step
         );
         let ms = |x: f64| x * 1e3;
         let _ = writeln!(
@@ -290,10 +303,6 @@ impl Report {
             ms(self.step.p95_s),
             ms(self.step.max_s)
         );
-        let gpu_col = |g: &Option<Stats>, share: Option<f64>| match (g, share) {
-            (Some(g), Some(p)) => format!("{:.3} | {:.1}%", ms(g.mean_s), p),
-            _ => "- | -".to_owned(),
-        };
         let _ = writeln!(t, "## By category\n");
         let _ = writeln!(
             t,
@@ -301,17 +310,7 @@ impl Report {
         );
         let _ = writeln!(t, "|---|---|---|---|---|---|---|---|");
         for c in &self.categories {
-            let _ = writeln!(
-                t,
-                "| {} | {:.3} | {:.1}% | {:.3} | {:.3} | {:.3} | {} |",
-                c.name,
-                c.host.total_s,
-                c.share_pct,
-                ms(c.host.mean_s),
-                ms(c.host.median_s),
-                ms(c.host.p95_s),
-                gpu_col(&c.gpu, c.gpu_share_pct)
-            );
+            let _ = writeln!(t, "| {} | {} |", c.name, c.time.cells());
         }
         let _ = writeln!(t, "\n## By system\n");
         let _ = writeln!(
@@ -322,19 +321,35 @@ impl Report {
         for x in &self.systems {
             let _ = writeln!(
                 t,
-                "| {} | {} | {} | {} | {:.3} | {:.1}% | {:.3} | {:.3} | {:.3} | {} |",
+                "| {} | {} | {} | {} | {} |",
                 x.name,
                 x.category,
                 x.backend,
                 x.runs,
-                x.host.total_s,
-                x.share_pct,
-                ms(x.host.mean_s),
-                ms(x.host.median_s),
-                ms(x.host.p95_s),
-                gpu_col(&x.gpu, x.gpu_share_pct)
+                x.time.cells()
             );
         }
         t
+    }
+}
+
+impl Timing {
+    /// Its cells of a markdown table: total s, share, mean, median and p95 ms, GPU mean
+    /// ms and GPU share.
+    fn cells(&self) -> String {
+        let ms = |x: f64| x * 1e3;
+        let h = &self.host;
+        let gpu = match (&self.gpu, self.gpu_share_pct) {
+            (Some(g), Some(p)) => format!("{:.3} | {:.1}%", ms(g.mean_s), p),
+            _ => "- | -".to_owned(),
+        };
+        format!(
+            "{:.3} | {:.1}% | {:.3} | {:.3} | {:.3} | {gpu}",
+            h.total_s,
+            self.share_pct,
+            ms(h.mean_s),
+            ms(h.median_s),
+            ms(h.p95_s)
+        )
     }
 }

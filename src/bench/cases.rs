@@ -107,8 +107,8 @@ pub fn bench(args: &BenchArgs) -> Result<(), CliError> {
                 }
                 let best = fastest(with);
                 let overhead = (!without.is_empty()).then(|| {
-                    let off = fastest(without).figures.steps_per_s;
-                    100.0 * (off / best.figures.steps_per_s - 1.0)
+                    let off = fastest(without).figures.rate.steps_per_s;
+                    100.0 * (off / best.figures.rate.steps_per_s - 1.0)
                 });
                 let case = Case::new(backend, target, args.repeat, best, overhead);
                 cases.push(case);

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use sluice_profiling::{Adapter, Machine, Report, RunFigures, SceneFigures};
+use sluice_profiling::{Adapter, Machine, Report, RunFigures, SceneFigures, Throughput};
 
 use super::error::RunError;
 use super::simulate::Finished;
@@ -43,13 +43,15 @@ pub fn profile_report(done: &Finished, scene_file: &Path) -> Report {
         },
         Machine::this(s.threads, adapter),
         RunFigures {
-            steps: s.steps,
-            warmup_steps: done.warmup_steps,
+            rate: Throughput {
+                steps: s.steps,
+                warmup_steps: done.warmup_steps,
+                wall_s: s.wall_s,
+                steps_per_s: s.steps_per_s,
+                pairs_per_step: s.pairs_per_step,
+                pips: s.pips,
+            },
             simulated_s: s.simulated_s,
-            wall_s: s.wall_s,
-            steps_per_s: s.steps_per_s,
-            pairs_per_step: s.pairs_per_step,
-            pips: s.pips,
         },
         backend_of,
     )

@@ -1,5 +1,7 @@
 use serde::{Deserialize, Serialize};
 
+use crate::Throughput;
+
 /// One benchmarked combination: a particle count, a pipeline and a thread count.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Case {
@@ -23,12 +25,8 @@ pub struct Case {
 pub struct Figures {
     pub threads: usize,
     pub dp: f32,
-    pub steps: u64,
-    pub warmup_steps: u64,
-    pub wall_s: f64,
-    pub steps_per_s: f64,
-    pub pips: f64,
-    pub pairs_per_step: f64,
+    #[serde(flatten)]
+    pub rate: Throughput,
     pub peak_rss_bytes: Option<u64>,
     pub bytes_per_particle: Option<f64>,
 }
@@ -67,7 +65,12 @@ impl Case {
 /// The fastest of `runs`.
 pub fn fastest(runs: Vec<RunSummary>) -> RunSummary {
     runs.into_iter()
-        .max_by(|a, b| a.figures.steps_per_s.total_cmp(&b.figures.steps_per_s))
+        .max_by(|a, b| {
+            a.figures
+                .rate
+                .steps_per_s
+                .total_cmp(&b.figures.rate.steps_per_s)
+        })
         .expect("at least one run")
 }
 
@@ -76,13 +79,13 @@ pub fn speedups(cases: &mut [Case]) {
     let rates: Vec<(Option<u64>, u64, usize, f64)> = cases
         .iter()
         .filter(|c| c.backend == "cpu")
-        .map(|c| (c.target, c.particles, c.run.threads, c.run.steps_per_s))
+        .map(|c| (c.target, c.particles, c.run.threads, c.run.rate.steps_per_s))
         .collect();
     for c in cases.iter_mut() {
         c.speedup_vs_cpu = rates
             .iter()
             .find(|r| r.0 == c.target && r.1 == c.particles && r.2 == c.run.threads)
-            .map(|r| c.run.steps_per_s / r.3);
+            .map(|r| c.run.rate.steps_per_s / r.3);
     }
 }
 

@@ -78,8 +78,8 @@ fn panel(
 /// CPU where a case has one.
 pub fn scaling_svg(scene: &str, cases: &[Case]) -> Result<String, String> {
     let x = range(cases.iter().map(|c| c.particles as f64));
-    let rate = series(cases, |c| Some(c.run.steps_per_s));
-    let pips = series(cases, |c| Some(c.run.pips));
+    let rate = series(cases, |c| Some(c.run.rate.steps_per_s));
+    let pips = series(cases, |c| Some(c.run.rate.pips));
     let speedup = series(cases, |c| {
         (c.backend != "cpu").then_some(c.speedup_vs_cpu).flatten()
     });

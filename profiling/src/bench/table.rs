@@ -20,10 +20,10 @@ pub fn row(c: &Case, overhead: bool) -> String {
         c.run.threads,
         c.particles,
         c.run.dp,
-        c.run.steps,
-        c.run.wall_s,
-        c.run.steps_per_s,
-        c.run.pips,
+        c.run.rate.steps,
+        c.run.rate.wall_s,
+        c.run.rate.steps_per_s,
+        c.run.rate.pips,
         c.speedup_vs_cpu
             .map_or("-".to_owned(), |s| format!("{s:.2}x")),
         c.run

@@ -263,14 +263,7 @@ impl SuiteReport {
         for r in &rows {
             let _ = writeln!(out, "{}", line(r.iter().map(String::as_str).collect()));
         }
-        out.push('\n');
-        for c in &self.cases {
-            details(c, &mut out);
-        }
-        if !self.checks.is_empty() {
-            out.push_str("\nchecks across cases:\n");
-            checks_text(&self.checks, &mut out);
-        }
+        self.append_details(&mut out, "\nchecks across cases:\n");
         out
     }
 
@@ -286,15 +279,21 @@ impl SuiteReport {
             let cells: Vec<String> = row(c).iter().map(|c| cell(c)).collect();
             let _ = writeln!(out, "| {} |", cells.join(" | "));
         }
+        self.append_details(&mut out, "\nChecks across cases:\n\n");
+        out
+    }
+
+    /// After the table: each case's details, then the checks across cases under
+    /// `checks_title` (where there are any).
+    fn append_details(&self, out: &mut String, checks_title: &str) {
         out.push('\n');
         for c in &self.cases {
-            details(c, &mut out);
+            details(c, out);
         }
         if !self.checks.is_empty() {
-            out.push_str("\nChecks across cases:\n\n");
-            checks_text(&self.checks, &mut out);
+            out.push_str(checks_title);
+            checks_text(&self.checks, out);
         }
-        out
     }
 
     /// `report.md`, `report.json` and each case's `energy.csv` under `dir`.

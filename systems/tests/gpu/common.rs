@@ -87,6 +87,18 @@ pub fn bare_state(grid: Grid, particles: Particles) -> SimState {
     s
 }
 
+/// `n` keys below `nkeys` drawn from about n / 20 distinct values (so most keys repeat,
+/// and long runs of keys go unused), always including 0 and nkeys - 1.
+pub fn repeating_keys(rng: &mut impl rand::Rng, n: usize, nkeys: u32) -> Vec<u32> {
+    let values: Vec<u32> = (0..(n / 20).max(1))
+        .map(|_| rng.random_range(0..nkeys))
+        .chain([0, nkeys - 1])
+        .collect();
+    (0..n)
+        .map(|_| values[rng.random_range(0..values.len())])
+        .collect()
+}
+
 /// A state holding only `keys`, on a row of cells with room for keys below `nkeys`,
 /// and a cell table of `nkeys + 1` entries no system has written (`u32::MAX`). A grid
 /// has an odd key count (two per cell and the excluded one), so the sort takes an even
@@ -127,6 +139,12 @@ impl OneStage {
             pipeline.set_gpu(GpuColumns::new(gpu));
         }
         OneStage { pipeline }
+    }
+
+    /// `system` on the GPU, or `None` after `test`'s SKIPPED line.
+    pub fn on_gpu(test: &str, system: impl System + 'static) -> Option<OneStage> {
+        let ctx = gpu(test)?;
+        Some(OneStage::new(system, Backend::Gpu, Some(ctx)))
     }
 
     /// `state` after the stage, with every column brought back to the host: the stage

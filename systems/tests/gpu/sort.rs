@@ -2,8 +2,8 @@
 //! a radix sort on the GPU, a counting sort on the CPU, both stable, so the orders must
 //! be equal entry for entry.
 
+use rand::SeedableRng;
 use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
 use sluice_engine::gpu::{GpuColumns, GpuContext};
 use sluice_engine::{Backend, SimState};
 use sluice_systems::bin::Bin;
@@ -11,19 +11,8 @@ use sluice_systems::sort::Sort;
 
 use crate::common::{
     DAM_2D, DAM_3D, OneStage, assembled, assert_same_entries, gpu, keyed, moving_state, one_stage,
+    repeating_keys,
 };
-
-/// `n` keys below `nkeys` drawn from about n / 20 distinct values (so most keys repeat
-/// and stability decides the order), always including 0 and nkeys - 1.
-fn repeating_keys(rng: &mut StdRng, n: usize, nkeys: u32) -> Vec<u32> {
-    let values: Vec<u32> = (0..(n / 20).max(1))
-        .map(|_| rng.random_range(0..nkeys))
-        .chain([0, nkeys - 1])
-        .collect();
-    (0..n)
-        .map(|_| values[rng.random_range(0..values.len())])
-        .collect()
-}
 
 fn cpu_order(keys: &[u32], nkeys: u32) -> Vec<u32> {
     let s = one_stage(Sort::default(), Backend::Cpu, &keyed(keys, nkeys), None).unwrap();
@@ -39,8 +28,7 @@ fn assert_same_order(on_gpu: &mut OneStage, case: &str, keys: &[u32], nkeys: u32
 
 /// Sort on the GPU, one stage kept for every case (its buffers regrown as they come).
 fn gpu_sort(test: &str) -> Option<OneStage> {
-    let ctx = gpu(test)?;
-    Some(OneStage::new(Sort::default(), Backend::Gpu, Some(ctx)))
+    OneStage::on_gpu(test, Sort::default())
 }
 
 /// Random keys with many duplicates, from no keys to 1.1M and from one digit pass

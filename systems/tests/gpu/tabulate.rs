@@ -1,25 +1,22 @@
 //! `tabulate` gives the same cell table on both backends, each as a one-stage
 //! pipeline: counts of sorted keys, exact on either side.
 
+use rand::SeedableRng;
 use rand::rngs::StdRng;
-use rand::{Rng, SeedableRng};
 use sluice_engine::Backend;
 use sluice_systems::tabulate::Tabulate;
 
-use crate::common::{DAM_2D, DAM_3D, OneStage, assert_same_entries, gpu, keyed, moving_state};
-
-/// Tabulate on the GPU, one stage kept for every case.
-fn gpu_table(test: &str) -> Option<OneStage> {
-    let ctx = gpu(test)?;
-    Some(OneStage::new(Tabulate::default(), Backend::Gpu, Some(ctx)))
-}
+use crate::common::{
+    DAM_2D, DAM_3D, OneStage, assert_same_entries, keyed, moving_state, repeating_keys,
+};
 
 /// Sorted keys below `nkeys` with many duplicates and long gaps (empty cells), from no
 /// keys to 300k and key counts up to past 2^20: the GPU's cell table is the CPU's, entry
 /// for entry, the total included.
 #[test]
 fn tabulate_gives_the_cpu_table_on_random_keys() {
-    let Some(mut table) = gpu_table("tabulate_gives_the_cpu_table_on_random_keys") else {
+    let test = "tabulate_gives_the_cpu_table_on_random_keys";
+    let Some(mut table) = OneStage::on_gpu(test, Tabulate::default()) else {
         return;
     };
     let mut rng = StdRng::seed_from_u64(11);
@@ -32,13 +29,7 @@ fn tabulate_gives_the_cpu_table_on_random_keys() {
     ];
     for &(n, nkeys) in cases {
         for &nkeys in nkeys {
-            let values: Vec<u32> = (0..(n / 20).max(1))
-                .map(|_| rng.random_range(0..nkeys))
-                .chain([0, nkeys - 1])
-                .collect();
-            let mut keys: Vec<u32> = (0..n)
-                .map(|_| values[rng.random_range(0..values.len())])
-                .collect();
+            let mut keys = repeating_keys(&mut rng, n, nkeys);
             keys.sort_unstable();
             let s = keyed(&keys, nkeys);
             let cpu = OneStage::new(Tabulate::default(), Backend::Cpu, None)
@@ -57,7 +48,8 @@ fn tabulate_gives_the_cpu_table_on_random_keys() {
 /// for the state, so its fluid and boundary ranges are the CPU's.
 #[test]
 fn tabulate_gives_the_cpu_table_on_a_moving_scene() {
-    let Some(mut table) = gpu_table("tabulate_gives_the_cpu_table_on_a_moving_scene") else {
+    let test = "tabulate_gives_the_cpu_table_on_a_moving_scene";
+    let Some(mut table) = OneStage::on_gpu(test, Tabulate::default()) else {
         return;
     };
     for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
