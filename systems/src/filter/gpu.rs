@@ -1,5 +1,5 @@
-use sluice_engine::gpu::{Access, Binding, GpuColumns, GpuContext, Kernel, download, storage};
-use sluice_engine::{Field, SimState};
+use sluice_engine::Field;
+use sluice_engine::gpu::{Access, Binding, GpuColumns, GpuContext, Kernel, storage};
 
 /// What `shaders/filter.wgsl` binds, binding i at index i; each pass binds those it
 /// uses. `filtered` is the scratch column between the passes, full length, of which only
@@ -43,35 +43,6 @@ impl FilterGpu {
         let own = |b| matches!(b, Binding::Buffer(..)).then(|| scratch.clone());
         self.gather.dispatch_over(g, n as u32, own);
         self.store.dispatch_over(g, n as u32, own);
-    }
-
-    /// Uploads the state's columns, filters and downloads the whole density and pressure
-    /// columns: the GPU twin alone, for parity tests.
-    pub fn densities(&mut self, gpu: &GpuContext, s: &SimState) -> (Vec<f32>, Vec<f32>) {
-        let p = &s.particles;
-        let n = p.len();
-        let pos = storage(gpu, "pos", &p.pos);
-        let rho = storage(gpu, "rho", &p.rho);
-        let key = storage(gpu, "key", &p.key);
-        let cell_begin = storage(gpu, "cell_begin", &s.cell_begin);
-        let press = storage(gpu, "press", &p.press);
-        gpu.set_params(&s.params);
-        gpu.set_grid(&s.grid.uniform(n as u32));
-        let scratch = scratch(&mut self.scratch, gpu, n).as_entire_buffer_binding();
-        let bind = |b: Binding| match b.field() {
-            Some(f) => match f {
-                Field::CellBegin => &cell_begin,
-                Field::Density => &rho,
-                Field::Position => &pos,
-                Field::CellKey => &key,
-                _ => &press,
-            }
-            .as_entire_buffer_binding(),
-            None => scratch.clone(),
-        };
-        self.gather.dispatch(gpu, n as u32, bind);
-        self.store.dispatch(gpu, n as u32, bind);
-        (download(gpu, &rho, n), download(gpu, &press, n))
     }
 }
 

@@ -35,33 +35,6 @@ struct Sums {
     pairs: u64,
 }
 
-/// Eqs. 1-3 of PHYSICS.md (and XSPH when `out.vel_move` is not empty) for the fluid
-/// particles `first..first + out.acc.len()`; returns the pairs closer than 2h they saw
-/// (all neighbours, as DualSPHysics counts them).
-///
-/// One particle gathers from all its neighbours (no pair symmetry): the sums are in a
-/// fixed order whatever the thread count, so runs are bit-identical with 1 or N
-/// threads, and the loop is the GPU's. The pair terms are written symmetric in a and b,
-/// so the force a feels from b is exactly minus the force b feels from a.
-///
-/// XSPH is summed here, over the same pairs, rather than in a system of its own (as
-/// SPHysics does): a second sweep over the neighbours cost a third of the whole step.
-pub fn interact(
-    p: &Params,
-    grid: &Grid,
-    cell_begin: &[u32],
-    c: &Columns,
-    first: usize,
-    out: Rates,
-    pressure_terms: &mut Vec<[f32; 2]>,
-) -> u64 {
-    let scope = Scope {
-        first,
-        diffusion: None,
-    };
-    interact_with(p, grid, cell_begin, c, &scope, out, pressure_terms)
-}
-
 /// Which fluid particles the loop computes, and what it adds to their continuity.
 pub struct Scope {
     /// The first fluid particle's sorted index.

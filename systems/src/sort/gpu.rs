@@ -1,5 +1,5 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{Access, Binding, GpuContext, Kernel, Slots, download, storage};
+use sluice_engine::gpu::{Access, Binding, GpuContext, Kernel, Slots};
 
 /// `Radix` in `shaders/sort.wgsl`.
 #[repr(C)]
@@ -195,15 +195,5 @@ impl SortGpu {
             self.scan_down.dispatch_at(gpu, blocks, at, bind);
             self.scatter.dispatch_at(gpu, tiles, at, bind);
         }
-    }
-
-    /// The permutation `sort` computes on the CPU, from keys uploaded here: the GPU twin
-    /// alone, for parity tests.
-    pub fn order(&mut self, gpu: &GpuContext, keys: &[u32], nkeys: u32) -> Vec<u32> {
-        let n = keys.len();
-        let key = storage(gpu, "key", keys);
-        let order = storage(gpu, "order", &vec![0u32; n]);
-        self.dispatch(gpu, n, nkeys, &key, &order);
-        download(gpu, &order, n)
     }
 }

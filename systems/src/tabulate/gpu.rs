@@ -1,6 +1,6 @@
 use bytemuck::{Pod, Zeroable};
 use sluice_engine::Field;
-use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots, download, storage};
+use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots};
 
 /// `Table` in `shaders/tabulate.wgsl`.
 #[repr(C)]
@@ -51,21 +51,5 @@ impl TabulateGpu {
         let table = self.table(&g.ctx, n, entries);
         let own = |b| matches!(b, Binding::Uniform(..)).then(|| table.clone());
         self.kernel.dispatch_over(g, entries as u32, own);
-    }
-
-    /// `cell_begin` for keys below `nkeys`, as `tabulate` computes it on the CPU, from
-    /// sorted keys uploaded here: the GPU twin alone, for parity tests.
-    pub fn cell_begin(&self, gpu: &GpuContext, sorted_keys: &[u32], nkeys: u32) -> Vec<u32> {
-        let entries = nkeys as usize + 1;
-        let keys = storage(gpu, "key", sorted_keys);
-        let cell_begin = storage(gpu, "cell_begin", &vec![0u32; entries]);
-        let table = self.table(gpu, sorted_keys.len(), entries);
-        self.kernel
-            .dispatch(gpu, entries as u32, |b| match b.field() {
-                Some(Field::CellKey) => keys.as_entire_buffer_binding(),
-                Some(_) => cell_begin.as_entire_buffer_binding(),
-                None => table.clone(),
-            });
-        download(gpu, &cell_begin, entries)
     }
 }
