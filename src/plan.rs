@@ -54,8 +54,8 @@ pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
             info.category.as_str(),
             stage.backend.to_string(),
             stage.system.schedule().to_string(),
-            list(info.reads),
-            list(info.writes),
+            list(&info.reads),
+            list(&info.writes),
         );
     }
     pipeline.check_order().map_err(CliError::Other)

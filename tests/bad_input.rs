@@ -279,6 +279,30 @@ fn broken_rules_name_the_field_its_value_and_where_it_is() {
     });
 }
 
+/// Scenes whose fields pass the check but whose lattice or build fails: the error still
+/// points at the field to change, as the check's do (columns as in `INVALID`).
+const BUILT: &str = r#"
+    # Tank and fluid span about 6e9 lattice points at this dp, over the limit of 2^31.
+    lattice_too_large | resolution = Dp(0.000005) | resolution | resolution | 5e-6 | 2^31
+    # rho0 g H overflows f32: the hydrostatic start is not finite.
+    hydrostatic_overflow | physics = (gravity: Some([0.0, -1e38]), sound_speed: Some(10.0)) | gravity | physics.gravity | [0.0, -1e38] | hydrostatic start
+"#;
+
+#[test]
+fn lattice_and_build_errors_name_the_field_and_where_it_is() {
+    each_row(BUILT, |dir, cols| {
+        let text = edited(cols[1]);
+        let out = plan(dir, &text);
+        assert_invalid(&out, Some(locate(&text, cols[2])), cols[3], cols[4]);
+        assert!(
+            out.1.contains(cols[5]),
+            "stderr lacks {:?}:\n{}",
+            cols[5],
+            out.1
+        );
+    });
+}
+
 #[test]
 fn run_reports_scene_errors_like_plan() {
     let dir = Scratch::new("bad-input", "run_scene_error");

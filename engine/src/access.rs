@@ -17,13 +17,15 @@ use crate::field::Field;
 use crate::grid::Grid;
 use crate::params::Params;
 use crate::particles::Kind;
-use crate::pipeline::SystemInfo;
 use crate::state::{Exclusion, GaugeLog, RunStats, SimState};
+use crate::system::SystemInfo;
 
 enum Slot<'a, T> {
     Absent,
     Read(&'a T),
     Write(&'a mut T),
+    /// A value the view holds for the executor to apply after the run (the live count).
+    Kept(T),
 }
 
 /// One field of a view, as its system declared it: absent, readable or writable.
@@ -50,6 +52,20 @@ impl<'a, T> Access<'a, T> {
         } else {
             Slot::Absent
         };
+        Access::with_slot(info, field, slot)
+    }
+
+    /// A value held by the view itself, there only for a system that declares it written.
+    fn kept(info: &SystemInfo, field: Field, value: T) -> Access<'a, T> {
+        let slot = if info.writes.contains(&field) {
+            Slot::Kept(value)
+        } else {
+            Slot::Absent
+        };
+        Access::with_slot(info, field, slot)
+    }
+
+    fn with_slot(info: &SystemInfo, field: Field, slot: Slot<'a, T>) -> Access<'a, T> {
         Access {
             system: info.name,
             field,
@@ -71,6 +87,7 @@ impl<'a, T> Access<'a, T> {
         match &self.slot {
             Slot::Read(v) => v,
             Slot::Write(v) => v,
+            Slot::Kept(v) => v,
             Slot::Absent => panic!(
                 "system `{}` reads `{}`, which it does not declare (add it to its reads)",
                 self.system, self.field
@@ -90,6 +107,7 @@ impl<'a, T> Access<'a, T> {
         });
         match &mut self.slot {
             Slot::Write(v) => v,
+            Slot::Kept(v) => v,
             Slot::Read(_) | Slot::Absent => panic!(
                 "system `{}` writes `{}`, which it does not declare (add it to its writes)",
                 self.system, self.field
@@ -106,6 +124,51 @@ impl<'a, T> Access<'a, T> {
         self.used.get()
     }
 }
+
+/// A particle column, by element type.
+pub enum ColumnMut<'a> {
+    Vec3(&'a mut Vec<Vec3>),
+    F32(&'a mut Vec<f32>),
+    U32(&'a mut Vec<u32>),
+    Kind(&'a mut Vec<Kind>),
+}
+
+/// Which of the view's fields are particle columns, from their types.
+trait AsColumn {
+    fn as_column(&mut self) -> Option<ColumnMut<'_>> {
+        None
+    }
+}
+
+impl AsColumn for Vec<Vec3> {
+    fn as_column(&mut self) -> Option<ColumnMut<'_>> {
+        Some(ColumnMut::Vec3(self))
+    }
+}
+
+impl AsColumn for Vec<f32> {
+    fn as_column(&mut self) -> Option<ColumnMut<'_>> {
+        Some(ColumnMut::F32(self))
+    }
+}
+
+impl AsColumn for Vec<u32> {
+    fn as_column(&mut self) -> Option<ColumnMut<'_>> {
+        Some(ColumnMut::U32(self))
+    }
+}
+
+impl AsColumn for Vec<Kind> {
+    fn as_column(&mut self) -> Option<ColumnMut<'_>> {
+        Some(ColumnMut::Kind(self))
+    }
+}
+
+impl AsColumn for f32 {}
+impl AsColumn for u64 {}
+impl AsColumn for RunStats {}
+impl AsColumn for Vec<Exclusion> {}
+impl AsColumn for GaugeLog {}
 
 /// The view's fields, each once: its name, its type, its `Field`, and its place in the
 /// state. The struct, `View::new` and `View::uses` are all generated from this list, so
@@ -127,6 +190,10 @@ macro_rules! view {
             pub max_excluded_fraction: f64,
             /// Particles in the store when the view was made.
             pub len: usize,
+            /// How many particles stay live, for a system that drops some: it declares
+            /// `Field::Live` written and sets this; the executor shortens every column
+            /// to it after the run (`View::live_count`).
+            pub live: Access<'a, usize>,
             $(pub $name: Access<'a, $ty>,)*
         }
 
@@ -134,7 +201,8 @@ macro_rules! view {
             /// The view of `s` that `info` declares.
             pub fn new(info: &SystemInfo, s: &'a mut SimState) -> View<'a> {
                 View {
-                    len: s.particles.pos.len(),
+                    len: s.particles.len(),
+                    live: Access::kept(info, Field::Live, s.particles.len()),
                     params: &s.params,
                     grid: &s.grid,
                     step: s.step,
@@ -146,10 +214,22 @@ macro_rules! view {
                 }
             }
 
+            /// The particle column `f`, mutably (declared written), for a system that
+            /// treats every column alike (a reorder); `None` for what is not a column.
+            pub fn column_mut(&mut self, f: Field) -> Option<ColumnMut<'_>> {
+                match f {
+                    $(Field::$field => self.$name.get_mut().as_column(),)*
+                    Field::Live => None,
+                }
+            }
+
             /// How the system used each field in this run, for an audit of its
             /// declaration.
             pub fn uses(&self) -> Vec<(Field, Use)> {
-                vec![$((self.$name.field(), self.$name.used())),*]
+                vec![
+                    (Field::Live, self.live.used()),
+                    $((self.$name.field(), self.$name.used())),*
+                ]
             }
         }
     };
@@ -182,6 +262,15 @@ view! {
 }
 
 impl View<'_> {
+    /// The live count a system set, if it declares `Field::Live` written and set it
+    /// below the store's length: what the executor shortens every column to.
+    pub fn live_count(&self) -> Option<usize> {
+        match self.live.slot {
+            Slot::Kept(n) if n < self.len => Some(n),
+            _ => None,
+        }
+    }
+
     /// Verlet's two chains are recoupled by an Euler step every N_s steps (see
     /// `SimState::is_euler_step`).
     pub fn is_euler_step(&self) -> bool {

@@ -40,7 +40,28 @@ pub enum Field {
     Exclusions,
     /// The gauges' time series (host only).
     Gauges,
+    /// How many particles are live (host only). A system that drops particles (a
+    /// reorder, after exclusions) declares it written and sets it; the executor then
+    /// shortens every column to it, so no system shortens columns itself. The GPU twins
+    /// read the live ranges from `cell_begin` instead, and the host learns the count
+    /// from the step's readback.
+    Live,
 }
+
+/// The particle columns that persist from step to step: what a reorder permutes (with
+/// the cell keys it sorted by) and what the pipeline keeps between steps (with the
+/// step's scalars and logs). `GhostOffset` exists only with mDBC.
+pub const PARTICLE_STATE: &[Field] = &[
+    Field::Position,
+    Field::Velocity,
+    Field::VelocityPrev,
+    Field::Density,
+    Field::DensityPrev,
+    Field::Pressure,
+    Field::Kind,
+    Field::Id,
+    Field::GhostOffset,
+];
 
 impl Field {
     /// 32-bit words per particle: vectors are packed `f32` triples (`Vec3`).
@@ -62,7 +83,7 @@ impl Field {
     pub fn on_gpu(self) -> bool {
         !matches!(
             self,
-            Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges
+            Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges | Field::Live
         )
     }
 
@@ -91,6 +112,7 @@ impl Field {
             Field::Stats => "stats",
             Field::Exclusions => "exclusions",
             Field::Gauges => "gauges",
+            Field::Live => "live",
         }
     }
 }

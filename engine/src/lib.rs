@@ -18,15 +18,18 @@ pub mod pipeline;
 pub mod scene;
 pub mod simulation;
 pub mod state;
+pub mod system;
 
-pub use access::{Access, Use, View};
+pub use access::{Access, ColumnMut, Use, View};
 pub use error::{SceneError, StepError};
-pub use field::Field;
+pub use field::{Field, PARTICLE_STATE};
 pub use grid::{Grid, GridUniform};
 pub use params::Params;
 pub use particles::{Kind, Particles};
-pub use pipeline::{
-    Backend, Category, Finish, Pipeline, Schedule, Stage, System, SystemInfo, run_alone,
-};
+pub use pipeline::{Backend, Pipeline, Stage, run_alone};
 pub use simulation::Simulation;
 pub use state::{Exclusion, ExclusionReason, GaugeLog, SimState};
+pub use system::{Category, Finish, Schedule, System, SystemInfo};
+/// For `declare!`, which opens each system's span.
+#[doc(hidden)]
+pub use tracing;

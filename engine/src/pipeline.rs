@@ -8,36 +8,10 @@ use std::fmt;
 use crate::access::{Use, View};
 use crate::driver::Clock;
 use crate::error::StepError;
-use crate::field::Field;
+use crate::field::{Field, PARTICLE_STATE};
 use crate::gpu::GpuColumns;
 use crate::state::SimState;
-
-/// Profiling category (PHYSICS.md, "Profiling categories").
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Category {
-    /// Neighbour list.
-    Nl,
-    /// Particle interaction.
-    Pi,
-    /// System update.
-    Su,
-}
-
-impl Category {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Category::Nl => "NL",
-            Category::Pi => "PI",
-            Category::Su => "SU",
-        }
-    }
-}
-
-impl fmt::Display for Category {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
+use crate::system::{Finish, Schedule, System, SystemInfo};
 
 /// Where a stage runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -53,132 +27,6 @@ impl fmt::Display for Backend {
             Backend::Gpu => "gpu",
         })
     }
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Schedule {
-    EveryStep,
-    /// Steps N, 2N, 3N... (not step 0).
-    Every(u32),
-    /// The first step at or after each multiple of this many simulated seconds.
-    Period(f64),
-}
-
-impl fmt::Display for Schedule {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Schedule::EveryStep => f.write_str("every step"),
-            Schedule::Every(n) => write!(f, "every {n} steps"),
-            Schedule::Period(t) => write!(f, "every {t} s"),
-        }
-    }
-}
-
-/// What a system is, independent of how it runs.
-#[derive(Debug)]
-pub struct SystemInfo {
-    /// One verb: the module, the shader, the span and the profile row share it.
-    pub name: &'static str,
-    pub category: Category,
-    pub reads: &'static [Field],
-    pub writes: &'static [Field],
-}
-
-/// What a GPU twin's step left for the host once the step's counters are back.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Finish {
-    /// Nothing more to do.
-    Done,
-    /// The host must look at the result (an exclusion to log, a non-finite value to
-    /// diagnose): the executor brings the system's fields to the host and calls
-    /// `finish_on_host`.
-    OnHost,
-}
-
-pub trait System: Send {
-    fn info(&self) -> &'static SystemInfo;
-
-    /// The span the executor enters around each run. Its name must be `info().name`;
-    /// it is built by the system only because tracing needs span names at compile time.
-    fn span(&self) -> tracing::Span;
-
-    fn schedule(&self) -> Schedule {
-        Schedule::EveryStep
-    }
-
-    /// The CPU twin, on the view of the state that `info()` declares.
-    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError>;
-
-    /// Whether the system has a GPU twin (`run_gpu`).
-    fn has_gpu(&self) -> bool {
-        false
-    }
-
-    /// Runs the GPU twin on the columns `gpu` holds; the executor has made every field the
-    /// system reads or writes current on the GPU. `v` holds the host-side fields the system
-    /// declares (the constants, the logs). Only called when `has_gpu` is true.
-    fn run_gpu(&mut self, v: &mut View, gpu: &mut GpuColumns) -> Result<(), StepError> {
-        let _ = (v, gpu);
-        unreachable!(
-            "{} has no GPU twin; the pipeline's assembly checks",
-            self.info().name
-        )
-    }
-
-    /// After a step in which this system ran on the GPU, once the step's counters are
-    /// back on the host (`gpu.last`): where a GPU twin hands the host what it must act
-    /// on (a dt to record) without a readback of its own, or asks for one.
-    fn finish_gpu(&mut self, v: &mut View, gpu: &GpuColumns) -> Result<Finish, StepError> {
-        let _ = (v, gpu);
-        Ok(Finish::Done)
-    }
-
-    /// Hands the host what the GPU twin still holds back for it (gauge samples kept on
-    /// the GPU until a batch of them is full). The executor calls it whenever it makes
-    /// the host's copies current (`Pipeline::sync`: before every output and at the end
-    /// of a run), so whatever reads the state then finds it complete.
-    fn flush_gpu(&mut self, v: &mut View, gpu: &GpuColumns) {
-        let _ = (v, gpu);
-    }
-
-    /// After `finish_gpu` asked for it, on host copies of every field the system
-    /// declares: by default the CPU twin runs again there, to log or diagnose what the
-    /// GPU found.
-    fn finish_on_host(&mut self, v: &mut View) -> Result<(), StepError> {
-        self.run_cpu(v)
-    }
-}
-
-/// The span for a system: `system_span!("bin", Category::Nl)`.
-#[macro_export]
-macro_rules! system_span {
-    ($name:literal, $category:expr) => {
-        tracing::info_span!($name, category = $category.as_str())
-    };
-}
-
-/// `info` and `span` of a system with one declaration, inside its `impl System`:
-/// `declared!("bin", INFO);`, or `declared!("bin", INFO, gpu);` for a system with a GPU
-/// twin (`has_gpu`). The name is given again because tracing needs span names at compile
-/// time; a test checks it is the declaration's.
-#[macro_export]
-macro_rules! declared {
-    ($name:literal, $info:expr) => {
-        fn info(&self) -> &'static $crate::SystemInfo {
-            &$info
-        }
-
-        fn span(&self) -> tracing::Span {
-            $crate::system_span!($name, $info.category)
-        }
-    };
-    ($name:literal, $info:expr, gpu) => {
-        $crate::declared!($name, $info);
-
-        fn has_gpu(&self) -> bool {
-            true
-        }
-    };
 }
 
 pub struct Stage {
@@ -212,6 +60,7 @@ impl Stage {
         let mut view = View::new(self.system.info(), state);
         let result = self.system.run_cpu(&mut view);
         let uses = view.uses();
+        apply_live(view.live_count(), state);
         if self.uses.is_empty() {
             self.uses = uses;
         } else {
@@ -244,19 +93,11 @@ pub struct Pipeline {
     gpu: Option<GpuColumns>,
 }
 
-/// Fields that persist from step to step; any other field must be written by an earlier
-/// stage of the same step before a stage reads it.
-const PERSISTENT: &[Field] = &[
-    Field::Position,
-    Field::Velocity,
-    Field::VelocityPrev,
-    Field::Density,
-    Field::DensityPrev,
-    Field::Pressure,
-    Field::Kind,
-    Field::Id,
+/// Fields that persist from step to step besides the particle columns
+/// (`PARTICLE_STATE`); any other field must be written by an earlier stage of the same
+/// step before a stage reads it.
+const PERSISTENT_SCALARS: &[Field] = &[
     Field::TimeStepNext,
-    Field::GhostOffset,
     Field::Pairs,
     Field::Stats,
     Field::Exclusions,
@@ -300,9 +141,9 @@ impl Pipeline {
         if let Some(gpu) = &mut self.gpu {
             gpu.sync(state);
             for stage in self.stages.iter_mut().filter(|s| s.backend == Backend::Gpu) {
-                let info = stage.system.info();
-                gpu.enter(info);
-                stage.system.flush_gpu(&mut View::new(info, state), gpu);
+                let mut view = View::new(stage.system.info(), state);
+                gpu.enter(stage.system.info());
+                stage.system.flush_gpu(&mut view, gpu);
                 gpu.leave();
             }
         }
@@ -310,7 +151,7 @@ impl Pipeline {
 
     /// Checks that every stage reads only what persists or what an earlier stage wrote.
     pub fn check_order(&self) -> Result<(), String> {
-        let mut written: Vec<Field> = PERSISTENT.to_vec();
+        let mut written: Vec<Field> = [PARTICLE_STATE, PERSISTENT_SCALARS].concat();
         for stage in &self.stages {
             let info = stage.system.info();
             if let Some(f) = info.reads.iter().find(|f| !written.contains(f)) {
@@ -319,7 +160,7 @@ impl Pipeline {
                     info.name
                 ));
             }
-            written.extend_from_slice(info.writes);
+            written.extend_from_slice(&info.writes);
         }
         Ok(())
     }
@@ -335,12 +176,11 @@ impl Pipeline {
             if !stage.is_due(state.step, state.time) {
                 continue;
             }
-            let info = stage.system.info();
             let device = stage.backend == Backend::Gpu;
             // Writes are read-modify-write (a system may write part of a column), so
             // both what a stage reads and what it writes must be current on its side.
             if let Some(gpu) = &mut self.gpu {
-                for &f in on_gpu(info.reads.iter().chain(info.writes)) {
+                for &f in on_gpu(stage.system.info()) {
                     if device {
                         gpu.to_device(state, f);
                     } else {
@@ -360,18 +200,16 @@ impl Pipeline {
                             gpu.begin_step(&state.params, &state.grid.uniform(n));
                         }
                         ran_gpu.push(index);
-                        gpu.enter(info);
-                        let ran = stage.system.run_gpu(&mut View::new(info, state), gpu);
+                        let mut view = View::new(stage.system.info(), state);
+                        gpu.enter(stage.system.info());
+                        let ran = stage.system.run_gpu(&mut view, gpu);
                         gpu.leave();
                         ran?
                     }
                 }
             }
-            // A system that drops particles (a reorder) drops them from the columns it
-            // writes; the executor keeps every other column the same length.
-            state.particles.truncate(state.particles.pos.len());
             if let Some(gpu) = &mut self.gpu {
-                for &f in on_gpu(info.writes.iter()) {
+                for &f in written_on_gpu(stage.system.info()) {
                     gpu.wrote(f, device);
                 }
             }
@@ -380,16 +218,16 @@ impl Pipeline {
             gpu.finish_step(state);
             for index in ran_gpu {
                 let system = &mut self.stages[index].system;
-                let info = system.info();
-                gpu.enter(info);
-                let finish = system.finish_gpu(&mut View::new(info, state), gpu);
+                let mut view = View::new(system.info(), state);
+                gpu.enter(system.info());
+                let finish = system.finish_gpu(&mut view, gpu);
                 gpu.leave();
                 if finish? == Finish::OnHost {
-                    for &f in on_gpu(info.reads.iter().chain(info.writes)) {
+                    for &f in on_gpu(system.info()) {
                         gpu.to_host(state, f);
                     }
-                    system.finish_on_host(&mut View::new(info, state))?;
-                    for &f in on_gpu(info.writes.iter()) {
+                    run_on_host(system.as_mut(), state, |s, v| s.finish_on_host(v))?;
+                    for &f in written_on_gpu(system.info()) {
                         gpu.wrote(f, false);
                     }
                 }
@@ -403,7 +241,7 @@ impl Pipeline {
     /// uploads the change instead of trusting its own, older copy.
     pub fn host_mut<'a>(&mut self, state: &'a mut SimState, fields: &[Field]) -> &'a mut SimState {
         if let Some(gpu) = &mut self.gpu {
-            for &f in on_gpu(fields.iter()) {
+            for &f in fields.iter().filter(|f| f.on_gpu()) {
                 gpu.to_host(state, f);
                 gpu.wrote(f, false);
             }
@@ -412,15 +250,39 @@ impl Pipeline {
     }
 }
 
-/// The fields of a declaration that have a GPU copy to keep current.
-fn on_gpu<'a>(fields: impl Iterator<Item = &'a Field>) -> impl Iterator<Item = &'a Field> {
-    fields.filter(|f| f.on_gpu())
+/// The fields a system reads or writes that have a GPU copy to keep current.
+fn on_gpu(info: &SystemInfo) -> impl Iterator<Item = &Field> {
+    info.reads.iter().chain(&info.writes).filter(|f| f.on_gpu())
+}
+
+/// The fields a system writes that have a GPU copy.
+fn written_on_gpu(info: &SystemInfo) -> impl Iterator<Item = &Field> {
+    info.writes.iter().filter(|f| f.on_gpu())
+}
+
+/// Drops every particle past the live count a system set (`Field::Live`): every
+/// column at once, so none is left longer than the others.
+fn apply_live(live: Option<usize>, state: &mut SimState) {
+    if let Some(n) = live {
+        state.particles.truncate(n);
+    }
+}
+
+/// Runs `run` (a CPU twin or its host finish) on the system's view of `s`, then applies
+/// the live count it set.
+fn run_on_host(
+    system: &mut dyn System,
+    s: &mut SimState,
+    run: impl FnOnce(&mut dyn System, &mut View) -> Result<(), StepError>,
+) -> Result<(), StepError> {
+    let mut view = View::new(system.info(), s);
+    let result = run(system, &mut view);
+    apply_live(view.live_count(), s);
+    result
 }
 
 /// Runs one system's CPU twin on `s` through its view, outside any pipeline: for tests
 /// and tools that drive a system alone.
 pub fn run_alone(system: &mut dyn System, s: &mut SimState) -> Result<(), StepError> {
-    let result = system.run_cpu(&mut View::new(system.info(), s));
-    s.particles.truncate(s.particles.pos.len());
-    result
+    run_on_host(system, s, |system, v| system.run_cpu(v))
 }

@@ -7,26 +7,21 @@
 use std::path::Path;
 
 use sluice_engine::{
-    Category, Field, Pipeline, SimState, StepError, System, SystemInfo, View, scene, system_span,
+    Field, Pipeline, SimState, StepError, System, SystemInfo, View, declare, scene,
 };
 
 /// Declares that it reads positions, then reads velocities too.
-struct ReadsUndeclared;
+struct ReadsUndeclared(SystemInfo);
 
-static READS_UNDECLARED: SystemInfo = SystemInfo {
-    name: "planted",
-    category: Category::Su,
-    reads: &[Field::Position],
-    writes: &[],
-};
+impl Default for ReadsUndeclared {
+    fn default() -> Self {
+        ReadsUndeclared(declare!("planted", Su).reads(&[Field::Position]))
+    }
+}
 
 impl System for ReadsUndeclared {
-    fn info(&self) -> &'static SystemInfo {
-        &READS_UNDECLARED
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("planted", Category::Su)
+    fn info(&self) -> &SystemInfo {
+        &self.0
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
@@ -37,22 +32,17 @@ impl System for ReadsUndeclared {
 }
 
 /// Declares that it reads densities, then writes them.
-struct WritesReadOnly;
+struct WritesReadOnly(SystemInfo);
 
-static WRITES_READ_ONLY: SystemInfo = SystemInfo {
-    name: "planted",
-    category: Category::Su,
-    reads: &[Field::Density],
-    writes: &[],
-};
+impl Default for WritesReadOnly {
+    fn default() -> Self {
+        WritesReadOnly(declare!("planted", Su).reads(&[Field::Density]))
+    }
+}
 
 impl System for WritesReadOnly {
-    fn info(&self) -> &'static SystemInfo {
-        &WRITES_READ_ONLY
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("planted", Category::Su)
+    fn info(&self) -> &SystemInfo {
+        &self.0
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
@@ -88,7 +78,7 @@ fn planted_panic(planted: impl System + 'static) -> String {
 
 #[test]
 fn a_read_outside_the_declaration_is_caught_and_named() {
-    let message = planted_panic(ReadsUndeclared);
+    let message = planted_panic(ReadsUndeclared::default());
     assert!(
         message.contains("system `planted` reads `vel`, which it does not declare"),
         "{message}"
@@ -97,9 +87,59 @@ fn a_read_outside_the_declaration_is_caught_and_named() {
 
 #[test]
 fn a_write_to_a_field_declared_read_is_caught_and_named() {
-    let message = planted_panic(WritesReadOnly);
+    let message = planted_panic(WritesReadOnly::default());
     assert!(
         message.contains("system `planted` writes `rho`, which it does not declare"),
+        "{message}"
+    );
+}
+
+/// Declares the live count written and keeps the first half of the particles.
+struct KeepsHalf(SystemInfo);
+
+impl System for KeepsHalf {
+    fn info(&self) -> &SystemInfo {
+        &self.0
+    }
+
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        *v.live.get_mut() = v.len / 2;
+        Ok(())
+    }
+}
+
+/// A system drops particles by declaring the live count, not by shortening columns:
+/// the executor shortens every column to it, and a system that sets it undeclared is
+/// named.
+#[test]
+fn a_declared_live_count_shortens_every_column() {
+    let (mut s, _) = state(&DAM.replace("PHYSICS", ""));
+    let n = s.particles.len();
+    let mut keeps = KeepsHalf(declare!("planted", Su).writes(&[Field::Live]));
+    sluice_engine::run_alone(&mut keeps, &mut s).expect("runs");
+    let p = &s.particles;
+    assert_eq!(p.len(), n / 2);
+    let lengths = [
+        p.vel.len(),
+        p.rho.len(),
+        p.press.len(),
+        p.kind.len(),
+        p.id.len(),
+    ];
+    assert!(lengths.iter().all(|&l| l == n / 2), "{lengths:?}");
+    let mut pipeline = Pipeline::default();
+    pipeline.push(
+        KeepsHalf(declare!("planted", Su)),
+        sluice_engine::Backend::Cpu,
+    );
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pipeline.run(&mut s)));
+    let payload = caught.expect_err("an undeclared live count panics");
+    let message = payload
+        .downcast_ref::<String>()
+        .cloned()
+        .unwrap_or_default();
+    assert!(
+        message.contains("system `planted` writes `live`, which it does not declare"),
         "{message}"
     );
 }
@@ -132,7 +172,7 @@ fn audit(text: &str, steps: usize) -> Vec<&'static str> {
                 .map(|(_, u)| *u)
                 .unwrap_or_else(|| panic!("`{}` never ran in {steps} steps", info.name))
         };
-        for &f in info.writes {
+        for &f in &info.writes {
             if !used(f).written {
                 unused.push(format!("`{}` never writes `{f}`", info.name));
             }

@@ -293,12 +293,9 @@ fn a_wrong_binding_declaration_is_caught() {
     let short = &sluice_systems::bin::BINDINGS[..3];
     let err = check_bindings("bin.wgsl", short, info).unwrap_err();
     assert!(err.contains("binding 3"), "{err}");
-    let undeclared = SystemInfo {
-        name: "bin",
-        category: info.category,
-        reads: &[Field::Position],
-        writes: &[Field::CellKey],
-    };
+    let undeclared = sluice_engine::declare!("bin", Nl)
+        .reads(&[Field::Position])
+        .writes(&[Field::CellKey]);
     let err = check_bindings("bin.wgsl", sluice_systems::bin::BINDINGS, &undeclared).unwrap_err();
     assert!(err.contains("`kind`"), "{err}");
 }

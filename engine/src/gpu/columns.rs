@@ -5,10 +5,10 @@ use std::collections::HashMap;
 
 use super::GpuContext;
 use super::transfer::{download_bytes, read_mapped};
+use crate::SystemInfo;
 use crate::field::Field;
 use crate::grid::GridUniform;
 use crate::params::Params;
-use crate::pipeline::SystemInfo;
 use crate::state::SimState;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -61,7 +61,7 @@ pub struct GpuColumns {
     pub last: StepCounters,
     /// The system whose GPU twin the executor runs now: it is handed only the columns
     /// it declares, as its `View` is (`None` between stages, for the executor).
-    running: Option<&'static SystemInfo>,
+    running: Option<SystemInfo>,
 }
 
 /// The bytes of a field's host column.
@@ -87,7 +87,7 @@ fn host_bytes(s: &SimState, f: Field) -> &[u8] {
         Field::CellBegin => bytemuck::cast_slice(&s.cell_begin),
         Field::TimeStep => bytemuck::bytes_of(&s.dt),
         Field::TimeStepNext => bytemuck::bytes_of(&s.dt_next),
-        Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges => {
+        Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges | Field::Live => {
             unreachable!("`{f}` has no GPU copy")
         }
     }
@@ -115,7 +115,7 @@ fn host_bytes_mut(s: &mut SimState, f: Field) -> &mut [u8] {
         Field::CellBegin => bytemuck::cast_slice_mut(&mut s.cell_begin),
         Field::TimeStep => bytemuck::bytes_of_mut(&mut s.dt),
         Field::TimeStepNext => bytemuck::bytes_of_mut(&mut s.dt_next),
-        Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges => {
+        Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges | Field::Live => {
             unreachable!("`{f}` has no GPU copy")
         }
     }
@@ -256,8 +256,8 @@ impl GpuColumns {
 
     /// Hands the columns to `system`'s GPU twin (until `leave`): from now on only those
     /// it declares.
-    pub fn enter(&mut self, system: &'static SystemInfo) {
-        self.running = Some(system);
+    pub fn enter(&mut self, system: &SystemInfo) {
+        self.running = Some(system.clone());
     }
 
     /// The executor has the columns again.
@@ -272,7 +272,7 @@ impl GpuColumns {
     /// declaration and its code disagree, and the executor would not keep `f` current.
     #[track_caller]
     pub fn buffer(&self, f: Field) -> &wgpu::Buffer {
-        if let Some(system) = self.running {
+        if let Some(system) = &self.running {
             assert!(
                 system.reads.contains(&f) || system.writes.contains(&f),
                 "system `{}` binds `{f}` on the GPU, which it does not declare (add it to \
@@ -298,7 +298,7 @@ impl GpuColumns {
     /// If a system's twin runs and does not declare `f` written.
     #[track_caller]
     pub fn upload(&mut self, f: Field, bytes: &[u8]) {
-        if let Some(system) = self.running {
+        if let Some(system) = &self.running {
             assert!(
                 system.writes.contains(&f),
                 "system `{}` uploads `{f}`, which it does not declare (add it to its writes)",

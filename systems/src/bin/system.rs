@@ -1,21 +1,28 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
 /// Cell binning: the sort key of every particle from its cell and kind.
-#[derive(Default)]
 pub struct Bin {
+    info: SystemInfo,
     gpu: Option<super::BinGpu>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "bin",
-    category: Category::Nl,
-    reads: &[Field::Position, Field::Kind],
-    writes: &[Field::CellKey],
-};
+impl Default for Bin {
+    fn default() -> Bin {
+        Bin {
+            info: declare!("bin", Nl)
+                .reads(&[Field::Position, Field::Kind])
+                .writes(&[Field::CellKey])
+                .gpu(),
+            gpu: None,
+        }
+    }
+}
 
 impl System for Bin {
-    sluice_engine::declared!("bin", INFO, gpu);
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::bin(v.grid, v.pos.get(), v.kind.get(), v.key.get_mut());

@@ -1,28 +1,35 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
 /// Dynamic boundary condition: the density rate of boundary particles from their fluid
 /// neighbours (continuity only; they receive no momentum update). Absent from a scene
 /// without boundary particles.
-#[derive(Default)]
 pub struct Confine {
+    info: SystemInfo,
     gpu: Option<super::ConfineGpu>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "confine",
-    category: Category::Pi,
-    reads: &[
-        Field::Position,
-        Field::Velocity,
-        Field::CellKey,
-        Field::CellBegin,
-    ],
-    writes: &[Field::DensityRate, Field::ViscMax, Field::Pairs],
-};
+impl Default for Confine {
+    fn default() -> Confine {
+        Confine {
+            info: declare!("confine", Pi)
+                .reads(&[
+                    Field::Position,
+                    Field::Velocity,
+                    Field::CellKey,
+                    Field::CellBegin,
+                ])
+                .writes(&[Field::DensityRate, Field::ViscMax, Field::Pairs])
+                .gpu(),
+            gpu: None,
+        }
+    }
+}
 
 impl System for Confine {
-    sluice_engine::declared!("confine", INFO, gpu);
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let range = v.boundary_range();

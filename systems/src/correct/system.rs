@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
 use super::{BINDINGS, CorrectGpu, Densities, Fluid};
 
@@ -8,65 +8,42 @@ use super::{BINDINGS, CorrectGpu, Densities, Fluid};
 /// boundary particles' densities.
 pub struct Correct {
     /// Move with the XSPH velocity (`interact` sums it at the half step).
-    pub xsph: bool,
+    xsph: bool,
+    info: SystemInfo,
     gpu: Option<CorrectGpu>,
 }
 
 impl Correct {
     pub fn new(xsph: bool) -> Correct {
-        Correct { xsph, gpu: None }
+        let info = declare!("correct", Su)
+            .reads(&[
+                Field::Acceleration,
+                Field::DensityRate,
+                Field::TimeStep,
+                Field::CellBegin,
+                Field::PositionPrev,
+                Field::VelocityPrev,
+                Field::DensityPrev,
+            ])
+            .reads_if(xsph, &[Field::MoveVelocity])
+            .writes(&[
+                Field::Position,
+                Field::Velocity,
+                Field::Density,
+                Field::Pressure,
+            ])
+            .gpu();
+        Correct {
+            xsph,
+            info,
+            gpu: None,
+        }
     }
 }
 
-const WRITES: &[Field] = &[
-    Field::Position,
-    Field::Velocity,
-    Field::Density,
-    Field::Pressure,
-];
-
-static INFO: SystemInfo = SystemInfo {
-    name: "correct",
-    category: Category::Su,
-    reads: &[
-        Field::Acceleration,
-        Field::DensityRate,
-        Field::TimeStep,
-        Field::CellBegin,
-        Field::PositionPrev,
-        Field::VelocityPrev,
-        Field::DensityPrev,
-    ],
-    writes: WRITES,
-};
-
-static INFO_XSPH: SystemInfo = SystemInfo {
-    name: "correct",
-    category: Category::Su,
-    reads: &[
-        Field::Acceleration,
-        Field::DensityRate,
-        Field::TimeStep,
-        Field::CellBegin,
-        Field::PositionPrev,
-        Field::VelocityPrev,
-        Field::DensityPrev,
-        Field::MoveVelocity,
-    ],
-    writes: WRITES,
-};
-
 impl System for Correct {
-    fn info(&self) -> &'static SystemInfo {
-        if self.xsph { &INFO_XSPH } else { &INFO }
-    }
-
-    fn span(&self) -> tracing::Span {
-        sluice_engine::system_span!("correct", INFO.category)
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
+    fn info(&self) -> &SystemInfo {
+        &self.info
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {

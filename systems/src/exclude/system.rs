@@ -1,33 +1,38 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{
-    Category, Exclusion, Field, Finish, Kind, StepError, System, SystemInfo, View,
-};
+use sluice_engine::{Exclusion, Field, Finish, Kind, StepError, System, SystemInfo, View, declare};
 
 use super::{BINDINGS, ExcludeGpu};
 
 /// Exclusion of fluid particles that left the domain, left the density range or went
 /// non-finite: marked here, dropped by the next reorder, and every one logged.
-#[derive(Default)]
 pub struct Exclude {
+    info: SystemInfo,
     gpu: Option<ExcludeGpu>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "exclude",
-    category: Category::Su,
-    reads: &[
-        Field::Position,
-        Field::Velocity,
-        Field::Density,
-        Field::CellBegin,
-        Field::Id,
-        Field::TimeStep,
-    ],
-    writes: &[Field::Kind, Field::Exclusions],
-};
+impl Default for Exclude {
+    fn default() -> Exclude {
+        Exclude {
+            info: declare!("exclude", Su)
+                .reads(&[
+                    Field::Position,
+                    Field::Velocity,
+                    Field::Density,
+                    Field::CellBegin,
+                    Field::Id,
+                    Field::TimeStep,
+                ])
+                .writes(&[Field::Kind, Field::Exclusions])
+                .gpu(),
+            gpu: None,
+        }
+    }
+}
 
 impl System for Exclude {
-    sluice_engine::declared!("exclude", INFO, gpu);
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let (fluid, boundary) = (v.fluid_range(), v.boundary_range());

@@ -1,10 +1,11 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, Schedule, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, Schedule, StepError, System, SystemInfo, View, declare};
 
 /// Shepard density filter, every N_f steps: re-normalises the fluid densities (and so
 /// their pressures). Absent when the scene switches it off.
 pub struct Filter {
     every: u32,
+    info: SystemInfo,
     rho: Vec<f32>,
     gpu: Option<super::FilterGpu>,
 }
@@ -13,26 +14,25 @@ impl Filter {
     pub fn new(every: u32) -> Filter {
         Filter {
             every,
+            info: declare!("filter", Pi)
+                .reads(&[
+                    Field::Position,
+                    Field::Density,
+                    Field::CellKey,
+                    Field::CellBegin,
+                ])
+                .writes(&[Field::Density, Field::Pressure])
+                .gpu(),
             rho: Vec::new(),
             gpu: None,
         }
     }
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "filter",
-    category: Category::Pi,
-    reads: &[
-        Field::Position,
-        Field::Density,
-        Field::CellKey,
-        Field::CellBegin,
-    ],
-    writes: &[Field::Density, Field::Pressure],
-};
-
 impl System for Filter {
-    sluice_engine::declared!("filter", INFO, gpu);
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
 
     fn schedule(&self) -> Schedule {
         Schedule::Every(self.every)

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
 use super::{BINDINGS, Columns, IntegrateGpu};
 
@@ -7,61 +7,43 @@ use super::{BINDINGS, Columns, IntegrateGpu};
 /// of fluid particles, densities of boundary particles.
 pub struct Integrate {
     /// Move with the XSPH velocity (`interact` sums it).
-    pub xsph: bool,
+    xsph: bool,
+    info: SystemInfo,
     gpu: Option<IntegrateGpu>,
 }
 
 impl Integrate {
     pub fn new(xsph: bool) -> Integrate {
-        Integrate { xsph, gpu: None }
+        let info = declare!("integrate", Su)
+            .reads(&[
+                Field::Acceleration,
+                Field::DensityRate,
+                Field::TimeStep,
+                Field::Velocity,
+                Field::Density,
+                Field::CellBegin,
+            ])
+            .reads_if(xsph, &[Field::MoveVelocity])
+            .writes(&[
+                Field::Position,
+                Field::Velocity,
+                Field::VelocityPrev,
+                Field::Density,
+                Field::DensityPrev,
+                Field::Pressure,
+            ])
+            .gpu();
+        Integrate {
+            xsph,
+            info,
+            gpu: None,
+        }
     }
 }
 
-const WRITES: &[Field] = &[
-    Field::Position,
-    Field::Velocity,
-    Field::VelocityPrev,
-    Field::Density,
-    Field::DensityPrev,
-    Field::Pressure,
-];
-
-static INFO: SystemInfo = SystemInfo {
-    name: "integrate",
-    category: Category::Su,
-    reads: &[
-        Field::Acceleration,
-        Field::DensityRate,
-        Field::TimeStep,
-        Field::Velocity,
-        Field::Density,
-        Field::CellBegin,
-    ],
-    writes: WRITES,
-};
-
-static INFO_XSPH: SystemInfo = SystemInfo {
-    name: "integrate",
-    category: Category::Su,
-    reads: &[
-        Field::Acceleration,
-        Field::DensityRate,
-        Field::TimeStep,
-        Field::Velocity,
-        Field::Density,
-        Field::CellBegin,
-        Field::MoveVelocity,
-    ],
-    writes: WRITES,
-};
-
 impl System for Integrate {
-    fn info(&self) -> &'static SystemInfo {
-        if self.xsph { &INFO_XSPH } else { &INFO }
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("integrate", INFO.category)
+    fn info(&self) -> &SystemInfo {
+        &self.info
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
@@ -97,10 +79,6 @@ impl System for Integrate {
             );
         }
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {

@@ -1,12 +1,13 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View, system_span};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
 /// Interaction: momentum (pressure, artificial viscosity, gravity) and continuity for
 /// every fluid particle, against fluid and boundary neighbours; and the XSPH velocity
 /// when the scene has XSPH on; and density diffusion in the continuity when the scene
 /// has it.
 pub struct Interact {
-    pub xsph: bool,
+    xsph: bool,
+    info: SystemInfo,
     pub diffusion: Option<super::DiffusionRule>,
     /// Each particle's P / rho^2 and sound speed, computed once a step for all its pairs.
     pressure_terms: Vec<[f32; 2]>,
@@ -15,8 +16,22 @@ pub struct Interact {
 
 impl Interact {
     pub fn new(xsph: bool) -> Interact {
+        let info = declare!("interact", Pi)
+            .reads(&[
+                Field::Position,
+                Field::Velocity,
+                Field::Density,
+                Field::Pressure,
+                Field::CellKey,
+                Field::CellBegin,
+            ])
+            .writes(&[Field::Acceleration, Field::DensityRate, Field::ViscMax])
+            .writes_if(xsph, &[Field::MoveVelocity])
+            .writes(&[Field::Pairs])
+            .gpu();
         Interact {
             xsph,
+            info,
             diffusion: None,
             pressure_terms: Vec::new(),
             gpu: None,
@@ -30,47 +45,9 @@ impl Interact {
     }
 }
 
-const READS: &[Field] = &[
-    Field::Position,
-    Field::Velocity,
-    Field::Density,
-    Field::Pressure,
-    Field::CellKey,
-    Field::CellBegin,
-];
-
-static INFO: SystemInfo = SystemInfo {
-    name: "interact",
-    category: Category::Pi,
-    reads: READS,
-    writes: &[
-        Field::Acceleration,
-        Field::DensityRate,
-        Field::ViscMax,
-        Field::Pairs,
-    ],
-};
-
-static INFO_XSPH: SystemInfo = SystemInfo {
-    name: "interact",
-    category: Category::Pi,
-    reads: READS,
-    writes: &[
-        Field::Acceleration,
-        Field::DensityRate,
-        Field::ViscMax,
-        Field::MoveVelocity,
-        Field::Pairs,
-    ],
-};
-
 impl System for Interact {
-    fn info(&self) -> &'static SystemInfo {
-        if self.xsph { &INFO_XSPH } else { &INFO }
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("interact", INFO.category)
+    fn info(&self) -> &SystemInfo {
+        &self.info
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
@@ -106,10 +83,6 @@ impl System for Interact {
             &mut self.pressure_terms,
         );
         Ok(())
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
 /// Modified dynamic boundary condition (mDBC): before the step's interactions, each
 /// boundary particle with a ghost offset takes the density the fluid has at its ghost
@@ -10,25 +10,32 @@ use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
 /// between corrections): with Verlet its rate only reaches the density this system
 /// overwrites at the next step, so it changes no result, but its part of `visc_max`
 /// keeps the dt rule the 2011 scheme's, and particles with no ghost stay dynamic.
-#[derive(Default)]
 pub struct Mirror {
+    info: SystemInfo,
     gpu: Option<super::MirrorGpu>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "mirror",
-    category: Category::Pi,
-    reads: &[
-        Field::Position,
-        Field::Density,
-        Field::GhostOffset,
-        Field::CellBegin,
-    ],
-    writes: &[Field::Density, Field::Pressure],
-};
+impl Default for Mirror {
+    fn default() -> Mirror {
+        Mirror {
+            info: declare!("mirror", Pi)
+                .reads(&[
+                    Field::Position,
+                    Field::Density,
+                    Field::GhostOffset,
+                    Field::CellBegin,
+                ])
+                .writes(&[Field::Density, Field::Pressure])
+                .gpu(),
+            gpu: None,
+        }
+    }
+}
 
 impl System for Mirror {
-    sluice_engine::declared!("mirror", INFO, gpu);
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let nb = v.boundary_range().end;

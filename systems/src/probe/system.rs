@@ -1,7 +1,7 @@
 use rayon::prelude::*;
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
-use sluice_engine::{Category, Field, Finish, Schedule, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, Finish, Schedule, StepError, System, SystemInfo, View, declare};
 
 /// Gauges: water heights (eq. 5) and wall pressures (eq. 8, and fluid-side) sampled
 /// every gauge interval into the state's gauge log. Absent from a scene without gauges.
@@ -9,20 +9,9 @@ pub struct Probe {
     pub heights: Vec<HeightProbe>,
     pub pressures: Vec<PressureProbe>,
     pub interval: f64,
+    info: SystemInfo,
     gpu: Option<super::ProbeGpu>,
 }
-
-static INFO: SystemInfo = SystemInfo {
-    name: "probe",
-    category: Category::Su,
-    reads: &[
-        Field::Position,
-        Field::Density,
-        Field::Pressure,
-        Field::CellBegin,
-    ],
-    writes: &[Field::Gauges],
-};
 
 impl Probe {
     /// The gauges of a built scene (its `HeightProbe` and `PressureProbe` entities).
@@ -47,6 +36,15 @@ impl Probe {
             heights,
             pressures,
             interval,
+            info: declare!("probe", Su)
+                .reads(&[
+                    Field::Position,
+                    Field::Density,
+                    Field::Pressure,
+                    Field::CellBegin,
+                ])
+                .writes(&[Field::Gauges])
+                .gpu(),
             gpu: None,
         }
     }
@@ -64,7 +62,9 @@ impl Probe {
 }
 
 impl System for Probe {
-    sluice_engine::declared!("probe", INFO, gpu);
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
 
     fn schedule(&self) -> Schedule {
         Schedule::Period(self.interval)

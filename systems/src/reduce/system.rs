@@ -1,6 +1,6 @@
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::state::RunStats;
-use sluice_engine::{Category, Field, Finish, Kind, Params, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, Finish, Kind, Params, StepError, System, SystemInfo, View, declare};
 
 use super::{BINDINGS, ReduceGpu};
 
@@ -22,30 +22,52 @@ pub enum Role {
 
 /// dt reduction: the variable time step from the maxima of this step (eqs. of
 /// Monaghan & Kos 1999 in PHYSICS.md), clamped below by `dt_min`.
-#[derive(Default)]
 pub struct Reduce {
-    pub role: Role,
+    role: Role,
+    info: SystemInfo,
     gpu: Option<ReduceGpu>,
     /// `run.max_clamped_steps`: enforced here, where a clamp is known to have happened,
     /// on the CPU and after a GPU step alike.
     max_clamped: Option<u64>,
 }
 
+impl Default for Reduce {
+    fn default() -> Reduce {
+        Reduce::with_clamp_limit(None)
+    }
+}
+
 impl Reduce {
     /// With the scene's limit on clamped steps (None: no limit).
     pub fn with_clamp_limit(max_clamped: Option<u64>) -> Reduce {
-        Reduce {
-            role: Role::Verlet,
-            gpu: None,
-            max_clamped,
-        }
+        Reduce::symplectic(Role::Verlet, max_clamped)
     }
 
     /// One of Symplectic's two reductions (the clamp limit is enforced by the
-    /// predictor's, which sets the step's dt).
+    /// predictor's, which sets the step's dt), or Verlet's with `Role::Verlet`.
     pub fn symplectic(role: Role, max_clamped: Option<u64>) -> Reduce {
+        let symplectic = role != Role::Verlet;
+        let info = declare!("reduce", Su)
+            .reads(&[
+                Field::Acceleration,
+                Field::Velocity,
+                Field::Density,
+                Field::ViscMax,
+                Field::CellBegin,
+                Field::Id,
+                Field::Kind,
+            ])
+            .reads_if(symplectic, &[Field::TimeStepNext])
+            .writes(&[Field::TimeStep])
+            .writes_if(symplectic, &[Field::TimeStepNext])
+            // The corrector writes dt only on the GPU, and only to stop the step (a NaN,
+            // as `finish_gpu` reads it); on the CPU it returns the error instead. The
+            // predictor's reduction counts the step.
+            .writes_if(role != Role::Corrector, &[Field::Stats])
+            .gpu();
         Reduce {
             role,
+            info,
             gpu: None,
             max_clamped,
         }
@@ -70,63 +92,9 @@ impl Reduce {
     }
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "reduce",
-    category: Category::Su,
-    reads: &[
-        Field::Acceleration,
-        Field::Velocity,
-        Field::Density,
-        Field::ViscMax,
-        Field::CellBegin,
-        Field::Id,
-        Field::Kind,
-    ],
-    writes: &[Field::TimeStep, Field::Stats],
-};
-
-const READS_SYMPLECTIC: &[Field] = &[
-    Field::Acceleration,
-    Field::Velocity,
-    Field::Density,
-    Field::ViscMax,
-    Field::CellBegin,
-    Field::Id,
-    Field::Kind,
-    Field::TimeStepNext,
-];
-
-static INFO_PREDICTOR: SystemInfo = SystemInfo {
-    name: "reduce",
-    category: Category::Su,
-    reads: READS_SYMPLECTIC,
-    writes: &[Field::TimeStep, Field::TimeStepNext, Field::Stats],
-};
-
-/// The corrector writes dt only on the GPU, and only to stop the step (a NaN, as
-/// `finish_gpu` reads it); on the CPU it returns the error instead.
-static INFO_CORRECTOR: SystemInfo = SystemInfo {
-    name: "reduce",
-    category: Category::Su,
-    reads: READS_SYMPLECTIC,
-    writes: &[Field::TimeStep, Field::TimeStepNext],
-};
-
 impl System for Reduce {
-    fn info(&self) -> &'static SystemInfo {
-        match self.role {
-            Role::Verlet => &INFO,
-            Role::Predictor => &INFO_PREDICTOR,
-            Role::Corrector => &INFO_CORRECTOR,
-        }
-    }
-
-    fn span(&self) -> tracing::Span {
-        sluice_engine::system_span!("reduce", INFO.category)
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
+    fn info(&self) -> &SystemInfo {
+        &self.info
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {

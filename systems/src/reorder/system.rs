@@ -1,13 +1,16 @@
 use glam::Vec3;
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{
+    ColumnMut, Field, PARTICLE_STATE, StepError, System, SystemInfo, View, declare,
+};
 
 /// Reorder: applies the sort's permutation to every particle column, then drops the
 /// excluded particles the sort moved to the end.
-#[derive(Default)]
 pub struct Reorder {
-    /// Whether the state has mDBC's ghost offsets to carry along.
-    ghost: bool,
+    info: SystemInfo,
+    /// The columns it permutes: the persistent ones, with the keys it sorted by.
+    permuted: Vec<Field>,
+    order: Vec<u32>,
     vec3: Vec<Vec3>,
     f32: Vec<f32>,
     u32: Vec<u32>,
@@ -15,83 +18,61 @@ pub struct Reorder {
 }
 
 impl Reorder {
-    /// A reorder that also permutes the ghost offsets when `ghost` (mDBC).
+    /// A reorder that also permutes the ghost offsets when `ghost` (mDBC; without it
+    /// the state has none).
     pub fn new(ghost: bool) -> Reorder {
+        let permuted: Vec<Field> = PARTICLE_STATE
+            .iter()
+            .copied()
+            .filter(|&f| ghost || f != Field::GhostOffset)
+            .chain([Field::CellKey])
+            .collect();
+        let info = declare!("reorder", Nl)
+            .reads(&[Field::Order, Field::CellKey])
+            .writes(&permuted)
+            .writes(&[Field::Live])
+            .gpu();
         Reorder {
-            ghost,
-            ..Reorder::default()
+            info,
+            permuted,
+            order: Vec::new(),
+            vec3: Vec::new(),
+            f32: Vec::new(),
+            u32: Vec::new(),
+            gpu: None,
         }
     }
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "reorder",
-    category: Category::Nl,
-    reads: &[Field::Order, Field::CellKey],
-    writes: &[
-        Field::Position,
-        Field::Velocity,
-        Field::VelocityPrev,
-        Field::Density,
-        Field::DensityPrev,
-        Field::Pressure,
-        Field::Kind,
-        Field::Id,
-        Field::CellKey,
-    ],
-};
-
-/// `INFO` and the ghost offsets, which exist only with mDBC.
-static WITH_GHOST: SystemInfo = SystemInfo {
-    writes: &[
-        Field::Position,
-        Field::Velocity,
-        Field::VelocityPrev,
-        Field::Density,
-        Field::DensityPrev,
-        Field::Pressure,
-        Field::Kind,
-        Field::Id,
-        Field::CellKey,
-        Field::GhostOffset,
-    ],
-    ..INFO
-};
+impl Default for Reorder {
+    fn default() -> Reorder {
+        Reorder::new(false)
+    }
+}
 
 impl System for Reorder {
-    fn info(&self) -> &'static SystemInfo {
-        if self.ghost { &WITH_GHOST } else { &INFO }
-    }
-
-    fn span(&self) -> tracing::Span {
-        sluice_engine::system_span!("reorder", INFO.category)
-    }
-
-    fn has_gpu(&self) -> bool {
-        true
+    fn info(&self) -> &SystemInfo {
+        &self.info
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
-        let order = v.order.get();
-        super::permute(v.pos.get_mut(), order, &mut self.vec3);
-        super::permute(v.vel.get_mut(), order, &mut self.vec3);
-        super::permute(v.vel_prev.get_mut(), order, &mut self.vec3);
-        super::permute(v.rho.get_mut(), order, &mut self.f32);
-        super::permute(v.rho_prev.get_mut(), order, &mut self.f32);
-        super::permute(v.press.get_mut(), order, &mut self.f32);
-        super::permute(v.id.get_mut(), order, &mut self.u32);
-        super::permute(v.key.get_mut(), order, &mut self.u32);
-        let kinds = bytemuck::cast_slice_mut::<_, u32>(v.kind.get_mut());
-        super::permute_slice(kinds, order, &mut self.u32);
-        if self.ghost {
-            super::permute(v.ghost.get_mut(), order, &mut self.vec3);
+        // A copy, since the view lends one column at a time for writing.
+        self.order.clone_from(v.order.get());
+        let order = &self.order;
+        for &f in &self.permuted {
+            match v.column_mut(f).expect("reorder permutes particle columns") {
+                ColumnMut::Vec3(c) => super::permute(c, order, &mut self.vec3),
+                ColumnMut::F32(c) => super::permute(c, order, &mut self.f32),
+                ColumnMut::U32(c) => super::permute(c, order, &mut self.u32),
+                ColumnMut::Kind(c) => {
+                    let kinds = bytemuck::cast_slice_mut::<_, u32>(c);
+                    super::permute_slice(kinds, order, &mut self.u32);
+                }
+            }
         }
-        // The excluded particles sort last. The position column's length is the live
-        // count: after every stage the executor shortens all the others to it
-        // (`Particles::truncate`), the one place that lists the columns.
+        // The excluded particles sort last; the executor drops them from every column.
         let excluded_key = 2 * v.grid.ncells();
-        let live = v.key.get().partition_point(|&k| k < excluded_key);
-        v.pos.get_mut().truncate(live);
+        *v.live.get_mut() = v.key.get().partition_point(|&k| k < excluded_key);
         Ok(())
     }
 
@@ -99,7 +80,7 @@ impl System for Reorder {
     /// host learns how many are live from the step's readback (`GpuColumns::finish_step`)
     /// and the GPU systems read the live ranges from `cell_begin`.
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
-        let writes = self.info().writes;
+        let writes = &self.permuted;
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::ReorderGpu::new(&g.ctx, writes.len()));

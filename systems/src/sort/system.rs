@@ -1,22 +1,30 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
 /// Sort by cell: the stable permutation that orders particles by key.
-#[derive(Default)]
 pub struct Sort {
+    info: SystemInfo,
     counts: Vec<u32>,
     gpu: Option<super::SortGpu>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "sort",
-    category: Category::Nl,
-    reads: &[Field::CellKey],
-    writes: &[Field::Order],
-};
+impl Default for Sort {
+    fn default() -> Sort {
+        Sort {
+            info: declare!("sort", Nl)
+                .reads(&[Field::CellKey])
+                .writes(&[Field::Order])
+                .gpu(),
+            counts: Vec::new(),
+            gpu: None,
+        }
+    }
+}
 
 impl System for Sort {
-    sluice_engine::declared!("sort", INFO, gpu);
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::sort(

@@ -1,21 +1,28 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
 /// Cell begin/end: the first sorted index of every key.
-#[derive(Default)]
 pub struct Tabulate {
+    info: SystemInfo,
     gpu: Option<super::TabulateGpu>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "tabulate",
-    category: Category::Nl,
-    reads: &[Field::CellKey],
-    writes: &[Field::CellBegin],
-};
+impl Default for Tabulate {
+    fn default() -> Tabulate {
+        Tabulate {
+            info: declare!("tabulate", Nl)
+                .reads(&[Field::CellKey])
+                .writes(&[Field::CellBegin])
+                .gpu(),
+            gpu: None,
+        }
+    }
+}
 
 impl System for Tabulate {
-    sluice_engine::declared!("tabulate", INFO, gpu);
+    fn info(&self) -> &SystemInfo {
+        &self.info
+    }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::tabulate(v.key.get(), v.cell_begin.get_mut());

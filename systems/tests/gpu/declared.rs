@@ -4,23 +4,18 @@
 
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{
-    Backend, Category, Field, Pipeline, StepError, System, SystemInfo, View, scene,
+    Backend, Field, Pipeline, StepError, System, SystemInfo, View, declare, scene,
 };
 
 use crate::common::{DAM_2D, gpu};
 
 /// Declares that it reads positions; its GPU twin binds the velocities too.
-struct BindsUndeclared;
-
-static BINDS_UNDECLARED: SystemInfo = SystemInfo {
-    name: "planted",
-    category: Category::Su,
-    reads: &[Field::Position],
-    writes: &[],
-};
+struct BindsUndeclared(SystemInfo);
 
 impl System for BindsUndeclared {
-    sluice_engine::declared!("planted", BINDS_UNDECLARED, gpu);
+    fn info(&self) -> &SystemInfo {
+        &self.0
+    }
 
     fn run_cpu(&mut self, _: &mut View) -> Result<(), StepError> {
         Ok(())
@@ -42,7 +37,10 @@ fn a_gpu_twin_binding_an_undeclared_column_is_caught_and_named() {
     let setup = scene::build(&scene::parse(path, DAM_2D).unwrap(), path).unwrap();
     let mut s = setup.state;
     let mut pipeline = Pipeline::default();
-    pipeline.push(BindsUndeclared, Backend::Gpu);
+    pipeline.push(
+        BindsUndeclared(declare!("planted", Su).reads(&[Field::Position]).gpu()),
+        Backend::Gpu,
+    );
     // The velocities are on the GPU (as an earlier stage would leave them): only the
     // declaration keeps the planted twin from them.
     let mut g = GpuColumns::new(ctx);
