@@ -140,29 +140,18 @@ trait AsColumn {
     }
 }
 
-impl AsColumn for Vec<Vec3> {
-    fn as_column(&mut self) -> Option<ColumnMut<'_>> {
-        Some(ColumnMut::Vec3(self))
-    }
+/// `AsColumn` for each element type a column has, as its `ColumnMut` variant.
+macro_rules! columns {
+    ($($variant:ident: $ty:ty),*) => {
+        $(impl AsColumn for Vec<$ty> {
+            fn as_column(&mut self) -> Option<ColumnMut<'_>> {
+                Some(ColumnMut::$variant(self))
+            }
+        })*
+    };
 }
 
-impl AsColumn for Vec<f32> {
-    fn as_column(&mut self) -> Option<ColumnMut<'_>> {
-        Some(ColumnMut::F32(self))
-    }
-}
-
-impl AsColumn for Vec<u32> {
-    fn as_column(&mut self) -> Option<ColumnMut<'_>> {
-        Some(ColumnMut::U32(self))
-    }
-}
-
-impl AsColumn for Vec<Kind> {
-    fn as_column(&mut self) -> Option<ColumnMut<'_>> {
-        Some(ColumnMut::Kind(self))
-    }
-}
+columns!(Vec3: Vec3, F32: f32, U32: u32, Kind: Kind);
 
 impl AsColumn for f32 {}
 impl AsColumn for u64 {}

@@ -128,15 +128,52 @@ impl SystemInfo {
     }
 }
 
-/// A system's declaration, to be completed with `reads`, `writes` and `gpu`:
-/// `declare!("bin", Nl).reads(&[Field::Position, Field::Kind]).writes(&[Field::CellKey])`.
-/// The category is one of `Category`'s variants.
+/// A system's declaration: `declare!("bin", Nl, reads [Position, Kind], writes
+/// [CellKey], gpu)`, fields named as `Field`'s variants, the category as `Category`'s,
+/// `gpu` when the system has a GPU twin. What an option adds follows as builder calls:
+/// `declare!(..).reads_if(xsph, &[Field::MoveVelocity])`.
 #[macro_export]
 macro_rules! declare {
-    ($name:literal, $category:ident) => {
+    ($name:literal, $category:ident
+        $(, reads [$($read:ident),* $(,)?])?
+        $(, writes [$($write:ident),* $(,)?])?, gpu $(,)?) => {
+        $crate::declare!(
+            $name, $category $(, reads [$($read),*])? $(, writes [$($write),*])?
+        )
+        .gpu()
+    };
+    ($name:literal, $category:ident
+        $(, reads [$($read:ident),* $(,)?])?
+        $(, writes [$($write:ident),* $(,)?])? $(,)?) => {
         $crate::SystemInfo::with_span($name, $crate::Category::$category, || {
-            $crate::tracing::info_span!($name, category = $crate::Category::$category.as_str())
+            $crate::tracing::info_span!(
+                $name,
+                category = $crate::Category::$category.as_str()
+            )
         })
+        $(.reads(&[$($crate::Field::$read),*]))?
+        $(.writes(&[$($crate::Field::$write),*]))?
+    };
+}
+
+/// `info` for a system whose declaration depends on nothing but its type, inside its
+/// `impl System`: `declared!("sort", Nl, reads [CellKey], writes [Order], gpu);` (as
+/// `declare!`). The declaration is built on first use and shared by every instance.
+/// A system that builds its own from its options holds it in a field and names it:
+/// `declared!(field info);`.
+#[macro_export]
+macro_rules! declared {
+    (field $field:ident) => {
+        fn info(&self) -> &$crate::SystemInfo {
+            &self.$field
+        }
+    };
+    ($($declaration:tt)*) => {
+        fn info(&self) -> &$crate::SystemInfo {
+            static INFO: std::sync::LazyLock<$crate::SystemInfo> =
+                std::sync::LazyLock::new(|| $crate::declare!($($declaration)*));
+            &INFO
+        }
     };
 }
 

@@ -10,44 +10,47 @@ use sluice_engine::{
     Field, Pipeline, SimState, StepError, System, SystemInfo, View, declare, scene,
 };
 
-/// Declares that it reads positions, then reads velocities too.
-struct ReadsUndeclared(SystemInfo);
-
-impl Default for ReadsUndeclared {
-    fn default() -> Self {
-        ReadsUndeclared(declare!("planted", Su).reads(&[Field::Position]))
-    }
+/// A system with a declaration and a CPU twin given apart, so that they can disagree.
+struct Planted {
+    info: SystemInfo,
+    run: fn(&mut View),
 }
 
-impl System for ReadsUndeclared {
+impl System for Planted {
     fn info(&self) -> &SystemInfo {
-        &self.0
+        &self.info
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
-        let moving = v.vel.get().iter().filter(|u| u.length() > 0.0).count();
-        assert!(moving <= v.pos.get().len());
+        (self.run)(v);
         Ok(())
+    }
+}
+
+/// Declares that it reads positions, then reads velocities too.
+fn reads_undeclared() -> Planted {
+    Planted {
+        info: declare!("planted", Su, reads[Position]),
+        run: |v| {
+            let moving = v.vel.get().iter().filter(|u| u.length() > 0.0).count();
+            assert!(moving <= v.pos.get().len());
+        },
     }
 }
 
 /// Declares that it reads densities, then writes them.
-struct WritesReadOnly(SystemInfo);
-
-impl Default for WritesReadOnly {
-    fn default() -> Self {
-        WritesReadOnly(declare!("planted", Su).reads(&[Field::Density]))
+fn writes_read_only() -> Planted {
+    Planted {
+        info: declare!("planted", Su, reads[Density]),
+        run: |v| v.rho.get_mut().iter_mut().for_each(|r| *r *= 1.0),
     }
 }
 
-impl System for WritesReadOnly {
-    fn info(&self) -> &SystemInfo {
-        &self.0
-    }
-
-    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
-        v.rho.get_mut().iter_mut().for_each(|r| *r *= 1.0);
-        Ok(())
+/// Keeps the first half of the particles, through the live count.
+fn keeps_half(info: SystemInfo) -> Planted {
+    Planted {
+        info,
+        run: |v| *v.live.get_mut() = v.len / 2,
     }
 }
 
@@ -64,47 +67,34 @@ fn state(text: &str) -> (SimState, Pipeline) {
     (setup.state, pipeline)
 }
 
-/// The panic message of one step of a pipeline with `planted` at its end.
-fn planted_panic(planted: impl System + 'static) -> String {
-    let (mut s, mut pipeline) = state(&DAM.replace("PHYSICS", ""));
-    pipeline.push(planted, sluice_engine::Backend::Cpu);
-    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pipeline.run(&mut s)));
-    let payload = caught.expect_err("the planted system's step panics");
+/// The message `run` panics with.
+fn panic_message(run: impl FnOnce()) -> String {
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run));
+    let payload = caught.expect_err("the planted system panics");
     payload
         .downcast_ref::<String>()
         .cloned()
         .unwrap_or_default()
 }
 
+/// A read outside the declaration, and a write to a field declared read, are caught and
+/// named at the first step of a pipeline with the planted system at its end.
 #[test]
-fn a_read_outside_the_declaration_is_caught_and_named() {
-    let message = planted_panic(ReadsUndeclared::default());
-    assert!(
-        message.contains("system `planted` reads `vel`, which it does not declare"),
-        "{message}"
-    );
-}
-
-#[test]
-fn a_write_to_a_field_declared_read_is_caught_and_named() {
-    let message = planted_panic(WritesReadOnly::default());
-    assert!(
-        message.contains("system `planted` writes `rho`, which it does not declare"),
-        "{message}"
-    );
-}
-
-/// Declares the live count written and keeps the first half of the particles.
-struct KeepsHalf(SystemInfo);
-
-impl System for KeepsHalf {
-    fn info(&self) -> &SystemInfo {
-        &self.0
-    }
-
-    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
-        *v.live.get_mut() = v.len / 2;
-        Ok(())
+fn an_access_outside_the_declaration_is_caught_and_named() {
+    for (planted, says) in [
+        (
+            reads_undeclared(),
+            "system `planted` reads `vel`, which it does not declare",
+        ),
+        (
+            writes_read_only(),
+            "system `planted` writes `rho`, which it does not declare",
+        ),
+    ] {
+        let (mut s, mut pipeline) = state(&DAM.replace("PHYSICS", ""));
+        pipeline.push(planted, sluice_engine::Backend::Cpu);
+        let message = panic_message(|| drop(pipeline.run(&mut s)));
+        assert!(message.contains(says), "{message}");
     }
 }
 
@@ -115,7 +105,7 @@ impl System for KeepsHalf {
 fn a_declared_live_count_shortens_every_column() {
     let (mut s, _) = state(&DAM.replace("PHYSICS", ""));
     let n = s.particles.len();
-    let mut keeps = KeepsHalf(declare!("planted", Su).writes(&[Field::Live]));
+    let mut keeps = keeps_half(declare!("planted", Su, writes[Live]));
     sluice_engine::run_alone(&mut keeps, &mut s).expect("runs");
     let p = &s.particles;
     assert_eq!(p.len(), n / 2);
@@ -129,15 +119,10 @@ fn a_declared_live_count_shortens_every_column() {
     assert!(lengths.iter().all(|&l| l == n / 2), "{lengths:?}");
     let mut pipeline = Pipeline::default();
     pipeline.push(
-        KeepsHalf(declare!("planted", Su)),
+        keeps_half(declare!("planted", Su)),
         sluice_engine::Backend::Cpu,
     );
-    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pipeline.run(&mut s)));
-    let payload = caught.expect_err("an undeclared live count panics");
-    let message = payload
-        .downcast_ref::<String>()
-        .cloned()
-        .unwrap_or_default();
+    let message = panic_message(|| drop(pipeline.run(&mut s)));
     assert!(
         message.contains("system `planted` writes `live`, which it does not declare"),
         "{message}"

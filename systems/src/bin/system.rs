@@ -1,28 +1,14 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{StepError, System, View};
 
 /// Cell binning: the sort key of every particle from its cell and kind.
+#[derive(Default)]
 pub struct Bin {
-    info: SystemInfo,
     gpu: Option<super::BinGpu>,
 }
 
-impl Default for Bin {
-    fn default() -> Bin {
-        Bin {
-            info: declare!("bin", Nl)
-                .reads(&[Field::Position, Field::Kind])
-                .writes(&[Field::CellKey])
-                .gpu(),
-            gpu: None,
-        }
-    }
-}
-
 impl System for Bin {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!("bin", Nl, reads [Position, Kind], writes [CellKey], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::bin(v.grid, v.pos.get(), v.kind.get(), v.key.get_mut());

@@ -1,35 +1,17 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{StepError, System, View};
 
 /// Dynamic boundary condition: the density rate of boundary particles from their fluid
 /// neighbours (continuity only; they receive no momentum update). Absent from a scene
 /// without boundary particles.
+#[derive(Default)]
 pub struct Confine {
-    info: SystemInfo,
     gpu: Option<super::ConfineGpu>,
 }
 
-impl Default for Confine {
-    fn default() -> Confine {
-        Confine {
-            info: declare!("confine", Pi)
-                .reads(&[
-                    Field::Position,
-                    Field::Velocity,
-                    Field::CellKey,
-                    Field::CellBegin,
-                ])
-                .writes(&[Field::DensityRate, Field::ViscMax, Field::Pairs])
-                .gpu(),
-            gpu: None,
-        }
-    }
-}
-
 impl System for Confine {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!("confine", Pi, reads [Position, Velocity, CellKey, CellBegin],
+        writes [DensityRate, ViscMax, Pairs], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let range = v.boundary_range();

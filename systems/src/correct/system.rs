@@ -15,24 +15,11 @@ pub struct Correct {
 
 impl Correct {
     pub fn new(xsph: bool) -> Correct {
-        let info = declare!("correct", Su)
-            .reads(&[
-                Field::Acceleration,
-                Field::DensityRate,
-                Field::TimeStep,
-                Field::CellBegin,
-                Field::PositionPrev,
-                Field::VelocityPrev,
-                Field::DensityPrev,
-            ])
-            .reads_if(xsph, &[Field::MoveVelocity])
-            .writes(&[
-                Field::Position,
-                Field::Velocity,
-                Field::Density,
-                Field::Pressure,
-            ])
-            .gpu();
+        let info = declare!("correct", Su,
+            reads [Acceleration, DensityRate, TimeStep, CellBegin, PositionPrev, VelocityPrev,
+                DensityPrev],
+            writes [Position, Velocity, Density, Pressure], gpu)
+        .reads_if(xsph, &[Field::MoveVelocity]);
         Correct {
             xsph,
             info,
@@ -42,9 +29,7 @@ impl Correct {
 }
 
 impl System for Correct {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!(field info);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let (fluid, boundary) = (v.fluid_range(), v.boundary_range());

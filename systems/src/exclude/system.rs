@@ -1,38 +1,19 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Exclusion, Field, Finish, Kind, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{Exclusion, Field, Finish, Kind, StepError, System, View};
 
 use super::{BINDINGS, ExcludeGpu};
 
 /// Exclusion of fluid particles that left the domain, left the density range or went
 /// non-finite: marked here, dropped by the next reorder, and every one logged.
+#[derive(Default)]
 pub struct Exclude {
-    info: SystemInfo,
     gpu: Option<ExcludeGpu>,
 }
 
-impl Default for Exclude {
-    fn default() -> Exclude {
-        Exclude {
-            info: declare!("exclude", Su)
-                .reads(&[
-                    Field::Position,
-                    Field::Velocity,
-                    Field::Density,
-                    Field::CellBegin,
-                    Field::Id,
-                    Field::TimeStep,
-                ])
-                .writes(&[Field::Kind, Field::Exclusions])
-                .gpu(),
-            gpu: None,
-        }
-    }
-}
-
 impl System for Exclude {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!("exclude", Su,
+        reads [Position, Velocity, Density, CellBegin, Id, TimeStep], writes [Kind, Exclusions],
+        gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let (fluid, boundary) = (v.fluid_range(), v.boundary_range());

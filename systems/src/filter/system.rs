@@ -1,11 +1,10 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Field, Schedule, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{Schedule, StepError, System, View};
 
 /// Shepard density filter, every N_f steps: re-normalises the fluid densities (and so
 /// their pressures). Absent when the scene switches it off.
 pub struct Filter {
     every: u32,
-    info: SystemInfo,
     rho: Vec<f32>,
     gpu: Option<super::FilterGpu>,
 }
@@ -14,15 +13,6 @@ impl Filter {
     pub fn new(every: u32) -> Filter {
         Filter {
             every,
-            info: declare!("filter", Pi)
-                .reads(&[
-                    Field::Position,
-                    Field::Density,
-                    Field::CellKey,
-                    Field::CellBegin,
-                ])
-                .writes(&[Field::Density, Field::Pressure])
-                .gpu(),
             rho: Vec::new(),
             gpu: None,
         }
@@ -30,9 +20,8 @@ impl Filter {
 }
 
 impl System for Filter {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!("filter", Pi, reads [Position, Density, CellKey, CellBegin],
+        writes [Density, Pressure], gpu);
 
     fn schedule(&self) -> Schedule {
         Schedule::Every(self.every)

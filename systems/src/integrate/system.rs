@@ -14,25 +14,10 @@ pub struct Integrate {
 
 impl Integrate {
     pub fn new(xsph: bool) -> Integrate {
-        let info = declare!("integrate", Su)
-            .reads(&[
-                Field::Acceleration,
-                Field::DensityRate,
-                Field::TimeStep,
-                Field::Velocity,
-                Field::Density,
-                Field::CellBegin,
-            ])
-            .reads_if(xsph, &[Field::MoveVelocity])
-            .writes(&[
-                Field::Position,
-                Field::Velocity,
-                Field::VelocityPrev,
-                Field::Density,
-                Field::DensityPrev,
-                Field::Pressure,
-            ])
-            .gpu();
+        let info = declare!("integrate", Su,
+            reads [Acceleration, DensityRate, TimeStep, Velocity, Density, CellBegin],
+            writes [Position, Velocity, VelocityPrev, Density, DensityPrev, Pressure], gpu)
+        .reads_if(xsph, &[Field::MoveVelocity]);
         Integrate {
             xsph,
             info,
@@ -42,9 +27,7 @@ impl Integrate {
 }
 
 impl System for Integrate {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!(field info);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let euler = v.is_euler_step();

@@ -16,19 +16,10 @@ pub struct Interact {
 
 impl Interact {
     pub fn new(xsph: bool) -> Interact {
-        let info = declare!("interact", Pi)
-            .reads(&[
-                Field::Position,
-                Field::Velocity,
-                Field::Density,
-                Field::Pressure,
-                Field::CellKey,
-                Field::CellBegin,
-            ])
-            .writes(&[Field::Acceleration, Field::DensityRate, Field::ViscMax])
-            .writes_if(xsph, &[Field::MoveVelocity])
-            .writes(&[Field::Pairs])
-            .gpu();
+        let info = declare!("interact", Pi,
+            reads [Position, Velocity, Density, Pressure, CellKey, CellBegin],
+            writes [Acceleration, DensityRate, ViscMax, Pairs], gpu)
+        .writes_if(xsph, &[Field::MoveVelocity]);
         Interact {
             xsph,
             info,
@@ -46,9 +37,7 @@ impl Interact {
 }
 
 impl System for Interact {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!(field info);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let range = v.fluid_range();

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{StepError, System, View};
 
 /// Modified dynamic boundary condition (mDBC): before the step's interactions, each
 /// boundary particle with a ghost offset takes the density the fluid has at its ghost
@@ -10,32 +10,14 @@ use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 /// between corrections): with Verlet its rate only reaches the density this system
 /// overwrites at the next step, so it changes no result, but its part of `visc_max`
 /// keeps the dt rule the 2011 scheme's, and particles with no ghost stay dynamic.
+#[derive(Default)]
 pub struct Mirror {
-    info: SystemInfo,
     gpu: Option<super::MirrorGpu>,
 }
 
-impl Default for Mirror {
-    fn default() -> Mirror {
-        Mirror {
-            info: declare!("mirror", Pi)
-                .reads(&[
-                    Field::Position,
-                    Field::Density,
-                    Field::GhostOffset,
-                    Field::CellBegin,
-                ])
-                .writes(&[Field::Density, Field::Pressure])
-                .gpu(),
-            gpu: None,
-        }
-    }
-}
-
 impl System for Mirror {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!("mirror", Pi, reads [Position, Density, GhostOffset, CellBegin],
+        writes [Density, Pressure], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let nb = v.boundary_range().end;

@@ -1,47 +1,22 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{StepError, System, View};
 
 use super::{BINDINGS, Densities, Fluid, PredictGpu};
 
 /// Symplectic's predictor (PHYSICS.md, "Symplectic position-Verlet"): from the rates of
 /// state n, fluid particles to r, v, rho at n+1/2 and boundary particles' densities,
 /// saving state n for the corrector. Boundary particles do not move.
+#[derive(Default)]
 pub struct Predict {
-    info: SystemInfo,
     gpu: Option<PredictGpu>,
 }
 
-impl Default for Predict {
-    fn default() -> Predict {
-        Predict {
-            info: declare!("predict", Su)
-                .reads(&[
-                    Field::Acceleration,
-                    Field::DensityRate,
-                    Field::TimeStep,
-                    Field::CellBegin,
-                ])
-                // State n goes to `pos_prev`, `vel_prev`, `rho_prev`: the corrector of
-                // the same step reads it, before any sort, so no reorder need keep it.
-                .writes(&[
-                    Field::Position,
-                    Field::Velocity,
-                    Field::Density,
-                    Field::Pressure,
-                    Field::PositionPrev,
-                    Field::VelocityPrev,
-                    Field::DensityPrev,
-                ])
-                .gpu(),
-            gpu: None,
-        }
-    }
-}
-
 impl System for Predict {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    // State n goes to `pos_prev`, `vel_prev`, `rho_prev`: the corrector of the same step
+    // reads it, before any sort, so no reorder need keep it.
+    sluice_engine::declared!("predict", Su, reads [Acceleration, DensityRate, TimeStep, CellBegin],
+        writes [Position, Velocity, Density, Pressure, PositionPrev, VelocityPrev, DensityPrev],
+        gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let (fluid, boundary) = (v.fluid_range(), v.boundary_range());

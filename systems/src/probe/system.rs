@@ -1,7 +1,7 @@
 use rayon::prelude::*;
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
-use sluice_engine::{Field, Finish, Schedule, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{Finish, Schedule, StepError, System, View};
 
 /// Gauges: water heights (eq. 5) and wall pressures (eq. 8, and fluid-side) sampled
 /// every gauge interval into the state's gauge log. Absent from a scene without gauges.
@@ -9,7 +9,6 @@ pub struct Probe {
     pub heights: Vec<HeightProbe>,
     pub pressures: Vec<PressureProbe>,
     pub interval: f64,
-    info: SystemInfo,
     gpu: Option<super::ProbeGpu>,
 }
 
@@ -36,15 +35,6 @@ impl Probe {
             heights,
             pressures,
             interval,
-            info: declare!("probe", Su)
-                .reads(&[
-                    Field::Position,
-                    Field::Density,
-                    Field::Pressure,
-                    Field::CellBegin,
-                ])
-                .writes(&[Field::Gauges])
-                .gpu(),
             gpu: None,
         }
     }
@@ -62,9 +52,8 @@ impl Probe {
 }
 
 impl System for Probe {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!("probe", Su, reads [Position, Density, Pressure, CellBegin],
+        writes [Gauges], gpu);
 
     fn schedule(&self) -> Schedule {
         Schedule::Period(self.interval)

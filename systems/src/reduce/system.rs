@@ -47,24 +47,15 @@ impl Reduce {
     /// predictor's, which sets the step's dt), or Verlet's with `Role::Verlet`.
     pub fn symplectic(role: Role, max_clamped: Option<u64>) -> Reduce {
         let symplectic = role != Role::Verlet;
-        let info = declare!("reduce", Su)
-            .reads(&[
-                Field::Acceleration,
-                Field::Velocity,
-                Field::Density,
-                Field::ViscMax,
-                Field::CellBegin,
-                Field::Id,
-                Field::Kind,
-            ])
-            .reads_if(symplectic, &[Field::TimeStepNext])
-            .writes(&[Field::TimeStep])
-            .writes_if(symplectic, &[Field::TimeStepNext])
-            // The corrector writes dt only on the GPU, and only to stop the step (a NaN,
-            // as `finish_gpu` reads it); on the CPU it returns the error instead. The
-            // predictor's reduction counts the step.
-            .writes_if(role != Role::Corrector, &[Field::Stats])
-            .gpu();
+        let info = declare!("reduce", Su,
+            reads [Acceleration, Velocity, Density, ViscMax, CellBegin, Id, Kind],
+            writes [TimeStep], gpu)
+        .reads_if(symplectic, &[Field::TimeStepNext])
+        .writes_if(symplectic, &[Field::TimeStepNext])
+        // The corrector writes dt only on the GPU, and only to stop the step (a NaN, as
+        // `finish_gpu` reads it); on the CPU it returns the error instead. The
+        // predictor's reduction counts the step.
+        .writes_if(role != Role::Corrector, &[Field::Stats]);
         Reduce {
             role,
             info,
@@ -93,9 +84,7 @@ impl Reduce {
 }
 
 impl System for Reduce {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!(field info);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let fluid = v.fluid_range();

@@ -27,11 +27,8 @@ impl Reorder {
             .filter(|&f| ghost || f != Field::GhostOffset)
             .chain([Field::CellKey])
             .collect();
-        let info = declare!("reorder", Nl)
-            .reads(&[Field::Order, Field::CellKey])
-            .writes(&permuted)
-            .writes(&[Field::Live])
-            .gpu();
+        let info =
+            declare!("reorder", Nl, reads [Order, CellKey], writes [Live], gpu).writes(&permuted);
         Reorder {
             info,
             permuted,
@@ -51,9 +48,7 @@ impl Default for Reorder {
 }
 
 impl System for Reorder {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!(field info);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         // A copy, since the view lends one column at a time for writing.

@@ -1,30 +1,15 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{Field, StepError, System, View};
 
 /// Sort by cell: the stable permutation that orders particles by key.
+#[derive(Default)]
 pub struct Sort {
-    info: SystemInfo,
     counts: Vec<u32>,
     gpu: Option<super::SortGpu>,
 }
 
-impl Default for Sort {
-    fn default() -> Sort {
-        Sort {
-            info: declare!("sort", Nl)
-                .reads(&[Field::CellKey])
-                .writes(&[Field::Order])
-                .gpu(),
-            counts: Vec::new(),
-            gpu: None,
-        }
-    }
-}
-
 impl System for Sort {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!("sort", Nl, reads[CellKey], writes[Order], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::sort(

@@ -1,28 +1,14 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{Field, StepError, System, View};
 
 /// Cell begin/end: the first sorted index of every key.
+#[derive(Default)]
 pub struct Tabulate {
-    info: SystemInfo,
     gpu: Option<super::TabulateGpu>,
 }
 
-impl Default for Tabulate {
-    fn default() -> Tabulate {
-        Tabulate {
-            info: declare!("tabulate", Nl)
-                .reads(&[Field::CellKey])
-                .writes(&[Field::CellBegin])
-                .gpu(),
-            gpu: None,
-        }
-    }
-}
-
 impl System for Tabulate {
-    fn info(&self) -> &SystemInfo {
-        &self.info
-    }
+    sluice_engine::declared!("tabulate", Nl, reads[CellKey], writes[CellBegin], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::tabulate(v.key.get(), v.cell_begin.get_mut());
