@@ -7,57 +7,50 @@
 use std::path::Path;
 
 use sluice_engine::{
-    Category, Field, Pipeline, SimState, StepError, System, SystemInfo, View, scene, system_span,
+    Field, Pipeline, SimState, StepError, System, SystemInfo, View, declare, scene,
 };
 
-/// Declares that it reads positions, then reads velocities too.
-struct ReadsUndeclared;
+/// A system with a declaration and a CPU twin given apart, so that they can disagree.
+struct Planted {
+    info: SystemInfo,
+    run: fn(&mut View),
+}
 
-static READS_UNDECLARED: SystemInfo = SystemInfo {
-    name: "planted",
-    category: Category::Su,
-    reads: &[Field::Position],
-    writes: &[],
-};
-
-impl System for ReadsUndeclared {
-    fn info(&self) -> &'static SystemInfo {
-        &READS_UNDECLARED
-    }
-
-    fn span(&self) -> tracing::Span {
-        system_span!("planted", Category::Su)
+impl System for Planted {
+    fn info(&self) -> &SystemInfo {
+        &self.info
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
-        let moving = v.vel.get().iter().filter(|u| u.length() > 0.0).count();
-        assert!(moving <= v.pos.get().len());
+        (self.run)(v);
         Ok(())
     }
 }
 
+/// Declares that it reads positions, then reads velocities too.
+fn reads_undeclared() -> Planted {
+    Planted {
+        info: declare!("planted", Su, reads[Position]),
+        run: |v| {
+            let moving = v.vel.get().iter().filter(|u| u.length() > 0.0).count();
+            assert!(moving <= v.pos.get().len());
+        },
+    }
+}
+
 /// Declares that it reads densities, then writes them.
-struct WritesReadOnly;
-
-static WRITES_READ_ONLY: SystemInfo = SystemInfo {
-    name: "planted",
-    category: Category::Su,
-    reads: &[Field::Density],
-    writes: &[],
-};
-
-impl System for WritesReadOnly {
-    fn info(&self) -> &'static SystemInfo {
-        &WRITES_READ_ONLY
+fn writes_read_only() -> Planted {
+    Planted {
+        info: declare!("planted", Su, reads[Density]),
+        run: |v| v.rho.get_mut().iter_mut().for_each(|r| *r *= 1.0),
     }
+}
 
-    fn span(&self) -> tracing::Span {
-        system_span!("planted", Category::Su)
-    }
-
-    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
-        v.rho.get_mut().iter_mut().for_each(|r| *r *= 1.0);
-        Ok(())
+/// Keeps the first half of the particles, through the live count.
+fn keeps_half(info: SystemInfo) -> Planted {
+    Planted {
+        info,
+        run: |v| *v.live.get_mut() = v.len / 2,
     }
 }
 
@@ -74,32 +67,64 @@ fn state(text: &str) -> (SimState, Pipeline) {
     (setup.state, pipeline)
 }
 
-/// The panic message of one step of a pipeline with `planted` at its end.
-fn planted_panic(planted: impl System + 'static) -> String {
-    let (mut s, mut pipeline) = state(&DAM.replace("PHYSICS", ""));
-    pipeline.push(planted, sluice_engine::Backend::Cpu);
-    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pipeline.run(&mut s)));
-    let payload = caught.expect_err("the planted system's step panics");
+/// The message `run` panics with.
+fn panic_message(run: impl FnOnce()) -> String {
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(run));
+    let payload = caught.expect_err("the planted system panics");
     payload
         .downcast_ref::<String>()
         .cloned()
         .unwrap_or_default()
 }
 
+/// A read outside the declaration, and a write to a field declared read, are caught and
+/// named at the first step of a pipeline with the planted system at its end.
 #[test]
-fn a_read_outside_the_declaration_is_caught_and_named() {
-    let message = planted_panic(ReadsUndeclared);
-    assert!(
-        message.contains("system `planted` reads `vel`, which it does not declare"),
-        "{message}"
-    );
+fn an_access_outside_the_declaration_is_caught_and_named() {
+    for (planted, says) in [
+        (
+            reads_undeclared(),
+            "system `planted` reads `vel`, which it does not declare",
+        ),
+        (
+            writes_read_only(),
+            "system `planted` writes `rho`, which it does not declare",
+        ),
+    ] {
+        let (mut s, mut pipeline) = state(&DAM.replace("PHYSICS", ""));
+        pipeline.push(planted, sluice_engine::Backend::Cpu);
+        let message = panic_message(|| drop(pipeline.run(&mut s)));
+        assert!(message.contains(says), "{message}");
+    }
 }
 
+/// A system drops particles by declaring the live count, not by shortening columns:
+/// the executor shortens every column to it, and a system that sets it undeclared is
+/// named.
 #[test]
-fn a_write_to_a_field_declared_read_is_caught_and_named() {
-    let message = planted_panic(WritesReadOnly);
+fn a_declared_live_count_shortens_every_column() {
+    let (mut s, _) = state(&DAM.replace("PHYSICS", ""));
+    let n = s.particles.len();
+    let mut keeps = keeps_half(declare!("planted", Su, writes[Live]));
+    sluice_engine::run_alone(&mut keeps, &mut s).expect("runs");
+    let p = &s.particles;
+    assert_eq!(p.len(), n / 2);
+    let lengths = [
+        p.vel.len(),
+        p.rho.len(),
+        p.press.len(),
+        p.kind.len(),
+        p.id.len(),
+    ];
+    assert!(lengths.iter().all(|&l| l == n / 2), "{lengths:?}");
+    let mut pipeline = Pipeline::default();
+    pipeline.push(
+        keeps_half(declare!("planted", Su)),
+        sluice_engine::Backend::Cpu,
+    );
+    let message = panic_message(|| drop(pipeline.run(&mut s)));
     assert!(
-        message.contains("system `planted` writes `rho`, which it does not declare"),
+        message.contains("system `planted` writes `live`, which it does not declare"),
         "{message}"
     );
 }
@@ -132,7 +157,7 @@ fn audit(text: &str, steps: usize) -> Vec<&'static str> {
                 .map(|(_, u)| *u)
                 .unwrap_or_else(|| panic!("`{}` never ran in {steps} steps", info.name))
         };
-        for &f in info.writes {
+        for &f in &info.writes {
             if !used(f).written {
                 unused.push(format!("`{}` never writes `{f}`", info.name));
             }

@@ -388,20 +388,13 @@ fn a_wrong_binding_declaration_is_caught() {
     let short = &sluice_systems::bin::BINDINGS[..3];
     let err = parses(short).unwrap_err();
     assert!(err.contains("key"), "{err}");
-    let undeclared = SystemInfo {
-        name: "bin",
-        category: info.category,
-        reads: &[Field::Position],
-        writes: &[Field::CellKey],
-    };
+    let undeclared = sluice_engine::declare!("bin", Nl)
+        .reads(&[Field::Position])
+        .writes(&[Field::CellKey]);
     let err = check_bindings("bin.wgsl", sluice_systems::bin::BINDINGS, &undeclared).unwrap_err();
     assert!(err.contains("`kind` for reading"), "{err}");
-    let read_only = SystemInfo {
-        name: "bin",
-        category: info.category,
-        reads: &[Field::Position, Field::Kind, Field::CellKey],
-        writes: &[],
-    };
+    let read_only =
+        sluice_engine::declare!("bin", Nl).reads(&[Field::Position, Field::Kind, Field::CellKey]);
     let err = check_bindings("bin.wgsl", sluice_systems::bin::BINDINGS, &read_only).unwrap_err();
     assert!(err.contains("`key` for writing"), "{err}");
     let kind_written = [
@@ -410,10 +403,9 @@ fn a_wrong_binding_declaration_is_caught() {
         Binding::Write(Field::Kind),
         Binding::Write(Field::CellKey),
     ];
-    let writes_kind = SystemInfo {
-        writes: &[Field::Kind, Field::CellKey],
-        ..read_only
-    };
+    let writes_kind = sluice_engine::declare!("bin", Nl)
+        .reads(&[Field::Position])
+        .writes(&[Field::Kind, Field::CellKey]);
     let err = check_bindings("bin.wgsl", &kind_written, &writes_kind).unwrap_err();
     assert!(err.contains("`kind` is bound read_write"), "{err}");
     let key_read = [

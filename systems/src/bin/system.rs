@@ -1,5 +1,5 @@
 use sluice_engine::gpu::{GpuColumns, Kernel};
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{StepError, System, View};
 
 /// Cell binning: the sort key of every particle from its cell and kind.
 #[derive(Default)]
@@ -7,15 +7,8 @@ pub struct Bin {
     gpu: Option<Kernel>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "bin",
-    category: Category::Nl,
-    reads: &[Field::Position, Field::Kind],
-    writes: &[Field::CellKey],
-};
-
 impl System for Bin {
-    sluice_engine::declared!("bin", INFO, gpu);
+    sluice_engine::declared!("bin", Nl, reads [Position, Kind], writes [CellKey], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::bin(v.grid, v.pos.get(), v.kind.get(), v.key.get_mut());

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::{GpuColumns, Kernel};
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{StepError, System, View};
 
 /// Dynamic boundary condition: the density rate of boundary particles from their fluid
 /// neighbours (continuity only; they receive no momentum update). Absent from a scene
@@ -9,20 +9,9 @@ pub struct Confine {
     gpu: Option<Kernel>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "confine",
-    category: Category::Pi,
-    reads: &[
-        Field::Position,
-        Field::Velocity,
-        Field::CellKey,
-        Field::CellBegin,
-    ],
-    writes: &[Field::DensityRate, Field::ViscMax, Field::Pairs],
-};
-
 impl System for Confine {
-    sluice_engine::declared!("confine", INFO, gpu);
+    sluice_engine::declared!("confine", Pi, reads [Position, Velocity, CellKey, CellBegin],
+        writes [DensityRate, ViscMax, Pairs], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let range = v.boundary_range();

@@ -1,7 +1,5 @@
 use sluice_engine::gpu::{GpuColumns, Kernel};
-use sluice_engine::{
-    Category, Exclusion, Field, Finish, Kind, StepError, System, SystemInfo, View,
-};
+use sluice_engine::{Exclusion, Field, Finish, Kind, StepError, System, View};
 
 /// Exclusion of fluid particles that left the domain, left the density range or went
 /// non-finite: marked here, dropped by the next reorder, and every one logged.
@@ -10,22 +8,10 @@ pub struct Exclude {
     gpu: Option<Kernel>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "exclude",
-    category: Category::Su,
-    reads: &[
-        Field::Position,
-        Field::Velocity,
-        Field::Density,
-        Field::CellBegin,
-        Field::Id,
-        Field::TimeStep,
-    ],
-    writes: &[Field::Kind, Field::Exclusions],
-};
-
 impl System for Exclude {
-    sluice_engine::declared!("exclude", INFO, gpu);
+    sluice_engine::declared!("exclude", Su,
+        reads [Position, Velocity, Density, CellBegin, Id, TimeStep], writes [Kind, Exclusions],
+        gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let (fluid, boundary) = (v.fluid_range(), v.boundary_range());

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, Schedule, StepError, System, SystemInfo, View};
+use sluice_engine::{Schedule, StepError, System, View};
 
 /// Shepard density filter, every N_f steps: re-normalises the fluid densities (and so
 /// their pressures). Absent when the scene switches it off.
@@ -19,20 +19,9 @@ impl Filter {
     }
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "filter",
-    category: Category::Pi,
-    reads: &[
-        Field::Position,
-        Field::Density,
-        Field::CellKey,
-        Field::CellBegin,
-    ],
-    writes: &[Field::Density, Field::Pressure],
-};
-
 impl System for Filter {
-    sluice_engine::declared!("filter", INFO, gpu);
+    sluice_engine::declared!("filter", Pi, reads [Position, Density, CellKey, CellBegin],
+        writes [Density, Pressure], gpu);
 
     fn schedule(&self) -> Schedule {
         Schedule::Every(self.every)

@@ -1,5 +1,5 @@
 use sluice_engine::gpu::{GpuColumns, Kernel};
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{StepError, System, View};
 
 /// Modified dynamic boundary condition (mDBC): before the step's interactions, each
 /// boundary particle with a ghost offset takes the density the fluid has at its ghost
@@ -15,20 +15,9 @@ pub struct Mirror {
     gpu: Option<Kernel>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "mirror",
-    category: Category::Pi,
-    reads: &[
-        Field::Position,
-        Field::Density,
-        Field::GhostOffset,
-        Field::CellBegin,
-    ],
-    writes: &[Field::Density, Field::Pressure],
-};
-
 impl System for Mirror {
-    sluice_engine::declared!("mirror", INFO, gpu);
+    sluice_engine::declared!("mirror", Pi, reads [Position, Density, GhostOffset, CellBegin],
+        writes [Density, Pressure], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let nb = v.boundary_range().end;

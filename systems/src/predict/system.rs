@@ -1,5 +1,5 @@
 use sluice_engine::gpu::{GpuColumns, Kernel};
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{StepError, System, View};
 
 use super::{Densities, Fluid};
 
@@ -11,30 +11,12 @@ pub struct Predict {
     gpu: Option<Kernel>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "predict",
-    category: Category::Su,
-    reads: &[
-        Field::Acceleration,
-        Field::DensityRate,
-        Field::TimeStep,
-        Field::CellBegin,
-    ],
+impl System for Predict {
     // State n goes to `pos_prev`, `vel_prev`, `rho_prev`: the corrector of the same step
     // reads it, before any sort, so no reorder need keep it.
-    writes: &[
-        Field::Position,
-        Field::Velocity,
-        Field::Density,
-        Field::Pressure,
-        Field::PositionPrev,
-        Field::VelocityPrev,
-        Field::DensityPrev,
-    ],
-};
-
-impl System for Predict {
-    sluice_engine::declared!("predict", INFO, gpu);
+    sluice_engine::declared!("predict", Su, reads [Acceleration, DensityRate, TimeStep, CellBegin],
+        writes [Position, Velocity, Density, Pressure, PositionPrev, VelocityPrev, DensityPrev],
+        gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let (fluid, boundary) = (v.fluid_range(), v.boundary_range());

@@ -1,7 +1,7 @@
 use rayon::prelude::*;
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
-use sluice_engine::{Category, Field, Finish, Schedule, StepError, System, SystemInfo, View};
+use sluice_engine::{Finish, Schedule, StepError, System, View};
 
 /// Gauges: water heights (eq. 5) and wall pressures (eq. 8, and fluid-side) sampled
 /// every gauge interval into the state's gauge log. Absent from a scene without gauges.
@@ -11,18 +11,6 @@ pub struct Probe {
     pub interval: f64,
     gpu: Option<super::ProbeGpu>,
 }
-
-static INFO: SystemInfo = SystemInfo {
-    name: "probe",
-    category: Category::Su,
-    reads: &[
-        Field::Position,
-        Field::Density,
-        Field::Pressure,
-        Field::CellBegin,
-    ],
-    writes: &[Field::Gauges],
-};
 
 impl Probe {
     /// The gauges of a built scene (its `HeightProbe` and `PressureProbe` entities).
@@ -64,7 +52,8 @@ impl Probe {
 }
 
 impl System for Probe {
-    sluice_engine::declared!("probe", INFO, gpu);
+    sluice_engine::declared!("probe", Su, reads [Position, Density, Pressure, CellBegin],
+        writes [Gauges], gpu);
 
     fn schedule(&self) -> Schedule {
         Schedule::Period(self.interval)

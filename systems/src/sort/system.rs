@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{Field, StepError, System, View};
 
 /// Sort by cell: the stable permutation that orders particles by key.
 #[derive(Default)]
@@ -8,15 +8,8 @@ pub struct Sort {
     gpu: Option<super::SortGpu>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "sort",
-    category: Category::Nl,
-    reads: &[Field::CellKey],
-    writes: &[Field::Order],
-};
-
 impl System for Sort {
-    sluice_engine::declared!("sort", INFO, gpu);
+    sluice_engine::declared!("sort", Nl, reads[CellKey], writes[Order], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::sort(

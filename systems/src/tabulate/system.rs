@@ -1,5 +1,5 @@
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Category, Field, StepError, System, SystemInfo, View};
+use sluice_engine::{StepError, System, View};
 
 /// Cell begin/end: the first sorted index of every key.
 #[derive(Default)]
@@ -7,15 +7,8 @@ pub struct Tabulate {
     gpu: Option<super::TabulateGpu>,
 }
 
-static INFO: SystemInfo = SystemInfo {
-    name: "tabulate",
-    category: Category::Nl,
-    reads: &[Field::CellKey],
-    writes: &[Field::CellBegin],
-};
-
 impl System for Tabulate {
-    sluice_engine::declared!("tabulate", INFO, gpu);
+    sluice_engine::declared!("tabulate", Nl, reads[CellKey], writes[CellBegin], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::tabulate(v.key.get(), v.cell_begin.get_mut());
