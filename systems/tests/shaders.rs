@@ -367,10 +367,7 @@ fn every_shader_binds_what_its_twin_declares() {
 #[test]
 fn a_wrong_binding_declaration_is_caught() {
     use sluice_engine::Field;
-    use sluice_engine::System;
     use sluice_engine::gpu::Access;
-    let bin = sluice_systems::bin::Bin::default();
-    let info = bin.info();
     let parses = |bindings: &[Binding]| {
         let code = source("bin.wgsl", bindings).unwrap();
         naga::front::wgsl::parse_str(&code)

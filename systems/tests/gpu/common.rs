@@ -153,7 +153,7 @@ impl OneStage {
     pub fn run(&mut self, state: &SimState) -> Result<SimState, StepError> {
         let mut s = state.clone();
         let info = self.pipeline.stages()[0].system.info();
-        let fields: Vec<Field> = info.reads.iter().chain(info.writes).copied().collect();
+        let fields: Vec<Field> = info.reads.iter().chain(&info.writes).copied().collect();
         self.pipeline.host_mut(&mut s, &fields);
         let ran = self.pipeline.run(&mut s);
         self.pipeline.sync(&mut s);
