@@ -208,12 +208,15 @@ fn every_span_is_named_after_its_system() {
     let gauged =
         std::fs::read_to_string(scenes.join("spheric_test2_2d.ron")).expect("the 2D slice");
     let (_, pipeline) = state(&gauged.replace("Dp(0.01)", "Dp(0.05)"));
-    tracing::subscriber::with_default(tracing_subscriber::registry(), || {
-        for stage in pipeline.stages() {
-            let info = stage.system.info();
-            let span = stage.system.span();
-            let name = span.metadata().map(|m| m.name());
-            assert_eq!(name, Some(info.name), "{}", info.name);
-        }
-    });
+    // The process-wide subscriber, not a scoped one: a scoped one leaves the other
+    // tests' threads without a subscriber, and a span callsite they reach first can be
+    // cached as disabled, which gives a span without metadata here now and then.
+    tracing::subscriber::set_global_default(tracing_subscriber::registry())
+        .expect("no other test of this binary sets a subscriber");
+    for stage in pipeline.stages() {
+        let info = stage.system.info();
+        let span = stage.system.span();
+        let name = span.metadata().map(|m| m.name());
+        assert_eq!(name, Some(info.name), "{}", info.name);
+    }
 }

@@ -132,3 +132,23 @@ pub fn header(bindings: &[Binding]) -> String {
     }
     out
 }
+
+/// A twin's `BINDINGS` as a table, binding i the i-th entry: `Params`, `Grid`,
+/// `Counters`, `read(Field)`, `write(Field)`, `uniform("name", "Struct")` and
+/// `buffer("name", "type", Access)`. A declaration reads as a list of what the shader
+/// sees, a few to a line, rather than a screen of enum paths.
+#[macro_export]
+macro_rules! bindings {
+    (@one Params) => { $crate::gpu::Binding::Params };
+    (@one Grid) => { $crate::gpu::Binding::Grid };
+    (@one Counters) => { $crate::gpu::Binding::Counters };
+    (@one read($f:ident)) => { $crate::gpu::Binding::Read($crate::Field::$f) };
+    (@one write($f:ident)) => { $crate::gpu::Binding::Write($crate::Field::$f) };
+    (@one uniform($name:literal, $ty:literal)) => { $crate::gpu::Binding::Uniform($name, $ty) };
+    (@one buffer($name:literal, $ty:literal, $access:ident)) => {
+        $crate::gpu::Binding::Buffer($name, $ty, $crate::gpu::Access::$access)
+    };
+    ($($kind:ident $(($($arg:tt)*))?),* $(,)?) => {
+        &[$($crate::bindings!(@one $kind $(($($arg)*))?)),*]
+    };
+}

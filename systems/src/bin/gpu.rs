@@ -1,14 +1,10 @@
-use sluice_engine::Field;
 use sluice_engine::gpu::{Binding, GpuContext, Kernel};
 
 /// What `shaders/bin.wgsl` binds, binding i at index i: its twin is this kernel, one
 /// thread per particle.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Grid,
-    Binding::Read(Field::Position),
-    Binding::Read(Field::Kind),
-    Binding::Write(Field::CellKey),
-];
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    Grid, read(Position), read(Kind), write(CellKey)
+};
 
 /// The GPU twin of `bin`.
 pub fn kernel(gpu: &GpuContext) -> Kernel {

@@ -12,23 +12,12 @@ struct Step {
 
 /// What `shaders/correct.wgsl` binds, binding i at index i; dt is the first word of the
 /// time-step column `reduce` wrote, and `vel_move` a placeholder without XSPH.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Params,
-    Binding::Grid,
-    Binding::Uniform("step", "Step"),
-    Binding::Read(Field::CellBegin),
-    Binding::Read(Field::TimeStep),
-    Binding::Read(Field::Acceleration),
-    Binding::Read(Field::DensityRate),
-    Binding::Read(Field::MoveVelocity),
-    Binding::Read(Field::PositionPrev),
-    Binding::Read(Field::VelocityPrev),
-    Binding::Read(Field::DensityPrev),
-    Binding::Write(Field::Position),
-    Binding::Write(Field::Velocity),
-    Binding::Write(Field::Density),
-    Binding::Write(Field::Pressure),
-];
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    Params, Grid, uniform("step", "Step"), read(CellBegin), read(TimeStep),
+    read(Acceleration), read(DensityRate), read(MoveVelocity), read(PositionPrev),
+    read(VelocityPrev), read(DensityPrev), write(Position), write(Velocity), write(Density),
+    write(Pressure)
+};
 
 /// The GPU twin of `correct`: `shaders/correct.wgsl`, one thread per particle.
 pub struct CorrectGpu {

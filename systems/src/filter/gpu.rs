@@ -1,20 +1,13 @@
-use sluice_engine::Field;
-use sluice_engine::gpu::{Access, Binding, GpuColumns, GpuContext, Kernel, storage};
+use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, storage};
 
 /// What `shaders/filter.wgsl` binds, binding i at index i; each pass binds those it
 /// uses. `filtered` is the scratch column between the passes, full length, of which only
 /// the fluid's entries are written and read; no thread reads pressure, so the first pass
 /// writes it in place.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Grid,
-    Binding::Read(Field::CellBegin),
-    Binding::Buffer("filtered", "f32", Access::ReadWrite),
-    Binding::Write(Field::Density),
-    Binding::Params,
-    Binding::Read(Field::Position),
-    Binding::Read(Field::CellKey),
-    Binding::Write(Field::Pressure),
-];
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    Grid, read(CellBegin), buffer("filtered", "f32", ReadWrite), write(Density), Params,
+    read(Position), read(CellKey), write(Pressure)
+};
 
 /// The GPU twin of `filter`: `shaders/filter.wgsl`, one thread per particle (every
 /// particle is an upper bound on the fluid ones), in two passes (gather into a scratch

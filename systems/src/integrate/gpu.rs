@@ -13,22 +13,12 @@ struct Step {
 
 /// What `shaders/integrate.wgsl` binds, binding i at index i; dt is the first word of
 /// the time-step column `reduce` wrote, and `vel_move` a placeholder without XSPH.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Params,
-    Binding::Grid,
-    Binding::Uniform("step", "Step"),
-    Binding::Read(Field::CellBegin),
-    Binding::Read(Field::TimeStep),
-    Binding::Read(Field::Acceleration),
-    Binding::Read(Field::DensityRate),
-    Binding::Read(Field::MoveVelocity),
-    Binding::Write(Field::Position),
-    Binding::Write(Field::Velocity),
-    Binding::Write(Field::VelocityPrev),
-    Binding::Write(Field::Density),
-    Binding::Write(Field::DensityPrev),
-    Binding::Write(Field::Pressure),
-];
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    Params, Grid, uniform("step", "Step"), read(CellBegin), read(TimeStep),
+    read(Acceleration), read(DensityRate), read(MoveVelocity), write(Position),
+    write(Velocity), write(VelocityPrev), write(Density), write(DensityPrev),
+    write(Pressure)
+};
 
 /// The GPU twin of `integrate`: `shaders/integrate.wgsl`, one thread per particle.
 pub struct IntegrateGpu {

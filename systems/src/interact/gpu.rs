@@ -18,22 +18,11 @@ struct Sweep {
 /// its declaration order (reads, then writes), `vel_move` a placeholder without XSPH.
 /// The fluid's range comes from `cell_begin` on the GPU; the outputs are full columns,
 /// of which only the fluid's entries are written; the pairs are added to the counters.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Params,
-    Binding::Grid,
-    Binding::Uniform("sweep", "Sweep"),
-    Binding::Read(Field::Position),
-    Binding::Read(Field::Velocity),
-    Binding::Read(Field::Density),
-    Binding::Read(Field::Pressure),
-    Binding::Read(Field::CellKey),
-    Binding::Read(Field::CellBegin),
-    Binding::Write(Field::Acceleration),
-    Binding::Write(Field::DensityRate),
-    Binding::Write(Field::ViscMax),
-    Binding::Write(Field::MoveVelocity),
-    Binding::Counters,
-];
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    Params, Grid, uniform("sweep", "Sweep"), read(Position), read(Velocity), read(Density),
+    read(Pressure), read(CellKey), read(CellBegin), write(Acceleration), write(DensityRate),
+    write(ViscMax), write(MoveVelocity), Counters
+};
 
 /// The GPU twin of `interact`: `shaders/interact.wgsl`, one thread per particle (every
 /// particle is an upper bound on the fluid ones).

@@ -1,26 +1,17 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
-use sluice_engine::gpu::{
-    Access, Binding, GpuColumns, GpuContext, Kernel, read_mapped, storage, uniform,
-};
+use sluice_engine::Params;
+use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, read_mapped, storage, uniform};
 use sluice_engine::scene::{HeightProbe, PressureProbe};
-use sluice_engine::{Field, Params};
 use sluice_profiling::GAUGE_BATCH_TARGET;
 
 /// What `shaders/probe.wgsl` binds, binding i at index i; each pass binds those it
 /// uses. `out` is the gauge log's row.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Uniform("setup", "Setup"),
-    Binding::Buffer("gauges", "Gauge", Access::Read),
-    Binding::Buffer("masses", "f32", Access::ReadWrite),
-    Binding::Buffer("out", "f32", Access::ReadWrite),
-    Binding::Params,
-    Binding::Grid,
-    Binding::Read(Field::Position),
-    Binding::Read(Field::Density),
-    Binding::Read(Field::Pressure),
-    Binding::Read(Field::CellBegin),
-];
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    uniform("setup", "Setup"), buffer("gauges", "Gauge", Read),
+    buffer("masses", "f32", ReadWrite), buffer("out", "f32", ReadWrite), Params, Grid,
+    read(Position), read(Density), read(Pressure), read(CellBegin)
+};
 
 /// `Setup` in `shaders/probe.wgsl`.
 #[repr(C)]

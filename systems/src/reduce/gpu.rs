@@ -1,9 +1,7 @@
 use std::cell::Cell;
 
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{
-    Access, Binding, GpuColumns, GpuContext, Kernel, Slots, WORKGROUP, download,
-};
+use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots, WORKGROUP, download};
 use sluice_engine::{Field, Params};
 
 use super::{Maxima, Role};
@@ -36,23 +34,17 @@ pub struct ReduceGpu {
 
 /// What `shaders/reduce.wgsl` binds, binding i at index i; each pass binds those it
 /// uses. dt is the first word of its column.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Params,
-    Binding::Grid,
-    Binding::Read(Field::CellBegin),
-    Binding::Read(Field::Acceleration),
-    Binding::Read(Field::Velocity),
-    Binding::Read(Field::ViscMax),
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    Params, Grid, read(CellBegin), read(Acceleration), read(Velocity), read(ViscMax),
     // Per workgroup of `partial`: max |a|^2, max |v|^2, max visc, and 1 if any is not
     // finite.
-    Binding::Buffer("partials", "vec4<f32>", Access::ReadWrite),
-    Binding::Write(Field::TimeStep),
-    Binding::Uniform("reduction", "Reduction"),
+    buffer("partials", "vec4<f32>", ReadWrite), write(TimeStep),
+    uniform("reduction", "Reduction"),
     // The `TimeStepNext` column where the system declares it (Symplectic), else a
     // placeholder the shader does not touch: an own buffer so that Verlet's reduction
     // binds no column it does not declare.
-    Binding::Buffer("dt_next", "f32", Access::ReadWrite),
-];
+    buffer("dt_next", "f32", ReadWrite)
+};
 
 impl ReduceGpu {
     pub fn new(gpu: &GpuContext, role: Role) -> ReduceGpu {

@@ -1,6 +1,6 @@
 use bytemuck::{Pod, Zeroable};
 use sluice_engine::Field;
-use sluice_engine::gpu::{Access, Binding, GpuColumns, GpuContext, Kernel, Slots};
+use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots};
 
 /// `Gather` in `shaders/reorder.wgsl`.
 #[repr(C)]
@@ -13,12 +13,10 @@ struct Gather {
 
 /// What `shaders/reorder.wgsl` binds, binding i at index i: the column permuted (`src`)
 /// changes from dispatch to dispatch, through the scratch `dst`.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Uniform("gather", "Gather"),
-    Binding::Read(Field::Order),
-    Binding::Buffer("src", "u32", Access::Read),
-    Binding::Buffer("dst", "u32", Access::ReadWrite),
-];
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    uniform("gather", "Gather"), read(Order), buffer("src", "u32", Read),
+    buffer("dst", "u32", ReadWrite)
+};
 
 /// The GPU twin of `reorder`: `shaders/reorder.wgsl`, one thread per particle and a
 /// dispatch per column, through a scratch buffer copied back (the columns keep their

@@ -1,5 +1,5 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{Access, Binding, GpuContext, Kernel, Slots};
+use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots};
 
 /// `Radix` in `shaders/sort.wgsl`.
 #[repr(C)]
@@ -17,22 +17,21 @@ struct Radix {
 /// What `shaders/sort.wgsl` binds, binding i at index i; each pass binds its own. The
 /// keys come in from the `key` column and the last pass writes the `order` column, in
 /// place of `keys_in` and `index_out`.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Uniform("radix", "Radix"),
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    uniform("radix", "Radix"),
     // The keys in the order of the previous pass.
-    Binding::Buffer("keys_in", "u32", Access::Read),
+    buffer("keys_in", "u32", Read),
     // Per-tile digit counts (`count`), then their exclusive scan (`scan_down`),
     // digit-major.
-    Binding::Buffer("hist", "u32", Access::ReadWrite),
+    buffer("hist", "u32", ReadWrite),
     // Per-block sums of `hist` (`scan_reduce`), then their exclusive scan
     // (`scan_blocks`).
-    Binding::Buffer("sums", "u32", Access::ReadWrite),
+    buffer("sums", "u32", ReadWrite),
     // The permutation so far (read unless this is the first pass) and the one it
     // becomes.
-    Binding::Buffer("index_in", "u32", Access::Read),
-    Binding::Buffer("keys_out", "u32", Access::ReadWrite),
-    Binding::Buffer("index_out", "u32", Access::ReadWrite),
-];
+    buffer("index_in", "u32", Read), buffer("keys_out", "u32", ReadWrite),
+    buffer("index_out", "u32", ReadWrite)
+};
 
 /// Keys a workgroup counts and scatters (`TILE` in the shader).
 const TILE: u32 = 256;

@@ -1,5 +1,4 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::Field;
 use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots};
 
 /// `Table` in `shaders/tabulate.wgsl`.
@@ -12,11 +11,9 @@ struct Table {
 }
 
 /// What `shaders/tabulate.wgsl` binds, binding i at index i.
-pub const BINDINGS: &[Binding] = &[
-    Binding::Uniform("table", "Table"),
-    Binding::Read(Field::CellKey),
-    Binding::Write(Field::CellBegin),
-];
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    uniform("table", "Table"), read(CellKey), write(CellBegin)
+};
 
 /// The GPU twin of `tabulate`: `shaders/tabulate.wgsl`, one thread per entry of
 /// `cell_begin`.
