@@ -22,7 +22,8 @@ pub fn parse_count(text: &str) -> Result<u64, CliError> {
 pub fn dp_for(scene: &Scene, path: &Path, target: u64) -> Result<(f32, usize), CliError> {
     let mut s = scene.clone();
     s.resolution = Resolution::Particles(target);
-    let footprint = scene::check(&s, path)?;
+    // The resolution is the bench's, not the file's: an error there has no position.
+    let footprint = scene::check(&s, path).map_err(|e| e.located(&["resolution"]))?;
     Ok((footprint.dp, footprint.particles()))
 }
 
