@@ -114,6 +114,16 @@ fn centre_line_slice_meets_the_arrival_impact_and_reservoir_bars() {
     meets_the_bars(&run, |lag| lag <= 0.05);
 }
 
+/// The modern scheme (density diffusion, mDBC over three-layer walls, Symplectic) on
+/// the same slice, against the same bars (at 1 s: H3 0.049 s late, H2 0.025 s, P1's
+/// impact at 0.416 s, H4's A_F 1.033).
+#[test]
+fn centre_line_slice_with_the_modern_scheme_meets_the_same_bars() {
+    let (run, out) = validate("scenes/spheric_test2_2d_modern.ron", "0.01");
+    std::fs::remove_dir_all(&out).ok();
+    meets_the_bars(&run, |lag| lag <= 0.05);
+}
+
 /// The 3D scene at dp = 0.05, where h = 8.7 cm is a third of the box's height: the whole
 /// pipeline (gauges, scores, plots) and the same physics, with the front's lag at this
 /// resolution bounded rather than the 0.05 s (docs/validation.md: the lag
