@@ -39,7 +39,6 @@ fn interact(a: u32, first: u32) -> u32 {
     let p = params;
     let four_h2 = 4.0 * p.h * p.h;
     let inv_h = 1.0 / p.h;
-    let visc_k = -p.alpha * p.h;
     let pa = pos_of(a);
     let va = vel_of(a);
     let rhoa = rho[a];
@@ -82,10 +81,7 @@ fn interact(a: u32, first: u32) -> u32 {
                     let dvr_r2 = dvr / (r2 + p.eta2);
                     visc = max(visc, abs(dvr_r2));
                     let inv_rab = 1.0 / (rhoa + rhob);
-                    var pi = 0.0;
-                    if (dvr < 0.0) {
-                        pi = visc_k * (ca + sound_speed(p, rhob)) * dvr_r2 * inv_rab;
-                    }
+                    let pi = viscosity_pi(p, dvr, dvr_r2, ca, sound_speed(p, rhob), inv_rab);
                     f = f - grad * (p.mass * (prb + pra + pi));
                     d = d + p.mass * dot(vab, grad);
                     if (sweep.xsph != 0u && b >= first) {

@@ -1,8 +1,9 @@
-// Gauges, the GPU twin of `systems/src/probe/cpu.rs`: water heights (eq. 5) and wall
-// pressures (eq. 8, and fluid-side). Pass `scan`: one thread per (height gauge, scan
-// point) for the fluid mass at the point, then one per pressure gauge for both of its
-// pressures. Pass `pick`: one thread per height gauge walks its points from the top
-// down, as the CPU does, to the first one over the limit. `out` is the gauge log's row.
+// Gauges, the GPU twin of `systems/src/probe/cpu.rs`: water heights (eq. 5), wall
+// pressures (eq. 8, and fluid-side) and forces on bodies. Pass `scan`: one thread per
+// (height gauge, scan point) for the fluid mass at the point, then one per pressure
+// gauge for both of its pressures. Pass `pick`: one thread per height gauge walks its
+// points from the top down, as the CPU does, to the first one over the limit. Pass
+// `force`: one workgroup per force gauge. `out` is the gauge log's row.
 #include "common/params.wgsl"
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
@@ -21,7 +22,11 @@ struct Setup {
     stride: u32,
     // The vertical axis: y in 2D, z in 3D.
     up: u32,
+    forces: u32,
+    dim: u32,
     _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 // `GaugeGeometry` in `systems/src/probe/gpu.rs`: the height gauges, then the pressure
@@ -87,11 +92,11 @@ fn scan_height(k: u32, bottom: f32) -> f32 {
 }
 
 @compute @workgroup_size(64)
-fn scan(@builtin(global_invocation_id) id: vec3<u32>) {
+fn scan(@builtin(global_invocation_id) gid: vec3<u32>) {
     let scans = setup.heights * setup.stride;
-    if (id.x < scans) {
-        let g = id.x / setup.stride;
-        let k = id.x % setup.stride;
+    if (gid.x < scans) {
+        let g = gid.x / setup.stride;
+        let k = gid.x % setup.stride;
         let gauge = gauges[g];
         if (k >= gauge.points) {
             return;
@@ -99,10 +104,10 @@ fn scan(@builtin(global_invocation_id) id: vec3<u32>) {
         var point = gauge.at.xyz;
         point[setup.up] = scan_height(k, gauge.at[setup.up]);
         // m sum_b V_b W_pb, V_b = m / rho_b.
-        masses[id.x] = params.mass * (params.mass * sums_near(point, grid.ncells).y);
+        masses[gid.x] = params.mass * (params.mass * sums_near(point, grid.ncells).y);
         return;
     }
-    let j = id.x - scans;
+    let j = gid.x - scans;
     if (j >= setup.pressures) {
         return;
     }
@@ -115,8 +120,8 @@ fn scan(@builtin(global_invocation_id) id: vec3<u32>) {
 }
 
 @compute @workgroup_size(64)
-fn pick(@builtin(global_invocation_id) id: vec3<u32>) {
-    let g = id.x;
+fn pick(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let g = gid.x;
     if (g >= setup.heights) {
         return;
     }
@@ -141,4 +146,75 @@ fn pick(@builtin(global_invocation_id) id: vec3<u32>) {
         above = below;
     }
     out[g] = height;
+}
+
+// The fluid's force on boundary particle `b`: the terms of `interact` for each pair, in
+// its order, with the body particle as b (`particle_force` in `cpu.rs`).
+fn particle_force(b: u32) -> vec3<f32> {
+    let p = params;
+    let four_h2 = 4.0 * p.h * p.h;
+    let inv_h = 1.0 / p.h;
+    let pb = pos_of(b);
+    let vb = vel_of(b);
+    let rhob = rho[b];
+    let prb = press[b] / (rhob * rhob);
+    let cb = sound_speed(p, rhob);
+    let block = block_at(pb);
+    var f = vec3<f32>(0.0);
+    for (var z = block.z0; z <= block.z1; z = z + 1u) {
+        for (var y = block.y0; y <= block.y1; y = y + 1u) {
+            let row = block_row(block, grid.ncells, y, z);
+            for (var a = row.x; a < row.y; a = a + 1u) {
+                let dr = pos_of(a) - pb;
+                let r2 = dot(dr, dr);
+                if (!(r2 < four_h2)) {
+                    continue;
+                }
+                let grad = dr * kernel_gradient_factor(p, sqrt(r2) * inv_h);
+                let rhoa = rho[a];
+                let pra = press[a] / (rhoa * rhoa);
+                let vab = vel_of(a) - vb;
+                let dvr = dot(vab, dr);
+                let dvr_r2 = dvr / (r2 + p.eta2);
+                let inv_rab = 1.0 / (rhoa + rhob);
+                let pi = viscosity_pi(p, dvr, dvr_r2, sound_speed(p, rhoa), cb, inv_rab);
+                f = f + grad * (p.mass * p.mass * (prb + pra + pi));
+            }
+        }
+    }
+    return f;
+}
+
+const FORCE_THREADS: u32 = 256u;
+
+var<workgroup> partial_force: array<vec3<f32>, FORCE_THREADS>;
+
+// Workgroup j sums the force on force gauge j's body: each thread over every 256th
+// boundary particle, then a tree over the threads.
+@compute @workgroup_size(FORCE_THREADS)
+fn force(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_index) li: u32) {
+    let j = group.x;
+    let body = bodies[j];
+    let boundary = boundary_range();
+    var f = vec3<f32>(0.0);
+    for (var b = boundary.x + li; b < boundary.y; b = b + FORCE_THREADS) {
+        if (id[b] >= body.x && id[b] < body.y) {
+            f = f + particle_force(b);
+        }
+    }
+    partial_force[li] = f;
+    workgroupBarrier();
+    for (var half = FORCE_THREADS / 2u; half > 0u; half = half / 2u) {
+        if (li < half) {
+            partial_force[li] = partial_force[li] + partial_force[li + half];
+        }
+        workgroupBarrier();
+    }
+    if (li == 0u) {
+        let base = setup.heights + 2u * setup.pressures + setup.dim * j;
+        let total = partial_force[0];
+        for (var k = 0u; k < setup.dim; k = k + 1u) {
+            out[base + k] = total[k];
+        }
+    }
 }

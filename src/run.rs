@@ -1,6 +1,9 @@
 //! `sluice run`: a scene with the command line's overrides, through the engine's
 //! driver, and its summary printed.
 
+use std::path::Path;
+
+use sluice_engine::GaugeLog;
 use sluice_engine::driver::{self, Options, Origin};
 use sluice_engine::scene::{self, Resolution, Scene, Setup};
 
@@ -111,6 +114,9 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
     if let Some(dir) = &args.profile {
         driver::write_profile(dir, &done, &args.scene.scene)?;
     }
+    if wrote {
+        plot_forces(&out_dir, &scene, &done.sim.state.gauges)?;
+    }
     if args.json {
         println!(
             "{}",
@@ -128,6 +134,37 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
         if let Some(dir) = &args.profile {
             println!("profile: {}", dir.display());
         }
+    }
+    Ok(())
+}
+
+/// `force_<name>.svg` beside `gauges.csv` for each force gauge: its components against
+/// time, the chart a designer looks at first.
+fn plot_forces(dir: &Path, scene: &Scene, log: &GaugeLog) -> Result<(), CliError> {
+    let unit = if scene.dimension == 2 {
+        "force per metre of depth (N/m)"
+    } else {
+        "force (N)"
+    };
+    for gauge in &scene.gauges.forces {
+        let prefix = format!("{}_F", gauge.name);
+        let lines: Vec<(&str, Vec<f64>)> = log
+            .names
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n.starts_with(&prefix))
+            .map(|(i, n)| (n.as_str(), log.rows.iter().map(|r| r[i] as f64).collect()))
+            .collect();
+        if log.times.is_empty() || lines.is_empty() {
+            continue;
+        }
+        let series: Vec<(&str, &[f64], &[f64])> = lines
+            .iter()
+            .map(|(n, v)| (*n, log.times.as_slice(), v.as_slice()))
+            .collect();
+        let path = dir.join(format!("force_{}.svg", gauge.name));
+        sluice_profiling::score::plot_series(&path, &gauge.name, unit, &series)
+            .map_err(|e| CliError::Other(e.to_string()))?;
     }
     Ok(())
 }

@@ -263,6 +263,8 @@ const INVALID: &str = r#"
     # The field is left out: the error points at the physics that would hold it.
     zero_gravity      | physics = (gravity: Some([0.0, 0.0])) | physics: | physics.sound_speed | None
     end_time_zero     | run = (end_time: 0.0)       | end_time      | run.end_time         | 0.0
+    force_on_fluid    | run = (end_time: 0.01), gauges: (forces: [(name: "f", body: 1)]) | body: 1 | gauges.forces[0].body | 1 | is a Fluid
+    force_no_body     | run = (end_time: 0.01), gauges: (forces: [(name: "f", body: 5)]) | body: 5 | gauges.forces[0].body | 5 | has 2 bodies
     # Found as a bug while the error tests were first written: it once panicked.
     tiny_h_in_2d      | physics = (h: Some(1e-10))  | domain        | domain               | ([-0.05, -0.05], [0.45, 0.35])
 "#;

@@ -67,6 +67,20 @@ pub fn sound_speed(p: &Params, rho: f32) -> f32 {
     p.c0 * x * x * x
 }
 
+/// Artificial viscosity Pi_ab (eq. 4) of a pair approaching (`dvr` = v_ab . r_ab < 0),
+/// with `dvr_r2` = v_ab . r_ab / (r^2 + eta^2) and `inv_rab` = 1 / (rho_a + rho_b):
+/// `-alpha h (c_a + c_b) dvr_r2 / (rho_a + rho_b)`, the mean sound speed and density's
+/// factors 1/2 and 2 cancelling; 0 for a pair moving apart.
+#[inline(always)]
+pub fn viscosity_pi(p: &Params, dvr: f32, dvr_r2: f32, c_a: f32, c_b: f32, inv_rab: f32) -> f32 {
+    if dvr < 0.0 {
+        let visc_k = -p.alpha * p.h;
+        visc_k * (c_a + c_b) * dvr_r2 * inv_rab
+    } else {
+        0.0
+    }
+}
+
 /// The density difference that drives density diffusion for a pair (PHYSICS.md,
 /// "Density diffusion"): `rho_a - rho_b`, less with `hydrostatic` (Fourtakas et al. 2019)
 /// the difference hydrostatic pressure alone would make over the pair's height

@@ -30,6 +30,16 @@ fn xsph_weight(p: Params, q: f32, inv_rab: f32) -> f32 {
     return kernel_value(p, q) * inv_rab;
 }
 
+// Artificial viscosity Pi_ab of a pair (0 moving apart): `viscosity_pi` of
+// `engine/src/physics.rs`.
+fn viscosity_pi(p: Params, dvr: f32, dvr_r2: f32, c_a: f32, c_b: f32, inv_rab: f32) -> f32 {
+    if (dvr < 0.0) {
+        let visc_k = -p.alpha * p.h;
+        return visc_k * (c_a + c_b) * dvr_r2 * inv_rab;
+    }
+    return 0.0;
+}
+
 // Density diffusion's density difference of a pair, `rho_a - rho_b`, less with
 // `hydrostatic` the hydrostatic part over `dz = z_a - z_b` (Fourtakas et al. 2019), the
 // root written without cancellation: `diffusion_psi` of `engine/src/physics.rs`.

@@ -33,7 +33,7 @@ pub fn assemble(setup: &Setup) -> Pipeline {
         p.push(Mirror::default(), cpu);
     }
     let probe = Probe::from_setup(setup);
-    if !probe.heights.is_empty() || !probe.pressures.is_empty() {
+    if !probe.is_empty() {
         p.push(probe, cpu);
     }
     if let Some(every) = setup.shepard_every {

@@ -101,7 +101,8 @@ const FULL: &str = "Scene(name: \"full\", dimension: 2,
     physics: (boundary: Modified, density_diffusion: Some((kind: Fourtakas, delta: 0.1))),
     bodies: [Tank(min: [0.0, 0.0], max: [1.0, 0.6]), Fluid(min: [0.0, 0.0], max: [0.3, 0.2])],
     gauges: (heights: [(name: \"H\", at: [0.5])],
-        pressures: [(name: \"P\", at: [1.0, 0.05], normal: [-1.0, 0.0])]),
+        pressures: [(name: \"P\", at: [1.0, 0.05], normal: [-1.0, 0.0])],
+        forces: [(name: \"tank\", body: 0)]),
     run: (end_time: 0.1))";
 
 /// The full pipeline with each integrator: between them, every system.

@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 
 use super::check;
-use super::entities::{SceneBody, faces, ghost_offset};
+use super::entities::{ForceProbe, SceneBody, faces, ghost_offset};
 use super::lattice::{Shape, owner, points_of};
 use super::model::{BoundaryKind, DensityDiffusion, Integrator, Scene};
 use super::stages::{Prepared, prepare};
@@ -19,7 +19,7 @@ use crate::state::{GaugeLog, RunStats, SimState};
 /// What a scene builds: the state a pipeline steps and the scene's entities.
 pub struct Setup {
     pub state: SimState,
-    /// The bodies (`SceneBody`) and probes (`HeightProbe`, `PressureProbe`).
+    /// The bodies (`SceneBody`) and probes (`HeightProbe`, `PressureProbe`, `ForceProbe`).
     pub world: hecs::World,
     /// Simulated seconds between gauge samples.
     pub gauge_interval: f64,
@@ -59,6 +59,20 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     let (heights, pressures) = &prepared.probes;
     world.spawn_batch(heights.iter().map(|p| (p.clone(),)));
     world.spawn_batch(pressures.iter().map(|p| (p.clone(),)));
+    let forces: Vec<ForceProbe> = scene
+        .gauges
+        .forces
+        .iter()
+        .filter_map(|f| {
+            let mut bodies = world.query::<&SceneBody>();
+            let body = bodies.iter().find(|b| b.index == f.body)?;
+            Some(ForceProbe {
+                name: f.name.clone(),
+                ids: body.ids.clone(),
+            })
+        })
+        .collect();
+    world.spawn_batch(forces.into_iter().map(|p| (p,)));
 
     let state = SimState {
         params: *params,

@@ -123,6 +123,13 @@ pub struct PressureProbe {
     pub fluid_at: Vec3,
 }
 
+/// A force gauge: the body whose particles carry the ids `ids`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForceProbe {
+    pub name: String,
+    pub ids: Range<u32>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -14,7 +14,7 @@ mod stages;
 
 pub use build::{Setup, build};
 pub use check::{MAX_CELLS, MAX_LATTICE_POINTS};
-pub use entities::{Face, HeightProbe, PressureProbe, SceneBody};
+pub use entities::{Face, ForceProbe, HeightProbe, PressureProbe, SceneBody};
 pub use lattice::Shape;
 pub use load::{load, parse};
 pub use model::{

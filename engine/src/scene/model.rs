@@ -35,6 +35,7 @@ pub struct Gauges {
     pub interval: f64,
     pub heights: Vec<HeightGauge>,
     pub pressures: Vec<PressureGauge>,
+    pub forces: Vec<ForceGauge>,
 }
 
 impl Default for Gauges {
@@ -43,13 +44,14 @@ impl Default for Gauges {
             interval: 0.001,
             heights: Vec::new(),
             pressures: Vec::new(),
+            forces: Vec::new(),
         }
     }
 }
 
 impl Gauges {
     pub fn is_empty(&self) -> bool {
-        self.heights.is_empty() && self.pressures.is_empty()
+        self.heights.is_empty() && self.pressures.is_empty() && self.forces.is_empty()
     }
 }
 
@@ -78,6 +80,17 @@ pub struct PressureGauge {
     /// Distance off the wall of the fluid-side point; default dp.
     #[serde(default)]
     pub offset: Option<f32>,
+}
+
+/// The force the fluid exerts on a wall body, what a designer reads first: the sum over
+/// the body's particles of the pair forces of the momentum equation from their fluid
+/// neighbours (DualSPHysics' ComputeForces sums the same over a body's particles).
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForceGauge {
+    pub name: String,
+    /// The body's place in `bodies`, from 0: a `Tank` or a `Solid`.
+    pub body: usize,
 }
 
 /// An axis-aligned box; `min` and `max` have `dimension` components.

@@ -110,7 +110,10 @@ fn series_charts(out: &Path, report: &Report, exp: &Experiment) -> Result<(), Pl
             .iter()
             .map(|(n, t, v)| (n.as_str(), t.as_slice(), v.as_slice()))
             .collect();
-        let unit = if name.starts_with('H') {
+        let force = ["_Fx", "_Fy", "_Fz"].iter().any(|s| name.ends_with(s));
+        let unit = if force {
+            "force (N)"
+        } else if name.starts_with('H') {
             "height (m)"
         } else {
             "pressure (Pa)"

@@ -1,7 +1,7 @@
 use glam::Vec3;
 use rayon::prelude::*;
 use sluice_engine::physics::{
-    diffusion_pair, diffusion_psi, gradient_factor, q_of, sound_speed, wendland,
+    diffusion_pair, diffusion_psi, gradient_factor, q_of, sound_speed, viscosity_pi, wendland,
 };
 use sluice_engine::{Grid, Params};
 
@@ -130,7 +130,6 @@ fn particle<const XSPH: bool, const DIFFUSION: bool>(g: &Gather, a: usize) -> Su
     let four_h2 = 4.0 * p.h * p.h;
     let inv_h = 1.0 / p.h;
     let (m, eta2) = (p.mass, p.eta2);
-    let visc_k = -p.alpha * p.h;
     let (pa, va, rhoa) = (c.pos[a], c.vel[a], c.rho[a]);
     let [pra, ca] = terms[a];
     let up = p.dim as usize - 1;
@@ -160,11 +159,7 @@ fn particle<const XSPH: bool, const DIFFUSION: bool>(g: &Gather, a: usize) -> Su
             visc = visc.max(dvr_r2.abs());
             // One division serves viscosity and XSPH.
             let inv_rab = 1.0 / (rhoa + rhob);
-            let pi = if dvr < 0.0 {
-                visc_k * (ca + cb) * dvr_r2 * inv_rab
-            } else {
-                0.0
-            };
+            let pi = viscosity_pi(p, dvr, dvr_r2, ca, cb, inv_rab);
             f -= grad * (m * (prb + pra + pi));
             d += m * vab.dot(grad);
             // XSPH over fluid neighbours only (sorted after every boundary particle):

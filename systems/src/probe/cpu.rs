@@ -1,5 +1,8 @@
+use std::ops::Range;
+
 use glam::Vec3;
-use sluice_engine::physics::kernel;
+use rayon::prelude::*;
+use sluice_engine::physics::{gradient_factor, kernel, q_of, sound_speed, viscosity_pi};
 use sluice_engine::{Grid, Params};
 
 use crate::neighbours::{hits, rows};
@@ -106,4 +109,74 @@ pub fn fluid_pressure(p: &Params, grid: &Grid, cell_begin: &[u32], c: &Columns, 
         den += vw;
     });
     if den > 0.0 { num / den } else { 0.0 }
+}
+
+/// What a force gauge reads besides `Columns`.
+pub struct BodyColumns<'a> {
+    pub vel: &'a [Vec3],
+    pub id: &'a [u32],
+}
+
+/// Boundary particles per partial sum of `body_force`: the sum's order is fixed by the
+/// data, so the force is the same bits for any thread count.
+pub const FORCE_CHUNK: usize = 256;
+
+/// The force the fluid exerts on the body whose particles carry `ids`: over its
+/// particles b and their fluid neighbours a, `m_a m_b (P_b / rho_b^2 + P_a / rho_a^2 +
+/// Pi_ab) grad_a W_ab`, the opposite of what `interact` adds to the fluid's momentum for
+/// the same pair (the same terms, in the same order). Summed in chunks of
+/// `FORCE_CHUNK` boundary particles, then over the chunks in order.
+pub fn body_force(
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    body: &BodyColumns,
+    ids: &Range<u32>,
+) -> Vec3 {
+    let boundary = cell_begin[grid.ncells() as usize] as usize;
+    let partials: Vec<Vec3> = (0..boundary)
+        .into_par_iter()
+        .step_by(FORCE_CHUNK)
+        .map(|start| {
+            (start..(start + FORCE_CHUNK).min(boundary))
+                .filter(|&b| ids.contains(&body.id[b]))
+                .fold(Vec3::ZERO, |f, b| {
+                    f + particle_force(p, grid, cell_begin, c, body, b)
+                })
+        })
+        .collect();
+    partials.into_iter().fold(Vec3::ZERO, |f, x| f + x)
+}
+
+/// The fluid's force on boundary particle `b`.
+fn particle_force(
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    body: &BodyColumns,
+    b: usize,
+) -> Vec3 {
+    let four_h2 = 4.0 * p.h * p.h;
+    let inv_h = 1.0 / p.h;
+    let (pb, vb, rhob) = (c.pos[b], body.vel[b], c.rho[b]);
+    let prb = c.press[b] / (rhob * rhob);
+    let cb = sound_speed(p, rhob);
+    let mut f = Vec3::ZERO;
+    for (start, end) in rows(grid, cell_begin, grid.coords(pb), grid.ncells()) {
+        for (a, _, r2) in hits(c.pos, start, end, pb, four_h2) {
+            let dr = c.pos[a] - pb;
+            let grad = dr * gradient_factor(p, q_of(r2, inv_h));
+            let rhoa = c.rho[a];
+            let pra = c.press[a] / (rhoa * rhoa);
+            let vab = body.vel[a] - vb;
+            let dvr = vab.dot(dr);
+            let dvr_r2 = dvr / (r2 + p.eta2);
+            let inv_rab = 1.0 / (rhoa + rhob);
+            let pi = viscosity_pi(p, dvr, dvr_r2, sound_speed(p, rhoa), cb, inv_rab);
+            f += grad * (p.mass * p.mass * (prb + pra + pi));
+        }
+    }
+    f
 }

@@ -2,7 +2,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use sluice_engine::Params;
 use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, read_mapped, storage, uniform};
-use sluice_engine::scene::{HeightProbe, PressureProbe};
+use sluice_engine::scene::{ForceProbe, HeightProbe, PressureProbe};
 use sluice_profiling::GAUGE_BATCH_TARGET;
 
 /// What `shaders/probe.wgsl` binds, binding i at index i; each pass binds those it
@@ -10,7 +10,8 @@ use sluice_profiling::GAUGE_BATCH_TARGET;
 pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
     uniform("setup", "Setup"), buffer("gauges", "Gauge", Read),
     buffer("masses", "f32", ReadWrite), buffer("out", "f32", ReadWrite), Params, Grid,
-    read(Position), read(Density), read(Pressure), read(CellBegin)
+    read(Position), read(Density), read(Pressure), read(CellBegin),
+    buffer("bodies", "vec2<u32>", Read), read(Velocity), read(Id)
 };
 
 /// `Setup` in `shaders/probe.wgsl`.
@@ -24,7 +25,9 @@ struct ProbeSetup {
     pressures: u32,
     stride: u32,
     up: u32,
-    _pad: u32,
+    forces: u32,
+    dim: u32,
+    _pad: [u32; 3],
 }
 
 /// `Gauge` in `shaders/probe.wgsl`.
@@ -57,7 +60,8 @@ fn scan_points(top: f32, step: f32, bottom: f32) -> u32 {
 pub const BATCH: usize = 256;
 
 /// The GPU twin of `probe`: `shaders/probe.wgsl`, a thread per (height gauge, scan
-/// point) and per pressure gauge, then a thread per height gauge picking its crossing.
+/// point) and per pressure gauge, then a thread per height gauge picking its crossing,
+/// and a workgroup per force gauge.
 /// Each sample's row is copied, in the step's recording, into the next row of a
 /// mappable batch buffer, so a sample adds no submit and no wait of its own; the host
 /// reads the batch back when it is full and whenever the executor syncs (`take`). The
@@ -65,17 +69,21 @@ pub const BATCH: usize = 256;
 pub struct ProbeGpu {
     scan: Kernel,
     pick: Kernel,
+    force: Kernel,
     setup: wgpu::Buffer,
     gauges: wgpu::Buffer,
     /// The fluid mass at every scan point, `stride` per height gauge.
     masses: wgpu::Buffer,
     /// The row: each height, then each pressure gauge's two pressures.
     out: wgpu::Buffer,
+    /// Each force gauge's body, the ids (start, end) of its particles.
+    bodies: wgpu::Buffer,
     /// `BATCH` rows, copied from `out` one per sample.
     batch: wgpu::Buffer,
     /// The times of the rows in `batch` not yet read back.
     pending: Vec<f64>,
     heights: u32,
+    forces: u32,
     threads: u32,
     columns: usize,
 }
@@ -87,6 +95,7 @@ impl ProbeGpu {
         gpu: &GpuContext,
         heights: &[HeightProbe],
         pressures: &[PressureProbe],
+        forces: &[ForceProbe],
         params: &Params,
     ) -> ProbeGpu {
         let up = params.dim as usize - 1;
@@ -120,10 +129,16 @@ impl ProbeGpu {
             pressures: pressures.len() as u32,
             stride,
             up: up as u32,
-            _pad: 0,
+            forces: forces.len() as u32,
+            dim: params.dim,
+            _pad: [0; 3],
         };
         let scans = setup.heights * stride;
-        let columns = heights.len() + 2 * pressures.len();
+        let columns = heights.len() + 2 * pressures.len() + params.dim as usize * forces.len();
+        let mut bodies: Vec<[u32; 2]> = forces.iter().map(|f| [f.ids.start, f.ids.end]).collect();
+        if bodies.is_empty() {
+            bodies.push([0; 2]);
+        }
         let batch = gpu.create_buffer(&wgpu::BufferDescriptor {
             label: Some("gauge batch"),
             size: (BATCH * 4 * columns.max(1)) as u64,
@@ -133,13 +148,16 @@ impl ProbeGpu {
         ProbeGpu {
             scan: Kernel::entry(gpu, "probe.wgsl", "scan", BINDINGS),
             pick: Kernel::entry(gpu, "probe.wgsl", "pick", BINDINGS),
+            force: Kernel::entry(gpu, "probe.wgsl", "force", BINDINGS),
             setup: uniform(gpu, "probe setup", &setup),
             gauges: storage(gpu, "gauges", &gauges),
             masses: storage(gpu, "scan masses", &vec![0f32; scans.max(1) as usize]),
             out: storage(gpu, "gauge row", &vec![0f32; columns.max(1)]),
+            bodies: storage(gpu, "force bodies", &bodies),
             batch,
             pending: Vec::with_capacity(BATCH),
             heights: setup.heights,
+            forces: setup.forces,
             threads: scans + setup.pressures,
             columns,
         }
@@ -164,6 +182,7 @@ impl ProbeGpu {
                 Binding::Uniform(..) => &self.setup,
                 Binding::Buffer("gauges", ..) => &self.gauges,
                 Binding::Buffer("masses", ..) => &self.masses,
+                Binding::Buffer("bodies", ..) => &self.bodies,
                 Binding::Buffer(..) => &self.out,
                 _ => return None,
             };
@@ -172,6 +191,9 @@ impl ProbeGpu {
         self.scan.dispatch(gpu, self.threads, &bind);
         if self.heights > 0 {
             self.pick.dispatch(gpu, self.heights, &bind);
+        }
+        if self.forces > 0 {
+            self.force.dispatch_groups(gpu, self.forces, &bind);
         }
         let row = 4 * self.columns as u64;
         if row > 0 {

@@ -1,16 +1,22 @@
 use rayon::prelude::*;
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::scene::{HeightProbe, PressureProbe, Setup};
-use sluice_engine::{Finish, Schedule, StepError, System, View};
+use sluice_engine::scene::{ForceProbe, HeightProbe, PressureProbe, Setup};
+use sluice_engine::{Field, Finish, Schedule, StepError, System, SystemInfo, View, declare};
 
-/// Gauges: water heights (eq. 5) and wall pressures (eq. 8, and fluid-side) sampled
-/// every gauge interval into the state's gauge log. Absent from a scene without gauges.
+/// Gauges: water heights (eq. 5), wall pressures (eq. 8, and fluid-side) and the forces
+/// on bodies, sampled every gauge interval into the state's gauge log. Absent from a
+/// scene without gauges.
 pub struct Probe {
     pub heights: Vec<HeightProbe>,
     pub pressures: Vec<PressureProbe>,
+    pub forces: Vec<ForceProbe>,
     pub interval: f64,
+    info: SystemInfo,
     gpu: Option<super::ProbeGpu>,
 }
+
+/// Axis letters of a force gauge's columns.
+const AXES: [&str; 3] = ["x", "y", "z"];
 
 impl Probe {
     /// The gauges of a built scene (its `HeightProbe` and `PressureProbe` entities).
@@ -27,33 +33,54 @@ impl Probe {
             .iter()
             .cloned()
             .collect();
-        Probe::new(heights, pressures, setup.gauge_interval)
+        let forces = setup.world.query::<&ForceProbe>().iter().cloned().collect();
+        Probe::new(heights, pressures, forces, setup.gauge_interval)
     }
 
-    pub fn new(heights: Vec<HeightProbe>, pressures: Vec<PressureProbe>, interval: f64) -> Probe {
+    pub fn new(
+        heights: Vec<HeightProbe>,
+        pressures: Vec<PressureProbe>,
+        forces: Vec<ForceProbe>,
+        interval: f64,
+    ) -> Probe {
+        // A force gauge takes the pair terms of the momentum equation, which read the
+        // velocities and pick the body's particles by id.
+        let info = declare!("probe", Su, reads [Position, Density, Pressure, CellBegin],
+            writes [Gauges], gpu)
+        .reads_if(!forces.is_empty(), &[Field::Velocity, Field::Id]);
         Probe {
             heights,
             pressures,
+            forces,
             interval,
+            info,
             gpu: None,
         }
     }
 
+    /// Whether there is no gauge to sample (the scene then has no probe system).
+    pub fn is_empty(&self) -> bool {
+        self.heights.is_empty() && self.pressures.is_empty() && self.forces.is_empty()
+    }
+
     /// Column names: each height gauge, then each pressure gauge twice (eq. 8 from the
-    /// boundary particles, and `<name>_fluid`).
-    pub fn names(&self) -> Vec<String> {
+    /// boundary particles, and `<name>_fluid`), then each force gauge's components
+    /// (`<name>_Fx`, `<name>_Fy` and in 3D `<name>_Fz`).
+    pub fn names(&self, dim: usize) -> Vec<String> {
         let mut names: Vec<String> = self.heights.iter().map(|g| g.name.clone()).collect();
         for g in &self.pressures {
             names.push(g.name.clone());
             names.push(format!("{}_fluid", g.name));
+        }
+        for g in &self.forces {
+            names.extend(AXES[..dim].iter().map(|a| format!("{}_F{a}", g.name)));
         }
         names
     }
 }
 
 impl System for Probe {
-    sluice_engine::declared!("probe", Su, reads [Position, Density, Pressure, CellBegin],
-        writes [Gauges], gpu);
+    sluice_engine::declared!(field info);
 
     fn schedule(&self) -> Schedule {
         Schedule::Period(self.interval)
@@ -76,6 +103,16 @@ impl System for Probe {
             row.push(super::boundary_pressure(p, grid, cell_begin, &c, g.at));
             row.push(super::fluid_pressure(p, grid, cell_begin, &c, g.fluid_at));
         }
+        if !self.forces.is_empty() {
+            let body = super::BodyColumns {
+                vel: v.vel.get(),
+                id: v.id.get(),
+            };
+            for g in &self.forces {
+                let f = super::body_force(p, grid, cell_begin, &c, &body, &g.ids);
+                row.extend_from_slice(&f.to_array()[..p.dim as usize]);
+            }
+        }
         let time = v.time;
         self.append(v, time, row);
         Ok(())
@@ -86,7 +123,13 @@ impl System for Probe {
             self.hand_over(v, g);
         }
         let twin = self.gpu.get_or_insert_with(|| {
-            super::ProbeGpu::new(&g.ctx, &self.heights, &self.pressures, v.params)
+            super::ProbeGpu::new(
+                &g.ctx,
+                &self.heights,
+                &self.pressures,
+                &self.forces,
+                v.params,
+            )
         });
         twin.sample(g, v.time);
         Ok(())
@@ -110,7 +153,7 @@ impl Probe {
     fn append(&self, v: &mut View, time: f64, row: Vec<f32>) {
         let log = v.gauges.get_mut();
         if log.names.is_empty() {
-            log.names = self.names();
+            log.names = self.names(v.params.dim as usize);
         }
         log.times.push(time);
         log.rows.push(row);

@@ -11,21 +11,23 @@ fn with_gauges(scene: &str, gauges: &str) -> String {
 }
 
 /// Wet height gauges in the collapsing column and just ahead of it, a dry one far
-/// downstream, and pressure sensors on the wall behind the column and on the floor
-/// under it.
+/// downstream, pressure sensors on the wall behind the column and on the floor under
+/// it, and the force on the tank.
 const GAUGES_2D: &str = "(interval: 0.001, heights: [
     (name: \"column\", from: Some(0.0), at: [0.1]),
     (name: \"front\", from: Some(0.0), at: [0.5]),
     (name: \"dry\", from: Some(0.0), at: [1.3])],
     pressures: [(name: \"wall\", at: [0.0, 0.05], normal: [1.0, 0.0]),
-    (name: \"floor\", at: [0.2, 0.0], normal: [0.0, 1.0])])";
-/// As `GAUGES_2D`, in the 3D tank.
+    (name: \"floor\", at: [0.2, 0.0], normal: [0.0, 1.0])],
+    forces: [(name: \"tank\", body: 0)])";
+/// As `GAUGES_2D`, in the 3D tank, with the force on its box too.
 const GAUGES_3D: &str = "(interval: 0.001, heights: [
     (name: \"column\", from: Some(0.0), at: [0.1, 0.15]),
     (name: \"front\", from: Some(0.0), at: [0.3, 0.1]),
     (name: \"dry\", from: Some(0.0), at: [0.7, 0.15])],
     pressures: [(name: \"wall\", at: [0.0, 0.15, 0.05], normal: [1.0, 0.0, 0.0]),
-    (name: \"floor\", at: [0.1, 0.2, 0.0], normal: [0.0, 0.0, 1.0])])";
+    (name: \"floor\", at: [0.1, 0.2, 0.0], normal: [0.0, 0.0, 1.0])],
+    forces: [(name: \"tank\", body: 0), (name: \"box\", body: 1)])";
 
 /// The scene's probe system, as `assemble` builds it.
 fn probe(text: &str) -> Probe {
@@ -51,7 +53,8 @@ fn sample(
 /// The GPU probe appends the row the CPU's appends, each as a one-stage pipeline, on a
 /// mid-run 2D and 3D dam break: same names, time stamp and layout; wet heights within
 /// dp/400, a dry gauge at the bottom of its scan, both pressures of each sensor within
-/// 1e-4 of their value, and none of them zero.
+/// 1e-4 of their value, and none of them zero; each force within 1e-4 of its magnitude
+/// in every component (the same pair terms, summed in another order).
 #[test]
 fn probe_samples_the_same_gauges_on_cpu_and_gpu() {
     for (name, scene, gauges, steps) in [
@@ -104,6 +107,26 @@ fn probe_samples_the_same_gauges_on_cpu_and_gpu() {
                 );
             }
         }
+        let dim = s.params.dim as usize;
+        let first = heights + 2 * probe.pressures.len();
+        for (j, gauge) in probe.forces.iter().enumerate() {
+            let at = first + dim * j;
+            let (c, d) = (&cpu[at..at + dim], &gpu[at..at + dim]);
+            let size = c.iter().map(|x| x * x).sum::<f32>().sqrt();
+            assert!(size > 0.0, "{name}: no force on {}", gauge.name);
+            for k in 0..dim {
+                assert!(
+                    (c[k] - d[k]).abs() <= 1e-4 * size,
+                    "{name}: force on {} component {k}: cpu {c:?} gpu {d:?}",
+                    gauge.name
+                );
+            }
+        }
+        assert_eq!(
+            cpu.len(),
+            first + dim * probe.forces.len(),
+            "{name}: row length"
+        );
     }
 }
 

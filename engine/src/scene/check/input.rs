@@ -311,6 +311,41 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
             &p.name,
         )?;
     }
+    for (i, f) in g.forces.iter().enumerate() {
+        let field = format!("gauges.forces[{i}].body");
+        match scene.bodies.get(f.body) {
+            Some(Body::Tank { .. } | Body::Solid { .. }) => {}
+            Some(b) => {
+                return Err(invalid(
+                    path,
+                    field,
+                    f.body,
+                    format!(
+                        "expected the index in `bodies` of a Tank or a Solid (bodies[{}] is a {})",
+                        f.body,
+                        b.kind_name()
+                    ),
+                ));
+            }
+            None => {
+                return Err(invalid(
+                    path,
+                    field,
+                    f.body,
+                    format!(
+                        "expected the index in `bodies` (from 0) of a Tank or a Solid; the scene has {} bodies",
+                        scene.bodies.len()
+                    ),
+                ));
+            }
+        }
+        unique(
+            &mut names,
+            path,
+            &format!("gauges.forces[{i}].name"),
+            &f.name,
+        )?;
+    }
 
     let r = &scene.run;
     positive(path, "run.end_time", r.end_time)?;
