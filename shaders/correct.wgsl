@@ -20,12 +20,8 @@ struct Step {
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
     let fluid = fluid_range();
-    if (i >= fluid.y) {
-        return;
-    }
     let step_dt = dt[0];
-    // As in `predict.wgsl`: a non-finite dt leaves the state for the host's search.
-    if (not_finite(step_dt)) {
+    if (!takes_step(i, step_dt)) {
         return;
     }
     let is_fluid = i >= fluid.x;

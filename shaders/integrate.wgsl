@@ -19,13 +19,8 @@ struct Step {
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
     let fluid = fluid_range();
-    if (i >= fluid.y) {
-        return;
-    }
     let step_dt = dt[0];
-    // A non-finite dt stops the run at the end of the step (`reduce`): leave the state
-    // as it was, so that the host's search finds the particle at fault, not everyone.
-    if (not_finite(step_dt)) {
+    if (!takes_step(i, step_dt)) {
         return;
     }
     let euler = step.euler != 0u;

@@ -2,6 +2,7 @@
 // `systems/src/neighbours.rs`. The including shader binds `grid: Grid` and
 // `cell_begin: array<u32>` (first sorted index of every key, `nkeys + 1` entries).
 #include "common/params.wgsl"
+#include "common/physics.wgsl"
 
 // The block of cells (2 reach + 1 a side, clipped to the grid) around a cell.
 struct Block {
@@ -50,4 +51,12 @@ fn boundary_range() -> vec2<u32> {
 
 fn fluid_range() -> vec2<u32> {
     return vec2<u32>(cell_begin[grid.ncells], cell_begin[2u * grid.ncells]);
+}
+
+// Whether particle `i` (boundary or fluid) takes a step of `step_dt`: it is one of the
+// particles and dt is finite. A non-finite dt stops the run at the end of the step
+// (`reduce`); the update leaves the state as it was, so that the host's search finds
+// the particle at fault, not everyone.
+fn takes_step(i: u32, step_dt: f32) -> bool {
+    return i < fluid_range().y && !not_finite(step_dt);
 }
