@@ -1,6 +1,6 @@
 // The dynamic boundary's continuity, the GPU twin of `systems/src/confine/cpu.rs`: the
-// density rate and the largest |v_ab . r_ab| / (r^2 + eta^2) of every boundary particle
-// from its fluid neighbours, one thread per particle, in the same order as the CPU.
+// density rate of every boundary particle from its fluid neighbours, one thread per
+// particle, in the same order as the CPU.
 #include "common/params.wgsl"
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
@@ -39,7 +39,6 @@ fn confine(a: u32) -> u32 {
     let block = block_around(key[a]);
 
     var d = 0.0;
-    var visc = 0.0;
     var n = 0u;
     // Fluid rows only (keys ncells..2 ncells), z outermost, as the CPU: both ends of a
     // boundary-boundary pair are fixed, so v_ab = 0.
@@ -55,12 +54,10 @@ fn confine(a: u32) -> u32 {
                 n = n + 1u;
                 let grad = dr * kernel_gradient_factor(p, sqrt(r2) * inv_h);
                 let vab = va - vel_of(b);
-                visc = max(visc, abs(dot(vab, dr) / (r2 + p.eta2)));
                 d = d + p.mass * dot(vab, grad);
             }
         }
     }
     drho[a] = d;
-    visc_max[a] = visc;
     return n;
 }

@@ -47,6 +47,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let r = density_at(pos_of(k), n);
     rho[k] = r;
     press[k] = pressure(params, r);
+    drho[k] = 0.0;
 }
 
 fn density_at(r: vec3<f32>, n: vec3<f32>) -> f32 {

@@ -37,18 +37,13 @@ fn partial(
 ) {
     let fluid = fluid_range();
     var m = vec4<f32>(0.0);
-    for (var i = id.x; i < fluid.y; i = i + 64u * groups.x) {
+    for (var i = fluid.x + id.x; i < fluid.y; i = i + 64u * groups.x) {
         let v = visc_max[i];
-        var a2 = 0.0;
-        var v2 = 0.0;
-        var broken = not_finite(v);
-        if (i >= fluid.x) {
-            let a = acc_of(i);
-            let u = vel_of(i);
-            a2 = dot(a, a);
-            v2 = dot(u, u);
-            broken = broken || not_finite(a2) || not_finite(v2);
-        }
+        let a = acc_of(i);
+        let u = vel_of(i);
+        let a2 = dot(a, a);
+        let v2 = dot(u, u);
+        let broken = not_finite(v) || not_finite(a2) || not_finite(v2);
         m = merge(m, vec4<f32>(a2, v2, v, select(0.0, 1.0, broken)));
     }
     shared_max[li] = m;

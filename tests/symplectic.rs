@@ -13,7 +13,9 @@ mod still;
 use common::{parse, shipped, simulation};
 use glam::Vec3;
 use momentum::{momentum, stirred_blob};
-use sluice_engine::scene::{Integrator, Scene};
+use sluice_engine::scene::{
+    BoundaryKind, DensityDiffusion, DiffusionKind, Integrator, Physics, Scene,
+};
 use sluice_engine::{Kind, Simulation};
 use still::{Still, assert_no_worse, still_water};
 
@@ -122,19 +124,61 @@ fn still_water_with_symplectic_is_no_worse_than_verlet() {
     assert_no_worse(&sym, &verlet, 1.0);
 }
 
-/// The figures of the issue: still water at the shipped resolution to 5 s with each
-/// integrator (minutes; run by hand with `--ignored`).
+/// The shipped tank with `physics` edited, run to 5 s.
+fn still_at_5_s(edit: fn(&mut Physics)) -> Still {
+    let mut scene: Scene = shipped("still_water.ron", 0.01);
+    edit(&mut scene.physics);
+    still_water(&scene, 5.0)
+}
+
+fn fourtakas(p: &mut Physics) {
+    p.density_diffusion = Some(DensityDiffusion {
+        kind: DiffusionKind::Fourtakas,
+        delta: 0.1,
+    });
+}
+
+fn modified(p: &mut Physics) {
+    p.boundary = BoundaryKind::Modified;
+}
+
+fn symplectic(p: &mut Physics) {
+    p.integrator = Integrator::Symplectic;
+}
+
+fn modern(p: &mut Physics) {
+    fourtakas(p);
+    modified(p);
+    symplectic(p);
+}
+
+/// The issue's bar at the shipped resolution (dp 0.01, three-layer walls, to 5 s), with
+/// each option of the modern scheme and with all three: the largest deviation of density from the
+/// hydrostatic profile and the kinetic energy at 5 s no worse than the 2011 scheme's,
+/// and the mean pressure near the floor (0.2 < x < 0.8 m, within 3 dp) within 2% of
+/// rho0 g times its mean depth.
 #[test]
-#[ignore]
-fn still_water_figures_at_the_shipped_resolution() {
-    for integrator in [Integrator::Verlet, Integrator::Symplectic] {
-        let start = std::time::Instant::now();
-        let still = still_water_with(integrator, 0.01, 5.0);
-        println!(
-            "{integrator:?} at 5 s, dp 0.01: {still:?}, {:.1} s wall",
-            start.elapsed().as_secs_f64()
-        );
+#[ignore = "minutes per scheme on two cores: run with --ignored --nocapture"]
+fn still_water_stays_still_with_every_option_of_the_modern_scheme() {
+    let reference = still_at_5_s(|_| {});
+    println!("2011 scheme at 5 s: {reference:?}");
+    let mut failed = Vec::new();
+    for (name, edit) in [
+        ("Fourtakas density diffusion", fourtakas as fn(&mut Physics)),
+        ("mDBC", modified),
+        ("Symplectic", symplectic),
+        ("modern (all three)", modern),
+    ] {
+        let still = still_at_5_s(edit);
+        println!("{name} at 5 s: {still:?}");
+        if let Err(e) = std::panic::catch_unwind(|| assert_no_worse(&still, &reference, 1.0)) {
+            failed.push((
+                name,
+                e.downcast_ref::<String>().cloned().unwrap_or_default(),
+            ));
+        }
     }
+    assert!(failed.is_empty(), "{failed:#?}");
 }
 
 /// The shipped 2D dam break at dp 0.02 with Symplectic stepping.

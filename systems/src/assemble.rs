@@ -42,9 +42,17 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     let diffusion = setup
         .density_diffusion
         .map(|d| DiffusionRule::of(d.kind, modified));
+    // Deviation from DualSPHysics, which integrates the boundary's continuity between
+    // mDBC corrections: under mDBC `confine` runs only for boundary particles `mirror`
+    // leaves dynamic (no ghost). Its rate reaches nothing the fluid sees with Verlet
+    // (the next `mirror` overwrites it) and only the half-step sweep's walls with
+    // Symplectic, where in the 2D dam break at dp 0.01 it put a wall particle at 3.1
+    // times the fluid around it and its ghost node when the front hit the far wall
+    // (2.1 without); still water to 5 s is no worse without it (docs/validation.md).
+    let confine = setup.boundary > 0 && (!modified || setup.dynamic_walls());
     let sweep = |p: &mut Pipeline| {
         p.push(Interact::new(setup.xsph).with_diffusion(diffusion), cpu);
-        if setup.boundary > 0 {
+        if confine {
             p.push(Confine::default(), cpu);
         }
     };

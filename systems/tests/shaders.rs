@@ -105,11 +105,13 @@ const FULL: &str = "Scene(name: \"full\", dimension: 2,
         forces: [(name: \"tank\", body: 0)]),
     run: (end_time: 0.1))";
 
-/// The full pipeline with each integrator: between them, every system.
+/// The full pipeline with each integrator, and with dynamic boundaries (whose
+/// continuity, `confine`, mDBC does without): between them, every system.
 fn full_pipelines() -> Vec<sluice_engine::Pipeline> {
     let path = Path::new("full.ron");
     let symplectic = FULL.replacen("(boundary:", "(integrator: Symplectic, boundary:", 1);
-    [FULL.to_owned(), symplectic]
+    let dynamic = FULL.replacen("boundary: Modified", "boundary: Dynamic", 1);
+    [FULL.to_owned(), symplectic, dynamic]
         .iter()
         .map(|text| {
             let setup = scene::build(&scene::parse(path, text).unwrap(), path).unwrap();
@@ -274,7 +276,7 @@ fn the_generated_header_declares_each_binding_as_wgsl_would() {
         );
     }
     let confine = source("confine.wgsl", sluice_systems::confine::BINDINGS).unwrap();
-    let counters = "@group(0) @binding(8) var<storage, read_write> counters: Counters;";
+    let counters = "@group(0) @binding(7) var<storage, read_write> counters: Counters;";
     assert!(confine.lines().any(|l| l == counters), "{counters}");
 }
 

@@ -36,6 +36,18 @@ pub struct Setup {
     pub integrator: Integrator,
 }
 
+impl Setup {
+    /// Whether some boundary particle has no ghost offset under mDBC: `mirror` leaves it
+    /// a dynamic one, whose density the boundary's continuity (`confine`) must carry.
+    pub fn dynamic_walls(&self) -> bool {
+        let p = &self.state.particles;
+        p.ghost
+            .iter()
+            .zip(&p.kind)
+            .any(|(n, &k)| k == Kind::BOUNDARY && *n == Vec3::ZERO)
+    }
+}
+
 pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     let prepared = prepare(scene, path)?;
     let phys = &scene.physics;

@@ -14,26 +14,20 @@ pub struct Columns<'a> {
 
 /// Continuity (eq. 3) for boundary particles `0..drho.len()` over their fluid
 /// neighbours; returns the pairs seen (fluid neighbours, as DualSPHysics counts them).
-/// Boundary-boundary pairs are skipped: both ends are fixed, so v_ab = 0.
-pub fn confine(
-    p: &Params,
-    grid: &Grid,
-    cell_begin: &[u32],
-    c: &Columns,
-    drho: &mut [f32],
-    visc_max: &mut [f32],
-) -> u64 {
+/// Boundary-boundary pairs are skipped: both ends are fixed, so v_ab = 0. The viscous dt
+/// limit needs nothing from here: its |v_ab . r_ab| / (r^2 + eta^2) over a boundary
+/// particle's pairs is the same over the fluid particles' pairs with it, which
+/// `interact` takes.
+pub fn confine(p: &Params, grid: &Grid, cell_begin: &[u32], c: &Columns, drho: &mut [f32]) -> u64 {
     let four_h2 = 4.0 * p.h * p.h;
     let inv_h = 1.0 / p.h;
-    let (m, eta2) = (p.mass, p.eta2);
+    let m = p.mass;
     let ncells = grid.ncells();
     drho.par_iter_mut()
-        .zip(visc_max.par_iter_mut())
         .enumerate()
-        .map(|(a, (drho, visc_max))| {
+        .map(|(a, drho)| {
             let (pa, va) = (c.pos[a], c.vel[a]);
             let mut d = 0.0f32;
-            let mut visc = 0.0f32;
             let mut pairs = 0u64;
             let cell = cell_of(grid, c.key[a]);
             for (start, end) in rows(grid, cell_begin, cell, ncells) {
@@ -41,12 +35,10 @@ pub fn confine(
                     pairs += 1;
                     let grad = dr * gradient_factor(p, q_of(r2, inv_h));
                     let vab = va - c.vel[b];
-                    visc = visc.max((vab.dot(dr) / (r2 + eta2)).abs());
                     d += m * vab.dot(grad);
                 }
             }
             *drho = d;
-            *visc_max = visc;
             pairs
         })
         .sum()

@@ -6,7 +6,7 @@ use sluice_engine::gpu::{Binding, GpuContext, Kernel};
 /// counters. Outputs are full columns, of which only the boundary's entries are written.
 pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
     Params, Grid, read(Position), read(Velocity), read(CellKey), read(CellBegin),
-    write(DensityRate), write(ViscMax), Counters
+    write(DensityRate), Counters
 };
 
 /// The GPU twin of `confine`, one thread per particle (every particle is an upper bound

@@ -11,7 +11,7 @@ pub struct Confine {
 
 impl System for Confine {
     sluice_engine::declared!("confine", Pi, reads [Position, Velocity, CellKey, CellBegin],
-        writes [DensityRate, ViscMax, Pairs], gpu);
+        writes [DensityRate, Pairs], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let range = v.boundary_range();
@@ -24,8 +24,7 @@ impl System for Confine {
                 vel: v.vel.get(),
                 key: v.key.get(),
             },
-            &mut v.drho.get_mut()[range.clone()],
-            &mut v.visc_max.get_mut()[range],
+            &mut v.drho.get_mut()[range],
         );
         Ok(())
     }

@@ -27,19 +27,31 @@ pub struct Fluid<'a> {
 /// mDBC (PHYSICS.md): the density (and pressure) of each boundary particle
 /// `0..bound_rho.len()` with a ghost offset, from the fluid around its ghost node.
 /// Particles with no offset keep theirs: they stay dynamic boundary particles.
-pub fn mirror(fluid: &Fluid, ghost: &[Vec3], bound_rho: &mut [f32], bound_press: &mut [f32]) {
-    bound_rho
+pub fn mirror(fluid: &Fluid, ghost: &[Vec3], bound: Bound) {
+    bound
+        .rho
         .par_iter_mut()
-        .zip(bound_press.par_iter_mut())
+        .zip(bound.press.par_iter_mut())
+        .zip(bound.drho.par_iter_mut())
         .enumerate()
-        .for_each(|(k, (rho, press))| {
+        .for_each(|(k, ((rho, press), drho))| {
             let n = ghost[k];
             if n == Vec3::ZERO {
                 return;
             }
             *rho = fluid.density_at(fluid.pos[k], n);
             *press = pressure(fluid.p, *rho);
+            *drho = 0.0;
         });
+}
+
+/// The boundary's entries of the columns `mirror` writes. The density rate is set to 0:
+/// the mirrored density holds through the step (the integrators still keep it at or
+/// above rho0), as `confine` is not in an mDBC pipeline whose walls all have ghosts.
+pub struct Bound<'a> {
+    pub rho: &'a mut [f32],
+    pub press: &'a mut [f32],
+    pub drho: &'a mut [f32],
 }
 
 /// The 1 + dim system of the first-order corrected kernel at a ghost node, augmented

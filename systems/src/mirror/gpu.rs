@@ -1,11 +1,11 @@
 use sluice_engine::gpu::{Binding, GpuContext, Kernel};
 
 /// What `shaders/mirror.wgsl` binds, binding i at index i. The boundary's range comes
-/// from `cell_begin` on the GPU; rho and press are full columns: the fluid's densities
-/// are read, the boundary's written.
+/// from `cell_begin` on the GPU; rho, press and drho are full columns: the fluid's
+/// densities are read, the boundary's entries written.
 pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
     Params, Grid, read(Position), read(GhostOffset), read(CellBegin), write(Density),
-    write(Pressure)
+    write(Pressure), write(DensityRate)
 };
 
 /// The GPU twin of `mirror`, one thread per particle (every particle is an upper bound

@@ -6,10 +6,10 @@ use sluice_engine::{StepError, System, View};
 /// node across the wall, carried back to it by the hydrostatic step, and its pressure
 /// from the EOS. Only with `physics.boundary: Modified`.
 ///
-/// `confine` still runs after it (as DualSPHysics integrates the boundary's continuity
-/// between corrections): with Verlet its rate only reaches the density this system
-/// overwrites at the next step, so it changes no result, but its part of `visc_max`
-/// keeps the dt rule the 2011 scheme's, and particles with no ghost stay dynamic.
+/// It also sets those particles' density rate to 0: `confine` leaves an mDBC pipeline
+/// (`assemble` says why; DualSPHysics keeps integrating the boundary's continuity
+/// between corrections), unless some boundary particle has no ghost and so stays a
+/// dynamic one, whose continuity `confine` then runs for every wall.
 #[derive(Default)]
 pub struct Mirror {
     gpu: Option<Kernel>,
@@ -17,7 +17,7 @@ pub struct Mirror {
 
 impl System for Mirror {
     sluice_engine::declared!("mirror", Pi, reads [Position, Density, GhostOffset, CellBegin],
-        writes [Density, Pressure], gpu);
+        writes [Density, Pressure, DensityRate], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let nb = v.boundary_range().end;
@@ -30,12 +30,12 @@ impl System for Mirror {
             rho: fluid_rho,
             first_fluid: nb,
         };
-        super::mirror(
-            &fluid,
-            v.ghost.get(),
-            bound_rho,
-            &mut v.press.get_mut()[..nb],
-        );
+        let bound = super::Bound {
+            rho: bound_rho,
+            press: &mut v.press.get_mut()[..nb],
+            drho: &mut v.drho.get_mut()[..nb],
+        };
+        super::mirror(&fluid, v.ghost.get(), bound);
         Ok(())
     }
 

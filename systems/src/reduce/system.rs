@@ -88,9 +88,14 @@ impl System for Reduce {
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let fluid = v.fluid_range();
-        let all = 0..fluid.end;
         let (acc, vel, visc_max) = (v.acc.get(), v.vel.get(), v.visc_max.get());
-        let m = super::maxima(&acc[fluid.clone()], &vel[fluid.clone()], &visc_max[all]);
+        // Over the fluid only: a pair with a boundary particle is some fluid particle's
+        // pair, with the same |v_ab . r_ab|, so the largest is among the fluid's.
+        let m = super::maxima(
+            &acc[fluid.clone()],
+            &vel[fluid.clone()],
+            &visc_max[fluid.clone()],
+        );
         if !m.is_finite() {
             let (rho, kind) = (v.rho.get(), v.kind.get());
             // Name the particle at fault, which is what a user can act on: a non-finite
@@ -114,7 +119,8 @@ impl System for Reduce {
                         .map(|i| (i, Field::Acceleration, format!("{}", acc[i])))
                 })
                 .or_else(|| {
-                    (0..fluid.end)
+                    fluid
+                        .clone()
                         .find(|&i| !visc_max[i].is_finite())
                         .map(|i| (i, Field::ViscMax, format!("{}", visc_max[i])))
                 })

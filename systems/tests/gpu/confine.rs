@@ -8,8 +8,8 @@ use crate::common::{
     DAM_2D, DAM_3D, OneStage, assert_same_pairs, gpu, moving_state, one_stage, relative_gap,
 };
 
-/// The GPU's boundary continuity gives the CPU's density rates, largest viscous terms and
-/// pair count for the boundary particles of a moving 2D and 3D dam break, and writes no
+/// The GPU's boundary continuity gives the CPU's density rates and pair count for the
+/// boundary particles of a moving 2D and 3D dam break, and writes no
 /// entry of the fluid's.
 #[test]
 fn confine_agrees_on_cpu_and_gpu() {
@@ -23,7 +23,6 @@ fn confine_agrees_on_cpu_and_gpu() {
         let mut s = moving_state(text, 300);
         s.pairs = 0;
         s.particles.drho.fill(sentinel);
-        s.particles.visc_max.fill(sentinel);
         let boundary = s.boundary_range();
         let n = boundary.len();
         let cpu = one_stage(Confine::default(), Backend::Cpu, &s, None).unwrap();
@@ -36,38 +35,28 @@ fn confine_agrees_on_cpu_and_gpu() {
         // square root are not correctly rounded, and it may fuse multiply-adds); the rate
         // is a sum with cancellation, hence a bound of the largest rate, not of each.
         let bound = 1e-4;
-        for (what, cpu, gpu) in [
-            ("drho", &c.drho[boundary.clone()], &g.drho[boundary.clone()]),
-            (
-                "visc_max",
-                &c.visc_max[boundary.clone()],
-                &g.visc_max[boundary.clone()],
-            ),
-        ] {
-            assert!(
-                cpu.iter().all(|x| x.to_bits() != sentinel.to_bits()),
-                "{name}: the CPU left a boundary {what} unwritten"
-            );
-            assert!(
-                cpu.iter().any(|x| *x != 0.0),
-                "{name}: every {what} is 0, nothing to compare"
-            );
-            let gap = relative_gap(cpu, gpu);
-            assert!(
-                gap < bound,
-                "{name}: {what} differs by {gap:e} of its largest value"
-            );
-            println!("{name}: {n} boundary, {pairs} pairs, {what} gap {gap:e}");
-        }
-        for (what, column) in [("drho", &g.drho), ("visc_max", &g.visc_max)] {
-            let written = column[boundary.end..]
-                .iter()
-                .filter(|x| x.to_bits() != sentinel.to_bits())
-                .count();
-            assert_eq!(
-                written, 0,
-                "{name}: {written} fluid entries of {what} written"
-            );
-        }
+        let (cpu, gpu) = (&c.drho[boundary.clone()], &g.drho[boundary.clone()]);
+        assert!(
+            cpu.iter().all(|x| x.to_bits() != sentinel.to_bits()),
+            "{name}: the CPU left a boundary drho unwritten"
+        );
+        assert!(
+            cpu.iter().any(|x| *x != 0.0),
+            "{name}: every drho is 0, nothing to compare"
+        );
+        let gap = relative_gap(cpu, gpu);
+        assert!(
+            gap < bound,
+            "{name}: drho differs by {gap:e} of its largest value"
+        );
+        println!("{name}: {n} boundary, {pairs} pairs, drho gap {gap:e}");
+        let written = g.drho[boundary.end..]
+            .iter()
+            .filter(|x| x.to_bits() != sentinel.to_bits())
+            .count();
+        assert_eq!(
+            written, 0,
+            "{name}: {written} fluid entries of drho written"
+        );
     }
 }

@@ -28,13 +28,21 @@ fn modified_state(text: &str, steps: usize) -> SimState {
 /// largest (a few ulp of 1000 kg/m^3: both sum the same terms in the same order and
 /// eliminate the same way, WGSL's division and square root not being correctly rounded),
 /// and the pressures follow within 2e-4 of the largest (the EOS's x^7 of a density 2e-6
-/// off moves it by 7 rho0 B 2e-6 / P_max). The mirror moves densities by far more than
-/// that, and leaves the fluid's alone on both.
+/// off moves it by 7 rho0 B 2e-6 / P_max). From walls reset to rho0, the mirror moves
+/// densities by far more than that, sets the density rate of every wall particle with a
+/// ghost to 0 (`confine` is not in the pipeline), and leaves the fluid's alone on both.
 #[test]
 fn mirror_agrees_on_cpu_and_gpu() {
     let (rho_bound, press_bound) = (2e-6, 2e-4);
     for (name, text, steps) in [("2D", DAM_2D, 200), ("3D", DAM_3D, 60)] {
-        let s = modified_state(text, steps);
+        let mut s = modified_state(text, steps);
+        let sentinel = -1234.5f32;
+        s.particles.drho.fill(sentinel);
+        for i in 0..s.particles.len() {
+            if s.particles.kind[i] == Kind::BOUNDARY {
+                s.particles.rho[i] = s.params.rho0;
+            }
+        }
         let Some(ctx) = gpu("mirror_agrees_on_cpu_and_gpu") else {
             return;
         };
@@ -68,6 +76,14 @@ fn mirror_agrees_on_cpu_and_gpu() {
             press_gap <= press_bound,
             "{name}: pressures apart by {press_gap:e}"
         );
+        for (side, p) in [("cpu", c), ("gpu", g)] {
+            for i in 0..p.len() {
+                let ghosted =
+                    p.kind[i] == Kind::BOUNDARY && s.particles.ghost[i] != glam::Vec3::ZERO;
+                let expected = if ghosted { 0.0 } else { sentinel };
+                assert_eq!(p.drho[i], expected, "{name}: {side} drho of particle {i}");
+            }
+        }
         for i in 0..s.particles.len() {
             if s.particles.kind[i] == Kind::FLUID {
                 assert_eq!(
