@@ -209,3 +209,34 @@ pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T 
         .expect("thread pool")
         .install(f)
 }
+
+/// One-layer walls hold without the Shepard filter: SPHERIC Test 2 at dp 0.05 (one-layer
+/// tank and box, 9,808 particles) loses fluid through the walls after the impacts with
+/// the filter on (160 particles by 6 s, the first near t = 3.7 s), and none over the
+/// 6 s with it off, as DualSPHysics 5.4, which has no such filter, loses none. The
+/// filter re-normalises a wall-side particle's density over its fluid neighbours only,
+/// dropping what its wall pairs added through continuity, and with it part of the
+/// pressure that holds it off a wall with nothing behind it.
+#[test]
+fn one_layer_walls_hold_without_the_shepard_filter() {
+    let mut filtered = simulation(&shipped("spheric_test2.ron", 0.05));
+    assert!(filtered.pipeline.contains("filter"));
+    while filtered.state.exclusions.is_empty() && filtered.state.time < 6.0 {
+        let next = filtered.state.time + 0.1;
+        filtered.run_until(next).unwrap();
+    }
+    let first = filtered.state.exclusions.first().copied();
+    assert!(first.is_some(), "with the filter no particle left by 6 s");
+
+    let mut scene = shipped("spheric_test2.ron", 0.05);
+    scene.physics.shepard_every = None;
+    let mut plain = simulation(&scene);
+    assert!(!plain.pipeline.contains("filter"));
+    plain.run_until(6.0).unwrap();
+    assert!(
+        plain.state.exclusions.is_empty(),
+        "without the filter {} left, the first {:?} (with it, the first {first:?})",
+        plain.state.exclusions.len(),
+        plain.state.exclusions.first()
+    );
+}
