@@ -17,7 +17,9 @@ fn the_example_swaps_the_filter_and_reads_its_profile_and_gauges() {
     let names: Vec<&str> = often.gauges.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(
         names,
-        ["H2", "H3", "H4", "P1", "P1_fluid", "P2", "P2_fluid"]
+        [
+            "H2", "H3", "H4", "P1", "P1_fluid", "P2", "P2_fluid", "box_Fx", "box_Fy"
+        ]
     );
     // H4 stands in the reservoir, 0.55 m deep, which has not begun to drain at 0.05 s.
     let h4 = often.gauges[2].1;
