@@ -95,6 +95,8 @@ const FIELD_NAMES: &[&str] = &[
     "from",
     "normal",
     "offset",
+    "forces",
+    "body",
     "end_time",
     "output_interval",
     "output",
