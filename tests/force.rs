@@ -64,10 +64,9 @@ fn the_walls_take_what_the_fluid_loses() {
         .map(|v| v.length())
         .fold(0.0, f32::max);
     assert!(speed > 1.0, "the fluid is moving ({speed} m/s)");
-    let probe = Probe::from_setup(&setup(&parse(&text)));
+    let mut probe = Probe::from_setup(&setup(&parse(&text)));
     let mut s_probe = s.clone();
     run_alone(&mut Interact::new(false), &mut s).unwrap();
-    let mut probe = probe;
     run_alone(&mut probe, &mut s_probe).unwrap();
     let row = s_probe.gauges.rows.last().unwrap();
     let names = &s_probe.gauges.names;
