@@ -95,6 +95,9 @@ pub struct ValidateArgs {
     /// of time) instead of starting it again, where its scene is the same.
     #[arg(long)]
     pub resume: bool,
+    /// The lane width of the CPU pair loops, as for `sluice run`.
+    #[arg(long)]
+    pub simd: Option<sluice_engine::Lanes>,
 }
 
 /// The scene and the overrides every command takes.
@@ -110,6 +113,11 @@ pub struct SceneArgs {
     /// scene's, else all on the CPU).
     #[arg(long)]
     pub backend: Option<String>,
+    /// The lane width of the CPU pair loops: `scalar` (the reference loop), `avx2` (8
+    /// lanes) or `avx512` (16); default: the widest this CPU has. Results depend on it,
+    /// so a run that must reproduce another in every bit names it.
+    #[arg(long)]
+    pub simd: Option<sluice_engine::Lanes>,
 }
 
 /// Sets the pipeline's backends from the option, else the scene's `backend` field.

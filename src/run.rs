@@ -3,9 +3,9 @@
 
 use std::path::Path;
 
-use sluice_engine::GaugeLog;
 use sluice_engine::driver::{self, Options, Origin};
 use sluice_engine::scene::{self, Resolution, Scene, Setup};
+use sluice_engine::{GaugeLog, Lanes};
 
 use crate::CliError;
 use crate::cli::{RunArgs, SceneArgs};
@@ -22,8 +22,20 @@ pub fn load_setup(args: &SceneArgs) -> Result<(Scene, Setup), CliError> {
         }
         scene.resolution = Resolution::Dp(dp);
     }
-    let setup = scene::build(&scene, &args.scene).map_err(|e| e.located(overridden(args.dp)))?;
+    let mut setup =
+        scene::build(&scene, &args.scene).map_err(|e| e.located(overridden(args.dp)))?;
+    setup.state.lanes = lanes(args.simd)?;
     Ok((scene, setup))
+}
+
+/// The lane width `--simd` asks for, checked against this CPU; else the widest it has.
+pub fn lanes(simd: Option<Lanes>) -> Result<Lanes, CliError> {
+    match simd {
+        Some(l) => l
+            .checked()
+            .map_err(|e| CliError::Usage(format!("--simd {l}: {e}"))),
+        None => Ok(Lanes::best()),
+    }
 }
 
 /// The scene fields a `--dp` sets: an error on them is the command line's, not the

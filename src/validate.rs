@@ -88,8 +88,9 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
                 scene.resolution = Resolution::Dp(dp);
             }
             scene.run.end_time = args.end_time.unwrap_or(hi);
-            let setup =
+            let mut setup =
                 scene::build(&scene, path).map_err(|e| e.located(crate::run::overridden(dp)))?;
+            setup.state.lanes = crate::run::lanes(args.simd)?;
             let dp = setup.state.params.dp;
             let backend = sluice_systems::backend_spec(pipeline.as_deref(), &scene);
             let dir = scene_out.join(run_folder(dp, &backend));

@@ -19,6 +19,8 @@ fn dam_break_2d_ends_bit_identical_to_its_golden_state() {
         scene,
         "--end-time=0.1",
         "--threads=2",
+        // The reference loop: the vector loops' sums depend on this CPU's lane width.
+        "--simd=scalar",
         "--out",
         p(&out),
     ]);

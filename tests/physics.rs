@@ -10,7 +10,7 @@ mod momentum;
 use common::{shipped, simulation};
 use glam::Vec3;
 use momentum::{momentum, stirred_blob};
-use sluice_engine::Kind;
+use sluice_engine::{Kind, Lanes};
 
 /// A 2D blob of fluid with no gravity and no walls, stirred by a velocity field.
 fn free_blob() -> sluice_engine::Simulation {
@@ -149,12 +149,15 @@ fn bytemuck_floats(v: &[Vec3]) -> Vec<u32> {
         .collect()
 }
 
+/// At every lane width this CPU has: a particle's sums are in an order fixed by the
+/// data and the lane width, never by how the particles are shared among threads.
 #[test]
 fn runs_are_bit_identical_run_after_run_and_across_thread_counts() {
     let scene = shipped("dam_break_2d.ron", 0.01);
-    let run = |threads| {
+    let run = |threads, lanes| {
         with_threads(threads, || {
             let mut sim = simulation(&scene);
+            sim.state.lanes = lanes;
             // Past several Shepard filters and Euler steps, well into the collapse.
             for _ in 0..600 {
                 sim.step().unwrap();
@@ -162,10 +165,14 @@ fn runs_are_bit_identical_run_after_run_and_across_thread_counts() {
             fingerprint(&sim)
         })
     };
-    let one = run(1);
-    assert_eq!(one, run(1), "two 1-thread runs differ");
-    assert_eq!(one, run(2), "1 and 2 threads differ");
-    assert_eq!(one, run(3), "1 and 3 threads differ");
+    for lanes in Lanes::on_this_cpu() {
+        let one = run(1, lanes);
+        assert_eq!(one, run(1, lanes), "{lanes}: two 1-thread runs differ");
+        assert_eq!(one, run(2, lanes), "{lanes}: 1 and 2 threads differ");
+        if lanes == Lanes::best() {
+            assert_eq!(one, run(3, lanes), "{lanes}: 1 and 3 threads differ");
+        }
+    }
 }
 
 #[test]

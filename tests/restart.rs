@@ -32,7 +32,13 @@ fn a_killed_run_restarts_and_ends_bit_identical() {
     let dir = Scratch::new("restart", "killed");
     let whole = dir.path().join("whole");
     let killed = dir.path().join("killed");
-    let common = ["--dp=0.01", "--end-time=0.6", "--threads=2"];
+    // Scalar lanes: the end state is also compared with a golden one, minted on them.
+    let common = [
+        "--dp=0.01",
+        "--end-time=0.6",
+        "--threads=2",
+        "--simd=scalar",
+    ];
     let mut args = vec!["run", SCENE, "--out", p(&whole)];
     args.extend(common);
     sluice_ok(&args);

@@ -177,6 +177,8 @@ macro_rules! view {
             /// be excluded before the run stops.
             pub fluid_initial: usize,
             pub max_excluded_fraction: f64,
+            /// The lane width the CPU pair loops run at.
+            pub lanes: crate::Lanes,
             /// Particles in the store when the view was made.
             pub len: usize,
             /// How many particles stay live, for a system that drops some: it declares
@@ -199,6 +201,7 @@ macro_rules! view {
                     euler_every: s.euler_every,
                     fluid_initial: s.fluid_initial,
                     max_excluded_fraction: s.max_excluded_fraction,
+                    lanes: s.lanes,
                     $($name: Access::new(info, Field::$field, &mut s.$($place).+),)*
                 }
             }

@@ -4,30 +4,31 @@
 //! parity tests bound the difference.
 
 use crate::params::Params;
+use crate::real::Real;
 
 /// q = r / h as the pair loops compute it: one multiplication by 1/h, hoisted out of
 /// the loop. (`kernel` divides, as the filter and the gauges always have; the two differ
 /// by a rounding, so each caller keeps its own and its results stay bit-identical.)
 #[inline(always)]
-pub fn q_of(r2: f32, inv_h: f32) -> f32 {
-    r2.sqrt() * inv_h
+pub fn q_of<R: Real>(r2: R, inv_h: f32) -> R {
+    r2.sqrt() * r2.splat(inv_h)
 }
 
 /// Wendland C2 kernel W(q) for q = r/h < 2 (the caller has tested r < 2h). It is also
 /// the XSPH weight.
 #[inline(always)]
-pub fn wendland(p: &Params, q: f32) -> f32 {
-    let t = 1.0 - 0.5 * q;
+pub fn wendland<R: Real>(p: &Params, q: R) -> R {
+    let t = q.splat(1.0) - q.splat(0.5) * q;
     let t2 = t * t;
-    p.kernel_w * t2 * t2 * (2.0 * q + 1.0)
+    q.splat(p.kernel_w) * t2 * t2 * (q.splat(2.0) * q + q.splat(1.0))
 }
 
 /// F(q) with grad_a W_ab = r_ab F, for q = r/h < 2: the 1/r is folded in, so r -> 0 is
 /// well defined.
 #[inline(always)]
-pub fn gradient_factor(p: &Params, q: f32) -> f32 {
-    let t = 1.0 - 0.5 * q;
-    p.kernel_f * t * t * t
+pub fn gradient_factor<R: Real>(p: &Params, q: R) -> R {
+    let t = q.splat(1.0) - q.splat(0.5) * q;
+    q.splat(p.kernel_f) * t * t * t
 }
 
 /// Wendland C2 kernel W(r, h) from r^2 (0 beyond 2h).
@@ -61,10 +62,10 @@ pub fn pressure(p: &Params, rho: f32) -> f32 {
 
 /// Speed of sound c0 (rho/rho0)^((gamma-1)/2), gamma = 7.
 #[inline(always)]
-pub fn sound_speed(p: &Params, rho: f32) -> f32 {
+pub fn sound_speed<R: Real>(p: &Params, rho: R) -> R {
     // A product, not a division: this runs once per pair.
-    let x = rho * p.inv_rho0;
-    p.c0 * x * x * x
+    let x = rho * rho.splat(p.inv_rho0);
+    rho.splat(p.c0) * x * x * x
 }
 
 /// Artificial viscosity Pi_ab (eq. 4) of a pair approaching (`dvr` = v_ab . r_ab < 0),
@@ -72,13 +73,9 @@ pub fn sound_speed(p: &Params, rho: f32) -> f32 {
 /// `-alpha h (c_a + c_b) dvr_r2 / (rho_a + rho_b)`, the mean sound speed and density's
 /// factors 1/2 and 2 cancelling; 0 for a pair moving apart.
 #[inline(always)]
-pub fn viscosity_pi(p: &Params, dvr: f32, dvr_r2: f32, c_a: f32, c_b: f32, inv_rab: f32) -> f32 {
-    if dvr < 0.0 {
-        let visc_k = -p.alpha * p.h;
-        visc_k * (c_a + c_b) * dvr_r2 * inv_rab
-    } else {
-        0.0
-    }
+pub fn viscosity_pi<R: Real>(p: &Params, dvr: R, dvr_r2: R, c_a: R, c_b: R, inv_rab: R) -> R {
+    let visc_k = dvr.splat(-p.alpha * p.h);
+    dvr.negative_or_zero(visc_k * (c_a + c_b) * dvr_r2 * inv_rab)
 }
 
 /// The density difference that drives density diffusion for a pair (PHYSICS.md,
@@ -91,25 +88,26 @@ pub fn viscosity_pi(p: &Params, dvr: f32, dvr_r2: f32, c_a: f32, c_b: f32, inv_r
 /// `y^7 - 1 = x`), the same value without the cancellation of `y - 1`: x is ~1e-4, where
 /// `y - 1` would keep three significant digits in f32 and the GPU's `pow` fewer still.
 #[inline(always)]
-pub fn diffusion_psi(p: &Params, rho_a: f32, rho_b: f32, dz: f32, hydrostatic: bool) -> f32 {
+pub fn diffusion_psi<R: Real>(p: &Params, rho_a: R, rho_b: R, dz: R, hydrostatic: bool) -> R {
     let psi = rho_a - rho_b;
     if !hydrostatic {
         return psi;
     }
-    let x = p.ddt_hydro * dz;
-    let y = (1.0 + x).powf(1.0 / crate::params::GAMMA);
+    let one = dz.splat(1.0);
+    let x = dz.splat(p.ddt_hydro) * dz;
+    let y = (one + x).powf(1.0 / crate::params::GAMMA);
     let y2 = y * y;
     let y3 = y2 * y;
-    let sum = 1.0 + y + y2 + y3 + y3 * (y + y2 + y3);
-    psi + p.rho0 * (x / sum)
+    let sum = one + y + y2 + y3 + y3 * (y + y2 + y3);
+    psi + dz.splat(p.rho0) * (x / sum)
 }
 
 /// One pair's share of the diffusion sum, `psi (r_ab . grad_a W_ab) / (r^2 + eta^2) m_b /
 /// rho_b`; D_a is `p.ddt_coef` (2 delta h c0) times the sum over the pairs the variant
 /// takes.
 #[inline(always)]
-pub fn diffusion_pair(p: &Params, psi: f32, r_dot_grad: f32, r2: f32, rho_b: f32) -> f32 {
-    psi * r_dot_grad / (r2 + p.eta2) * (p.mass / rho_b)
+pub fn diffusion_pair<R: Real>(p: &Params, psi: R, r_dot_grad: R, r2: R, rho_b: R) -> R {
+    psi * r_dot_grad / (r2 + r2.splat(p.eta2)) * (r2.splat(p.mass) / rho_b)
 }
 
 /// The density at which the EOS gives pressure `press` (hydrostatic initialisation).

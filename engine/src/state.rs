@@ -5,6 +5,7 @@ use std::fmt;
 use std::ops::Range;
 
 use crate::grid::Grid;
+use crate::lanes::Lanes;
 use crate::params::Params;
 use crate::particles::Particles;
 
@@ -94,6 +95,8 @@ pub struct SimState {
     pub fluid_initial: usize,
     pub max_excluded_fraction: f64,
     pub gauges: GaugeLog,
+    /// The lane width of the CPU pair loops (`Lanes::best()` unless the run forces one).
+    pub lanes: Lanes,
 }
 
 /// The gauges' time series: one row of values per sample time.

@@ -37,6 +37,9 @@ impl Child<'_> {
         if self.threads > 0 {
             cmd.arg(format!("--threads={}", self.threads));
         }
+        if let Some(l) = self.args.scene.simd {
+            cmd.arg(format!("--simd={l}"));
+        }
         if !profiler {
             cmd.arg("--no-profiler");
         }

@@ -5,6 +5,7 @@
 //! parity tests hold to the CPU's results.
 
 mod assemble;
+pub mod lanes;
 pub mod neighbours;
 mod runnable;
 pub mod score_run;

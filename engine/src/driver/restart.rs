@@ -1,6 +1,7 @@
 //! Restarts: the checkpoint written beside each snapshot, and a run that goes on from
 //! the last one (`sluice run --restart DIR`).
 
+use crate::lanes::Lanes;
 use std::path::Path;
 
 use super::error::RunError;
@@ -127,6 +128,15 @@ pub fn resume(
         stage.set_next_due(*due);
     }
     let done = (checkpoint.header.snapshots, checkpoint.header.wall_s);
+    let written = checkpoint.header.lanes.unwrap_or(Lanes::Scalar);
+    if written != sim.state.lanes {
+        eprintln!(
+            "note: the checkpoint was written with {written} lanes and this run goes on with \
+             {}: its sums add in another order, so it will differ in the last bits from a \
+             run that was never stopped (--simd {written} reproduces it, where the CPU has it)",
+            sim.state.lanes
+        );
+    }
     checkpoint.restore(&mut sim.state);
     Ok(done)
 }

@@ -44,6 +44,8 @@ pub struct Summary {
     pub fluid: usize,
     pub boundary: usize,
     pub threads: usize,
+    /// The lane width of the CPU pair loops: results depend on it, not on `threads`.
+    pub lanes: crate::Lanes,
     /// Timed steps, after `warmup_steps`.
     pub steps: u64,
     pub warmup_steps: u64,
@@ -112,6 +114,7 @@ impl Summary {
             fluid,
             boundary,
             threads: rayon::current_num_threads(),
+            lanes: s.lanes,
             steps,
             warmup_steps: from.steps - from.first,
             first_step: from.first,
@@ -166,11 +169,12 @@ impl Summary {
         );
         let _ = writeln!(
             t,
-            "  steps       {} over {:.4} s simulated in {:.2} s wall ({} threads){}",
+            "  steps       {} over {:.4} s simulated in {:.2} s wall ({} threads, {} lanes){}",
             self.steps,
             self.simulated_s,
             self.wall_s,
             self.threads,
+            self.lanes,
             match (self.first_step, self.warmup_steps) {
                 (0, 0) => String::new(),
                 (0, w) => format!(", after {w} warm-up steps"),

@@ -8,6 +8,7 @@
 //! Only what persists from step to step is kept: every other column (keys, rates,
 //! the cell table) is rewritten by the step before it is read.
 
+use crate::lanes::Lanes;
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -44,6 +45,10 @@ pub struct Header {
     /// result cost is the sum.
     pub wall_s: f64,
     pub particles: usize,
+    /// The lane width of the CPU pair loops that wrote it (absent before they had one:
+    /// those were scalar).
+    #[serde(default)]
+    pub lanes: Option<Lanes>,
 }
 
 /// A checkpoint read back.
@@ -104,6 +109,7 @@ pub fn write_checkpoint(w: &mut dyn Write, s: &SimState, context: Context) -> st
         exclusions: s.exclusions.clone(),
         gauges: s.gauges.clone(),
         particles: p.len(),
+        lanes: Some(s.lanes),
     };
     let json = serde_json::to_vec(&header).map_err(std::io::Error::other)?;
     w.write_all(MAGIC)?;

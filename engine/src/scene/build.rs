@@ -104,6 +104,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         fluid_initial: fluid,
         max_excluded_fraction: scene.run.max_excluded_fraction,
         gauges: GaugeLog::default(),
+        lanes: crate::Lanes::best(),
     };
     Ok(Setup {
         state,

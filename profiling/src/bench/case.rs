@@ -24,6 +24,9 @@ pub struct Case {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Figures {
     pub threads: usize,
+    /// The CPU pair loops' lane width (`scalar`, `avx2`, `avx512`).
+    #[serde(default)]
+    pub lanes: String,
     pub dp: f32,
     #[serde(flatten)]
     pub rate: Throughput,

@@ -4,8 +4,8 @@ use super::case::Case;
 
 /// The table's header and rule; `overhead` adds the layer's cost as a column.
 pub fn header(overhead: bool) -> String {
-    let mut t = "| backend | threads | particles | dp | steps | wall s | steps/s | PIPS | vs cpu | peak MB | B/particle |".to_owned();
-    let mut rule = "|---|---|---|---|---|---|---|---|---|---|---|".to_owned();
+    let mut t = "| backend | threads | lanes | particles | dp | steps | wall s | steps/s | PIPS | vs cpu | peak MB | B/particle |".to_owned();
+    let mut rule = "|---|---|---|---|---|---|---|---|---|---|---|---|".to_owned();
     if overhead {
         t.push_str(" layer cost |");
         rule.push_str("---|");
@@ -15,9 +15,10 @@ pub fn header(overhead: bool) -> String {
 
 pub fn row(c: &Case, overhead: bool) -> String {
     let mut t = format!(
-        "| {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.3e} | {} | {} | {} |",
+        "| {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.3e} | {} | {} | {} |",
         c.backend,
         c.run.threads,
+        c.run.lanes,
         c.particles,
         c.run.dp,
         c.run.rate.steps,

@@ -5,7 +5,12 @@ use sluice_engine::physics::{
 };
 use sluice_engine::{Grid, Params};
 
+#[cfg(target_arch = "x86_64")]
+use pulp::x86::{V3, V4};
+use sluice_engine::Lanes;
+
 use super::DiffusionRule;
+use super::lanes::{self, Split};
 use crate::neighbours::{cell_of, hits, rows};
 
 /// The sorted particle columns the pair loop reads.
@@ -27,12 +32,12 @@ pub struct Rates<'a> {
 }
 
 /// One fluid particle's sums.
-struct Sums {
-    acc: Vec3,
-    drho: f32,
-    visc_max: f32,
-    vel_move: Vec3,
-    pairs: u64,
+pub(super) struct Sums {
+    pub acc: Vec3,
+    pub drho: f32,
+    pub visc_max: f32,
+    pub vel_move: Vec3,
+    pub pairs: u64,
 }
 
 /// Which fluid particles the loop computes, and what it adds to their continuity.
@@ -42,6 +47,18 @@ pub struct Scope {
     /// Density diffusion (PHYSICS.md, "Beyond the 2011 scheme"), summed over the same
     /// pairs as continuity; None: the 2011 scheme's loop, not one operation changed.
     pub diffusion: Option<DiffusionRule>,
+    /// The lane width of the loop (`Scalar`: the reference loop below).
+    pub lanes: Lanes,
+}
+
+/// What the loop keeps from step to step.
+#[derive(Default)]
+pub struct Scratch {
+    /// P / rho^2 and the sound speed of every particle, computed once a step for all
+    /// its pairs.
+    pressure_terms: Vec<[f32; 2]>,
+    /// The positions by axis, for the vector loops.
+    split: Split,
 }
 
 /// `interact` with density diffusion when `scope.diffusion` has a rule.
@@ -52,9 +69,10 @@ pub fn interact_with(
     c: &Columns,
     scope: &Scope,
     out: Rates,
-    pressure_terms: &mut Vec<[f32; 2]>,
+    scratch: &mut Scratch,
 ) -> u64 {
     // P / rho^2 and the sound speed of every particle, once: each is read by ~170 pairs.
+    let pressure_terms = &mut scratch.pressure_terms;
     pressure_terms.clear();
     pressure_terms.par_extend(
         c.rho
@@ -71,27 +89,43 @@ pub fn interact_with(
         first_fluid: scope.first,
         rule: scope.diffusion.unwrap_or_default(),
     };
+    if scope.lanes != Lanes::Scalar {
+        scratch.split.fill(c.pos, scope.lanes.width());
+    }
+    let split = &scratch.split;
     // A separate instantiation with diffusion on: the loop without it stays the 2011
     // scheme's, operation for operation.
-    match scope.diffusion {
-        None => sweep::<false>(&g, out),
-        Some(_) => sweep::<true>(&g, out),
+    let diffusion = scope.diffusion.is_some();
+    match (scope.lanes, diffusion) {
+        (Lanes::Scalar, false) => sweep::<false>(&g, out),
+        (Lanes::Scalar, true) => sweep::<true>(&g, out),
+        #[cfg(target_arch = "x86_64")]
+        (Lanes::Avx2, false) => lanes::sweep::<_, false>(V3::try_new().unwrap(), &g, split, out),
+        #[cfg(target_arch = "x86_64")]
+        (Lanes::Avx2, true) => lanes::sweep::<_, true>(V3::try_new().unwrap(), &g, split, out),
+        #[cfg(target_arch = "x86_64")]
+        (Lanes::Avx512, false) => lanes::sweep::<_, false>(V4::try_new().unwrap(), &g, split, out),
+        #[cfg(target_arch = "x86_64")]
+        (Lanes::Avx512, true) => lanes::sweep::<_, true>(V4::try_new().unwrap(), &g, split, out),
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => unreachable!("no vector lanes but scalar off x86-64 (Lanes::checked)"),
     }
 }
 
 /// What every particle's gather reads.
 #[derive(Clone, Copy)]
-struct Gather<'a> {
-    p: &'a Params,
-    grid: &'a Grid,
-    cell_begin: &'a [u32],
-    c: &'a Columns<'a>,
-    terms: &'a [[f32; 2]],
-    first_fluid: usize,
-    /// Read only by the instantiation with diffusion.
-    rule: DiffusionRule,
+pub(super) struct Gather<'a> {
+    pub p: &'a Params,
+    pub grid: &'a Grid,
+    pub cell_begin: &'a [u32],
+    pub c: &'a Columns<'a>,
+    pub terms: &'a [[f32; 2]],
+    pub first_fluid: usize,
+    /// Read only by the instantiations with diffusion.
+    pub rule: DiffusionRule,
 }
 
+/// The scalar loop: one pair at a time, the reference every vector width is tested on.
 fn sweep<const DIFFUSION: bool>(g: &Gather, out: Rates) -> u64 {
     let first = g.first_fluid;
     let fluid = out.acc.par_iter_mut().zip(out.drho.par_iter_mut());

@@ -9,8 +9,7 @@ pub struct Interact {
     xsph: bool,
     info: SystemInfo,
     pub diffusion: Option<super::DiffusionRule>,
-    /// Each particle's P / rho^2 and sound speed, computed once a step for all its pairs.
-    pressure_terms: Vec<[f32; 2]>,
+    scratch: super::Scratch,
     gpu: Option<super::InteractGpu>,
 }
 
@@ -24,7 +23,7 @@ impl Interact {
             xsph,
             info,
             diffusion: None,
-            pressure_terms: Vec::new(),
+            scratch: super::Scratch::default(),
             gpu: None,
         }
     }
@@ -61,6 +60,7 @@ impl System for Interact {
         let scope = super::Scope {
             first: range.start,
             diffusion: self.diffusion,
+            lanes: v.lanes,
         };
         *v.pairs.get_mut() += super::interact_with(
             v.params,
@@ -69,7 +69,7 @@ impl System for Interact {
             &cols,
             &scope,
             out,
-            &mut self.pressure_terms,
+            &mut self.scratch,
         );
         Ok(())
     }

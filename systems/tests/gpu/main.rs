@@ -1,6 +1,7 @@
 //! CPU/GPU parity of every system with a GPU twin, on a real adapter (Mesa's lavapipe
 //! in CI), one module per system. Without an adapter the tests print a SKIPPED line,
-//! unless SLUICE_REQUIRE_GPU is set, which makes "no adapter" a failure.
+//! unless SLUICE_REQUIRE_GPU is set, which makes "no adapter" a failure. `lanes` is the
+//! one CPU-only module: the vectorised CPU loops against the scalar one they mirror.
 
 mod common;
 
@@ -13,6 +14,7 @@ mod exclude;
 mod filter;
 mod integrate;
 mod interact;
+mod lanes;
 mod mirror;
 mod predict;
 mod probe;

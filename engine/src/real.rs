@@ -1,0 +1,41 @@
+//! The number a pair formula computes with: one f32, or a vector of them, one pair per
+//! lane (`sluice-systems`' vectorised loops). The formulas of `physics.rs` are written
+//! once over this trait, so the scalar loop and the vector loops compute every pair with
+//! the same operations in the same order: a pair's terms are bit-identical in both, and
+//! only the order of the sums over pairs differs.
+
+use std::ops::{Add, Div, Mul, Sub};
+
+pub trait Real:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+{
+    /// `x` in every lane of a value of this kind (`self` carries the lane width, and
+    /// for a vector the instruction set).
+    fn splat(self, x: f32) -> Self;
+    fn sqrt(self) -> Self;
+    /// `then` where `self < 0`, else 0, lane by lane (a NaN lane gives 0).
+    fn negative_or_zero(self, then: Self) -> Self;
+    fn powf(self, e: f32) -> Self;
+}
+
+impl Real for f32 {
+    #[inline(always)]
+    fn splat(self, x: f32) -> f32 {
+        x
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> f32 {
+        f32::sqrt(self)
+    }
+
+    #[inline(always)]
+    fn negative_or_zero(self, then: f32) -> f32 {
+        if self < 0.0 { then } else { 0.0 }
+    }
+
+    #[inline(always)]
+    fn powf(self, e: f32) -> f32 {
+        f32::powf(self, e)
+    }
+}

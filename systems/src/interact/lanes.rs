@@ -1,0 +1,245 @@
+//! The interaction in SIMD lanes: the same pairs and the same pair terms as
+//! `cpu.rs`'s scalar loop (the formulas are `physics.rs`'s, over `Real`), a vector of
+//! candidates or of pairs at a time.
+//!
+//! A particle's gather is two passes. The search tests a vector of candidates against
+//! 2h at once, from the positions split in x/y/z columns, and packs the hits' indices
+//! into a list (`Wide::compress`: no branch per candidate, where the scalar loop
+//! mispredicts about one in four). The pair pass then takes the hits a vector at a
+//! time, gathers their columns, and sums every term lane by lane; the lanes are added
+//! at the end. So the sums depend on the lane width, not on the thread count.
+
+use glam::Vec3;
+use pulp::Simd;
+use rayon::prelude::*;
+use sluice_engine::physics::{
+    diffusion_pair, diffusion_psi, gradient_factor, q_of, viscosity_pi, wendland,
+};
+
+use super::cpu::{Gather, Rates, Sums};
+use crate::lanes::{V, Wide};
+use crate::neighbours::{cell_of, rows};
+
+/// Particles per task: each task enters the instruction set's code once.
+const CHUNK: usize = 64;
+
+/// The positions as three columns, each followed by a vector of NaN (never a hit) so
+/// the search loads whole vectors past a row's end.
+#[derive(Default)]
+pub struct Split {
+    x: Vec<f32>,
+    y: Vec<f32>,
+    z: Vec<f32>,
+}
+
+impl Split {
+    pub fn fill(&mut self, pos: &[Vec3], pad: usize) {
+        let column = |out: &mut Vec<f32>, axis: usize| {
+            out.clear();
+            out.par_extend(pos.par_iter().map(|p| p[axis]));
+            out.extend(std::iter::repeat_n(f32::NAN, pad));
+        };
+        column(&mut self.x, 0);
+        column(&mut self.y, 1);
+        column(&mut self.z, 2);
+    }
+}
+
+/// The sweep over every fluid particle on the lanes of `s`.
+pub fn sweep<S: Wide, const DIFFUSION: bool>(s: S, g: &Gather, split: &Split, out: Rates) -> u64 {
+    let acc = out.acc.par_chunks_mut(CHUNK);
+    let drho = out.drho.par_chunks_mut(CHUNK);
+    let tasks = acc
+        .zip(drho)
+        .zip(out.visc_max.par_chunks_mut(CHUNK))
+        .enumerate();
+    if out.vel_move.is_empty() {
+        tasks
+            .map_init(Vec::new, |hits, (t, ((acc, drho), visc))| {
+                s.run(|| {
+                    let mut pairs = 0;
+                    for k in 0..acc.len() {
+                        let a = g.first_fluid + t * CHUNK + k;
+                        let r = particle::<S, false, DIFFUSION>(s, g, split, a, hits);
+                        (acc[k], drho[k], visc[k]) = (r.acc, r.drho, r.visc_max);
+                        pairs += r.pairs;
+                    }
+                    pairs
+                })
+            })
+            .sum()
+    } else {
+        tasks
+            .zip(out.vel_move.par_chunks_mut(CHUNK))
+            .map_init(Vec::new, |hits, ((t, ((acc, drho), visc)), moved)| {
+                s.run(|| {
+                    let mut pairs = 0;
+                    for k in 0..acc.len() {
+                        let a = g.first_fluid + t * CHUNK + k;
+                        let r = particle::<S, true, DIFFUSION>(s, g, split, a, hits);
+                        (acc[k], drho[k], visc[k]) = (r.acc, r.drho, r.visc_max);
+                        moved[k] = r.vel_move;
+                        pairs += r.pairs;
+                    }
+                    pairs
+                })
+            })
+            .sum()
+    }
+}
+
+#[inline(always)]
+fn load<S: Simd>(x: &[f32]) -> S::f32s {
+    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::F32_LANES]))
+}
+
+#[inline(always)]
+fn load_u32<S: Simd>(x: &[u32]) -> S::u32s {
+    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::U32_LANES]))
+}
+
+/// The sorted indices of `a`'s neighbours closer than 2h, itself left out, boundary
+/// ones first, into `hits[..n]`; returns n.
+#[inline(always)]
+fn search<S: Wide>(s: S, g: &Gather, split: &Split, a: usize, hits: &mut Vec<u32>) -> usize {
+    let w = S::F32_LANES;
+    let (grid, cell_begin) = (g.grid, g.cell_begin);
+    let four_h2 = s.splat_f32s(4.0 * g.p.h * g.p.h);
+    let ax = s.splat_f32s(split.x[a]);
+    let ay = s.splat_f32s(split.y[a]);
+    let az = s.splat_f32s(split.z[a]);
+    let cell = cell_of(grid, g.c.key[a]);
+    let boundary = rows(grid, cell_begin, cell, 0);
+    let fluid = rows(grid, cell_begin, cell, grid.ncells());
+    let mut n = 0;
+    for (start, end) in boundary.chain(fluid) {
+        let mut j = start;
+        while j < end {
+            if hits.len() < n + w {
+                hits.resize(n + w + 256, 0);
+            }
+            let dx = s.sub_f32s(ax, load::<S>(&split.x[j..]));
+            let dy = s.sub_f32s(ay, load::<S>(&split.y[j..]));
+            let dz = s.sub_f32s(az, load::<S>(&split.z[j..]));
+            let r2 = s.add_f32s(
+                s.add_f32s(s.mul_f32s(dx, dx), s.mul_f32s(dy, dy)),
+                s.mul_f32s(dz, dz),
+            );
+            let mut bits = s.bits(s.less_than_f32s(r2, four_h2));
+            if end - j < w {
+                bits &= (1 << (end - j)) - 1;
+            }
+            let own = a.wrapping_sub(j);
+            if own < w {
+                bits &= !(1 << own);
+            }
+            n += s.compress(bits, j as u32, &mut hits[n..]);
+            j += w;
+        }
+    }
+    n
+}
+
+#[inline(always)]
+fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
+    s: S,
+    g: &Gather,
+    split: &Split,
+    a: usize,
+    hits: &mut Vec<u32>,
+) -> Sums {
+    let w = S::F32_LANES;
+    let n = search(s, g, split, a, hits);
+    // Pad the last vector with `a` itself: its pair with itself has r_ab = 0 and
+    // v_ab = 0, so every term it adds is exactly zero.
+    let whole = n.div_ceil(w) * w;
+    hits[n..whole].fill(a as u32);
+
+    let (p, c, rule) = (g.p, g.c, g.rule);
+    let lit = |x: f32| V::new(s, x);
+    let inv_h = 1.0 / p.h;
+    let (m, eta2) = (lit(p.mass), lit(p.eta2));
+    let (va, rhoa) = (c.vel[a], lit(c.rho[a]));
+    let [pra, ca] = g.terms[a];
+    let (pra, ca) = (lit(pra), lit(ca));
+    let (ax, ay, az) = (lit(split.x[a]), lit(split.y[a]), lit(split.z[a]));
+    let (vax, vay, vaz) = (lit(va.x), lit(va.y), lit(va.z));
+    let vel: &[f32] = bytemuck::cast_slice(c.vel);
+    let terms: &[f32] = bytemuck::cast_slice(g.terms);
+    let first = s.splat_u32s(g.first_fluid as u32);
+    // Boundary rows come first: with the rule that leaves a particle near a wall
+    // without diffusion, its first hit says.
+    let off = rule.none_near_walls && n > 0 && (hits[0] as usize) < g.first_fluid;
+    let diffuse = DIFFUSION && !off;
+
+    let zero = lit(0.0);
+    let (mut fx, mut fy, mut fz, mut d, mut visc) = (zero, zero, zero, zero, zero);
+    let (mut xx, mut xy, mut xz, mut diffusion) = (zero, zero, zero, zero);
+    for chunk in hits[..whole].chunks_exact(w) {
+        let b = load_u32::<S>(chunk);
+        let b2 = s.add_u32s(b, b);
+        let b3 = s.add_u32s(b2, b);
+        let at = |data: &[f32], index| V {
+            s,
+            // SAFETY: every hit and pad is a particle's sorted index b < len, so b,
+            // 2b + 1 and 3b + 2 are inside the position, term and velocity columns
+            // (`data` starts at most 2 floats into them).
+            v: unsafe { s.gather(data, index) },
+        };
+        let dx = ax - at(&split.x, b);
+        let dy = ay - at(&split.y, b);
+        let dz = az - at(&split.z, b);
+        let r2 = dx * dx + dy * dy + dz * dz;
+        let q = q_of(r2, inv_h);
+        let fac = gradient_factor(p, q);
+        let (gx, gy, gz) = (dx * fac, dy * fac, dz * fac);
+        let rhob = at(c.rho, b);
+        let prb = at(terms, b2);
+        let cb = at(&terms[1..], b2);
+        let vabx = vax - at(vel, b3);
+        let vaby = vay - at(&vel[1..], b3);
+        let vabz = vaz - at(&vel[2..], b3);
+        let dvr = vabx * dx + vaby * dy + vabz * dz;
+        let dvr_r2 = dvr / (r2 + eta2);
+        visc = visc.max(dvr_r2.abs());
+        let inv_rab = lit(1.0) / (rhoa + rhob);
+        let pi = viscosity_pi(p, dvr, dvr_r2, ca, cb, inv_rab);
+        let coef = m * (prb + pra + pi);
+        fx = fx - gx * coef;
+        fy = fy - gy * coef;
+        fz = fz - gz * coef;
+        d = d + m * (vabx * gx + vaby * gy + vabz * gz);
+        let fluid = s.greater_than_or_equal_u32s(b, first);
+        if XSPH {
+            let k = wendland(p, q) * inv_rab;
+            xx = xx - (vabx * k).or_zero(fluid);
+            xy = xy - (vaby * k).or_zero(fluid);
+            xz = xz - (vabz * k).or_zero(fluid);
+        }
+        if diffuse {
+            let up = if p.dim == 2 { dy } else { dz };
+            let psi = diffusion_psi(p, rhoa, rhob, up, rule.hydrostatic);
+            let term = diffusion_pair(p, psi, dx * gx + dy * gy + dz * gz, r2, rhob);
+            diffusion = diffusion
+                + if rule.boundary_pairs {
+                    term
+                } else {
+                    term.or_zero(fluid)
+                };
+        }
+    }
+    let f = Vec3::new(fx.sum(), fy.sum(), fz.sum());
+    let xsph = Vec3::new(xx.sum(), xy.sum(), xz.sum());
+    let drho = if diffuse {
+        d.sum() + p.ddt_coef * diffusion.sum()
+    } else {
+        d.sum()
+    };
+    Sums {
+        acc: f + Vec3::from_slice(&p.gravity[..3]),
+        drho,
+        visc_max: visc.max_lane(),
+        vel_move: va + xsph * (2.0 * p.mass * p.xsph_eps),
+        pairs: n as u64,
+    }
+}

@@ -1,0 +1,275 @@
+//! Vectors of f32 for the pair loops, over pulp's `Simd` (which picks the instruction
+//! set at run time and compiles the loop for it), with the three things pulp leaves
+//! out and the loops need: a comparison's lanes as bits, the hits of a comparison
+//! packed into a list, and a gather.
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+use pulp::Simd;
+use sluice_engine::real::Real;
+
+/// One f32 per lane, with the token of the instruction set that made it.
+#[derive(Clone, Copy)]
+pub struct V<S: Simd> {
+    pub s: S,
+    pub v: S::f32s,
+}
+
+macro_rules! binop {
+    ($trait:ident, $method:ident, $op:ident) => {
+        impl<S: Simd> $trait for V<S> {
+            type Output = V<S>;
+
+            #[inline(always)]
+            fn $method(self, o: V<S>) -> V<S> {
+                V {
+                    s: self.s,
+                    v: self.s.$op(self.v, o.v),
+                }
+            }
+        }
+    };
+}
+
+binop!(Add, add, add_f32s);
+binop!(Sub, sub, sub_f32s);
+binop!(Mul, mul, mul_f32s);
+binop!(Div, div, div_f32s);
+
+impl<S: Simd> Neg for V<S> {
+    type Output = V<S>;
+
+    #[inline(always)]
+    fn neg(self) -> V<S> {
+        self.splat(0.0) - self
+    }
+}
+
+impl<S: Simd> V<S> {
+    #[inline(always)]
+    pub fn new(s: S, x: f32) -> V<S> {
+        V {
+            s,
+            v: s.splat_f32s(x),
+        }
+    }
+
+    #[inline(always)]
+    pub fn max(self, o: V<S>) -> V<S> {
+        V {
+            s: self.s,
+            v: self.s.max_f32s(self.v, o.v),
+        }
+    }
+
+    #[inline(always)]
+    pub fn abs(self) -> V<S> {
+        V {
+            s: self.s,
+            v: self.s.abs_f32s(self.v),
+        }
+    }
+
+    /// `self` where `m`, else 0.
+    #[inline(always)]
+    pub fn or_zero(self, m: S::m32s) -> V<S> {
+        let zero = self.s.splat_f32s(0.0);
+        V {
+            s: self.s,
+            v: self.s.select_f32s(m, self.v, zero),
+        }
+    }
+
+    #[inline(always)]
+    pub fn sum(self) -> f32 {
+        self.s.reduce_sum_f32s(self.v)
+    }
+
+    #[inline(always)]
+    pub fn max_lane(self) -> f32 {
+        self.s.reduce_max_f32s(self.v)
+    }
+}
+
+impl<S: Simd> Real for V<S> {
+    #[inline(always)]
+    fn splat(self, x: f32) -> V<S> {
+        V::new(self.s, x)
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> V<S> {
+        V {
+            s: self.s,
+            v: self.s.sqrt_f32s(self.v),
+        }
+    }
+
+    #[inline(always)]
+    fn negative_or_zero(self, then: V<S>) -> V<S> {
+        let m = self.s.less_than_f32s(self.v, self.s.splat_f32s(0.0));
+        then.or_zero(m)
+    }
+
+    /// Lane by lane through `f32::powf`: no instruction set has a power, and the loops
+    /// that take it (the hydrostatic density diffusion) then match the scalar loop's.
+    #[inline(always)]
+    fn powf(self, e: f32) -> V<S> {
+        let mut v = self.v;
+        for x in bytemuck::cast_slice_mut::<S::f32s, f32>(std::slice::from_mut(&mut v)) {
+            *x = x.powf(e);
+        }
+        V { s: self.s, v }
+    }
+}
+
+/// What the pair loops need beyond pulp's `Simd`.
+///
+/// # Safety
+/// `gather` reads `data[index]` for every lane without a bounds check: an implementor
+/// must read exactly those, and a caller must pass indices inside `data`.
+pub unsafe trait Wide: Simd {
+    /// The lanes of `m` as the bits of a word, lane 0 the lowest.
+    fn bits(self, m: Self::m32s) -> u32;
+
+    /// Writes `base + k` for every set bit `k` of `bits`, in order, at `out[0..]`, and
+    /// returns how many; `out` must hold a whole vector (its lanes past the count are
+    /// left undefined).
+    fn compress(self, bits: u32, base: u32, out: &mut [u32]) -> usize;
+
+    /// `data[index]` for every lane.
+    ///
+    /// # Safety
+    /// Every lane of `index` is below `data.len()`.
+    unsafe fn gather(self, data: &[f32], index: Self::u32s) -> Self::f32s;
+
+    /// 0, 1, 2, ... in the lanes.
+    fn iota(self) -> Self::u32s;
+
+    /// Runs `f` inside the instruction set's target features (pulp's `vectorize`), where
+    /// the vector code inlined into it is compiled for them.
+    fn run<R>(self, f: impl FnOnce() -> R) -> R;
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use std::arch::x86_64::{__m256, __m256i, __m512, __m512i};
+    use std::mem::transmute;
+
+    use pulp::x86::{V3, V4};
+    use pulp::{Simd, b16, m32x8, u32x8, u32x16};
+
+    use super::Wide;
+
+    /// For each 8-bit mask, the lanes a permute takes to pack the set ones first.
+    static PACK8: [[u32; 8]; 256] = {
+        let mut t = [[0u32; 8]; 256];
+        let mut m = 0;
+        while m < 256 {
+            let (mut k, mut n) = (0, 0);
+            while k < 8 {
+                if m & (1 << k) != 0 {
+                    t[m][n] = k as u32;
+                    n += 1;
+                }
+                k += 1;
+            }
+            m += 1;
+        }
+        t
+    };
+
+    // SAFETY: the hardware gathers read exactly `data[index]` of each lane.
+    unsafe impl Wide for V3 {
+        #[inline(always)]
+        fn bits(self, m: m32x8) -> u32 {
+            // SAFETY: same size; a pulp mask is the lanes' bits.
+            let m: __m256 = unsafe { transmute(m) };
+            self.avx._mm256_movemask_ps(m) as u32
+        }
+
+        #[inline(always)]
+        fn compress(self, bits: u32, base: u32, out: &mut [u32]) -> usize {
+            let out = &mut out[..8];
+            let lanes: __m256i = unsafe { transmute(self.splat_u32s(base)) };
+            let iota: __m256i = unsafe { transmute(self.iota()) };
+            let idx = self.avx2._mm256_add_epi32(lanes, iota);
+            // SAFETY: PACK8 rows are 8 u32s.
+            let perm = unsafe {
+                self.avx
+                    ._mm256_loadu_si256(PACK8[bits as usize].as_ptr().cast())
+            };
+            let packed = self.avx2._mm256_permutevar8x32_epi32(idx, perm);
+            // SAFETY: `out` holds 8 u32s.
+            unsafe {
+                self.avx
+                    ._mm256_storeu_si256(out.as_mut_ptr().cast(), packed)
+            };
+            bits.count_ones() as usize
+        }
+
+        #[inline(always)]
+        unsafe fn gather(self, data: &[f32], index: u32x8) -> pulp::f32x8 {
+            // SAFETY: the caller keeps every index inside `data`.
+            unsafe {
+                let index: __m256i = transmute(index);
+                transmute(self.avx2._mm256_i32gather_ps::<4>(data.as_ptr(), index))
+            }
+        }
+
+        #[inline(always)]
+        fn iota(self) -> u32x8 {
+            u32x8(0, 1, 2, 3, 4, 5, 6, 7)
+        }
+
+        #[inline(always)]
+        fn run<R>(self, f: impl FnOnce() -> R) -> R {
+            self.vectorize(f)
+        }
+    }
+
+    // SAFETY: the hardware gathers read exactly `data[index]` of each lane.
+    unsafe impl Wide for V4 {
+        #[inline(always)]
+        fn bits(self, m: b16) -> u32 {
+            m.0 as u32
+        }
+
+        #[inline(always)]
+        fn compress(self, bits: u32, base: u32, out: &mut [u32]) -> usize {
+            let out = &mut out[..16];
+            let lanes: __m512i = unsafe { transmute(self.splat_u32s(base)) };
+            let iota: __m512i = unsafe { transmute(self.iota()) };
+            let idx = self.avx512f._mm512_add_epi32(lanes, iota);
+            // A compress in registers, then a plain store: a compressing store to
+            // memory is microcoded on some cores.
+            let packed = self.avx512f._mm512_maskz_compress_epi32(bits as u16, idx);
+            // SAFETY: `out` holds 16 u32s.
+            unsafe {
+                self.avx512f
+                    ._mm512_storeu_si512(out.as_mut_ptr().cast(), packed)
+            };
+            bits.count_ones() as usize
+        }
+
+        #[inline(always)]
+        unsafe fn gather(self, data: &[f32], index: u32x16) -> pulp::f32x16 {
+            // SAFETY: the caller keeps every index inside `data`.
+            unsafe {
+                let index: __m512i = transmute(index);
+                let v: __m512 = self.avx512f._mm512_i32gather_ps::<4>(index, data.as_ptr());
+                transmute(v)
+            }
+        }
+
+        #[inline(always)]
+        fn iota(self) -> u32x16 {
+            u32x16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+        }
+
+        #[inline(always)]
+        fn run<R>(self, f: impl FnOnce() -> R) -> R {
+            self.vectorize(f)
+        }
+    }
+}

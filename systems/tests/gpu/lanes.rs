@@ -1,0 +1,105 @@
+//! The vectorised `interact` against the scalar loop it is written from, at every lane
+//! width this CPU has: the same pairs exactly (the hit compression keeps every hit and
+//! nothing else), and rates that differ only by the order of the sums.
+
+use glam::Vec3;
+use sluice_engine::scene::DiffusionKind;
+use sluice_engine::{Backend, Lanes, SimState};
+use sluice_systems::interact::{DiffusionRule, Interact};
+
+use crate::common::{DAM_2D, DAM_3D, flat, moving_state, one_stage};
+
+/// `interact` alone on `s` at `lanes`.
+fn rates(s: &SimState, lanes: Lanes, xsph: bool, rule: Option<DiffusionRule>) -> SimState {
+    let mut s = s.clone();
+    s.lanes = lanes;
+    s.pairs = 0;
+    let system = Interact::new(xsph).with_diffusion(rule);
+    one_stage(system, Backend::Cpu, &s, None).unwrap()
+}
+
+/// The largest difference over the largest magnitude of `a`.
+fn gap(a: &[f32], b: &[f32]) -> f32 {
+    let scale = a.iter().fold(0f32, |m, x| m.max(x.abs())).max(1e-30);
+    a.iter().zip(b).fold(0f32, |m, (x, y)| m.max((x - y).abs())) / scale
+}
+
+/// On a moving 2D and 3D dam break, with XSPH and without, with each density diffusion
+/// and without: every lane width counts the scalar loop's pairs exactly, and its
+/// accelerations, density rates (and the diffusion term alone), largest viscous terms
+/// and XSPH velocities are within 1e-5 of the largest of each (f32 sums of ~100 terms
+/// in another order; measured: up to 3.2e-6, the density rate in 3D with AVX2).
+#[test]
+fn every_lane_width_computes_the_scalar_loops_pairs() {
+    let wide: Vec<Lanes> = Lanes::on_this_cpu()
+        .into_iter()
+        .filter(|&l| l != Lanes::Scalar)
+        .collect();
+    if wide.is_empty() {
+        println!(
+            "SKIPPED every_lane_width_computes_the_scalar_loops_pairs: this CPU has no vector lanes"
+        );
+        return;
+    }
+    let rules = [
+        None,
+        Some(DiffusionRule::of(DiffusionKind::MolteniColagrossi, true)),
+        Some(DiffusionRule::of(DiffusionKind::Fourtakas, false)),
+        Some(DiffusionRule::of(DiffusionKind::FourtakasFull, false)),
+    ];
+    for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
+        let mut s = moving_state(text, 300);
+        s.params = s.params.with_density_diffusion(0.1, true);
+        let n = s.particles.len();
+        s.particles.vel_move.resize(n, Vec3::ZERO);
+        let f = s.fluid_range();
+        for xsph in [false, true] {
+            for rule in rules {
+                let want = rates(&s, Lanes::Scalar, xsph, rule);
+                let plain = rates(&s, Lanes::Scalar, xsph, None);
+                assert!(want.pairs > 10 * f.len() as u64, "{name}: {}", want.pairs);
+                for &lanes in &wide {
+                    let got = rates(&s, lanes, xsph, rule);
+                    let got_plain = rates(&s, lanes, xsph, None);
+                    let case = format!("{name}, {lanes}, xsph {xsph}, {rule:?}");
+                    assert_eq!(got.pairs, want.pairs, "{case}: pairs");
+                    let (w, g) = (&want.particles, &got.particles);
+                    let term = |x: &SimState, without: &SimState| -> Vec<f32> {
+                        x.particles.drho[f.clone()]
+                            .iter()
+                            .zip(&without.particles.drho[f.clone()])
+                            .map(|(a, b)| a - b)
+                            .collect()
+                    };
+                    let mut checks = vec![
+                        ("acc", flat(&w.acc[f.clone()]), flat(&g.acc[f.clone()])),
+                        (
+                            "drho",
+                            w.drho[f.clone()].to_vec(),
+                            g.drho[f.clone()].to_vec(),
+                        ),
+                        (
+                            "visc_max",
+                            w.visc_max[f.clone()].to_vec(),
+                            g.visc_max[f.clone()].to_vec(),
+                        ),
+                    ];
+                    if rule.is_some() {
+                        checks.push(("diffusion", term(&want, &plain), term(&got, &got_plain)));
+                    }
+                    if xsph {
+                        checks.push((
+                            "vel_move",
+                            flat(&w.vel_move[f.clone()]),
+                            flat(&g.vel_move[f.clone()]),
+                        ));
+                    }
+                    for (what, a, b) in checks {
+                        let d = gap(&a, &b);
+                        assert!(d < 1e-5, "{case}: {what} differs by {d:e} of its largest");
+                    }
+                }
+            }
+        }
+    }
+}
