@@ -5,7 +5,9 @@
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+use glam::Vec3;
 use pulp::Simd;
+use rayon::prelude::*;
 use sluice_engine::real::Real;
 
 /// One f32 per lane, with the token of the instruction set that made it.
@@ -121,6 +123,137 @@ impl<S: Simd> Real for V<S> {
         }
         V { s: self.s, v }
     }
+}
+
+/// The three components of the `Vec3`s at `index3` (three times their indices) of `v`.
+///
+/// # Safety
+/// Every lane of `index3` is 3 b for some b < `v.len()`.
+#[inline(always)]
+pub unsafe fn gather3<S: Wide>(s: S, v: &[Vec3], index3: S::u32s) -> [V<S>; 3] {
+    let flat: &[f32] = bytemuck::cast_slice(v);
+    // SAFETY: 3 b + 2 < 3 len, and the slices start at most 2 floats in.
+    let at = |k: usize| V {
+        s,
+        v: unsafe { s.gather(&flat[k..], index3) },
+    };
+    [at(0), at(1), at(2)]
+}
+
+/// Positions a search reads a vector of consecutive candidates from.
+pub trait Candidates<S: Wide> {
+    /// x, y and z of particles `j..j + lanes`; lanes past the last particle may hold
+    /// anything (the search masks them off).
+    fn at(&self, s: S, j: usize) -> [S::f32s; 3];
+    fn point(&self, a: usize) -> Vec3;
+}
+
+/// The positions as three columns, each followed by a vector of NaN so that a search
+/// loads whole vectors past the last particle: plain loads, where reading a `Vec3`
+/// column takes three gathers (measured: 17.0 against 20.6 steps/s on SPHERIC Test 2
+/// at dp 0.02 with AVX-512), for 12 bytes a particle.
+#[derive(Default)]
+pub struct Split {
+    pub x: Vec<f32>,
+    pub y: Vec<f32>,
+    pub z: Vec<f32>,
+}
+
+impl Split {
+    pub fn fill(&mut self, pos: &[Vec3], pad: usize) {
+        let column = |out: &mut Vec<f32>, axis: usize| {
+            out.clear();
+            out.par_extend(pos.par_iter().map(|p| p[axis]));
+            out.extend(std::iter::repeat_n(f32::NAN, pad));
+        };
+        column(&mut self.x, 0);
+        column(&mut self.y, 1);
+        column(&mut self.z, 2);
+    }
+}
+
+#[inline(always)]
+fn load<S: Simd>(x: &[f32]) -> S::f32s {
+    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::F32_LANES]))
+}
+
+impl<S: Wide> Candidates<S> for Split {
+    #[inline(always)]
+    fn at(&self, _: S, j: usize) -> [S::f32s; 3] {
+        [
+            load::<S>(&self.x[j..]),
+            load::<S>(&self.y[j..]),
+            load::<S>(&self.z[j..]),
+        ]
+    }
+
+    #[inline(always)]
+    fn point(&self, a: usize) -> Vec3 {
+        Vec3::new(self.x[a], self.y[a], self.z[a])
+    }
+}
+
+impl<S: Wide> Candidates<S> for [Vec3] {
+    #[inline(always)]
+    fn at(&self, s: S, j: usize) -> [S::f32s; 3] {
+        let last = s.splat_u32s(self.len() as u32 - 1);
+        let b = s.min_u32s(s.add_u32s(s.splat_u32s(j as u32), s.iota()), last);
+        let b3 = s.add_u32s(s.add_u32s(b, b), b);
+        // SAFETY: every lane is 3 b with b <= len - 1.
+        unsafe { gather3(s, self, b3) }.map(|c| c.v)
+    }
+
+    #[inline(always)]
+    fn point(&self, a: usize) -> Vec3 {
+        self[a]
+    }
+}
+
+/// The sorted indices of the candidates in `rows` closer to particle `a` than
+/// `sqrt(radius2)`, `a` itself left out, in ascending order per row, into
+/// `hits[..n]`; returns n. A vector of candidates is tested at once and its hits are
+/// packed without a branch; a NaN position is never a hit.
+#[inline(always)]
+pub fn search<S: Wide, C: Candidates<S> + ?Sized>(
+    s: S,
+    pos: &C,
+    a: usize,
+    rows: impl Iterator<Item = (usize, usize)>,
+    radius2: f32,
+    hits: &mut Vec<u32>,
+) -> usize {
+    let w = S::F32_LANES;
+    let reach = s.splat_f32s(radius2);
+    let pa = pos.point(a);
+    let (ax, ay, az) = (s.splat_f32s(pa.x), s.splat_f32s(pa.y), s.splat_f32s(pa.z));
+    let mut n = 0;
+    for (start, end) in rows {
+        let mut j = start;
+        while j < end {
+            if hits.len() < n + w {
+                hits.resize(n + w + 256, 0);
+            }
+            let [x, y, z] = pos.at(s, j);
+            let dx = s.sub_f32s(ax, x);
+            let dy = s.sub_f32s(ay, y);
+            let dz = s.sub_f32s(az, z);
+            let r2 = s.add_f32s(
+                s.add_f32s(s.mul_f32s(dx, dx), s.mul_f32s(dy, dy)),
+                s.mul_f32s(dz, dz),
+            );
+            let mut bits = s.bits(s.less_than_f32s(r2, reach));
+            if end - j < w {
+                bits &= (1 << (end - j)) - 1;
+            }
+            let own = a.wrapping_sub(j);
+            if own < w {
+                bits &= !(1 << own);
+            }
+            n += s.compress(bits, j as u32, &mut hits[n..]);
+            j += w;
+        }
+    }
+    n
 }
 
 /// What the pair loops need beyond pulp's `Simd`.

@@ -1,7 +1,9 @@
 use glam::Vec3;
+#[cfg(target_arch = "x86_64")]
+use pulp::x86::{V3, V4};
 use rayon::prelude::*;
 use sluice_engine::physics::{gradient_factor, q_of};
-use sluice_engine::{Grid, Params};
+use sluice_engine::{Grid, Lanes, Params};
 
 use crate::neighbours::{cell_of, hits, rows};
 
@@ -18,7 +20,31 @@ pub struct Columns<'a> {
 /// limit needs nothing from here: its |v_ab . r_ab| / (r^2 + eta^2) over a boundary
 /// particle's pairs is the same over the fluid particles' pairs with it, which
 /// `interact` takes.
-pub fn confine(p: &Params, grid: &Grid, cell_begin: &[u32], c: &Columns, drho: &mut [f32]) -> u64 {
+///
+/// `lanes` picks the loop: `Scalar` this one, else `lanes.rs`'s vector twin.
+pub fn confine(
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    drho: &mut [f32],
+    lanes: Lanes,
+) -> u64 {
+    match lanes {
+        Lanes::Scalar => scalar(p, grid, cell_begin, c, drho),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::Avx2 => super::lanes::confine(V3::try_new().unwrap(), p, grid, cell_begin, c, drho),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::Avx512 => {
+            super::lanes::confine(V4::try_new().unwrap(), p, grid, cell_begin, c, drho)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => unreachable!("no vector lanes but scalar off x86-64 (Lanes::checked)"),
+    }
+}
+
+/// The scalar loop, the reference of the vector ones.
+fn scalar(p: &Params, grid: &Grid, cell_begin: &[u32], c: &Columns, drho: &mut [f32]) -> u64 {
     let four_h2 = 4.0 * p.h * p.h;
     let inv_h = 1.0 / p.h;
     let m = p.mass;

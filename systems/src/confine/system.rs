@@ -25,6 +25,7 @@ impl System for Confine {
                 key: v.key.get(),
             },
             &mut v.drho.get_mut()[range],
+            v.lanes,
         );
         Ok(())
     }

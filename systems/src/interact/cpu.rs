@@ -10,7 +10,8 @@ use pulp::x86::{V3, V4};
 use sluice_engine::Lanes;
 
 use super::DiffusionRule;
-use super::lanes::{self, Split};
+use super::lanes;
+use crate::lanes::Split;
 use crate::neighbours::{cell_of, hits, rows};
 
 /// The sorted particle columns the pair loop reads.

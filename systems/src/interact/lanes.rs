@@ -17,33 +17,11 @@ use sluice_engine::physics::{
 };
 
 use super::cpu::{Gather, Rates, Sums};
-use crate::lanes::{V, Wide};
+use crate::lanes::{Split, V, Wide, search};
 use crate::neighbours::{cell_of, rows};
 
 /// Particles per task: each task enters the instruction set's code once.
 const CHUNK: usize = 64;
-
-/// The positions as three columns, each followed by a vector of NaN (never a hit) so
-/// the search loads whole vectors past a row's end.
-#[derive(Default)]
-pub struct Split {
-    x: Vec<f32>,
-    y: Vec<f32>,
-    z: Vec<f32>,
-}
-
-impl Split {
-    pub fn fill(&mut self, pos: &[Vec3], pad: usize) {
-        let column = |out: &mut Vec<f32>, axis: usize| {
-            out.clear();
-            out.par_extend(pos.par_iter().map(|p| p[axis]));
-            out.extend(std::iter::repeat_n(f32::NAN, pad));
-        };
-        column(&mut self.x, 0);
-        column(&mut self.y, 1);
-        column(&mut self.z, 2);
-    }
-}
 
 /// The sweep over every fluid particle on the lanes of `s`.
 pub fn sweep<S: Wide, const DIFFUSION: bool>(s: S, g: &Gather, split: &Split, out: Rates) -> u64 {
@@ -89,55 +67,8 @@ pub fn sweep<S: Wide, const DIFFUSION: bool>(s: S, g: &Gather, split: &Split, ou
 }
 
 #[inline(always)]
-fn load<S: Simd>(x: &[f32]) -> S::f32s {
-    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::F32_LANES]))
-}
-
-#[inline(always)]
 fn load_u32<S: Simd>(x: &[u32]) -> S::u32s {
     bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::U32_LANES]))
-}
-
-/// The sorted indices of `a`'s neighbours closer than 2h, itself left out, boundary
-/// ones first, into `hits[..n]`; returns n.
-#[inline(always)]
-fn search<S: Wide>(s: S, g: &Gather, split: &Split, a: usize, hits: &mut Vec<u32>) -> usize {
-    let w = S::F32_LANES;
-    let (grid, cell_begin) = (g.grid, g.cell_begin);
-    let four_h2 = s.splat_f32s(4.0 * g.p.h * g.p.h);
-    let ax = s.splat_f32s(split.x[a]);
-    let ay = s.splat_f32s(split.y[a]);
-    let az = s.splat_f32s(split.z[a]);
-    let cell = cell_of(grid, g.c.key[a]);
-    let boundary = rows(grid, cell_begin, cell, 0);
-    let fluid = rows(grid, cell_begin, cell, grid.ncells());
-    let mut n = 0;
-    for (start, end) in boundary.chain(fluid) {
-        let mut j = start;
-        while j < end {
-            if hits.len() < n + w {
-                hits.resize(n + w + 256, 0);
-            }
-            let dx = s.sub_f32s(ax, load::<S>(&split.x[j..]));
-            let dy = s.sub_f32s(ay, load::<S>(&split.y[j..]));
-            let dz = s.sub_f32s(az, load::<S>(&split.z[j..]));
-            let r2 = s.add_f32s(
-                s.add_f32s(s.mul_f32s(dx, dx), s.mul_f32s(dy, dy)),
-                s.mul_f32s(dz, dz),
-            );
-            let mut bits = s.bits(s.less_than_f32s(r2, four_h2));
-            if end - j < w {
-                bits &= (1 << (end - j)) - 1;
-            }
-            let own = a.wrapping_sub(j);
-            if own < w {
-                bits &= !(1 << own);
-            }
-            n += s.compress(bits, j as u32, &mut hits[n..]);
-            j += w;
-        }
-    }
-    n
 }
 
 #[inline(always)]
@@ -149,7 +80,12 @@ fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
     hits: &mut Vec<u32>,
 ) -> Sums {
     let w = S::F32_LANES;
-    let n = search(s, g, split, a, hits);
+    let (grid, cell_begin) = (g.grid, g.cell_begin);
+    let cell = cell_of(grid, g.c.key[a]);
+    let boundary = rows(grid, cell_begin, cell, 0);
+    let fluid = rows(grid, cell_begin, cell, grid.ncells());
+    let reach2 = 4.0 * g.p.h * g.p.h;
+    let n = search(s, split, a, boundary.chain(fluid), reach2, hits);
     // Pad the last vector with `a` itself: its pair with itself has r_ab = 0 and
     // v_ab = 0, so every term it adds is exactly zero.
     let whole = n.div_ceil(w) * w;

@@ -1,10 +1,11 @@
 //! The vectorised `interact` against the scalar loop it is written from, at every lane
 //! width this CPU has: the same pairs exactly (the hit compression keeps every hit and
-//! nothing else), and rates that differ only by the order of the sums.
+//! nothing else), and rates that differ only by the order of the sums; `confine` too.
 
 use glam::Vec3;
 use sluice_engine::scene::DiffusionKind;
 use sluice_engine::{Backend, Lanes, SimState};
+use sluice_systems::confine::Confine;
 use sluice_systems::interact::{DiffusionRule, Interact};
 
 use crate::common::{DAM_2D, DAM_3D, flat, moving_state, one_stage};
@@ -100,6 +101,36 @@ fn every_lane_width_computes_the_scalar_loops_pairs() {
                     }
                 }
             }
+        }
+    }
+}
+
+/// `confine` likewise: the boundary's density rates at every lane width within 1e-5 of
+/// the largest of the scalar loop's, over the same pairs.
+#[test]
+fn every_lane_width_confines_as_the_scalar_loop() {
+    for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
+        let s = moving_state(text, 300);
+        let walls = s.boundary_range();
+        let run = |lanes| {
+            let mut s = s.clone();
+            s.lanes = lanes;
+            s.pairs = 0;
+            one_stage(Confine::default(), Backend::Cpu, &s, None).unwrap()
+        };
+        let want = run(Lanes::Scalar);
+        assert!(want.pairs > walls.len() as u64, "{name}: {}", want.pairs);
+        for lanes in Lanes::on_this_cpu() {
+            let got = run(lanes);
+            assert_eq!(got.pairs, want.pairs, "{name}, {lanes}: pairs");
+            let d = gap(
+                &want.particles.drho[walls.clone()],
+                &got.particles.drho[walls.clone()],
+            );
+            assert!(
+                d < 1e-5,
+                "{name}, {lanes}: drho differs by {d:e} of its largest"
+            );
         }
     }
 }

@@ -1,0 +1,77 @@
+//! `confine` in SIMD lanes: the scalar loop's pairs and pair terms (`physics.rs`, over
+//! `Real`), a vector at a time. A boundary particle's candidates are read from the
+//! position column by gathers: a split copy of the positions would cost 12 bytes a
+//! particle for a loop that is a tenth of the step.
+
+use glam::Vec3;
+use rayon::prelude::*;
+use sluice_engine::physics::{gradient_factor, q_of};
+use sluice_engine::{Grid, Params};
+
+use super::Columns;
+use crate::lanes::{V, Wide, gather3, search};
+use crate::neighbours::{cell_of, rows};
+
+/// Boundary particles per task: each task enters the instruction set's code once.
+const CHUNK: usize = 64;
+
+pub fn confine<S: Wide>(
+    s: S,
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    drho: &mut [f32],
+) -> u64 {
+    drho.par_chunks_mut(CHUNK)
+        .enumerate()
+        .map_init(Vec::new, |hits, (t, out)| {
+            s.run(|| {
+                let mut pairs = 0;
+                for (k, d) in out.iter_mut().enumerate() {
+                    let (rate, n) = particle(s, p, grid, cell_begin, c, t * CHUNK + k, hits);
+                    *d = rate;
+                    pairs += n;
+                }
+                pairs
+            })
+        })
+        .sum()
+}
+
+#[inline(always)]
+fn particle<S: Wide>(
+    s: S,
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    a: usize,
+    hits: &mut Vec<u32>,
+) -> (f32, u64) {
+    let w = S::F32_LANES;
+    let cell = cell_of(grid, c.key[a]);
+    let fluid = rows(grid, cell_begin, cell, grid.ncells());
+    let n = search(s, c.pos, a, fluid, 4.0 * p.h * p.h, hits);
+    // Pad with `a` itself: r_ab = 0 and v_ab = 0, a pair that adds exactly zero.
+    let whole = n.div_ceil(w) * w;
+    hits[n..whole].fill(a as u32);
+    let lit = |x: f32| V::new(s, x);
+    let inv_h = 1.0 / p.h;
+    let m = lit(p.mass);
+    let split = |v: Vec3| [lit(v.x), lit(v.y), lit(v.z)];
+    let ([ax, ay, az], [vax, vay, vaz]) = (split(c.pos[a]), split(c.vel[a]));
+    let mut d = lit(0.0);
+    for chunk in hits[..whole].chunks_exact(w) {
+        let b: S::u32s = bytemuck::pod_read_unaligned(bytemuck::cast_slice(chunk));
+        let b3 = s.add_u32s(s.add_u32s(b, b), b);
+        // SAFETY: hits and pads are sorted indices below the columns' length.
+        let ([x, y, z], [vx, vy, vz]) = unsafe { (gather3(s, c.pos, b3), gather3(s, c.vel, b3)) };
+        let (dx, dy, dz) = (ax - x, ay - y, az - z);
+        let r2 = dx * dx + dy * dy + dz * dz;
+        let fac = gradient_factor(p, q_of(r2, inv_h));
+        let (vabx, vaby, vabz) = (vax - vx, vay - vy, vaz - vz);
+        d = d + m * (vabx * (dx * fac) + vaby * (dy * fac) + vabz * (dz * fac));
+    }
+    (d.sum(), n as u64)
+}
