@@ -1,9 +1,11 @@
 use std::ops::Range;
 
 use glam::Vec3;
+#[cfg(target_arch = "x86_64")]
+use pulp::x86::{V3, V4};
 use rayon::prelude::*;
 use sluice_engine::physics::{kernel, pressure};
-use sluice_engine::{Grid, Params};
+use sluice_engine::{Grid, Lanes, Params};
 
 use crate::neighbours::{cell_of, hits, rows};
 
@@ -15,8 +17,34 @@ pub struct Columns<'a> {
 }
 
 /// Shepard: rho_a = sum_b m W_ab / sum_b (m / rho_b) W_ab over fluid neighbours, self
-/// included, for the fluid particles `fluid`; the new densities go to `out`.
+/// included, for the fluid particles `fluid`; the new densities go to `out`. `lanes`
+/// picks the loop: `Scalar` this one, else `lanes.rs`'s vector twin.
 pub fn filter(
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    fluid: Range<usize>,
+    out: &mut Vec<f32>,
+    lanes: Lanes,
+) {
+    match lanes {
+        Lanes::Scalar => scalar(p, grid, cell_begin, c, fluid, out),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::Avx2 => {
+            super::lanes::filter(V3::try_new().unwrap(), p, grid, cell_begin, c, fluid, out)
+        }
+        #[cfg(target_arch = "x86_64")]
+        Lanes::Avx512 => {
+            super::lanes::filter(V4::try_new().unwrap(), p, grid, cell_begin, c, fluid, out)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => unreachable!("no vector lanes but scalar off x86-64 (Lanes::checked)"),
+    }
+}
+
+/// The scalar loop, the reference of the vector ones.
+fn scalar(
     p: &Params,
     grid: &Grid,
     cell_begin: &[u32],

@@ -41,6 +41,7 @@ impl System for Filter {
             &cols,
             range.clone(),
             &mut self.rho,
+            v.lanes,
         );
         let rho = &mut v.rho.get_mut()[range.clone()];
         rho.copy_from_slice(&self.rho);

@@ -1,11 +1,13 @@
 //! The vectorised `interact` against the scalar loop it is written from, at every lane
 //! width this CPU has: the same pairs exactly (the hit compression keeps every hit and
-//! nothing else), and rates that differ only by the order of the sums; `confine` too.
+//! nothing else), and rates that differ only by the order of the sums; `confine` and
+//! `filter` too.
 
 use glam::Vec3;
 use sluice_engine::scene::DiffusionKind;
 use sluice_engine::{Backend, Lanes, SimState};
 use sluice_systems::confine::Confine;
+use sluice_systems::filter::Filter;
 use sluice_systems::interact::{DiffusionRule, Interact};
 
 use crate::common::{DAM_2D, DAM_3D, flat, moving_state, one_stage};
@@ -130,6 +132,39 @@ fn every_lane_width_confines_as_the_scalar_loop() {
             assert!(
                 d < 1e-5,
                 "{name}, {lanes}: drho differs by {d:e} of its largest"
+            );
+        }
+    }
+}
+
+/// The Shepard filter likewise: the fluid's filtered densities at every lane width
+/// within 1e-6 of the scalar loop's (a ratio of two sums, each over the same neighbours,
+/// self included).
+#[test]
+fn every_lane_width_filters_as_the_scalar_loop() {
+    for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
+        let s = moving_state(text, 300);
+        let f = s.fluid_range();
+        let run = |lanes| {
+            let mut s = s.clone();
+            s.lanes = lanes;
+            one_stage(Filter::new(1), Backend::Cpu, &s, None).unwrap()
+        };
+        let want = run(Lanes::Scalar);
+        let moved = gap(&s.particles.rho[f.clone()], &want.particles.rho[f.clone()]);
+        assert!(
+            moved > 1e-5,
+            "{name}: the filter changed nothing ({moved:e})"
+        );
+        for lanes in Lanes::on_this_cpu() {
+            let got = run(lanes);
+            let d = gap(
+                &want.particles.rho[f.clone()],
+                &got.particles.rho[f.clone()],
+            );
+            assert!(
+                d < 1e-6,
+                "{name}, {lanes}: rho differs by {d:e} of its largest"
             );
         }
     }

@@ -1,0 +1,86 @@
+//! The Shepard filter in SIMD lanes: the scalar loop's kernel sums, a vector of
+//! neighbours at a time, read from the position column by gathers (the filter runs one
+//! step in 30: a split copy of the positions would not pay its 12 bytes a particle).
+
+use std::ops::Range;
+
+use rayon::prelude::*;
+use sluice_engine::physics::wendland;
+use sluice_engine::real::Real;
+use sluice_engine::{Grid, Params};
+
+use super::Columns;
+use crate::lanes::{V, Wide, gather3, search};
+use crate::neighbours::{cell_of, rows};
+
+/// Fluid particles per task: each task enters the instruction set's code once.
+const CHUNK: usize = 64;
+
+pub fn filter<S: Wide>(
+    s: S,
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    fluid: Range<usize>,
+    out: &mut Vec<f32>,
+) {
+    out.clear();
+    out.resize(fluid.len(), 0.0);
+    out.par_chunks_mut(CHUNK)
+        .enumerate()
+        .for_each_init(Vec::new, |hits, (t, rho)| {
+            s.run(|| {
+                for (k, r) in rho.iter_mut().enumerate() {
+                    let a = fluid.start + t * CHUNK + k;
+                    *r = particle(s, p, grid, cell_begin, c, a, hits);
+                }
+            })
+        });
+}
+
+#[inline(always)]
+fn particle<S: Wide>(
+    s: S,
+    p: &Params,
+    grid: &Grid,
+    cell_begin: &[u32],
+    c: &Columns,
+    a: usize,
+    hits: &mut Vec<u32>,
+) -> f32 {
+    let w = S::F32_LANES;
+    let cell = cell_of(grid, c.key[a]);
+    let fluid = rows(grid, cell_begin, cell, grid.ncells());
+    let n = search(s, c.pos, a, fluid, 4.0 * p.h * p.h, hits);
+    let whole = n.div_ceil(w) * w;
+    hits[n..whole].fill(a as u32);
+    let lit = |x: f32| V::new(s, x);
+    let pa = c.pos[a];
+    let (ax, ay, az) = (lit(pa.x), lit(pa.y), lit(pa.z));
+    let (mut num, mut den) = (lit(0.0), lit(0.0));
+    for (i, chunk) in hits[..whole].chunks_exact(w).enumerate() {
+        let b: S::u32s = bytemuck::pod_read_unaligned(bytemuck::cast_slice(chunk));
+        let b3 = s.add_u32s(s.add_u32s(b, b), b);
+        // SAFETY: hits and pads are sorted indices below the columns' length.
+        let [x, y, z] = unsafe { gather3(s, c.pos, b3) };
+        // SAFETY: the same indices, in the density column.
+        let rhob = V {
+            s,
+            v: unsafe { s.gather(c.rho, b) },
+        };
+        let (dx, dy, dz) = (ax - x, ay - y, az - z);
+        let r2 = dx * dx + dy * dy + dz * dz;
+        // `kernel`'s q (a division), without its reach test: every hit is inside 2h,
+        // and at q = 2 the kernel is 0 either way.
+        let kw = wendland(p, r2.sqrt() / lit(p.h));
+        // The pads are `a` itself, whose own term is added once below, not per pad.
+        let real = s.less_than_u32s(s.iota(), s.splat_u32s((n - i * w) as u32));
+        num = num + kw.or_zero(real);
+        den = den + (kw / rhob).or_zero(real);
+    }
+    // The particle's own term (r = 0), as the scalar loop has it among its hits.
+    let own = wendland(p, 0.0);
+    // The mass is common to every term and cancels.
+    (own + num.sum()) / (own / c.rho[a] + den.sum())
+}
