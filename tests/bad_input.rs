@@ -337,6 +337,23 @@ fn dp_not_a_number_on_the_command_line() {
     assert_user_error(code, &stderr, &["--dp", "abc"]);
 }
 
+/// A lane width that does not exist, and one this CPU lacks (where it lacks one), are
+/// usage errors that say what there is.
+#[test]
+fn simd_unknown_or_missing_on_this_cpu() {
+    let dir = Scratch::new("bad-input", "simd_cli");
+    let (code, stderr, _) = run_scene(&dir, "plan", &Tiny::default().text(), &["--simd", "sse"]);
+    assert_user_error(code, &stderr, &["--simd", "sse", "scalar, avx2, avx512"]);
+    let missing = sluice_engine::Lanes::ALL
+        .into_iter()
+        .find(|l| !l.available());
+    if let Some(l) = missing {
+        let (code, stderr, _) =
+            run_scene(&dir, "plan", &Tiny::default().text(), &["--simd", l.name()]);
+        assert_user_error(code, &stderr, &["cannot run", l.name(), "it has: scalar"]);
+    }
+}
+
 /// The spacing is the command line's, not the file's: the error points at no line.
 #[test]
 fn dp_too_small_for_the_lattice() {

@@ -17,6 +17,7 @@ use adapter::gpu_or_skip;
 use command::{p, sluice, sluice_ok};
 use launch::BIN;
 use scratch::Scratch;
+use sluice_engine::Lanes;
 use sluice_engine::output::Checkpoint;
 
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dam_break_2d.ron");
@@ -221,4 +222,52 @@ fn a_restart_refuses_another_scene_a_missing_and_a_broken_checkpoint() {
         &["run", SCENE, "--dp=0.02", "--restart", p(&run)],
         &["not a Sluice checkpoint"],
     );
+}
+
+/// A checkpoint records the lane width of the loops that wrote it; a restart at another
+/// width goes on and says that its sums now add in another order; at the same width it
+/// says nothing.
+#[test]
+fn a_restart_at_another_lane_width_says_so() {
+    let Some(wide) = Lanes::on_this_cpu()
+        .into_iter()
+        .find(|&l| l != Lanes::Scalar)
+    else {
+        println!("SKIPPED a_restart_at_another_lane_width_says_so: no vector lanes here");
+        return;
+    };
+    let dir = Scratch::new("restart", "lanes");
+    let run = dir.path().join("run");
+    let lanes_of = || {
+        Checkpoint::read(&run.join("checkpoint.bin"))
+            .unwrap()
+            .header
+            .lanes
+    };
+    sluice_ok(&[
+        "run",
+        SCENE,
+        "--dp=0.02",
+        "--end-time=0.02",
+        "--simd=scalar",
+        "--out",
+        p(&run),
+    ]);
+    assert_eq!(lanes_of(), Some(Lanes::Scalar));
+    let restart = |end: &str| {
+        let simd = format!("--simd={wide}");
+        let out = sluice(&["run", SCENE, "--dp=0.02", end, &simd, "--restart", p(&run)]);
+        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        assert!(out.status.success(), "{stderr}");
+        stderr
+    };
+    let said = restart("--end-time=0.03");
+    assert!(
+        said.contains("written with scalar lanes")
+            && said.contains(&format!("goes on with {wide}")),
+        "{said}"
+    );
+    assert_eq!(lanes_of(), Some(wide));
+    let said = restart("--end-time=0.04");
+    assert!(!said.contains("lanes"), "{said}");
 }
