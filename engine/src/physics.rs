@@ -95,7 +95,7 @@ pub fn diffusion_psi<R: Real>(p: &Params, rho_a: R, rho_b: R, dz: R, hydrostatic
     }
     let one = dz.splat(1.0);
     let x = dz.splat(p.ddt_hydro) * dz;
-    let y = (one + x).powf(1.0 / crate::params::GAMMA);
+    let y = (one + x).root_gamma();
     let y2 = y * y;
     let y3 = y2 * y;
     let sum = one + y + y2 + y3 + y3 * (y + y2 + y3);

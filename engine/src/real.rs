@@ -15,7 +15,9 @@ pub trait Real:
     fn sqrt(self) -> Self;
     /// `then` where `self < 0`, else 0, lane by lane (a NaN lane gives 0).
     fn negative_or_zero(self, then: Self) -> Self;
-    fn powf(self, e: f32) -> Self;
+    /// `self^(1/gamma)` for the Tait EOS's gamma = 7, where `self` is near 1 (the
+    /// hydrostatic density ratio of a pair).
+    fn root_gamma(self) -> Self;
 }
 
 impl Real for f32 {
@@ -35,7 +37,7 @@ impl Real for f32 {
     }
 
     #[inline(always)]
-    fn powf(self, e: f32) -> f32 {
-        f32::powf(self, e)
+    fn root_gamma(self) -> f32 {
+        self.powf(1.0 / crate::params::GAMMA)
     }
 }

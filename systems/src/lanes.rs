@@ -113,15 +113,24 @@ impl<S: Simd> Real for V<S> {
         then.or_zero(m)
     }
 
-    /// Lane by lane through `f32::powf`: no instruction set has a power, and the loops
-    /// that take it (the hydrostatic density diffusion) then match the scalar loop's.
+    /// Newton's method on y^7 = u from the tangent at u = 1, y = (u + 6) / 7: three
+    /// steps reach f32's precision for u in [0.5, 2] (the error squares each step, from
+    /// 0.04 at the ends), and one would do for the |u - 1| < 1e-2 of a pair's hydrostatic
+    /// ratio. No instruction set has a power, and `f32::powf` lane by lane, a call per
+    /// lane with every vector register saved around it, made the hydrostatic diffusion
+    /// loop 3.6 times slower than the scalar one (0.69 against 2.48 steps/s on
+    /// `spheric_test2_modern` at dp 0.02). It differs from `powf` by about an ulp.
     #[inline(always)]
-    fn powf(self, e: f32) -> V<S> {
-        let mut v = self.v;
-        for x in bytemuck::cast_slice_mut::<S::f32s, f32>(std::slice::from_mut(&mut v)) {
-            *x = x.powf(e);
+    fn root_gamma(self) -> V<S> {
+        debug_assert_eq!(sluice_engine::params::GAMMA, 7.0);
+        let (six, seventh) = (self.splat(6.0), self.splat(1.0 / 7.0));
+        let mut y = (self + six) * seventh;
+        for _ in 0..3 {
+            let y2 = y * y;
+            let y6 = y2 * y2 * y2;
+            y = (six * y + self / y6) * seventh;
         }
-        V { s: self.s, v }
+        y
     }
 }
 
@@ -279,9 +288,39 @@ pub unsafe trait Wide: Simd {
     /// 0, 1, 2, ... in the lanes.
     fn iota(self) -> Self::u32s;
 
-    /// Runs `f` inside the instruction set's target features (pulp's `vectorize`), where
-    /// the vector code inlined into it is compiled for them.
-    fn run<R>(self, f: impl FnOnce() -> R) -> R;
+    /// Runs `task` inside the instruction set's target features (pulp's `vectorize`),
+    /// where the vector code inlined into it is compiled for them.
+    #[inline(always)]
+    fn run<T: Task<Self>>(self, task: T) -> T::Output {
+        self.vectorize_task(Enter { s: self, task })
+    }
+
+    /// pulp's `vectorize` of the instruction set.
+    fn vectorize_task<F: pulp::NullaryFnOnce>(self, f: F) -> F::Output;
+}
+
+/// Work a vector loop runs inside its instruction set's target features: an
+/// implementor marks `call` `#[inline(always)]`, and so is every function it calls, so
+/// that all of it is compiled with the features. (A closure is not: LLVM is free to
+/// leave a large one out of line, and it then runs every vector operation as a call.
+/// The interaction with density diffusion was one, at a tenth of the speed.)
+pub trait Task<S: Wide> {
+    type Output;
+    fn call(self, s: S) -> Self::Output;
+}
+
+struct Enter<S, T> {
+    s: S,
+    task: T,
+}
+
+impl<S: Wide, T: Task<S>> pulp::NullaryFnOnce for Enter<S, T> {
+    type Output = T::Output;
+
+    #[inline(always)]
+    fn call(self) -> T::Output {
+        self.task.call(self.s)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -356,7 +395,7 @@ mod x86 {
         }
 
         #[inline(always)]
-        fn run<R>(self, f: impl FnOnce() -> R) -> R {
+        fn vectorize_task<F: pulp::NullaryFnOnce>(self, f: F) -> F::Output {
             self.vectorize(f)
         }
     }
@@ -401,7 +440,7 @@ mod x86 {
         }
 
         #[inline(always)]
-        fn run<R>(self, f: impl FnOnce() -> R) -> R {
+        fn vectorize_task<F: pulp::NullaryFnOnce>(self, f: F) -> F::Output {
             self.vectorize(f)
         }
     }

@@ -9,7 +9,7 @@ use sluice_engine::physics::{gradient_factor, q_of};
 use sluice_engine::{Grid, Params};
 
 use super::Columns;
-use crate::lanes::{V, Wide, gather3, search};
+use crate::lanes::{Task, V, Wide, gather3, search};
 use crate::neighbours::{cell_of, rows};
 
 /// Boundary particles per task: each task enters the instruction set's code once.
@@ -26,17 +26,54 @@ pub fn confine<S: Wide>(
     drho.par_chunks_mut(CHUNK)
         .enumerate()
         .map_init(Vec::new, |hits, (t, out)| {
-            s.run(|| {
-                let mut pairs = 0;
-                for (k, d) in out.iter_mut().enumerate() {
-                    let (rate, n) = particle(s, p, grid, cell_begin, c, t * CHUNK + k, hits);
-                    *d = rate;
-                    pairs += n;
-                }
-                pairs
+            let first = t * CHUNK;
+            s.run(Chunk {
+                p,
+                grid,
+                cell_begin,
+                c,
+                first,
+                out,
+                hits,
             })
         })
         .sum()
+}
+
+/// The boundary particles from `first` on: their density rates into `out`, and the
+/// pairs they saw.
+struct Chunk<'a> {
+    p: &'a Params,
+    grid: &'a Grid,
+    cell_begin: &'a [u32],
+    c: &'a Columns<'a>,
+    first: usize,
+    out: &'a mut [f32],
+    hits: &'a mut Vec<u32>,
+}
+
+impl<S: Wide> Task<S> for Chunk<'_> {
+    type Output = u64;
+
+    #[inline(always)]
+    fn call(self, s: S) -> u64 {
+        let Chunk {
+            p,
+            grid,
+            cell_begin,
+            c,
+            first,
+            out,
+            hits,
+        } = self;
+        let mut pairs = 0;
+        for (k, d) in out.iter_mut().enumerate() {
+            let (rate, n) = particle(s, p, grid, cell_begin, c, first + k, hits);
+            *d = rate;
+            pairs += n;
+        }
+        pairs
+    }
 }
 
 #[inline(always)]

@@ -10,7 +10,7 @@ use sluice_engine::real::Real;
 use sluice_engine::{Grid, Params};
 
 use super::Columns;
-use crate::lanes::{V, Wide, gather3, search};
+use crate::lanes::{Task, V, Wide, gather3, search};
 use crate::neighbours::{cell_of, rows};
 
 /// Fluid particles per task: each task enters the instruction set's code once.
@@ -30,13 +30,48 @@ pub fn filter<S: Wide>(
     out.par_chunks_mut(CHUNK)
         .enumerate()
         .for_each_init(Vec::new, |hits, (t, rho)| {
-            s.run(|| {
-                for (k, r) in rho.iter_mut().enumerate() {
-                    let a = fluid.start + t * CHUNK + k;
-                    *r = particle(s, p, grid, cell_begin, c, a, hits);
-                }
+            let first = fluid.start + t * CHUNK;
+            s.run(Chunk {
+                p,
+                grid,
+                cell_begin,
+                c,
+                first,
+                rho,
+                hits,
             })
         });
+}
+
+/// The fluid particles from `first` on: their filtered densities into `rho`.
+struct Chunk<'a> {
+    p: &'a Params,
+    grid: &'a Grid,
+    cell_begin: &'a [u32],
+    c: &'a Columns<'a>,
+    first: usize,
+    rho: &'a mut [f32],
+    hits: &'a mut Vec<u32>,
+}
+
+impl<S: Wide> Task<S> for Chunk<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn call(self, s: S) {
+        let Chunk {
+            p,
+            grid,
+            cell_begin,
+            c,
+            first,
+            rho,
+            hits,
+        } = self;
+        for (k, r) in rho.iter_mut().enumerate() {
+            *r = particle(s, p, grid, cell_begin, c, first + k, hits);
+        }
+    }
 }
 
 #[inline(always)]

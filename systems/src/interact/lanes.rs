@@ -17,7 +17,7 @@ use sluice_engine::physics::{
 };
 
 use super::cpu::{Gather, Rates, Sums};
-use crate::lanes::{Split, V, Wide, search};
+use crate::lanes::{Split, Task, V, Wide, search};
 use crate::neighbours::{cell_of, rows};
 
 /// Particles per task: each task enters the instruction set's code once.
@@ -34,35 +34,77 @@ pub fn sweep<S: Wide, const DIFFUSION: bool>(s: S, g: &Gather, split: &Split, ou
     if out.vel_move.is_empty() {
         tasks
             .map_init(Vec::new, |hits, (t, ((acc, drho), visc))| {
-                s.run(|| {
-                    let mut pairs = 0;
-                    for k in 0..acc.len() {
-                        let a = g.first_fluid + t * CHUNK + k;
-                        let r = particle::<S, false, DIFFUSION>(s, g, split, a, hits);
-                        (acc[k], drho[k], visc[k]) = (r.acc, r.drho, r.visc_max);
-                        pairs += r.pairs;
-                    }
-                    pairs
-                })
+                let moved = &mut [][..];
+                let chunk = Chunk::<false, DIFFUSION> {
+                    g,
+                    split,
+                    t,
+                    acc,
+                    drho,
+                    visc,
+                    moved,
+                    hits,
+                };
+                s.run(chunk)
             })
             .sum()
     } else {
         tasks
             .zip(out.vel_move.par_chunks_mut(CHUNK))
             .map_init(Vec::new, |hits, ((t, ((acc, drho), visc)), moved)| {
-                s.run(|| {
-                    let mut pairs = 0;
-                    for k in 0..acc.len() {
-                        let a = g.first_fluid + t * CHUNK + k;
-                        let r = particle::<S, true, DIFFUSION>(s, g, split, a, hits);
-                        (acc[k], drho[k], visc[k]) = (r.acc, r.drho, r.visc_max);
-                        moved[k] = r.vel_move;
-                        pairs += r.pairs;
-                    }
-                    pairs
-                })
+                let chunk = Chunk::<true, DIFFUSION> {
+                    g,
+                    split,
+                    t,
+                    acc,
+                    drho,
+                    visc,
+                    moved,
+                    hits,
+                };
+                s.run(chunk)
             })
             .sum()
+    }
+}
+
+/// The `t`-th chunk of fluid particles: their rates (acc, drho, visc_max, and vel_move
+/// with XSPH) and the pairs they saw.
+struct Chunk<'a, 'g, const XSPH: bool, const DIFFUSION: bool> {
+    g: &'a Gather<'g>,
+    split: &'a Split,
+    t: usize,
+    acc: &'a mut [Vec3],
+    drho: &'a mut [f32],
+    visc: &'a mut [f32],
+    /// Empty without XSPH.
+    moved: &'a mut [Vec3],
+    hits: &'a mut Vec<u32>,
+}
+
+impl<S: Wide, const XSPH: bool, const DIFFUSION: bool> Task<S> for Chunk<'_, '_, XSPH, DIFFUSION> {
+    type Output = u64;
+
+    #[inline(always)]
+    fn call(self, s: S) -> u64 {
+        let Chunk {
+            acc,
+            drho,
+            visc,
+            moved,
+            ..
+        } = self;
+        let mut pairs = 0;
+        for k in 0..acc.len() {
+            let a = self.g.first_fluid + self.t * CHUNK + k;
+            let r = particle::<S, XSPH, DIFFUSION>(s, self.g, self.split, a, self.hits);
+            (acc[k], drho[k], visc[k]) = (r.acc, r.drho, r.visc_max);
+            if XSPH {
+                moved[k] = r.vel_move;
+            }
+            pairs += r.pairs;
+        }
+        pairs
     }
 }
 
