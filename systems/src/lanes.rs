@@ -154,7 +154,6 @@ pub trait Candidates<S: Wide> {
     /// x, y and z of particles `j..j + lanes`; lanes past the last particle may hold
     /// anything (the search masks them off).
     fn at(&self, s: S, j: usize) -> [S::f32s; 3];
-    fn point(&self, a: usize) -> Vec3;
 }
 
 /// The positions as three columns, each followed by a vector of NaN so that a search
@@ -195,11 +194,6 @@ impl<S: Wide> Candidates<S> for Split {
             load::<S>(&self.z[j..]),
         ]
     }
-
-    #[inline(always)]
-    fn point(&self, a: usize) -> Vec3 {
-        Vec3::new(self.x[a], self.y[a], self.z[a])
-    }
 }
 
 impl<S: Wide> Candidates<S> for [Vec3] {
@@ -211,29 +205,23 @@ impl<S: Wide> Candidates<S> for [Vec3] {
         // SAFETY: every lane is 3 b with b <= len - 1.
         unsafe { gather3(s, self, b3) }.map(|c| c.v)
     }
-
-    #[inline(always)]
-    fn point(&self, a: usize) -> Vec3 {
-        self[a]
-    }
 }
 
-/// The sorted indices of the candidates in `rows` closer to particle `a` than
-/// `sqrt(radius2)`, `a` itself left out, in ascending order per row, into
+/// The sorted indices of the candidates in `rows` closer to `pa` than `sqrt(radius2)`,
+/// particle `own` left out (`usize::MAX`: none), in ascending order per row, into
 /// `hits[..n]`; returns n. A vector of candidates is tested at once and its hits are
 /// packed without a branch; a NaN position is never a hit.
 #[inline(always)]
 pub fn search<S: Wide, C: Candidates<S> + ?Sized>(
     s: S,
     pos: &C,
-    a: usize,
+    (pa, a): (Vec3, usize),
     rows: impl Iterator<Item = (usize, usize)>,
     radius2: f32,
     hits: &mut Vec<u32>,
 ) -> usize {
     let w = S::F32_LANES;
     let reach = s.splat_f32s(radius2);
-    let pa = pos.point(a);
     let (ax, ay, az) = (s.splat_f32s(pa.x), s.splat_f32s(pa.y), s.splat_f32s(pa.z));
     let mut n = 0;
     for (start, end) in rows {

@@ -87,7 +87,7 @@ fn particle<S: Wide>(
     let w = S::F32_LANES;
     let cell = cell_of(grid, c.key[a]);
     let fluid = rows(grid, cell_begin, cell, grid.ncells());
-    let n = search(s, c.pos, a, fluid, 4.0 * p.h * p.h, hits);
+    let n = search(s, c.pos, (c.pos[a], a), fluid, 4.0 * p.h * p.h, hits);
     let whole = n.div_ceil(w) * w;
     hits[n..whole].fill(a as u32);
     let lit = |x: f32| V::new(s, x);

@@ -127,7 +127,14 @@ fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
     let boundary = rows(grid, cell_begin, cell, 0);
     let fluid = rows(grid, cell_begin, cell, grid.ncells());
     let reach2 = 4.0 * g.p.h * g.p.h;
-    let n = search(s, split, a, boundary.chain(fluid), reach2, hits);
+    let n = search(
+        s,
+        split,
+        (g.c.pos[a], a),
+        boundary.chain(fluid),
+        reach2,
+        hits,
+    );
     // Pad the last vector with `a` itself: its pair with itself has r_ab = 0 and
     // v_ab = 0, so every term it adds is exactly zero.
     let whole = n.div_ceil(w) * w;

@@ -1,7 +1,9 @@
 use glam::Vec3;
+#[cfg(target_arch = "x86_64")]
+use pulp::x86::{V3, V4};
 use rayon::prelude::*;
 use sluice_engine::physics::{density_for_pressure, gradient_factor, pressure, q_of, wendland};
-use sluice_engine::{Grid, Params};
+use sluice_engine::{Grid, Lanes, Params};
 
 use crate::neighbours::{hits, rows};
 
@@ -27,7 +29,22 @@ pub struct Fluid<'a> {
 /// mDBC (PHYSICS.md): the density (and pressure) of each boundary particle
 /// `0..bound_rho.len()` with a ghost offset, from the fluid around its ghost node.
 /// Particles with no offset keep theirs: they stay dynamic boundary particles.
-pub fn mirror(fluid: &Fluid, ghost: &[Vec3], bound: Bound) {
+///
+/// `lanes` picks the loop that sums a ghost's system: `Scalar` `Fluid::gather`, else
+/// `lanes.rs`'s vector twin.
+pub fn mirror(fluid: &Fluid, ghost: &[Vec3], bound: Bound, lanes: Lanes) {
+    match lanes {
+        Lanes::Scalar => scalar(fluid, ghost, bound),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::Avx2 => super::lanes::mirror(V3::try_new().unwrap(), fluid, ghost, bound),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::Avx512 => super::lanes::mirror(V4::try_new().unwrap(), fluid, ghost, bound),
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => unreachable!("no vector lanes but scalar off x86-64 (Lanes::checked)"),
+    }
+}
+
+fn scalar(fluid: &Fluid, ghost: &[Vec3], bound: Bound) {
     bound
         .rho
         .par_iter_mut()
@@ -113,9 +130,13 @@ impl Fluid<'_> {
     /// kinetic energy at the 2011 scheme's level. DualSPHysics 5.4's mDBC2 clones the
     /// pressure this way, and the kernel-sum guard is its too.
     pub fn density_at(&self, r: Vec3, n: Vec3) -> f32 {
+        self.density_from(self.gather(r + n), n)
+    }
+
+    /// `density_at` from the system `gather` summed at the ghost node of offset `n`.
+    pub fn density_from(&self, mut a: System, n: Vec3) -> f32 {
         let p = self.p;
         let dim = p.dim as usize;
-        let mut a = self.gather(r + n);
         let (shepard_num, shepard_den) = (a[0][dim + 1], a[0][0]);
         if shepard_den <= 0.0 {
             return p.rho0;

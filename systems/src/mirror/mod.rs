@@ -1,8 +1,9 @@
 //! See `system.rs` for what the system is, `cpu.rs` for its CPU twin and `gpu.rs`
-//! for its GPU twin (`shaders/mirror.wgsl`).
+//! for its GPU twin (`shaders/mirror.wgsl`); `lanes.rs` for the vectorised CPU loop.
 
 mod cpu;
 mod gpu;
+mod lanes;
 mod system;
 
 pub use cpu::*;

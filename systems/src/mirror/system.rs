@@ -35,7 +35,7 @@ impl System for Mirror {
             press: &mut v.press.get_mut()[..nb],
             drho: &mut v.drho.get_mut()[..nb],
         };
-        super::mirror(&fluid, v.ghost.get(), bound);
+        super::mirror(&fluid, v.ghost.get(), bound, v.lanes);
         Ok(())
     }
 

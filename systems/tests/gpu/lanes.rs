@@ -1,7 +1,7 @@
 //! The vectorised `interact` against the scalar loop it is written from, at every lane
 //! width this CPU has: the same pairs exactly (the hit compression keeps every hit and
-//! nothing else), and rates that differ only by the order of the sums; `confine` and
-//! `filter` too.
+//! nothing else), and rates that differ only by the order of the sums; `confine`,
+//! `filter` and `mirror` too.
 
 use glam::Vec3;
 use sluice_engine::scene::DiffusionKind;
@@ -9,8 +9,10 @@ use sluice_engine::{Backend, Lanes, SimState};
 use sluice_systems::confine::Confine;
 use sluice_systems::filter::Filter;
 use sluice_systems::interact::{DiffusionRule, Interact};
+use sluice_systems::mirror::Mirror;
 
 use crate::common::{DAM_2D, DAM_3D, flat, moving_state, one_stage};
+use crate::mirror::modified_state;
 
 /// `interact` alone on `s` at `lanes`.
 fn rates(s: &SimState, lanes: Lanes, xsph: bool, rule: Option<DiffusionRule>) -> SimState {
@@ -164,6 +166,40 @@ fn every_lane_width_filters_as_the_scalar_loop() {
             );
             assert!(
                 d < 1e-6,
+                "{name}, {lanes}: rho differs by {d:e} of its largest"
+            );
+        }
+    }
+}
+
+/// `mirror` (mDBC) likewise, on walls reset to rho0: the boundary densities at every
+/// lane width within 2e-6 of the largest of the scalar loop's (a few ulps of 1000 kg/m^3,
+/// the ghost's sums added in another order), and moved from rho0 by far more than that.
+#[test]
+fn every_lane_width_mirrors_as_the_scalar_loop() {
+    for (name, text, steps) in [("2D", DAM_2D, 200), ("3D", DAM_3D, 60)] {
+        let mut s = modified_state(text, steps);
+        let walls = s.boundary_range();
+        s.particles.rho[walls.clone()].fill(s.params.rho0);
+        let run = |lanes| {
+            let mut s = s.clone();
+            s.lanes = lanes;
+            one_stage(Mirror::default(), Backend::Cpu, &s, None).unwrap()
+        };
+        let want = run(Lanes::Scalar);
+        let moved = gap(
+            &s.particles.rho[walls.clone()],
+            &want.particles.rho[walls.clone()],
+        );
+        assert!(moved > 1e-4, "{name}: the mirror moved nothing ({moved:e})");
+        for lanes in Lanes::on_this_cpu() {
+            let got = run(lanes);
+            let d = gap(
+                &want.particles.rho[walls.clone()],
+                &got.particles.rho[walls.clone()],
+            );
+            assert!(
+                d < 2e-6,
                 "{name}, {lanes}: rho differs by {d:e} of its largest"
             );
         }

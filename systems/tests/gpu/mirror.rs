@@ -17,7 +17,7 @@ fn modified(text: &str) -> String {
 
 /// A scene's state after `steps` CPU steps with mDBC, its neighbour list rebuilt (the
 /// ghost offsets permuted with the rest).
-fn modified_state(text: &str, steps: usize) -> SimState {
+pub fn modified_state(text: &str, steps: usize) -> SimState {
     let sim = assembled(&modified(text));
     assert!(sim.pipeline.contains("mirror"));
     moved(sim, steps)
