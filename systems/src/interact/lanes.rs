@@ -25,47 +25,46 @@ const CHUNK: usize = 64;
 
 /// The sweep over every fluid particle on the lanes of `s`.
 pub fn sweep<S: Wide, const DIFFUSION: bool>(s: S, g: &Gather, split: &Split, out: Rates) -> u64 {
+    if out.vel_move.is_empty() {
+        sweep_as::<S, false, DIFFUSION>(s, g, split, out)
+    } else {
+        sweep_as::<S, true, DIFFUSION>(s, g, split, out)
+    }
+}
+
+fn sweep_as<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
+    s: S,
+    g: &Gather,
+    split: &Split,
+    out: Rates,
+) -> u64 {
+    // Without XSPH every chunk gets an empty velocity slice, so one zip serves both.
+    let moved: Vec<&mut [Vec3]> = if XSPH {
+        out.vel_move.chunks_mut(CHUNK).collect()
+    } else {
+        (0..out.acc.len().div_ceil(CHUNK))
+            .map(|_| &mut [][..])
+            .collect()
+    };
     let acc = out.acc.par_chunks_mut(CHUNK);
     let drho = out.drho.par_chunks_mut(CHUNK);
-    let tasks = acc
-        .zip(drho)
+    acc.zip(drho)
         .zip(out.visc_max.par_chunks_mut(CHUNK))
-        .enumerate();
-    if out.vel_move.is_empty() {
-        tasks
-            .map_init(Vec::new, |hits, (t, ((acc, drho), visc))| {
-                let moved = &mut [][..];
-                let chunk = Chunk::<false, DIFFUSION> {
-                    g,
-                    split,
-                    t,
-                    acc,
-                    drho,
-                    visc,
-                    moved,
-                    hits,
-                };
-                s.run(chunk)
+        .zip(moved)
+        .enumerate()
+        .map_init(Vec::new, |hits, (t, (((acc, drho), visc), moved))| {
+            s.run(Chunk::<XSPH, DIFFUSION> {
+                g,
+                split,
+                t,
+                acc,
+                drho,
+                visc,
+                moved,
+                hits,
             })
-            .sum()
-    } else {
-        tasks
-            .zip(out.vel_move.par_chunks_mut(CHUNK))
-            .map_init(Vec::new, |hits, ((t, ((acc, drho), visc)), moved)| {
-                let chunk = Chunk::<true, DIFFUSION> {
-                    g,
-                    split,
-                    t,
-                    acc,
-                    drho,
-                    visc,
-                    moved,
-                    hits,
-                };
-                s.run(chunk)
-            })
-            .sum()
-    }
+        })
+        .sum()
 }
 
 /// The `t`-th chunk of fluid particles: their rates (acc, drho, visc_max, and vel_move
