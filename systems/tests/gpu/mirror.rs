@@ -1,7 +1,7 @@
 //! `mirror` (mDBC) gives the boundary the same densities and pressures on both backends,
 //! each run as a one-stage pipeline.
 
-use sluice_engine::{Backend, Kind, SimState, run_alone};
+use sluice_engine::{Backend, Kind, Lanes, SimState, run_alone};
 use sluice_systems::mirror::Mirror;
 use sluice_systems::{bin::Bin, reorder::Reorder, sort::Sort};
 
@@ -46,6 +46,9 @@ fn mirror_agrees_on_cpu_and_gpu() {
         let Some(ctx) = gpu("mirror_agrees_on_cpu_and_gpu") else {
             return;
         };
+        // The scalar loop, whose order of the sums the GPU's is (`lanes.rs` bounds the
+        // vector loops against it).
+        s.lanes = Lanes::Scalar;
         let cpu = one_stage(Mirror::default(), Backend::Cpu, &s, None).unwrap();
         let gpu = one_stage(Mirror::default(), Backend::Gpu, &s, Some(ctx)).unwrap();
         let boundary: Vec<usize> = (0..s.particles.len())
