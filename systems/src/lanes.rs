@@ -3,7 +3,7 @@
 //! out and the loops need: a comparison's lanes as bits, the hits of a comparison
 //! packed into a list, and a gather.
 
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::ops::{Add, Div, Mul, Sub};
 
 use glam::Vec3;
 use pulp::Simd;
@@ -37,15 +37,6 @@ binop!(Add, add, add_f32s);
 binop!(Sub, sub, sub_f32s);
 binop!(Mul, mul, mul_f32s);
 binop!(Div, div, div_f32s);
-
-impl<S: Simd> Neg for V<S> {
-    type Output = V<S>;
-
-    #[inline(always)]
-    fn neg(self) -> V<S> {
-        self.splat(0.0) - self
-    }
-}
 
 impl<S: Simd> V<S> {
     #[inline(always)]

@@ -11,7 +11,7 @@ use sluice_systems::filter::Filter;
 use sluice_systems::interact::{DiffusionRule, Interact};
 use sluice_systems::mirror::Mirror;
 
-use crate::common::{DAM_2D, DAM_3D, flat, moving_state, one_stage};
+use crate::common::{DAM_2D, DAM_3D, flat, moving_state, one_stage, relative_gap};
 use crate::mirror::modified_state;
 
 /// `interact` alone on `s` at `lanes`.
@@ -21,12 +21,6 @@ fn rates(s: &SimState, lanes: Lanes, xsph: bool, rule: Option<DiffusionRule>) ->
     s.pairs = 0;
     let system = Interact::new(xsph).with_diffusion(rule);
     one_stage(system, Backend::Cpu, &s, None).unwrap()
-}
-
-/// The largest difference over the largest magnitude of `a`.
-fn gap(a: &[f32], b: &[f32]) -> f32 {
-    let scale = a.iter().fold(0f32, |m, x| m.max(x.abs())).max(1e-30);
-    a.iter().zip(b).fold(0f32, |m, (x, y)| m.max((x - y).abs())) / scale
 }
 
 /// On a moving 2D and 3D dam break, with XSPH and without, with each density diffusion
@@ -100,7 +94,7 @@ fn every_lane_width_computes_the_scalar_loops_pairs() {
                         ));
                     }
                     for (what, a, b) in checks {
-                        let d = gap(&a, &b);
+                        let d = relative_gap(&a, &b);
                         assert!(d < 1e-5, "{case}: {what} differs by {d:e} of its largest");
                     }
                 }
@@ -127,7 +121,7 @@ fn every_lane_width_confines_as_the_scalar_loop() {
         for lanes in Lanes::on_this_cpu() {
             let got = run(lanes);
             assert_eq!(got.pairs, want.pairs, "{name}, {lanes}: pairs");
-            let d = gap(
+            let d = relative_gap(
                 &want.particles.drho[walls.clone()],
                 &got.particles.drho[walls.clone()],
             );
@@ -153,14 +147,14 @@ fn every_lane_width_filters_as_the_scalar_loop() {
             one_stage(Filter::new(1), Backend::Cpu, &s, None).unwrap()
         };
         let want = run(Lanes::Scalar);
-        let moved = gap(&s.particles.rho[f.clone()], &want.particles.rho[f.clone()]);
+        let moved = relative_gap(&s.particles.rho[f.clone()], &want.particles.rho[f.clone()]);
         assert!(
             moved > 1e-5,
             "{name}: the filter changed nothing ({moved:e})"
         );
         for lanes in Lanes::on_this_cpu() {
             let got = run(lanes);
-            let d = gap(
+            let d = relative_gap(
                 &want.particles.rho[f.clone()],
                 &got.particles.rho[f.clone()],
             );
@@ -187,14 +181,14 @@ fn every_lane_width_mirrors_as_the_scalar_loop() {
             one_stage(Mirror::default(), Backend::Cpu, &s, None).unwrap()
         };
         let want = run(Lanes::Scalar);
-        let moved = gap(
+        let moved = relative_gap(
             &s.particles.rho[walls.clone()],
             &want.particles.rho[walls.clone()],
         );
         assert!(moved > 1e-4, "{name}: the mirror moved nothing ({moved:e})");
         for lanes in Lanes::on_this_cpu() {
             let got = run(lanes);
-            let d = gap(
+            let d = relative_gap(
                 &want.particles.rho[walls.clone()],
                 &got.particles.rho[walls.clone()],
             );
