@@ -13,8 +13,9 @@ pub struct Cli {
 pub enum Command {
     /// Run a scene to its end time, writing snapshots and a run log.
     Run(RunArgs),
-    /// Print the pipeline a scene assembles, without running it.
-    Plan(SceneArgs),
+    /// Print the pipeline a scene assembles, without running it; with `--ranks N`, the
+    /// domain decomposition an MPI run over N ranks would use.
+    Plan(PlanArgs),
     /// Time a scene at several particle counts, pipelines and thread counts: steps/s,
     /// PIPS, speed-up over the CPU, peak memory. `--backend cpu,gpu,gpu,interact=cpu`
     /// lists pipelines (an override belongs to the default before it).
@@ -50,6 +51,16 @@ pub struct StressArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+}
+
+#[derive(Args)]
+pub struct PlanArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Show how `mpirun -np N` would cut the domain: slab bounds, particles and halo
+    /// per rank, and where the cost model says slabs stop paying.
+    #[arg(long)]
+    pub ranks: Option<usize>,
 }
 
 #[derive(Args)]

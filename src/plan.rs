@@ -1,11 +1,12 @@
 use crate::CliError;
-use crate::cli::SceneArgs;
+use crate::cli::PlanArgs;
 use crate::run::load_setup;
 use sluice_engine::Pipeline;
 use sluice_engine::scene::{Integrator, SceneBody};
 
 /// `sluice plan`: the pipeline, one system a line, as it would run.
-pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
+pub fn plan(plan: &PlanArgs) -> Result<(), CliError> {
+    let args = &plan.scene;
     let (scene, setup) = load_setup(args)?;
     let mut pipeline = sluice_systems::assemble(&setup);
     crate::cli::apply_backends(&mut pipeline, args.backend.as_deref(), &scene, &args.scene)?;
@@ -58,7 +59,11 @@ pub fn plan(args: &SceneArgs) -> Result<(), CliError> {
             list(&info.writes),
         );
     }
-    pipeline.check_order().map_err(CliError::Other)
+    pipeline.check_order().map_err(CliError::Other)?;
+    match plan.ranks {
+        Some(ranks) => crate::partition::print(&setup.state, ranks),
+        None => Ok(()),
+    }
 }
 
 /// Where Symplectic's two halves are in the stage list (numbered as printed): each

@@ -354,6 +354,60 @@ fn simd_unknown_or_missing_on_this_cpu() {
     }
 }
 
+/// More ranks than the particles' extent has slabs of the halo's width: a usage error
+/// that gives the most that fit.
+#[test]
+fn ranks_that_do_not_fit_the_scene() {
+    let dir = Scratch::new("bad-input", "ranks");
+    let (code, stderr, _) = run_scene(&dir, "plan", &Tiny::default().text(), &["--ranks", "500"]);
+    assert_user_error(code, &stderr, &["--ranks 500", "cell planes", "at most"]);
+    let (code, stderr, _) = run_scene(&dir, "plan", &Tiny::default().text(), &["--ranks", "0"]);
+    assert_user_error(code, &stderr, &["--ranks 0", "at least one rank"]);
+}
+
+/// Under `mpirun -np 2` this single-process build refuses to start, before it makes
+/// its output folder; a world of one rank runs as without the launcher.
+#[test]
+fn several_mpi_ranks_are_refused_before_anything_is_written() {
+    let dir = Scratch::new("bad-input", "mpi_ranks");
+    let scene = dir.write("scene.ron", &Tiny::default().text());
+    let out = dir.path().join("out");
+    let launched = |size: &str, command: &str| {
+        Command::new(BIN)
+            .args([
+                command.as_ref(),
+                scene.as_os_str(),
+                "--out".as_ref(),
+                out.as_os_str(),
+            ])
+            .current_dir(dir.path())
+            .env("WGPU_BACKEND", "vulkan")
+            .env("OMPI_COMM_WORLD_SIZE", size)
+            .stdin(Stdio::null())
+            .output()
+            .expect("start sluice")
+    };
+    let refused = launched("2", "run");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_user_error(
+        refused.status.code().unwrap(),
+        &stderr,
+        &[
+            "one of 2 MPI ranks",
+            "OMPI_COMM_WORLD_SIZE=2",
+            "one output folder",
+        ],
+    );
+    assert!(!out.exists(), "the refused run made {}", out.display());
+    let alone = launched("1", "run");
+    assert!(
+        alone.status.success(),
+        "{}",
+        String::from_utf8_lossy(&alone.stderr)
+    );
+    assert!(out.join("run.log").exists());
+}
+
 /// The spacing is the command line's, not the file's: the error points at no line.
 #[test]
 fn dp_too_small_for_the_lattice() {

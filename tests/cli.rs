@@ -465,3 +465,55 @@ fn an_all_gpu_run_reports_each_systems_gpu_time() {
         "GPU time {total} s, wall {wall} s"
     );
 }
+
+/// `sluice plan --ranks 4` of the dam break: four slabs along x that tile the domain on
+/// cell planes, hold every particle once and balance them within the rebalance
+/// threshold, with a halo only on inner cuts.
+#[test]
+fn plan_with_ranks_shows_slabs_that_share_out_every_particle() {
+    let args = [
+        "plan".as_ref(),
+        "scenes/dam_break_2d.ron".as_ref(),
+        "--ranks".as_ref(),
+        "4".as_ref(),
+    ];
+    let (stdout, _) = sluice_ok(Path::new(ROOT), &args);
+    let total: usize = stdout
+        .lines()
+        .filter(|l| l.starts_with("body "))
+        .map(|l| {
+            let (_, rest) = l.split_once("], ").unwrap();
+            rest.split(' ').next().unwrap().parse::<usize>().unwrap()
+        })
+        .sum();
+    let header = stdout
+        .lines()
+        .position(|l| l.starts_with("rank "))
+        .expect(&stdout);
+    let rows: Vec<Vec<&str>> = stdout
+        .lines()
+        .skip(header + 1)
+        .take(4)
+        .map(|l| l.split_whitespace().collect())
+        .collect();
+    assert!(
+        stdout.contains("decomposition: 4 slabs along x"),
+        "{stdout}"
+    );
+    let planes = |r: &[&str]| -> (u32, u32) {
+        let (a, b) = r[1].split_once("..").unwrap();
+        (a.parse().unwrap(), b.parse().unwrap())
+    };
+    assert_eq!(planes(&rows[0]).0, 0, "{stdout}");
+    for w in rows.windows(2) {
+        assert_eq!(planes(&w[0]).1, planes(&w[1]).0, "{stdout}");
+    }
+    let owned: Vec<usize> = rows.iter().map(|r| r[3].parse().unwrap()).collect();
+    assert_eq!(owned.iter().sum::<usize>(), total, "{stdout}");
+    let mean = total as f64 / 4.0;
+    assert!(owned.iter().all(|&n| (n as f64) < 1.1 * mean), "{stdout}");
+    assert_eq!(rows[0][4], "0", "{stdout}");
+    assert_eq!(rows[3][5], "0", "{stdout}");
+    assert!(rows[1][4].parse::<usize>().unwrap() > 0, "{stdout}");
+    assert!(stdout.contains("cost model: speed-up"), "{stdout}");
+}

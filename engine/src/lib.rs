@@ -5,6 +5,7 @@
 //! scene, so a new system or a new backend never touches this crate's loop.
 
 pub mod access;
+pub mod decompose;
 pub mod driver;
 pub mod error;
 pub mod field;
