@@ -4,6 +4,7 @@
 #include "common/params.wgsl"
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
+#include "common/counters.wgsl"
 
 // Group 0, generated from `BINDINGS` in `systems/src/confine/gpu.rs`:
 #bindings
@@ -24,7 +25,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_
         // Most workgroups past the boundary's range have nothing to add.
         let n = atomicLoad(&group_pairs);
         if (n != 0u) {
-            atomicAdd(&counters.pairs, n);
+            count_pairs(n);
         }
     }
 }

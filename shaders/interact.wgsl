@@ -4,6 +4,7 @@
 #include "common/params.wgsl"
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
+#include "common/counters.wgsl"
 
 // `diffusion`: 0 without density diffusion, else `DiffusionRule::bits`
 // (`systems/src/interact/diffusion.rs`): bit 1 none near walls, bit 2 boundary pairs,
@@ -30,7 +31,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_
     }
     workgroupBarrier();
     if (li == 0u) {
-        atomicAdd(&counters.pairs, atomicLoad(&group_pairs));
+        count_pairs(atomicLoad(&group_pairs));
     }
 }
 

@@ -38,11 +38,14 @@ struct Grid {
 
 // What GPU stages count during a step: the twin of `StepCounters`
 // (`engine/src/gpu/columns.rs`), read back once at the end of the step.
+// `pairs` is 64-bit as two words (WGSL has no 64-bit atomics): a u32 overflows at
+// about 35M particles per step. `count_pairs` (`common/counters.wgsl`) carries into
+// `pairs_hi`.
 struct Counters {
-    pairs: atomic<u32>,
+    pairs_lo: atomic<u32>,
+    pairs_hi: atomic<u32>,
     excluded: atomic<u32>,
     bad_boundary: atomic<u32>,
-    _pad: u32,
 }
 
 // Particle kinds (`engine/src/particles.rs`, `Kind`).

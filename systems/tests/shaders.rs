@@ -216,10 +216,10 @@ fn params_struct_matches_its_wgsl_twin() {
 
     let (members, size) = layout(&m, "Counters");
     let rust = [
-        ("pairs", offset_of!(StepCounters, pairs)),
+        ("pairs_lo", offset_of!(StepCounters, pairs_lo)),
+        ("pairs_hi", offset_of!(StepCounters, pairs_hi)),
         ("excluded", offset_of!(StepCounters, excluded)),
         ("bad_boundary", offset_of!(StepCounters, bad_boundary)),
-        ("_pad", offset_of!(StepCounters, _pad)),
     ];
     let rust: Vec<(String, u32)> = rust
         .iter()

@@ -25,13 +25,20 @@ enum Current {
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct StepCounters {
-    /// Interacting pairs (`interact`, `confine`).
-    pub pairs: u32,
+    /// Interacting pairs (`interact`, `confine`), the low and high words of a u64: a
+    /// step of 35M particles has more than 2^32.
+    pub pairs_lo: u32,
+    pub pairs_hi: u32,
     /// Fluid particles `exclude` marked this step.
     pub excluded: u32,
     /// Boundary particles `exclude` found with a density that is not finite.
     pub bad_boundary: u32,
-    pub _pad: u32,
+}
+
+impl StepCounters {
+    pub fn pairs(&self) -> u64 {
+        (self.pairs_hi as u64) << 32 | self.pairs_lo as u64
+    }
 }
 
 /// What the end of a GPU step copies back, in one transfer: the only per-step readback
@@ -205,7 +212,7 @@ impl GpuColumns {
             let ticks: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes[READBACK as usize..]);
             timer.report(&timed, &ticks);
         }
-        s.pairs += self.last.pairs as u64;
+        s.pairs += self.last.pairs();
         if dt_on_device {
             s.dt = back.dt;
             self.current.insert(Field::TimeStep, Current::Both);

@@ -17,6 +17,7 @@ pub const SHADERS: &[(&str, &str)] = embedded![
     "common/params.wgsl",
     "common/physics.wgsl",
     "common/neighbours.wgsl",
+    "common/counters.wgsl",
     "bin.wgsl",
     "sort.wgsl",
     "tabulate.wgsl",

@@ -8,6 +8,7 @@ mod common;
 mod bin;
 mod confine;
 mod correct;
+mod counters;
 mod declared;
 mod diffusion;
 mod exclude;
