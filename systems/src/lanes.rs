@@ -8,6 +8,7 @@ use std::ops::{Add, Div, Mul, Sub};
 use glam::Vec3;
 use pulp::Simd;
 use rayon::prelude::*;
+use sluice_engine::Lanes;
 use sluice_engine::real::Real;
 
 /// One f32 per lane, with the token of the instruction set that made it.
@@ -242,6 +243,30 @@ pub fn search<S: Wide, C: Candidates<S> + ?Sized>(
         }
     }
     n
+}
+
+/// A loop written twice: the scalar reference and a vector twin generic over the
+/// instruction set. [`by_width`] runs the one a run's lane width names, so that
+/// choice, and what is compiled where, is written once for every pair loop.
+pub trait Widths: Sized {
+    type Output;
+    fn scalar(self) -> Self::Output;
+    fn wide<S: Wide>(self, s: S) -> Self::Output;
+}
+
+/// Runs `work` at the width `lanes` names: a width the CPU lacks was refused when the
+/// run started (`Lanes::checked`).
+pub fn by_width<W: Widths>(lanes: Lanes, work: W) -> W::Output {
+    const CHECKED: &str = "Lanes::checked admits only the widths this CPU has";
+    match lanes {
+        Lanes::Scalar => work.scalar(),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::Avx2 => work.wide(pulp::x86::V3::try_new().expect(CHECKED)),
+        #[cfg(target_arch = "x86_64")]
+        Lanes::Avx512 => work.wide(pulp::x86::V4::try_new().expect(CHECKED)),
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => unreachable!("{CHECKED}: scalar only off x86-64"),
+    }
 }
 
 /// What the pair loops need beyond pulp's `Simd`.

@@ -1,10 +1,9 @@
 use glam::Vec3;
-#[cfg(target_arch = "x86_64")]
-use pulp::x86::{V3, V4};
 use rayon::prelude::*;
 use sluice_engine::physics::{gradient_factor, q_of};
 use sluice_engine::{Grid, Lanes, Params};
 
+use crate::lanes::{Wide, Widths, by_width};
 use crate::neighbours::{cell_of, hits, rows};
 
 /// The sorted particle columns the boundary's pair loop reads.
@@ -30,16 +29,33 @@ pub fn confine(
     drho: &mut [f32],
     lanes: Lanes,
 ) -> u64 {
-    match lanes {
-        Lanes::Scalar => scalar(p, grid, cell_begin, c, drho),
-        #[cfg(target_arch = "x86_64")]
-        Lanes::Avx2 => super::lanes::confine(V3::try_new().unwrap(), p, grid, cell_begin, c, drho),
-        #[cfg(target_arch = "x86_64")]
-        Lanes::Avx512 => {
-            super::lanes::confine(V4::try_new().unwrap(), p, grid, cell_begin, c, drho)
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        _ => unreachable!("no vector lanes but scalar off x86-64 (Lanes::checked)"),
+    let work = Confine {
+        p,
+        grid,
+        cell_begin,
+        c,
+        drho,
+    };
+    by_width(lanes, work)
+}
+
+struct Confine<'a> {
+    p: &'a Params,
+    grid: &'a Grid,
+    cell_begin: &'a [u32],
+    c: &'a Columns<'a>,
+    drho: &'a mut [f32],
+}
+
+impl Widths for Confine<'_> {
+    type Output = u64;
+
+    fn scalar(self) -> u64 {
+        scalar(self.p, self.grid, self.cell_begin, self.c, self.drho)
+    }
+
+    fn wide<S: Wide>(self, s: S) -> u64 {
+        super::lanes::confine(s, self.p, self.grid, self.cell_begin, self.c, self.drho)
     }
 }
 

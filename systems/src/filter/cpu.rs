@@ -1,12 +1,11 @@
 use std::ops::Range;
 
 use glam::Vec3;
-#[cfg(target_arch = "x86_64")]
-use pulp::x86::{V3, V4};
 use rayon::prelude::*;
 use sluice_engine::physics::{kernel, pressure};
 use sluice_engine::{Grid, Lanes, Params};
 
+use crate::lanes::{Wide, Widths, by_width};
 use crate::neighbours::{cell_of, hits, rows};
 
 /// The sorted particle columns the filter reads.
@@ -28,18 +27,50 @@ pub fn filter(
     out: &mut Vec<f32>,
     lanes: Lanes,
 ) {
-    match lanes {
-        Lanes::Scalar => scalar(p, grid, cell_begin, c, fluid, out),
-        #[cfg(target_arch = "x86_64")]
-        Lanes::Avx2 => {
-            super::lanes::filter(V3::try_new().unwrap(), p, grid, cell_begin, c, fluid, out)
-        }
-        #[cfg(target_arch = "x86_64")]
-        Lanes::Avx512 => {
-            super::lanes::filter(V4::try_new().unwrap(), p, grid, cell_begin, c, fluid, out)
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        _ => unreachable!("no vector lanes but scalar off x86-64 (Lanes::checked)"),
+    let work = Filter {
+        p,
+        grid,
+        cell_begin,
+        c,
+        fluid,
+        out,
+    };
+    by_width(lanes, work)
+}
+
+struct Filter<'a> {
+    p: &'a Params,
+    grid: &'a Grid,
+    cell_begin: &'a [u32],
+    c: &'a Columns<'a>,
+    fluid: Range<usize>,
+    out: &'a mut Vec<f32>,
+}
+
+impl Widths for Filter<'_> {
+    type Output = ();
+
+    fn scalar(self) {
+        scalar(
+            self.p,
+            self.grid,
+            self.cell_begin,
+            self.c,
+            self.fluid,
+            self.out,
+        )
+    }
+
+    fn wide<S: Wide>(self, s: S) {
+        let Filter {
+            p,
+            grid,
+            cell_begin,
+            c,
+            fluid,
+            out,
+        } = self;
+        super::lanes::filter(s, p, grid, cell_begin, c, fluid, out)
     }
 }
 

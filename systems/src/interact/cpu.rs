@@ -5,13 +5,11 @@ use sluice_engine::physics::{
 };
 use sluice_engine::{Grid, Params};
 
-#[cfg(target_arch = "x86_64")]
-use pulp::x86::{V3, V4};
 use sluice_engine::Lanes;
 
 use super::DiffusionRule;
 use super::lanes;
-use crate::lanes::Split;
+use crate::lanes::{Split, Wide, Widths, by_width};
 use crate::neighbours::{cell_of, hits, rows};
 
 /// The sorted particle columns the pair loop reads.
@@ -96,20 +94,37 @@ pub fn interact_with(
     let split = &scratch.split;
     // A separate instantiation with diffusion on: the loop without it stays the 2011
     // scheme's, operation for operation.
-    let diffusion = scope.diffusion.is_some();
-    match (scope.lanes, diffusion) {
-        (Lanes::Scalar, false) => sweep::<false>(&g, out),
-        (Lanes::Scalar, true) => sweep::<true>(&g, out),
-        #[cfg(target_arch = "x86_64")]
-        (Lanes::Avx2, false) => lanes::sweep::<_, false>(V3::try_new().unwrap(), &g, split, out),
-        #[cfg(target_arch = "x86_64")]
-        (Lanes::Avx2, true) => lanes::sweep::<_, true>(V3::try_new().unwrap(), &g, split, out),
-        #[cfg(target_arch = "x86_64")]
-        (Lanes::Avx512, false) => lanes::sweep::<_, false>(V4::try_new().unwrap(), &g, split, out),
-        #[cfg(target_arch = "x86_64")]
-        (Lanes::Avx512, true) => lanes::sweep::<_, true>(V4::try_new().unwrap(), &g, split, out),
-        #[cfg(not(target_arch = "x86_64"))]
-        _ => unreachable!("no vector lanes but scalar off x86-64 (Lanes::checked)"),
+    let work = Sweep {
+        g: &g,
+        split,
+        out,
+        diffusion: scope.diffusion.is_some(),
+    };
+    by_width(scope.lanes, work)
+}
+
+struct Sweep<'a, 'b> {
+    g: &'a Gather<'b>,
+    split: &'a Split,
+    out: Rates<'a>,
+    diffusion: bool,
+}
+
+impl Widths for Sweep<'_, '_> {
+    type Output = u64;
+
+    fn scalar(self) -> u64 {
+        match self.diffusion {
+            false => sweep::<false>(self.g, self.out),
+            true => sweep::<true>(self.g, self.out),
+        }
+    }
+
+    fn wide<S: Wide>(self, s: S) -> u64 {
+        match self.diffusion {
+            false => lanes::sweep::<_, false>(s, self.g, self.split, self.out),
+            true => lanes::sweep::<_, true>(s, self.g, self.split, self.out),
+        }
     }
 }
 

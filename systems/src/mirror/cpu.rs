@@ -1,10 +1,9 @@
 use glam::Vec3;
-#[cfg(target_arch = "x86_64")]
-use pulp::x86::{V3, V4};
 use rayon::prelude::*;
 use sluice_engine::physics::{density_for_pressure, gradient_factor, pressure, q_of, wendland};
 use sluice_engine::{Grid, Lanes, Params};
 
+use crate::lanes::{Wide, Widths, by_width};
 use crate::neighbours::{hits, rows};
 
 /// DualSPHysics' fixed threshold on the unscaled determinant of the corrected-kernel
@@ -33,14 +32,31 @@ pub struct Fluid<'a> {
 /// `lanes` picks the loop that sums a ghost's system: `Scalar` `Fluid::gather`, else
 /// `lanes.rs`'s vector twin.
 pub fn mirror(fluid: &Fluid, ghost: &[Vec3], bound: Bound, lanes: Lanes) {
-    match lanes {
-        Lanes::Scalar => scalar(fluid, ghost, bound),
-        #[cfg(target_arch = "x86_64")]
-        Lanes::Avx2 => super::lanes::mirror(V3::try_new().unwrap(), fluid, ghost, bound),
-        #[cfg(target_arch = "x86_64")]
-        Lanes::Avx512 => super::lanes::mirror(V4::try_new().unwrap(), fluid, ghost, bound),
-        #[cfg(not(target_arch = "x86_64"))]
-        _ => unreachable!("no vector lanes but scalar off x86-64 (Lanes::checked)"),
+    by_width(
+        lanes,
+        Mirror {
+            fluid,
+            ghost,
+            bound,
+        },
+    )
+}
+
+struct Mirror<'a, 'b> {
+    fluid: &'a Fluid<'b>,
+    ghost: &'a [Vec3],
+    bound: Bound<'a>,
+}
+
+impl Widths for Mirror<'_, '_> {
+    type Output = ();
+
+    fn scalar(self) {
+        scalar(self.fluid, self.ghost, self.bound)
+    }
+
+    fn wide<S: Wide>(self, s: S) {
+        super::lanes::mirror(s, self.fluid, self.ghost, self.bound)
     }
 }
 
