@@ -9,6 +9,7 @@
 //                the first slot of tile t's keys of digit d;
 //   scatter      a workgroup per tile: each key goes to that slot plus the number of
 //                keys of its digit before it in the tile (which keeps the sort stable).
+// Then `by_id`, once: each key's run ordered by particle id, as the CPU orders it.
 // No subgroup operations: their size differs between adapters.
 // Each entry point binds only its own variables, from binding 0 up, in the order the
 // host passes the buffers (`systems/src/sort/gpu.rs`).
@@ -27,8 +28,9 @@ struct Radix {
     // Entries of the histogram (RADIX * tiles) and blocks of BLOCK of them.
     len: u32,
     blocks: u32,
-    _pad0: u32,
-    _pad1: u32,
+    // The key `by_id` leaves in radix order (the excluded particles').
+    skip: u32,
+    _pad: u32,
 }
 
 const TILE: u32 = 256u;
@@ -200,4 +202,34 @@ fn scatter(
     if ((radix.flags & WRITE_KEYS) != 0u) {
         keys_out[slot] = key;
     }
+}
+
+// Within a key, by id: the particle at sorted position i goes to its key's first slot
+// plus the number of that key's particles with a smaller id (ids are unique), so the
+// order depends on the particles alone, as the CPU's sort of each run. The runs are a
+// few particles. The skipped key (the excluded particles') keeps the radix order.
+@compute @workgroup_size(256)
+fn by_id(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= radix.count) {
+        return;
+    }
+    let key = keys_in[i];
+    let index = index_in[i];
+    if (key == radix.skip) {
+        index_out[i] = index;
+        return;
+    }
+    var first = i;
+    while (first > 0u && keys_in[first - 1u] == key) {
+        first = first - 1u;
+    }
+    let own = id[index];
+    var rank = 0u;
+    for (var j = first; j < radix.count && keys_in[j] == key; j = j + 1u) {
+        if (id[index_in[j]] < own) {
+            rank = rank + 1u;
+        }
+    }
+    index_out[first + rank] = index;
 }

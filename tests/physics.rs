@@ -175,6 +175,46 @@ fn runs_are_bit_identical_run_after_run_and_across_thread_counts() {
     }
 }
 
+/// A run's state does not depend on the order its particles are stored in: the sort
+/// puts a cell's particles in id order, so each particle meets its neighbours, and sums
+/// their terms, in the same order whatever order the columns came in. A rank of a
+/// distributed run, whose columns hold its own particles and a halo in an order of its
+/// own, relies on it. Both schemes, every column of the scene reversed before the first
+/// step.
+#[test]
+fn results_do_not_depend_on_the_order_particles_are_stored_in() {
+    for (name, dp, steps) in [
+        ("dam_break_2d.ron", 0.01, 300),
+        ("spheric_test2_2d_modern.ron", 0.02, 150),
+    ] {
+        let scene = shipped(name, dp);
+        let run = |reversed: bool| {
+            let mut sim = simulation(&scene);
+            if reversed {
+                let p = &mut sim.state.particles;
+                p.pos.reverse();
+                p.vel.reverse();
+                p.vel_prev.reverse();
+                p.rho.reverse();
+                p.rho_prev.reverse();
+                p.press.reverse();
+                p.kind.reverse();
+                p.id.reverse();
+                p.key.reverse();
+                p.ghost.reverse();
+            }
+            for _ in 0..steps {
+                sim.step().unwrap();
+            }
+            fingerprint(&sim)
+        };
+        assert!(
+            run(false) == run(true),
+            "{name}: reversing the columns changed the run"
+        );
+    }
+}
+
 #[test]
 fn a_nan_stops_the_run_naming_the_particle_field_and_step() {
     let mut sim = simulation(&shipped("dam_break_2d.ron", 0.01));

@@ -11,7 +11,9 @@ struct Radix {
     flags: u32,
     len: u32,
     blocks: u32,
-    _pad: [u32; 2],
+    /// The key `by_id` leaves in radix order (the excluded particles').
+    skip: u32,
+    _pad: u32,
 }
 
 /// What `shaders/sort.wgsl` binds, binding i at index i; each pass binds its own. The
@@ -30,7 +32,9 @@ pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
     // The permutation so far (read unless this is the first pass) and the one it
     // becomes.
     buffer("index_in", "u32", Read), buffer("keys_out", "u32", ReadWrite),
-    buffer("index_out", "u32", ReadWrite)
+    buffer("index_out", "u32", ReadWrite),
+    // Read by `by_id` alone.
+    read(Id)
 };
 
 /// Keys a workgroup counts and scatters (`TILE` in the shader).
@@ -91,13 +95,14 @@ impl Scratch {
 
 /// The GPU twin of `sort`: `shaders/sort.wgsl`, a stable LSD radix sort, five
 /// dispatches for each 8-bit digit the keys need (one pass below 2^8 keys, two below
-/// 2^16, three below 2^24).
+/// 2^16, three below 2^24), then `by_id`, which orders each key's run by id.
 pub struct SortGpu {
     count: Kernel,
     scan_reduce: Kernel,
     scan_blocks: Kernel,
     scan_down: Kernel,
     scatter: Kernel,
+    by_id: Kernel,
     scratch: Option<Scratch>,
     /// `Radix` of each digit pass (a step records them all before it is submitted), one
     /// buffer bound at a dynamic offset per pass.
@@ -114,20 +119,22 @@ impl SortGpu {
             scan_blocks: entry("scan_blocks"),
             scan_down: entry("scan_down"),
             scatter: entry("scatter"),
+            by_id: entry("by_id"),
             scratch: None,
-            radices: Slots::new(gpu, "radix", passes(u32::MAX) as usize),
+            radices: Slots::new(gpu, "radix", passes(u32::MAX) as usize + 1),
         }
     }
 
-    /// Writes into `order` (at least `n` u32s) the stable permutation that sorts the
-    /// first `n` entries of `keys` (all below `nkeys`), with the columns already on the
-    /// GPU. `keys` is only read.
+    /// Writes into `order` (at least `n` u32s) the permutation that sorts the first `n`
+    /// entries of `keys` (all below `nkeys`), and within a key by `ids`, with the columns
+    /// already on the GPU. `keys` and `ids` are only read.
     pub fn dispatch<'a>(
         &'a mut self,
         gpu: &GpuContext,
         n: usize,
         nkeys: u32,
         keys: &'a wgpu::Buffer,
+        ids: &'a wgpu::Buffer,
         order: &'a wgpu::Buffer,
     ) {
         if n == 0 {
@@ -147,8 +154,8 @@ impl SortGpu {
         let scratch = self.scratch.as_ref().expect("allocated above");
         let passes = passes(nkeys);
         for pass in 0..passes {
-            let last = pass + 1 == passes;
-            let mut flags = if last { 0 } else { WRITE_KEYS };
+            // Every pass writes its keys: `by_id` reads the last pass's.
+            let mut flags = WRITE_KEYS;
             if pass == 0 {
                 flags |= FIRST;
             }
@@ -159,7 +166,8 @@ impl SortGpu {
                 flags,
                 len,
                 blocks,
-                _pad: [0; 2],
+                skip: nkeys - 1,
+                _pad: 0,
             };
             self.radices.set(gpu, pass as usize, &radix);
             let keys_in = if pass == 0 {
@@ -168,8 +176,9 @@ impl SortGpu {
                 &scratch.keys[(pass as usize - 1) % 2]
             };
             let keys_out = &scratch.keys[pass as usize % 2];
-            // The last pass writes `order`, so the passes before alternate back from it.
-            let (index_in, index_out) = if (passes - 1 - pass).is_multiple_of(2) {
+            // `by_id` writes `order` from the last pass's `scratch.index`, so the passes
+            // before alternate back from it.
+            let (index_in, index_out) = if (passes - pass).is_multiple_of(2) {
                 (&scratch.index, order)
             } else {
                 (order, &scratch.index)
@@ -183,6 +192,7 @@ impl SortGpu {
                     "sums" => &scratch.sums,
                     "index_in" => index_in,
                     "keys_out" => keys_out,
+                    "id" => ids,
                     _ => index_out,
                 };
                 buffer.as_entire_buffer_binding()
@@ -194,5 +204,29 @@ impl SortGpu {
             self.scan_down.dispatch_at(gpu, blocks, at, bind);
             self.scatter.dispatch_at(gpu, tiles, at, bind);
         }
+        let radix = Radix {
+            count: n as u32,
+            tiles,
+            shift: 0,
+            flags: 0,
+            len,
+            blocks,
+            skip: nkeys - 1,
+            _pad: 0,
+        };
+        self.radices.set(gpu, passes as usize, &radix);
+        let sorted_keys = &scratch.keys[(passes as usize - 1) % 2];
+        let bind = |b: Binding| {
+            let buffer = match b.name() {
+                "radix" => return self.radices.dynamic(),
+                "keys_in" => sorted_keys,
+                "index_in" => &scratch.index,
+                "id" => ids,
+                _ => order,
+            };
+            buffer.as_entire_buffer_binding()
+        };
+        let at = self.radices.offset(passes as usize);
+        self.by_id.dispatch_at(gpu, tiles, at, bind);
     }
 }

@@ -1,7 +1,7 @@
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Field, StepError, System, View};
 
-/// Sort by cell: the stable permutation that orders particles by key.
+/// Sort by cell: the permutation that orders particles by key, and by id within a key.
 #[derive(Default)]
 pub struct Sort {
     counts: Vec<u32>,
@@ -9,11 +9,12 @@ pub struct Sort {
 }
 
 impl System for Sort {
-    sluice_engine::declared!("sort", Nl, reads[CellKey], writes[Order], gpu);
+    sluice_engine::declared!("sort", Nl, reads[CellKey, Id], writes[Order], gpu);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         super::sort(
             v.key.get(),
+            v.id.get(),
             v.grid.nkeys(),
             &mut self.counts,
             v.order.get_mut(),
@@ -42,6 +43,7 @@ impl System for Sort {
             n,
             v.grid.nkeys(),
             g.buffer(Field::CellKey),
+            g.buffer(Field::Id),
             g.buffer(Field::Order),
         );
         Ok(())

@@ -110,9 +110,15 @@ pub fn keyed(keys: &[u32], nkeys: u32) -> SimState {
         inv_cell: 1.0,
         dims: [(nkeys / 2).max(1), 1, 1],
     };
+    // Unique ids in no order (an odd multiplier permutes the u32s), so that the sort's
+    // order within a key by id has work to do.
+    let id = (0..keys.len() as u32)
+        .map(|i| i.wrapping_mul(0x9e37_79b1))
+        .collect();
     let particles = Particles {
         pos: vec![Vec3::ZERO; keys.len()],
         key: keys.to_vec(),
+        id,
         ..Particles::default()
     };
     let mut s = bare_state(grid, particles);

@@ -167,8 +167,9 @@ fn every_lane_width_filters_as_the_scalar_loop() {
 }
 
 /// `mirror` (mDBC) likewise, on walls reset to rho0: the boundary densities at every
-/// lane width within 2e-6 of the largest of the scalar loop's (a few ulps of 1000 kg/m^3,
-/// the ghost's sums added in another order), and moved from rho0 by far more than that.
+/// lane width within 4e-6 of the largest of the scalar loop's (measured up to 2.0e-6,
+/// about 33 ulps of 1000 kg/m^3: the ghost's sums are added in another order, and the
+/// corrected kernel's solve amplifies the rounding), and moved from rho0 by far more.
 #[test]
 fn every_lane_width_mirrors_as_the_scalar_loop() {
     for (name, text, steps) in [("2D", DAM_2D, 200), ("3D", DAM_3D, 60)] {
@@ -193,7 +194,7 @@ fn every_lane_width_mirrors_as_the_scalar_loop() {
                 &got.particles.rho[walls.clone()],
             );
             assert!(
-                d < 2e-6,
+                d < 4e-6,
                 "{name}, {lanes}: rho differs by {d:e} of its largest"
             );
         }

@@ -1,6 +1,7 @@
 //! `sort` gives the same permutation on both backends, each as a one-stage pipeline:
-//! a radix sort on the GPU, a counting sort on the CPU, both stable, so the orders must
-//! be equal entry for entry.
+//! a radix sort then an order by id within each key on the GPU, a counting sort and the
+//! same order by id on the CPU. `(key, id)` is unique, so the orders must be equal entry
+//! for entry.
 
 use rand::SeedableRng;
 use rand::rngs::StdRng;
@@ -64,8 +65,9 @@ fn sort_gives_the_cpu_permutation_on_random_keys() {
     }
 }
 
-/// Already sorted and reverse-sorted keys (with runs of equal keys): the identity and
-/// the reversal of runs, where an unstable scatter would show at once.
+/// Already sorted and reverse-sorted keys (with runs of equal keys, their ids in no
+/// order): the CPU orders each run by id (the last key's keeps the input order), and
+/// the GPU must do the same.
 #[test]
 fn sort_gives_the_cpu_permutation_on_sorted_and_reversed_keys() {
     let test = "sort_gives_the_cpu_permutation_on_sorted_and_reversed_keys";
@@ -77,7 +79,13 @@ fn sort_gives_the_cpu_permutation_on_sorted_and_reversed_keys() {
             .map(|i| (i as u64 * nkeys as u64 / n as u64) as u32)
             .collect();
         let cpu = cpu_order(&sorted, nkeys);
-        assert!(cpu.iter().enumerate().all(|(i, &o)| o as usize == i));
+        let s = keyed(&sorted, nkeys);
+        let (ids, last) = (&s.particles.id, s.grid.nkeys() - 1);
+        assert!(cpu.windows(2).all(|w| {
+            let (a, b) = (w[0] as usize, w[1] as usize);
+            let same = sorted[a] == sorted[b];
+            sorted[a] < sorted[b] || (same && (ids[a] < ids[b] || sorted[a] == last && a < b))
+        }));
         let reversed: Vec<u32> = sorted.iter().rev().copied().collect();
         for (case, keys) in [("sorted", &sorted), ("reversed", &reversed)] {
             assert_same_order(&mut sorter, &format!("{case} {n}"), keys, nkeys);
