@@ -420,9 +420,14 @@ mod tests {
             "{limit}"
         );
         assert!(slab_efficiency(len, limit + 1, halo) < SLAB_EFFICIENCY_FLOOR);
-        assert!(limit < 512);
+        assert!((104..=105).contains(&limit), "{limit}");
         let extent = Vec3::new(3.22, 1.0, 1.0);
-        assert!(bisection_efficiency(extent, 3, 512, halo) > slab_efficiency(len, 512, halo));
+        let (slabs, bisection) = (
+            slab_efficiency(len, 512, halo),
+            bisection_efficiency(extent, 3, 512, halo),
+        );
+        assert!((slabs - 0.17).abs() < 0.01, "{slabs}");
+        assert!((bisection - 0.62).abs() < 0.01, "{bisection}");
         assert!((bisection_efficiency(extent, 3, 1, halo) - 1.0).abs() < 1e-12);
         // Two ranks of a long box: bisection cuts x once, as a slab does.
         let two = bisection_efficiency(extent, 3, 2, halo);
