@@ -100,6 +100,49 @@ impl Decomposition {
         self.slabs.iter().map(|s| s.halo.0 + s.halo.1).sum()
     }
 
+    /// The rank that owns a particle at `x` along the axis: the first slab owns all below
+    /// its upper bound and the last all above its lower one, so every particle has one.
+    pub fn owner(&self, x: f32) -> usize {
+        self.slabs[1..].partition_point(|s| s.bounds.0 <= x)
+    }
+
+    /// Indices of `rank`'s particles at `pos` that its neighbours need as their halo:
+    /// those within the halo width of its lower cut (to rank - 1) and of its upper cut
+    /// (to rank + 1). One particle can go both ways in a slab under two halos wide.
+    pub fn halo_out(&self, rank: usize, pos: &[Vec3]) -> (Vec<usize>, Vec<usize>) {
+        let s = &self.slabs[rank];
+        let (low, high) = (rank > 0, rank + 1 < self.slabs.len());
+        let w = self.halo_width;
+        let mut down = Vec::new();
+        let mut up = Vec::new();
+        for (i, p) in pos.iter().enumerate() {
+            let x = p[self.axis];
+            if low && x < s.bounds.0 + w {
+                down.push(i);
+            }
+            if high && x >= s.bounds.1 - w {
+                up.push(i);
+            }
+        }
+        (down, up)
+    }
+
+    /// Indices of the particles at `pos` that `rank` no longer owns: those now below
+    /// its slab (for rank - 1) and above it (for rank + 1). A particle moves far less
+    /// than a slab in a step; one that passed a whole slab is handed on from there.
+    pub fn leavers(&self, rank: usize, pos: &[Vec3]) -> (Vec<usize>, Vec<usize>) {
+        let mut down = Vec::new();
+        let mut up = Vec::new();
+        for (i, p) in pos.iter().enumerate() {
+            match self.owner(p[self.axis]).cmp(&rank) {
+                std::cmp::Ordering::Less => down.push(i),
+                std::cmp::Ordering::Greater => up.push(i),
+                std::cmp::Ordering::Equal => {}
+            }
+        }
+        (down, up)
+    }
+
     /// The model's speed-up over one rank: the single rank's work over the busiest
     /// rank's (owned plus halo), communication latency left out.
     pub fn speedup(&self) -> f64 {
@@ -408,6 +451,56 @@ mod tests {
         assert!(slabs(&g, &pos, 5, 0.2).is_ok());
         assert_eq!(slabs(&g, &pos, 0, 0.2), Err(DecomposeError::NoRanks));
         assert_eq!(slabs(&g, &[], 1, 0.2), Err(DecomposeError::NoParticles));
+    }
+
+    /// Every particle has one owner, the slab whose planes hold it; each rank's owned
+    /// particles plus the halos its neighbours send hold every particle within the halo
+    /// width of its slab, and no more than a halo width beyond it.
+    #[test]
+    fn owners_halos_and_leavers_follow_the_slabs() {
+        let g = grid(Vec3::new(4.0, 1.0, 1.0), 0.1);
+        let pos = lattice(4.0, 0.05);
+        let d = slabs(&g, &pos, 4, 0.2).unwrap();
+        let owner: Vec<usize> = pos.iter().map(|p| d.owner(p.x)).collect();
+        for (r, s) in d.slabs.iter().enumerate() {
+            assert_eq!(owner.iter().filter(|&&o| o == r).count(), s.particles);
+        }
+        assert_eq!(d.owner(-5.0), 0);
+        assert_eq!(d.owner(50.0), 3);
+        let mine = |r: usize| -> Vec<usize> { (0..pos.len()).filter(|&i| owner[i] == r).collect() };
+        let sent: Vec<(Vec<usize>, Vec<usize>)> = (0..4)
+            .map(|r| {
+                let own = mine(r);
+                let own_pos: Vec<Vec3> = own.iter().map(|&i| pos[i]).collect();
+                let (down, up) = d.halo_out(r, &own_pos);
+                (
+                    down.iter().map(|&k| own[k]).collect(),
+                    up.iter().map(|&k| own[k]).collect(),
+                )
+            })
+            .collect();
+        for (r, s) in d.slabs.iter().enumerate() {
+            let mut held: Vec<usize> = mine(r);
+            if r > 0 {
+                held.extend(&sent[r - 1].1);
+            }
+            if r < 3 {
+                held.extend(&sent[r + 1].0);
+            }
+            let (lo, hi) = (s.bounds.0 - 0.2, s.bounds.1 + 0.2);
+            for (i, p) in pos.iter().enumerate() {
+                let near = p.x >= lo && p.x < hi;
+                assert_eq!(held.contains(&i), near, "rank {r}, particle at {}", p.x);
+            }
+            assert_eq!(held.len(), s.particles + s.halo.0 + s.halo.1);
+        }
+        // Two particles pushed past rank 1's cuts leave it, one each way.
+        let moved = [
+            Vec3::new(d.slabs[1].bounds.0 - 0.01, 0.5, 0.5),
+            Vec3::new(d.slabs[1].bounds.1 + 0.01, 0.5, 0.5),
+            Vec3::new(d.slabs[1].bounds.0 + 0.01, 0.5, 0.5),
+        ];
+        assert_eq!(d.leavers(1, &moved), (vec![0], vec![1]));
     }
 
     #[test]

@@ -5,6 +5,7 @@
 //! scene, so a new system or a new backend never touches this crate's loop.
 
 pub mod access;
+pub mod comm;
 pub mod decompose;
 pub mod driver;
 pub mod error;
@@ -14,6 +15,7 @@ pub mod grid;
 pub mod lanes;
 pub mod output;
 pub mod params;
+pub mod parcel;
 pub mod particles;
 pub mod physics;
 pub mod pipeline;

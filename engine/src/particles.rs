@@ -111,6 +111,34 @@ impl Particles {
         }
     }
 
+    /// Keeps the particles whose `keep` is true, in their order, in every column: a rank
+    /// drops its halo and the particles that left its slab.
+    pub fn retain(&mut self, keep: &[bool]) {
+        fn column<T: Copy>(c: &mut Vec<T>, keep: &[bool]) {
+            if c.is_empty() {
+                return;
+            }
+            let mut k = keep.iter();
+            c.retain(|_| *k.next().expect("one flag per particle"));
+        }
+        assert_eq!(keep.len(), self.len(), "retain: one flag per particle");
+        column(&mut self.pos, keep);
+        column(&mut self.vel, keep);
+        column(&mut self.vel_prev, keep);
+        column(&mut self.rho, keep);
+        column(&mut self.rho_prev, keep);
+        column(&mut self.press, keep);
+        column(&mut self.kind, keep);
+        column(&mut self.id, keep);
+        column(&mut self.key, keep);
+        column(&mut self.acc, keep);
+        column(&mut self.drho, keep);
+        column(&mut self.visc_max, keep);
+        column(&mut self.vel_move, keep);
+        column(&mut self.pos_prev, keep);
+        column(&mut self.ghost, keep);
+    }
+
     pub fn count(&self, kind: Kind) -> usize {
         self.kind.iter().filter(|&&k| k == kind).count()
     }
