@@ -1,13 +1,14 @@
 //! `sluice plan --ranks N`: how an MPI run would cut the domain, and what the cost
 //! model says of it.
 
-use sluice_engine::SimState;
 use sluice_engine::decompose::{self, Decomposition};
 use sluice_engine::particles::Kind;
+use sluice_engine::scene::{BoundaryKind, Setup};
 
 use crate::CliError;
 
-pub fn print(state: &SimState, ranks: usize) -> Result<(), CliError> {
+pub fn print(setup: &Setup, ranks: usize) -> Result<(), CliError> {
+    let state = &setup.state;
     let p = &state.particles;
     let pos: Vec<_> = p
         .pos
@@ -16,7 +17,8 @@ pub fn print(state: &SimState, ranks: usize) -> Result<(), CliError> {
         .filter(|(_, k)| **k != Kind::EXCLUDED)
         .map(|(x, _)| *x)
         .collect();
-    let halo = decompose::halo_width(&state.params, &p.ghost);
+    let rewritten = setup.shepard_every.is_some() || setup.boundary_kind == BoundaryKind::Modified;
+    let halo = decompose::halo_width(&state.params, &p.ghost, rewritten);
     let d = decompose::slabs(&state.grid, &pos, ranks, halo)
         .map_err(|e| CliError::Usage(format!("--ranks {ranks}: {e}")))?;
     println!("{}", table(&d, state.grid.cell));

@@ -61,7 +61,7 @@ pub fn plan(plan: &PlanArgs) -> Result<(), CliError> {
     }
     pipeline.check_order().map_err(CliError::Other)?;
     match plan.ranks {
-        Some(ranks) => crate::partition::print(&setup.state, ranks),
+        Some(ranks) => crate::partition::print(&setup, ranks),
         None => Ok(()),
     }
 }

@@ -119,6 +119,11 @@ impl<'a, T> Access<'a, T> {
         self.field
     }
 
+    /// Whether the system declares the field (read or written).
+    pub fn is_declared(&self) -> bool {
+        !matches!(self.slot, Slot::Absent)
+    }
+
     /// How the field was used so far.
     pub fn used(&self) -> Use {
         self.used.get()

@@ -172,12 +172,21 @@ pub fn needs_rebalance(counts: impl Iterator<Item = usize> + Clone, threshold: f
     imbalance(counts) > threshold
 }
 
-/// The halo a rank needs: the kernel support, plus, under mDBC, the farthest ghost
-/// node's offset (`ghost` is empty without it), since a wall particle near a cut reads
-/// the fluid within 2h of its ghost node.
-pub fn halo_width(params: &Params, ghost: &[Vec3]) -> f32 {
+/// The halo a rank needs so that its own particles' rates are exactly one process's.
+/// The interaction reads the halo within the kernel support 2h of the cut. Where a
+/// system rewrites halo particles from their own neighbours before the interaction
+/// reads them (`rewritten`: the Shepard filter's density, mDBC's wall density from the
+/// fluid around each ghost node), those values are right only if their neighbours are
+/// here too: another 2h, plus the farthest ghost node's offset (`ghost` is empty
+/// without mDBC). The halo's outer layer gets wrong values, which nothing of this
+/// rank's own reads.
+pub fn halo_width(params: &Params, ghost: &[Vec3], rewritten: bool) -> f32 {
     let reach = ghost.iter().map(|g| g.length()).fold(0.0, f32::max);
-    params.support() + reach
+    if rewritten {
+        2.0 * params.support() + reach
+    } else {
+        params.support() + reach
+    }
 }
 
 fn axis_name(axis: usize) -> char {

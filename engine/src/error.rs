@@ -99,6 +99,13 @@ pub enum StepError {
         clamped: u64,
         limit: u64,
     },
+    /// What a rank received from another could not be read.
+    #[error("step {step}: rank {rank}: {message}")]
+    Comm {
+        step: u64,
+        rank: usize,
+        message: String,
+    },
     #[error("step {step}, t = {time:.6} s: {kind} particle {id} has {field} = {value}")]
     NonFinite {
         step: u64,

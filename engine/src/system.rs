@@ -23,6 +23,8 @@ pub enum Category {
     Pi,
     /// System update.
     Su,
+    /// What the ranks of a distributed run exchange and agree on.
+    Comm,
 }
 
 impl Category {
@@ -31,6 +33,7 @@ impl Category {
             Category::Nl => "NL",
             Category::Pi => "PI",
             Category::Su => "SU",
+            Category::Comm => "comm",
         }
     }
 }

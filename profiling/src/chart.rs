@@ -12,6 +12,7 @@ fn colour(category: &str) -> RGBColor {
         "PI" => RGBColor(214, 39, 40),
         "SU" => RGBColor(44, 160, 44),
         "transfer" => RGBColor(255, 127, 14),
+        "comm" => RGBColor(23, 190, 207),
         "output" => RGBColor(148, 103, 189),
         _ => RGBColor(127, 127, 127),
     }

@@ -9,7 +9,7 @@ use crate::stats::Stats;
 pub const OUTPUT: &str = "output";
 
 /// Categories in the order reports list them; any other follows in first-seen order.
-const ORDER: &[&str] = &["NL", "PI", "SU", "transfer", OUTPUT];
+const ORDER: &[&str] = &["NL", "PI", "SU", "comm", "transfer", OUTPUT];
 
 /// What the run was: filled by the caller, which knows the scene.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

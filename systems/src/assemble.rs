@@ -1,5 +1,10 @@
+use std::sync::Arc;
+
 use sluice_engine::scene::{BoundaryKind, Integrator, Setup};
 use sluice_engine::{Backend, Pipeline};
+
+use crate::link::{Link, columns};
+use crate::{agree::Agree, exchange::Exchange, migrate::Migrate, screen::Screen};
 
 use crate::reduce::Role;
 use crate::{
@@ -22,11 +27,38 @@ use crate::{
 /// The step, as DualSPHysics' `ComputeStep_Ver` (or, with Symplectic, `ComputeStep_Sym`)
 /// writes it, one system a line. What the scene does not need is not pushed at all.
 pub fn assemble(setup: &Setup) -> Pipeline {
+    assemble_for(setup, None)
+}
+
+/// The same step on one rank of a distributed run, with the systems that exchange what
+/// crosses its cuts: `exchange` (the halo in) first, `screen` and `agree` around
+/// `reduce` (one dt for every rank), `migrate` (the halo out, the particles that moved
+/// across a cut) last. Verlet only for now: Symplectic needs a second exchange before
+/// its half-step sweep. Gauges are not yet summed over ranks.
+pub fn assemble_distributed(setup: &Setup, link: Arc<Link>) -> Result<Pipeline, String> {
+    if setup.integrator == Integrator::Symplectic {
+        return Err("a distributed run takes the Verlet integrator for now".into());
+    }
+    if !crate::probe::Probe::from_setup(setup).is_empty() {
+        return Err("a distributed run cannot sample gauges yet".into());
+    }
+    Ok(assemble_for(setup, Some(link)))
+}
+
+fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     let cpu = Backend::Cpu;
     let mut p = Pipeline::default();
+    let modified = setup.boundary_kind == BoundaryKind::Modified;
+    let all = columns(
+        modified,
+        setup.xsph,
+        setup.integrator == Integrator::Symplectic,
+    );
+    if let Some(link) = &link {
+        p.push(Exchange::new(link.clone(), &all), cpu);
+    }
     p.push(Bin::default(), cpu);
     p.push(Sort::default(), cpu);
-    let modified = setup.boundary_kind == BoundaryKind::Modified;
     p.push(Reorder::new(modified), cpu);
     p.push(Tabulate::default(), cpu);
     if modified && setup.boundary > 0 {
@@ -59,7 +91,13 @@ pub fn assemble(setup: &Setup) -> Pipeline {
     sweep(&mut p);
     match setup.integrator {
         Integrator::Verlet => {
+            if let Some(link) = &link {
+                p.push(Screen::new(link.clone()), cpu);
+            }
             p.push(Reduce::with_clamp_limit(setup.max_clamped_steps), cpu);
+            if let Some(link) = &link {
+                p.push(Agree::new(link.clone()), cpu);
+            }
             p.push(Integrate::new(setup.xsph), cpu);
         }
         // The second sweep is on the same neighbour list (no re-bin between the halves,
@@ -74,6 +112,9 @@ pub fn assemble(setup: &Setup) -> Pipeline {
         }
     }
     p.push(Exclude::default(), cpu);
+    if let Some(link) = link {
+        p.push(Migrate::new(link, &all), cpu);
+    }
     p
 }
 

@@ -6,25 +6,30 @@
 
 mod assemble;
 pub mod lanes;
+pub mod link;
 pub mod neighbours;
 mod runnable;
 pub mod score_run;
 
+pub mod agree;
 pub mod bin;
 pub mod confine;
 pub mod correct;
+pub mod exchange;
 pub mod exclude;
 pub mod filter;
 pub mod integrate;
 pub mod interact;
+pub mod migrate;
 pub mod mirror;
 pub mod predict;
 pub mod probe;
 pub mod reduce;
 pub mod reorder;
+pub mod screen;
 pub mod sort;
 pub mod stress;
 pub mod tabulate;
 
-pub use assemble::{apply_backends, assemble};
+pub use assemble::{apply_backends, assemble, assemble_distributed};
 pub use runnable::{apply_backend_spec, backend_spec, simulation};

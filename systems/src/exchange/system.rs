@@ -1,0 +1,56 @@
+use std::sync::Arc;
+
+use sluice_engine::parcel::Parcel;
+use sluice_engine::particles::Kind;
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+
+use crate::link::{Link, give_back, lend};
+
+/// Exchange: sends each neighbour this rank's particles within the halo width of the
+/// cut between them, and appends what they send as this rank's halo. The halo's own
+/// rates come out wrong (its far neighbours are not here) and are never used: `screen`
+/// keeps them out of dt, `migrate` drops the halo at the end of the step. Every
+/// persistent column travels: the step reads them all for its own particles.
+pub struct Exchange {
+    info: SystemInfo,
+    link: Arc<Link>,
+}
+
+impl Exchange {
+    /// `columns`: every particle column of the run (`link::columns`).
+    pub fn new(link: Arc<Link>, columns: &[Field]) -> Exchange {
+        let info = declare!("exchange", Comm).writes(columns);
+        Exchange { info, link }
+    }
+}
+
+impl System for Exchange {
+    sluice_engine::declared!(field info);
+
+    fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        let mut p = lend(v);
+        let rank = self.link.rank();
+        self.link.set_owned(p.len());
+        let live: Vec<usize> = (0..p.len())
+            .filter(|&i| p.kind[i] != Kind::EXCLUDED)
+            .collect();
+        let live_pos: Vec<_> = live.iter().map(|&i| p.pos[i]).collect();
+        let (down, up) = self.link.decomposition.halo_out(rank, &live_pos);
+        let pick = |which: Vec<usize>| -> Vec<u8> {
+            let which: Vec<usize> = which.into_iter().map(|k| live[k]).collect();
+            Parcel::take(&p, &which).to_bytes()
+        };
+        let (down, up) = (pick(down), pick(up));
+        let (from_low, from_high) = self.link.comm.swap(down, up);
+        for bytes in [from_low, from_high] {
+            let parcel = Parcel::from_bytes(&bytes).map_err(|e| StepError::Comm {
+                step: v.step,
+                rank,
+                message: format!("the halo from a neighbour: {e}"),
+            })?;
+            parcel.append_to(&mut p);
+        }
+        give_back(v, p);
+        Ok(())
+    }
+}

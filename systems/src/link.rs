@@ -1,0 +1,147 @@
+//! What the comm systems of one rank share: the transport to the other ranks, the
+//! decomposition, and where the particles this rank owns end in its columns for the
+//! current step (`exchange` appends the halo after them; `screen` and `migrate` tell
+//! halo from owned by the sort's permutation).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use sluice_engine::comm::Comm;
+use sluice_engine::decompose::Decomposition;
+use sluice_engine::{Field, PARTICLE_STATE, Particles, View};
+
+pub struct Link {
+    pub comm: Arc<dyn Comm>,
+    pub decomposition: Decomposition,
+    /// Particles owned at the start of the step: columns `0..owned` before the sort.
+    owned: AtomicUsize,
+}
+
+impl Link {
+    pub fn new(comm: Arc<dyn Comm>, decomposition: Decomposition) -> Arc<Link> {
+        Arc::new(Link {
+            comm,
+            decomposition,
+            owned: AtomicUsize::new(0),
+        })
+    }
+
+    pub fn rank(&self) -> usize {
+        self.comm.rank()
+    }
+
+    pub fn set_owned(&self, n: usize) {
+        self.owned.store(n, Ordering::Relaxed);
+    }
+
+    /// Whether the particle the sort moved to a position from `old` (its index before
+    /// the sort, `order[i]`) is halo: appended after the owned ones.
+    pub fn is_halo(&self, old: u32) -> bool {
+        old as usize >= self.owned.load(Ordering::Relaxed)
+    }
+}
+
+/// Every particle column a run has: what `exchange` and `migrate` grow and shrink.
+pub fn columns(ghost: bool, xsph: bool, symplectic: bool) -> Vec<Field> {
+    PARTICLE_STATE
+        .iter()
+        .copied()
+        .filter(|&f| ghost || f != Field::GhostOffset)
+        .chain([
+            Field::CellKey,
+            Field::Acceleration,
+            Field::DensityRate,
+            Field::ViscMax,
+        ])
+        .chain(xsph.then_some(Field::MoveVelocity))
+        .chain(symplectic.then_some(Field::PositionPrev))
+        .collect()
+}
+
+/// The particle columns of a view that declares them all written, as a store of their
+/// own (the view's columns are left empty until `give_back`): `exchange` and `migrate`
+/// add and drop particles in every column at once. Columns a run does not have stay
+/// empty (`vel_move` without XSPH, `ghost` without mDBC, `pos_prev` without
+/// Symplectic).
+pub fn lend(v: &mut View) -> Particles {
+    Particles {
+        pos: std::mem::take(v.pos.get_mut()),
+        vel: std::mem::take(v.vel.get_mut()),
+        vel_prev: std::mem::take(v.vel_prev.get_mut()),
+        rho: std::mem::take(v.rho.get_mut()),
+        rho_prev: std::mem::take(v.rho_prev.get_mut()),
+        press: std::mem::take(v.press.get_mut()),
+        kind: std::mem::take(v.kind.get_mut()),
+        id: std::mem::take(v.id.get_mut()),
+        key: std::mem::take(v.key.get_mut()),
+        acc: std::mem::take(v.acc.get_mut()),
+        drho: std::mem::take(v.drho.get_mut()),
+        visc_max: std::mem::take(v.visc_max.get_mut()),
+        vel_move: optional(&mut v.vel_move),
+        pos_prev: optional(&mut v.pos_prev),
+        ghost: optional(&mut v.ghost),
+    }
+}
+
+/// A column the view may not declare (absent from the run).
+fn optional(c: &mut sluice_engine::Access<'_, Vec<glam::Vec3>>) -> Vec<glam::Vec3> {
+    match c.is_declared() {
+        true => std::mem::take(c.get_mut()),
+        false => Vec::new(),
+    }
+}
+
+/// Puts the columns `lend` took back into the view.
+pub fn give_back(v: &mut View, p: Particles) {
+    *v.pos.get_mut() = p.pos;
+    *v.vel.get_mut() = p.vel;
+    *v.vel_prev.get_mut() = p.vel_prev;
+    *v.rho.get_mut() = p.rho;
+    *v.rho_prev.get_mut() = p.rho_prev;
+    *v.press.get_mut() = p.press;
+    *v.kind.get_mut() = p.kind;
+    *v.id.get_mut() = p.id;
+    *v.key.get_mut() = p.key;
+    *v.acc.get_mut() = p.acc;
+    *v.drho.get_mut() = p.drho;
+    *v.visc_max.get_mut() = p.visc_max;
+    for (column, values) in [
+        (&mut v.vel_move, p.vel_move),
+        (&mut v.pos_prev, p.pos_prev),
+        (&mut v.ghost, p.ghost),
+    ] {
+        if column.is_declared() {
+            *column.get_mut() = values;
+        }
+    }
+}
+
+/// Keeps in `setup` the particles that `comm`'s rank owns when the scene's particles
+/// are cut into `comm.size()` slabs (`decompose::slabs`, the same cut on every rank),
+/// and returns the link that rank's comm systems share.
+pub fn partition(
+    setup: &mut sluice_engine::scene::Setup,
+    comm: Arc<dyn Comm>,
+) -> Result<Arc<Link>, sluice_engine::decompose::DecomposeError> {
+    use sluice_engine::decompose;
+    let s = &mut setup.state;
+    let p = &s.particles;
+    let live: Vec<glam::Vec3> = p
+        .pos
+        .iter()
+        .zip(&p.kind)
+        .filter(|(_, k)| **k != sluice_engine::Kind::EXCLUDED)
+        .map(|(x, _)| *x)
+        .collect();
+    let rewritten = setup.shepard_every.is_some()
+        || setup.boundary_kind == sluice_engine::scene::BoundaryKind::Modified;
+    let halo = decompose::halo_width(&s.params, &p.ghost, rewritten);
+    let d = decompose::slabs(&s.grid, &live, comm.size(), halo)?;
+    let keep: Vec<bool> = p
+        .pos
+        .iter()
+        .map(|x| d.owner(x[d.axis]) == comm.rank())
+        .collect();
+    s.particles.retain(&keep);
+    Ok(Link::new(comm, d))
+}

@@ -1,0 +1,139 @@
+//! A distributed run, its ranks as threads of this process (`comm::Local`): the same
+//! pipeline on each rank's slab, with `exchange`, `screen`, `agree` and `migrate`,
+//! ends with the particles of the one-process run, bit for bit.
+
+mod common;
+
+use std::sync::Arc;
+
+use common::{parse, setup, shipped, simulation};
+use glam::Vec3;
+use sluice_engine::Simulation;
+use sluice_engine::comm::{Comm, Local};
+use sluice_engine::scene::Scene;
+use sluice_systems::link::partition;
+
+/// Every particle's (id, position, velocity, density, kind) as bits, by id.
+type Bits = Vec<(u32, [u32; 3], [u32; 3], u32, u32)>;
+
+fn bits(sims: &[Simulation]) -> Bits {
+    let v3 = |v: Vec3| v.to_array().map(f32::to_bits);
+    let mut all: Bits = sims
+        .iter()
+        .flat_map(|s| {
+            let p = &s.state.particles;
+            (0..p.len()).map(|i| {
+                (
+                    p.id[i],
+                    v3(p.pos[i]),
+                    v3(p.vel[i]),
+                    p.rho[i].to_bits(),
+                    p.kind[i].0,
+                )
+            })
+        })
+        .collect();
+    all.sort_by_key(|b| b.0);
+    all
+}
+
+/// `scene` run `steps` steps on `ranks` ranks; every rank's state at the end, and
+/// the dt and time each ended with.
+fn run(scene: &Scene, ranks: usize, steps: usize) -> (Vec<Simulation>, Vec<(u32, u64)>) {
+    let world = Local::world(ranks);
+    let sims: Vec<Simulation> = std::thread::scope(|s| {
+        let handles: Vec<_> = world
+            .into_iter()
+            .map(|comm| {
+                s.spawn(move || {
+                    let mut setup = setup(scene);
+                    let link = partition(&mut setup, Arc::new(comm) as Arc<dyn Comm>).unwrap();
+                    let pipeline = sluice_systems::assemble_distributed(&setup, link).unwrap();
+                    let mut sim = Simulation {
+                        state: setup.state,
+                        pipeline,
+                    };
+                    for _ in 0..steps {
+                        sim.step().unwrap();
+                    }
+                    sim
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let clocks = sims
+        .iter()
+        .map(|s| (s.state.dt.to_bits(), s.state.time.to_bits()))
+        .collect();
+    (sims, clocks)
+}
+
+fn one_process(scene: &Scene, steps: usize) -> Simulation {
+    let mut sim = simulation(scene);
+    for _ in 0..steps {
+        sim.step().unwrap();
+    }
+    sim
+}
+
+/// The 2D dam break over 400 steps (the collapse under way, Shepard filters and Euler
+/// steps among them) on 2 and 4 ranks: every particle as in the one-process run, bit for
+/// bit, and every rank on the same clock.
+#[test]
+fn two_and_four_ranks_end_as_one_process_bit_for_bit() {
+    let scene = shipped("dam_break_2d.ron", 0.01);
+    let steps = 400;
+    let one = one_process(&scene, steps);
+    let want = bits(std::slice::from_ref(&one));
+    let clock = (one.state.dt.to_bits(), one.state.time.to_bits());
+    for ranks in [2, 4] {
+        let (sims, clocks) = run(&scene, ranks, steps);
+        assert!(
+            clocks.iter().all(|c| *c == clock),
+            "{ranks} ranks: {clocks:?} against {clock:?}"
+        );
+        let got = bits(&sims);
+        assert_eq!(got.len(), want.len(), "{ranks} ranks: particles");
+        let first = got.iter().zip(&want).position(|(a, b)| a != b);
+        assert!(
+            first.is_none(),
+            "{ranks} ranks: particle {:?} differs",
+            first.map(|i| want[i].0)
+        );
+        // Every rank holds some of the fluid: the slabs cut through it.
+        assert!(
+            sims.iter()
+                .all(|s| s.state.particles.count(sluice_engine::Kind::FLUID) > 0)
+        );
+    }
+}
+
+/// A 3D dam break against a box, with mDBC and density diffusion, on 2 ranks (at this
+/// dp mDBC's corner ghost nodes make the halo 0.62 m: 3 ranks do not fit).
+#[test]
+fn a_3d_dam_break_with_mdbc_on_two_ranks_ends_as_one_process() {
+    let scene = parse(
+        "Scene(name: \"d3\", dimension: 3,
+        domain: (min: [-0.1, -0.1, -0.1], max: [1.7, 0.4, 0.7]), resolution: Dp(0.04),
+        physics: (boundary: Modified, density_diffusion: Some((kind: Fourtakas, delta: 0.1))),
+        bodies: [Tank(min: [0.0, 0.0, 0.0], max: [1.6, 0.3, 0.6], layers: 3),
+        Solid(min: [1.0, 0.1, 0.0], max: [1.1, 0.2, 0.1], layers: 3),
+        Fluid(min: [0.0, 0.0, 0.0], max: [0.9, 0.3, 0.3])], run: (end_time: 1.0))",
+    );
+    let steps = 150;
+    let want = bits(std::slice::from_ref(&one_process(&scene, steps)));
+    let (sims, _) = run(&scene, 2, steps);
+    assert!(
+        sims.iter()
+            .all(|s| s.state.particles.count(sluice_engine::Kind::FLUID) > 0)
+    );
+    let got = bits(&sims);
+    assert_eq!(got.len(), want.len());
+    let first = got.iter().zip(&want).position(|(a, b)| a != b);
+    assert!(
+        first.is_none(),
+        "particle {:?} differs",
+        first.map(|i| want[i].0)
+    );
+}
