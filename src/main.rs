@@ -4,6 +4,8 @@ mod bench;
 mod cli;
 mod diff;
 mod error;
+#[cfg(feature = "mpi")]
+mod mpi_world;
 mod partition;
 mod plan;
 mod progress;
@@ -19,13 +21,12 @@ pub use error::CliError;
 
 fn main() -> ExitCode {
     let cli = cli::Cli::parse();
-    let result = world::refuse_several_ranks().and_then(|()| match cli.command {
-        cli::Command::Run(args) => run::run(&args),
-        cli::Command::Plan(args) => plan::plan(&args),
-        cli::Command::Bench(args) => bench::bench(&args),
-        cli::Command::Validate(args) => validate::validate(&args),
-        cli::Command::ProfileDiff(args) => diff::profile_diff(&args),
-        cli::Command::Stress(args) => stress::stress(&args),
+    let result = world::join().and_then(|world| match (cli.command, world) {
+        (cli::Command::Run(args), world) => run::run(&args, world),
+        (_, Some(_)) => Err(CliError::Usage(
+            "only `sluice run` runs as several MPI ranks; start the others without mpirun".into(),
+        )),
+        (command, None) => other(command),
     });
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -33,5 +34,17 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::from(e.exit_code())
         }
+    }
+}
+
+/// Every command but `run`, which alone runs distributed.
+fn other(command: cli::Command) -> Result<(), CliError> {
+    match command {
+        cli::Command::Run(args) => run::run(&args, None),
+        cli::Command::Plan(args) => plan::plan(&args),
+        cli::Command::Bench(args) => bench::bench(&args),
+        cli::Command::Validate(args) => validate::validate(&args),
+        cli::Command::ProfileDiff(args) => diff::profile_diff(&args),
+        cli::Command::Stress(args) => stress::stress(&args),
     }
 }

@@ -2,10 +2,12 @@
 //! driver, and its summary printed.
 
 use std::path::Path;
+use std::sync::Arc;
 
+use sluice_engine::comm::Comm;
 use sluice_engine::driver::{self, Options, Origin};
 use sluice_engine::scene::{self, Resolution, Scene, Setup};
-use sluice_engine::{GaugeLog, Lanes};
+use sluice_engine::{GaugeLog, Lanes, Simulation};
 
 use crate::CliError;
 use crate::cli::{RunArgs, SceneArgs};
@@ -47,8 +49,9 @@ pub fn overridden(dp: Option<f32>) -> &'static [&'static str] {
     }
 }
 
-pub fn run(args: &RunArgs) -> Result<(), CliError> {
-    in_pool(args.threads, || execute(args))
+/// `world`: the other ranks, where this process is one of several.
+pub fn run(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError> {
+    in_pool(args.threads, || execute(args, world))
 }
 
 /// Runs `f` on `threads` worker threads (None: as many as there are cores).
@@ -63,7 +66,7 @@ pub fn in_pool(
         .install(f)
 }
 
-fn execute(args: &RunArgs) -> Result<(), CliError> {
+fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError> {
     let (mut scene, setup) = load_setup(&args.scene)?;
     if let Some(t) = args.end_time {
         if !(t.is_finite() && t > 0.0) {
@@ -115,14 +118,33 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
         fluid: setup.fluid,
         boundary: setup.boundary,
     };
-    let sim = sluice_systems::simulation(
-        setup,
-        &scene,
-        &args.scene.scene,
-        args.scene.backend.as_deref(),
-    )?;
-    let mut progress = Progress::new(scene.run.end_time, args.json);
-    let done = driver::simulate(origin, sim, options, &mut [&mut progress])?;
+    let lead = world.as_ref().is_none_or(|w| w.rank() == 0);
+    let sim = match world.clone() {
+        Some(world) => {
+            if wrote || args.profile.is_some() {
+                return Err(CliError::Usage(
+                    "a distributed run writes no files yet (no snapshots, gauges or \
+                     checkpoints per rank): run it with --no-output"
+                        .into(),
+                ));
+            }
+            distributed(setup, world, args.scene.backend.as_deref())?
+        }
+        None => sluice_systems::simulation(
+            setup,
+            &scene,
+            &args.scene.scene,
+            args.scene.backend.as_deref(),
+        )?,
+    };
+    let mut progress = Progress::new(scene.run.end_time, args.json || !lead);
+    let mut done = driver::simulate(origin, sim, options, &mut [&mut progress])?;
+    if let Some(world) = &world {
+        sum_over_ranks(&mut done.summary, world.as_ref());
+    }
+    if !lead {
+        return Ok(());
+    }
     if let Some(dir) = &args.profile {
         driver::write_profile(dir, &done, &args.scene.scene)?;
     }
@@ -148,6 +170,45 @@ fn execute(args: &RunArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// The summary of every rank's part as one: pairs and exclusions summed (the pairs
+/// include those of each rank's halo, which it computes and one process does not), the
+/// clock and the wall time the lead rank's.
+fn sum_over_ranks(s: &mut driver::Summary, world: &dyn Comm) {
+    let steps = s.steps.max(1) as f64;
+    let pairs = world.sum_u64((s.pairs_per_step * steps).round() as u64);
+    s.pairs_per_step = pairs as f64 / steps;
+    s.pips = if s.wall_s > 0.0 {
+        pairs as f64 / s.wall_s
+    } else {
+        0.0
+    };
+    s.excluded = world.sum_u64(s.excluded as u64) as usize;
+}
+
+/// This rank's part of the scene, with the pipeline that exchanges what crosses its
+/// cuts (`sluice_systems::assemble_distributed`); on the CPU.
+fn distributed(
+    mut setup: Setup,
+    world: Arc<dyn Comm>,
+    backend: Option<&str>,
+) -> Result<Simulation, CliError> {
+    if backend.is_some_and(|b| b.trim() != "cpu") {
+        return Err(CliError::Usage(format!(
+            "--backend {}: a distributed run is on the CPU for now",
+            backend.unwrap_or_default()
+        )));
+    }
+    let ranks = world.size();
+    let link = sluice_systems::link::partition(&mut setup, world)
+        .map_err(|e| CliError::Usage(format!("{ranks} MPI ranks: {e}")))?;
+    let pipeline = sluice_systems::assemble_distributed(&setup, link)
+        .map_err(|e| CliError::Usage(format!("{ranks} MPI ranks: {e}")))?;
+    Ok(Simulation {
+        state: setup.state,
+        pipeline,
+    })
 }
 
 /// `force_<name>.svg` beside `gauges.csv` for each force gauge: its components against

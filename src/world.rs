@@ -2,8 +2,13 @@
 //! MPI's `mpirun` sets `OMPI_COMM_WORLD_SIZE`, MPICH's Hydra and Slurm's PMI set
 //! `PMI_SIZE`.
 //!
-//! This build runs one process, so under a launcher with more than one rank it refuses
-//! to start: each copy would run the whole scene into the same output folder.
+//! Built with the `mpi` feature, a process that is one of several ranks joins the MPI
+//! world and runs its part of the domain. Built without it, it refuses to start: each
+//! copy would run the whole scene into the same output folder.
+
+use std::sync::Arc;
+
+use sluice_engine::comm::Comm;
 
 use crate::CliError;
 
@@ -14,17 +19,29 @@ fn world_size(var: impl Fn(&str) -> Option<String>) -> Option<(usize, &'static s
         .find_map(|name| Some((var(name)?.trim().parse().ok()?, name)))
 }
 
-/// An error where this process is one of several ranks.
-pub fn refuse_several_ranks() -> Result<(), CliError> {
+/// The transport to the other ranks where this process is one of several; `None` for
+/// a process on its own.
+pub fn join() -> Result<Option<Arc<dyn Comm>>, CliError> {
     match world_size(|name| std::env::var(name).ok()) {
-        Some((n, name)) if n > 1 => Err(CliError::Usage(format!(
-            "started as one of {n} MPI ranks ({name}={n}), but this sluice runs one process: \
-             the {n} copies would each run the whole scene into one output folder. Run it \
-             without mpirun (or with -np 1); `sluice plan SCENE --ranks {n}` shows how a \
-             distributed run would cut the domain"
-        ))),
-        _ => Ok(()),
+        Some((n, name)) if n > 1 => several(n, name),
+        _ => Ok(None),
     }
+}
+
+#[cfg(feature = "mpi")]
+fn several(_n: usize, _name: &str) -> Result<Option<Arc<dyn Comm>>, CliError> {
+    Ok(Some(Arc::new(crate::mpi_world::Mpi::init()?)))
+}
+
+#[cfg(not(feature = "mpi"))]
+fn several(n: usize, name: &str) -> Result<Option<Arc<dyn Comm>>, CliError> {
+    Err(CliError::Usage(format!(
+        "started as one of {n} MPI ranks ({name}={n}), but this sluice was built without \
+         the `mpi` feature and runs one process: the {n} copies would each run the whole \
+         scene into one output folder. Build it with `cargo build --release --features \
+         mpi`, or run it without mpirun (or with -np 1); `sluice plan SCENE --ranks {n}` \
+         shows how a distributed run cuts the domain"
+    )))
 }
 
 #[cfg(test)]

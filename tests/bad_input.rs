@@ -360,7 +360,11 @@ fn simd_unknown_or_missing_on_this_cpu() {
 fn ranks_that_do_not_fit_the_scene() {
     let dir = Scratch::new("bad-input", "ranks");
     let (code, stderr, _) = run_scene(&dir, "plan", &Tiny::default().text(), &["--ranks", "500"]);
-    assert_user_error(code, &stderr, &["--ranks 500", "cell planes", "at most"]);
+    assert_user_error(
+        code,
+        &stderr,
+        &["--ranks 500", "cell planes", "the most that fit is"],
+    );
     let (code, stderr, _) = run_scene(&dir, "plan", &Tiny::default().text(), &["--ranks", "0"]);
     assert_user_error(code, &stderr, &["--ranks 0", "at least one rank"]);
 }

@@ -30,7 +30,7 @@ pub const SLAB_EFFICIENCY_FLOOR: f64 = 0.5;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DecomposeError {
     #[error(
-        "{ranks} ranks do not fit: the particles span {planes} cell planes along {axis}, and each slab needs {min_planes} (the halo, {halo:.4} m, over cells of {cell:.4} m), so at most {max} ranks"
+        "{ranks} ranks do not fit: the particles span {planes} cell planes along {axis}, and each slab needs {min_planes} (the halo, {halo:.4} m, over cells of {cell:.4} m), so the most that fit is {max}"
     )]
     TooManyRanks {
         ranks: usize,
@@ -456,7 +456,7 @@ mod tests {
                 max: 5,
             }
         );
-        assert!(err.to_string().contains("at most 5 ranks"));
+        assert!(err.to_string().contains("the most that fit is 5"));
         assert!(slabs(&g, &pos, 5, 0.2).is_ok());
         assert_eq!(slabs(&g, &pos, 0, 0.2), Err(DecomposeError::NoRanks));
         assert_eq!(slabs(&g, &[], 1, 0.2), Err(DecomposeError::NoParticles));

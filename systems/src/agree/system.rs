@@ -7,16 +7,23 @@ use crate::link::Link;
 /// Agree: every rank takes the smallest of the ranks' dt, so that all advance by the
 /// same step. dt falls as each maximum it is made of rises, so the smallest of the
 /// ranks' dt is the dt of the largest maxima: what one process computes over all the
-/// particles.
+/// particles. The run's dt range is the agreed dt's: `reduce` recorded this rank's
+/// own, which `agree` keeps apart and overwrites.
 pub struct Agree {
     info: SystemInfo,
     link: Arc<Link>,
+    /// The smallest and largest agreed dt so far.
+    range: (f32, f32),
 }
 
 impl Agree {
     pub fn new(link: Arc<Link>) -> Agree {
-        let info = declare!("agree", Comm, reads[TimeStep], writes[TimeStep]);
-        Agree { info, link }
+        let info = declare!("agree", Comm, reads[TimeStep], writes[TimeStep, Stats]);
+        Agree {
+            info,
+            link,
+            range: (f32::INFINITY, 0.0),
+        }
     }
 }
 
@@ -26,6 +33,9 @@ impl System for Agree {
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let dt = v.dt.get_mut();
         *dt = self.link.comm.min_f32(*dt);
+        self.range = (self.range.0.min(*dt), self.range.1.max(*dt));
+        let stats = v.stats.get_mut();
+        (stats.dt_min, stats.dt_max) = self.range;
         Ok(())
     }
 }

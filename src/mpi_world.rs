@@ -1,0 +1,98 @@
+//! The MPI transport of a distributed run (`--features mpi`): `comm::Comm` over rsmpi's
+//! world communicator.
+
+use mpi::collective::SystemOperation;
+use mpi::environment::Universe;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use sluice_engine::comm::Comm;
+
+use crate::CliError;
+
+/// Tags of the two directions of a swap, so a message down is never taken for one up.
+const DOWN: i32 = 1;
+const UP: i32 = 2;
+
+pub struct Mpi {
+    world: SimpleCommunicator,
+    /// Finalizes MPI when dropped, after the run.
+    _universe: Universe,
+}
+
+// SAFETY: MPI is initialized at the `Serialized` threading level, and every call goes
+// through this type from the thread that runs the step's systems, one at a time (the
+// pipeline runs them in order; rayon's workers never touch the communicator).
+unsafe impl Send for Mpi {}
+unsafe impl Sync for Mpi {}
+
+impl Mpi {
+    pub fn init() -> Result<Mpi, CliError> {
+        let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Serialized)
+            .ok_or_else(|| CliError::Other("MPI was already initialized".into()))?;
+        Ok(Mpi {
+            world: universe.world(),
+            _universe: universe,
+        })
+    }
+}
+
+impl Comm for Mpi {
+    fn rank(&self) -> usize {
+        self.world.rank() as usize
+    }
+
+    fn size(&self) -> usize {
+        self.world.size() as usize
+    }
+
+    fn swap(&self, low: Vec<u8>, high: Vec<u8>) -> (Vec<u8>, Vec<u8>) {
+        let (r, n) = (self.world.rank(), self.world.size());
+        mpi::request::scope(|scope| {
+            let down = (r > 0).then(|| {
+                self.world
+                    .process_at_rank(r - 1)
+                    .immediate_send_with_tag(scope, &low[..], DOWN)
+            });
+            let up = (r + 1 < n).then(|| {
+                self.world
+                    .process_at_rank(r + 1)
+                    .immediate_send_with_tag(scope, &high[..], UP)
+            });
+            let from_low = match r > 0 {
+                true => self.world.process_at_rank(r - 1).receive_vec_with_tag(UP).0,
+                false => Vec::new(),
+            };
+            let from_high = match r + 1 < n {
+                true => {
+                    self.world
+                        .process_at_rank(r + 1)
+                        .receive_vec_with_tag(DOWN)
+                        .0
+                }
+                false => Vec::new(),
+            };
+            for request in [down, up].into_iter().flatten() {
+                request.wait();
+            }
+            (from_low, from_high)
+        })
+    }
+
+    fn min_f32(&self, x: f32) -> f32 {
+        let mut all = vec![0u32; self.size()];
+        self.world.all_gather_into(&x.to_bits(), &mut all[..]);
+        all.into_iter()
+            .map(f32::from_bits)
+            .fold(
+                f32::INFINITY,
+                |a, b| if b < a || b.is_nan() { b } else { a },
+            )
+    }
+
+    fn sum_u64(&self, x: u64) -> u64 {
+        let mut sum = 0u64;
+        self.world
+            .all_reduce_into(&x, &mut sum, SystemOperation::sum());
+        sum
+    }
+}
