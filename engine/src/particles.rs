@@ -111,6 +111,55 @@ impl Particles {
         }
     }
 
+    /// The persistent columns of the particles at `which`, in that order (the per-step
+    /// columns left empty): a parcel for another rank (`parcel`).
+    pub fn take(&self, which: &[usize]) -> Particles {
+        fn pick<T: Copy>(column: &[T], which: &[usize]) -> Vec<T> {
+            if column.is_empty() {
+                return Vec::new();
+            }
+            which.iter().map(|&i| column[i]).collect()
+        }
+        Particles {
+            pos: pick(&self.pos, which),
+            vel: pick(&self.vel, which),
+            vel_prev: pick(&self.vel_prev, which),
+            rho: pick(&self.rho, which),
+            rho_prev: pick(&self.rho_prev, which),
+            press: pick(&self.press, which),
+            kind: pick(&self.kind, which),
+            id: pick(&self.id, which),
+            ghost: pick(&self.ghost, which),
+            ..Particles::default()
+        }
+    }
+
+    /// Appends the persistent columns of `parcel`, and sizes the per-step columns this
+    /// store keeps (keys, rates, XSPH's velocity, Symplectic's r^n) to the new count:
+    /// their values are whatever the next step writes.
+    pub fn append(&mut self, parcel: &Particles) {
+        self.pos.extend_from_slice(&parcel.pos);
+        self.vel.extend_from_slice(&parcel.vel);
+        self.vel_prev.extend_from_slice(&parcel.vel_prev);
+        self.rho.extend_from_slice(&parcel.rho);
+        self.rho_prev.extend_from_slice(&parcel.rho_prev);
+        self.press.extend_from_slice(&parcel.press);
+        self.kind.extend_from_slice(&parcel.kind);
+        self.id.extend_from_slice(&parcel.id);
+        self.ghost.extend_from_slice(&parcel.ghost);
+        let n = self.len();
+        self.key.resize(n, 0);
+        self.acc.resize(n, Vec3::ZERO);
+        self.drho.resize(n, 0.0);
+        self.visc_max.resize(n, 0.0);
+        if !self.vel_move.is_empty() {
+            self.vel_move.resize(n, Vec3::ZERO);
+        }
+        if !self.pos_prev.is_empty() {
+            self.pos_prev.resize(n, Vec3::ZERO);
+        }
+    }
+
     /// Keeps the particles whose `keep` is true, in their order, in every column: a rank
     /// drops its halo and the particles that left its slab.
     pub fn retain(&mut self, keep: &[bool]) {

@@ -145,3 +145,25 @@ pub fn partition(
     s.particles.retain(&keep);
     Ok(Link::new(comm, d))
 }
+
+/// Appends to `p` the parcels the two neighbours sent (`Comm::swap`'s answer); what
+/// cannot be read stops the step, naming the rank and `what` it was.
+pub fn adopt(
+    p: &mut Particles,
+    (from_low, from_high): (Vec<u8>, Vec<u8>),
+    step: u64,
+    rank: usize,
+    what: &str,
+) -> Result<(), sluice_engine::StepError> {
+    for bytes in [from_low, from_high] {
+        let parcel = sluice_engine::parcel::from_bytes(&bytes).map_err(|e| {
+            sluice_engine::StepError::Comm {
+                step,
+                rank,
+                message: format!("{what}: {e}"),
+            }
+        })?;
+        p.append(&parcel);
+    }
+    Ok(())
+}

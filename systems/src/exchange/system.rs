@@ -1,10 +1,10 @@
 use std::sync::Arc;
 
-use sluice_engine::parcel::Parcel;
+use sluice_engine::parcel;
 use sluice_engine::particles::Kind;
 use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
-use crate::link::{Link, give_back, lend};
+use crate::link::{Link, adopt, give_back, lend};
 
 /// Exchange: sends each neighbour this rank's particles within the halo width of the
 /// cut between them, and appends what they send as this rank's halo. The halo's own
@@ -38,18 +38,17 @@ impl System for Exchange {
         let (down, up) = self.link.decomposition.halo_out(rank, &live_pos);
         let pick = |which: Vec<usize>| -> Vec<u8> {
             let which: Vec<usize> = which.into_iter().map(|k| live[k]).collect();
-            Parcel::take(&p, &which).to_bytes()
+            parcel::to_bytes(&p.take(&which))
         };
         let (down, up) = (pick(down), pick(up));
         let (from_low, from_high) = self.link.comm.swap(down, up);
-        for bytes in [from_low, from_high] {
-            let parcel = Parcel::from_bytes(&bytes).map_err(|e| StepError::Comm {
-                step: v.step,
-                rank,
-                message: format!("the halo from a neighbour: {e}"),
-            })?;
-            parcel.append_to(&mut p);
-        }
+        adopt(
+            &mut p,
+            (from_low, from_high),
+            v.step,
+            rank,
+            "the halo from a neighbour",
+        )?;
         give_back(v, p);
         Ok(())
     }

@@ -1,11 +1,11 @@
 use std::collections::HashSet;
 use std::sync::Arc;
 
-use sluice_engine::parcel::Parcel;
+use sluice_engine::parcel;
 use sluice_engine::particles::Kind;
 use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
-use crate::link::{Link, give_back, lend};
+use crate::link::{Link, adopt, give_back, lend};
 
 /// Migrate: at the end of a step, drops the halo `exchange` appended (and whatever the
 /// step logged about it: its exclusions are its owner's to log), sends the particles
@@ -50,19 +50,13 @@ impl System for Migrate {
             for &i in &which {
                 keep[i] = false;
             }
-            Parcel::take(&p, &which).to_bytes()
+            parcel::to_bytes(&p.take(&which))
         };
         let (down, up) = (pack(down), pack(up));
         p.retain(&keep);
         let (from_low, from_high) = self.link.comm.swap(down, up);
-        for bytes in [from_low, from_high] {
-            let parcel = Parcel::from_bytes(&bytes).map_err(|e| StepError::Comm {
-                step,
-                rank,
-                message: format!("the particles a neighbour sent: {e}"),
-            })?;
-            parcel.append_to(&mut p);
-        }
+        let what = "the particles a neighbour sent";
+        adopt(&mut p, (from_low, from_high), step, rank, what)?;
         give_back(v, p);
         Ok(())
     }
