@@ -89,6 +89,12 @@ impl Comm for Mpi {
             )
     }
 
+    fn sum_f32s(&self, values: &mut [f32]) {
+        let mine = values.to_vec();
+        self.world
+            .all_reduce_into(&mine[..], values, SystemOperation::sum());
+    }
+
     fn sum_u64(&self, x: u64) -> u64 {
         let mut sum = 0u64;
         self.world

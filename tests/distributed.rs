@@ -137,3 +137,74 @@ fn a_3d_dam_break_with_mdbc_on_two_ranks_ends_as_one_process() {
         first.map(|i| want[i].0)
     );
 }
+
+/// The 2D slice of SPHERIC Test 2 through the box's impact (to 0.5 s) on 2 and 3
+/// ranks: every gauge row as one process's. Heights and pressures are read on the rank
+/// that owns their point, so they are the same bits; the force on the box is a sum of
+/// the ranks' partial sums, in another order, so within rounding of its largest value.
+#[test]
+fn gauges_read_on_their_owners_rank_match_one_process() {
+    let mut scene = shipped("spheric_test2_2d.ron", 0.02);
+    scene.run.end_time = 0.5;
+    let mut one = simulation(&scene);
+    one.run_until(0.5).unwrap();
+    let want = &one.state.gauges;
+    let force: Vec<usize> = (0..want.names.len())
+        .filter(|&i| want.names[i].starts_with("box_F"))
+        .collect();
+    let largest = want
+        .rows
+        .iter()
+        .flat_map(|r| force.iter().map(|&i| r[i].abs()))
+        .fold(0.0, f32::max);
+    assert!(largest > 100.0, "the front reached the box: {largest} N/m");
+    for ranks in [2, 3] {
+        let world = Local::world(ranks);
+        let logs: Vec<_> = std::thread::scope(|s| {
+            let handles: Vec<_> = world
+                .into_iter()
+                .map(|comm| {
+                    let scene = &scene;
+                    s.spawn(move || {
+                        let mut setup = setup(scene);
+                        let link = partition(&mut setup, Arc::new(comm) as Arc<dyn Comm>).unwrap();
+                        let pipeline = sluice_systems::assemble_distributed(&setup, link).unwrap();
+                        let mut sim = Simulation {
+                            state: setup.state,
+                            pipeline,
+                        };
+                        sim.run_until(0.5).unwrap();
+                        sim.state.gauges
+                    })
+                })
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        for got in &logs {
+            assert_eq!(got.times, want.times, "{ranks} ranks: sample times");
+            for (t, (g, w)) in got.rows.iter().zip(&want.rows).enumerate() {
+                for i in 0..w.len() {
+                    if force.contains(&i) {
+                        let gap = (g[i] - w[i]).abs();
+                        assert!(
+                            gap <= 1e-5 * largest,
+                            "{ranks} ranks, {} at row {t}: {} vs {}",
+                            want.names[i],
+                            g[i],
+                            w[i]
+                        );
+                    } else {
+                        assert_eq!(
+                            g[i].to_bits(),
+                            w[i].to_bits(),
+                            "{ranks} ranks, {} at row {t}: {} vs {}",
+                            want.names[i],
+                            g[i],
+                            w[i]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

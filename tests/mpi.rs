@@ -57,14 +57,23 @@ fn clock(s: &Value) -> Vec<String> {
 }
 
 /// The 2D dam break to 0.08 s (about 2,000 steps, Shepard filters and Euler steps
-/// among them) on 2 and 4 ranks (oversubscribed on a 2-core machine).
+/// among them) and SPHERIC Test 2 at dp 0.05 to 0.3 s (its gauges collected over the
+/// ranks) on 2 and 4 ranks (oversubscribed on a 2-core machine).
 #[test]
 fn two_and_four_ranks_take_the_steps_of_one_process() {
-    let scene = "scenes/dam_break_2d.ron";
-    let one = summary(1, scene, &["--end-time", "0.08"]);
-    for ranks in [2, 4] {
-        let many = summary(ranks, scene, &["--end-time", "0.08"]);
-        assert_eq!(clock(&many), clock(&one), "{ranks} ranks");
+    let cases: [(&str, &[&str]); 2] = [
+        ("scenes/dam_break_2d.ron", &["--end-time", "0.08"]),
+        (
+            "scenes/spheric_test2.ron",
+            &["--end-time", "0.3", "--dp", "0.05"],
+        ),
+    ];
+    for (scene, extra) in cases {
+        let one = summary(1, scene, extra);
+        for ranks in [2, 4] {
+            let many = summary(ranks, scene, extra);
+            assert_eq!(clock(&many), clock(&one), "{scene}, {ranks} ranks");
+        }
     }
 }
 

@@ -23,6 +23,10 @@ pub trait Comm: Send + Sync {
 
     /// The sum of `x` over all ranks.
     fn sum_u64(&self, x: u64) -> u64;
+
+    /// Each entry of `values` summed over all ranks (every rank passes as many): a gauge
+    /// row, each gauge read by the rank that owns it and 0 elsewhere, or a partial sum.
+    fn sum_f32s(&self, values: &mut [f32]);
 }
 
 /// One process: no neighbours, and every reduction is the value itself.
@@ -49,12 +53,14 @@ impl Comm for Solo {
     fn sum_u64(&self, x: u64) -> u64 {
         x
     }
+
+    fn sum_f32s(&self, _values: &mut [f32]) {}
 }
 
 /// What the ranks of a `Local` world share for their reductions: one slot per rank,
 /// read once all have written (the barrier), then free again (a second barrier).
 struct Board {
-    slots: Mutex<Vec<u64>>,
+    slots: Mutex<Vec<Vec<u8>>>,
     barrier: Barrier,
 }
 
@@ -78,7 +84,7 @@ impl Local {
     /// A world of `size` ranks, one for each thread that will run one.
     pub fn world(size: usize) -> Vec<Local> {
         let board = Arc::new(Board {
-            slots: Mutex::new(vec![0; size]),
+            slots: Mutex::new(vec![Vec::new(); size]),
             barrier: Barrier::new(size),
         });
         // up[r] carries r -> r + 1, down[r] carries r + 1 -> r.
@@ -116,7 +122,7 @@ impl Local {
     }
 
     /// Every rank's `x`, in rank order.
-    fn gather(&self, x: u64) -> Vec<u64> {
+    fn gather(&self, x: Vec<u8>) -> Vec<Vec<u8>> {
         self.board.slots.lock().expect("a rank panicked")[self.rank] = x;
         self.board.barrier.wait();
         let all = self.board.slots.lock().expect("a rank panicked").clone();
@@ -153,9 +159,9 @@ impl Comm for Local {
     }
 
     fn min_f32(&self, x: f32) -> f32 {
-        self.gather(x.to_bits() as u64)
+        self.gather(x.to_le_bytes().to_vec())
             .into_iter()
-            .map(|b| f32::from_bits(b as u32))
+            .map(|b| f32::from_le_bytes(b[..4].try_into().expect("4 bytes")))
             .fold(
                 f32::INFINITY,
                 |a, b| if b < a || b.is_nan() { b } else { a },
@@ -163,7 +169,22 @@ impl Comm for Local {
     }
 
     fn sum_u64(&self, x: u64) -> u64 {
-        self.gather(x).into_iter().sum()
+        self.gather(x.to_le_bytes().to_vec())
+            .into_iter()
+            .map(|b| u64::from_le_bytes(b[..8].try_into().expect("8 bytes")))
+            .sum()
+    }
+
+    /// In rank order, from 0.
+    fn sum_f32s(&self, values: &mut [f32]) {
+        let all = self.gather(bytemuck::cast_slice(values).to_vec());
+        values.fill(0.0);
+        for bytes in all {
+            let theirs: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
+            for (v, t) in values.iter_mut().zip(theirs) {
+                *v += t;
+            }
+        }
     }
 }
 
@@ -198,6 +219,9 @@ mod tests {
                 let again = c.swap(vec![r as u8], vec![r as u8]);
                 let min = c.min_f32(10.0 - r as f32);
                 let sum = c.sum_u64(r as u64 + 1);
+                let mut row = [r as f32, 1.0];
+                c.sum_f32s(&mut row);
+                assert_eq!(row, [(n * (n - 1) / 2) as f32, n as f32]);
                 (
                     String::from_utf8(low).unwrap(),
                     String::from_utf8(high).unwrap(),

@@ -4,7 +4,7 @@ use sluice_engine::scene::{BoundaryKind, Integrator, Setup};
 use sluice_engine::{Backend, Pipeline};
 
 use crate::link::{Link, columns};
-use crate::{agree::Agree, exchange::Exchange, migrate::Migrate, screen::Screen};
+use crate::{agree::Agree, collect::Collect, exchange::Exchange, migrate::Migrate, screen::Screen};
 
 use crate::reduce::Role;
 use crate::{
@@ -34,13 +34,10 @@ pub fn assemble(setup: &Setup) -> Pipeline {
 /// crosses its cuts: `exchange` (the halo in) first, `screen` and `agree` around
 /// `reduce` (one dt for every rank), `migrate` (the halo out, the particles that moved
 /// across a cut) last. Verlet only for now: Symplectic needs a second exchange before
-/// its half-step sweep. Gauges are not yet summed over ranks.
+/// its half-step sweep. Gauges are read by the rank that owns them and `collect`ed.
 pub fn assemble_distributed(setup: &Setup, link: Arc<Link>) -> Result<Pipeline, String> {
     if setup.integrator == Integrator::Symplectic {
         return Err("a distributed run takes the Verlet integrator for now".into());
-    }
-    if !crate::probe::Probe::from_setup(setup).is_empty() {
-        return Err("a distributed run cannot sample gauges yet".into());
     }
     Ok(assemble_for(setup, Some(link)))
 }
@@ -66,7 +63,13 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     }
     let probe = Probe::from_setup(setup);
     if !probe.is_empty() {
-        p.push(probe, cpu);
+        match &link {
+            Some(link) => {
+                p.push(probe.on_rank(link.clone()), cpu);
+                p.push(Collect::new(link.clone()), cpu);
+            }
+            None => p.push(probe, cpu),
+        }
     }
     if let Some(every) = setup.shepard_every {
         p.push(Filter::new(every), cpu);

@@ -13,6 +13,7 @@ pub mod score_run;
 
 pub mod agree;
 pub mod bin;
+pub mod collect;
 pub mod confine;
 pub mod correct;
 pub mod exchange;

@@ -115,6 +115,9 @@ pub fn fluid_pressure(p: &Params, grid: &Grid, cell_begin: &[u32], c: &Columns, 
 pub struct BodyColumns<'a> {
     pub vel: &'a [Vec3],
     pub id: &'a [u32],
+    /// Particles left out of the sum (a distributed rank's halo, whose owner counts
+    /// them); empty for none.
+    pub skip: &'a [bool],
 }
 
 /// Boundary particles per partial sum of `body_force`: the sum's order is fixed by the
@@ -140,7 +143,9 @@ pub fn body_force(
         .step_by(FORCE_CHUNK)
         .map(|start| {
             (start..(start + FORCE_CHUNK).min(boundary))
-                .filter(|&b| ids.contains(&body.id[b]))
+                .filter(|&b| {
+                    ids.contains(&body.id[b]) && !body.skip.get(b).copied().unwrap_or(false)
+                })
                 .fold(Vec3::ZERO, |f, b| {
                     f + particle_force(p, grid, cell_begin, c, body, b)
                 })

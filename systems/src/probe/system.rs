@@ -1,7 +1,12 @@
+use std::sync::Arc;
+
+use glam::Vec3;
 use rayon::prelude::*;
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::scene::{ForceProbe, HeightProbe, PressureProbe, Setup};
 use sluice_engine::{Field, Finish, Schedule, StepError, System, SystemInfo, View, declare};
+
+use crate::link::Link;
 
 /// Gauges: water heights (eq. 5), wall pressures (eq. 8, and fluid-side) and the forces
 /// on bodies, sampled every gauge interval into the state's gauge log. Absent from a
@@ -13,6 +18,10 @@ pub struct Probe {
     pub interval: f64,
     info: SystemInfo,
     gpu: Option<super::ProbeGpu>,
+    /// On a rank of a distributed run: a gauge point is read by the rank that owns it
+    /// (0 elsewhere), a body's force summed over this rank's own particles, and
+    /// `collect` sums the ranks' rows.
+    link: Option<Arc<Link>>,
 }
 
 /// Axis letters of a force gauge's columns.
@@ -55,7 +64,23 @@ impl Probe {
             interval,
             info,
             gpu: None,
+            link: None,
         }
+    }
+
+    /// The gauges as one rank of a distributed run reads them (see `link`).
+    pub fn on_rank(mut self, link: Arc<Link>) -> Probe {
+        self.info = self.info.reads(&[Field::Order]);
+        self.link = Some(link);
+        self
+    }
+
+    /// Whether this process reads the gauge at `point`.
+    fn reads(&self, point: Vec3) -> bool {
+        self.link.as_ref().is_none_or(|l| {
+            let d = &l.decomposition;
+            d.owner(point[d.axis]) == l.rank()
+        })
     }
 
     /// Whether there is no gauge to sample (the scene then has no probe system).
@@ -97,16 +122,33 @@ impl System for Probe {
         let mut row: Vec<f32> = self
             .heights
             .par_iter()
-            .map(|g| super::height(p, grid, cell_begin, &c, g.at, top))
+            .map(|g| match self.reads(g.at) {
+                true => super::height(p, grid, cell_begin, &c, g.at, top),
+                false => 0.0,
+            })
             .collect();
         for g in &self.pressures {
-            row.push(super::boundary_pressure(p, grid, cell_begin, &c, g.at));
-            row.push(super::fluid_pressure(p, grid, cell_begin, &c, g.fluid_at));
+            let (wall, fluid) = match self.reads(g.at) {
+                true => (
+                    super::boundary_pressure(p, grid, cell_begin, &c, g.at),
+                    super::fluid_pressure(p, grid, cell_begin, &c, g.fluid_at),
+                ),
+                false => (0.0, 0.0),
+            };
+            row.extend([wall, fluid]);
         }
         if !self.forces.is_empty() {
+            let halo: Vec<bool> = match &self.link {
+                Some(l) => v.order.get()[..v.len]
+                    .iter()
+                    .map(|&o| l.is_halo(o))
+                    .collect(),
+                None => Vec::new(),
+            };
             let body = super::BodyColumns {
                 vel: v.vel.get(),
                 id: v.id.get(),
+                skip: &halo,
             };
             for g in &self.forces {
                 let f = super::body_force(p, grid, cell_begin, &c, &body, &g.ids);
