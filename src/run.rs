@@ -101,16 +101,26 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
         driver::prepare_output(dir)?;
     }
     let out_dir = scene.output_dir();
-    let output = (!args.no_output).then(|| out_dir.clone());
+    // A distributed run's rank 0 writes `gauges.csv` (the gauges are collected over the
+    // ranks) and `run.log`; no rank holds the whole state for a snapshot or checkpoint.
+    let lead = world.as_ref().is_none_or(|w| w.rank() == 0);
+    let output = (!args.no_output && lead).then(|| out_dir.clone());
     let wrote = output.is_some();
+    let whole = world.is_none();
+    if !whole && resume.is_some() {
+        return Err(CliError::Usage(
+            "--restart: a distributed run writes no checkpoints yet".into(),
+        ));
+    }
     let options = Options {
         output,
-        snapshots: true,
+        snapshots: whole,
         steps: args.steps,
         warmup: args.warmup,
         profiler: !args.no_profiler || args.profile.is_some(),
         trace_steps: args.profile.as_ref().map(|_| args.trace_steps),
         resume,
+        checkpoints: whole,
     };
     let origin = Origin {
         scene: &scene,
@@ -118,18 +128,8 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
         fluid: setup.fluid,
         boundary: setup.boundary,
     };
-    let lead = world.as_ref().is_none_or(|w| w.rank() == 0);
     let sim = match world.clone() {
-        Some(world) => {
-            if wrote || args.profile.is_some() {
-                return Err(CliError::Usage(
-                    "a distributed run writes no files yet (no snapshots, gauges or \
-                     checkpoints per rank): run it with --no-output"
-                        .into(),
-                ));
-            }
-            distributed(setup, world, args.scene.backend.as_deref())?
-        }
+        Some(world) => distributed(setup, world, args.scene.backend.as_deref())?,
         None => sluice_systems::simulation(
             setup,
             &scene,

@@ -97,6 +97,12 @@ impl Recorder {
         self
     }
 
+    /// With the run log and no checkpoints.
+    pub fn with_log(mut self) -> Recorder {
+        self.log = Some(RunLog::new(&self.dir));
+        self
+    }
+
     /// Goes on from a checkpoint: its snapshot count, its wall time, and the log in
     /// the folder; the state at the start is not written again.
     pub fn resumed(&mut self, snapshots: usize, wall_before: f64) {

@@ -55,6 +55,9 @@ pub struct Options {
     pub trace_steps: Option<u64>,
     /// Go on from this checkpoint of an earlier run of the same scene.
     pub resume: Option<Checkpoint>,
+    /// A checkpoint beside each output (off where the state is not whole in this
+    /// process: a rank of a distributed run holds its part only).
+    pub checkpoints: bool,
 }
 
 impl Options {
@@ -69,6 +72,7 @@ impl Options {
             profiler: true,
             trace_steps: None,
             resume: None,
+            checkpoints: true,
         }
     }
 }
@@ -170,8 +174,11 @@ pub fn simulate(
 
     let began = Instant::now();
     let mut recorder = options.output.as_deref().map(|dir| {
-        let r = Recorder::files(dir, scene.run.output_interval)
-            .with_restarts(restart::fingerprint(scene), began);
+        let r = Recorder::files(dir, scene.run.output_interval);
+        let r = match options.checkpoints {
+            true => r.with_restarts(restart::fingerprint(scene), began),
+            false => r.with_log(),
+        };
         if options.snapshots {
             r
         } else {
@@ -233,7 +240,7 @@ pub fn simulate(
         Some(r) => {
             r.log(summary.to_text());
             r.flush()?;
-            r.wall_s().unwrap_or_default()
+            r.wall_s().unwrap_or_else(|| began.elapsed().as_secs_f64())
         }
         None => began.elapsed().as_secs_f64(),
     };
