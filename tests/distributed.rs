@@ -37,30 +37,42 @@ fn bits(sims: &[Simulation]) -> Bits {
     all
 }
 
-/// `scene` run `steps` steps on `ranks` ranks; every rank's state at the end, and
-/// the dt and time each ended with.
-fn run(scene: &Scene, ranks: usize, steps: usize) -> (Vec<Simulation>, Vec<(u32, u64)>) {
+/// `scene` on `ranks` ranks, each a thread with its part of the scene and the
+/// distributed pipeline, driven by `drive`; what each returns, in rank order.
+fn on_ranks<T: Send>(
+    scene: &Scene,
+    ranks: usize,
+    drive: impl Fn(Simulation) -> T + Sync,
+) -> Vec<T> {
     let world = Local::world(ranks);
-    let sims: Vec<Simulation> = std::thread::scope(|s| {
+    std::thread::scope(|s| {
         let handles: Vec<_> = world
             .into_iter()
             .map(|comm| {
+                let drive = &drive;
                 s.spawn(move || {
                     let mut setup = setup(scene);
                     let link = partition(&mut setup, Arc::new(comm) as Arc<dyn Comm>).unwrap();
                     let pipeline = sluice_systems::assemble_distributed(&setup, link).unwrap();
-                    let mut sim = Simulation {
+                    drive(Simulation {
                         state: setup.state,
                         pipeline,
-                    };
-                    for _ in 0..steps {
-                        sim.step().unwrap();
-                    }
-                    sim
+                    })
                 })
             })
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
+
+/// `scene` run `steps` steps on `ranks` ranks; every rank's state at the end, and
+/// the dt and time each ended with.
+fn run(scene: &Scene, ranks: usize, steps: usize) -> (Vec<Simulation>, Vec<(u32, u64)>) {
+    let sims = on_ranks(scene, ranks, |mut sim| {
+        for _ in 0..steps {
+            sim.step().unwrap();
+        }
+        sim
     });
     let clocks = sims
         .iter()
@@ -159,26 +171,9 @@ fn gauges_read_on_their_owners_rank_match_one_process() {
         .fold(0.0, f32::max);
     assert!(largest > 100.0, "the front reached the box: {largest} N/m");
     for ranks in [2, 3] {
-        let world = Local::world(ranks);
-        let logs: Vec<_> = std::thread::scope(|s| {
-            let handles: Vec<_> = world
-                .into_iter()
-                .map(|comm| {
-                    let scene = &scene;
-                    s.spawn(move || {
-                        let mut setup = setup(scene);
-                        let link = partition(&mut setup, Arc::new(comm) as Arc<dyn Comm>).unwrap();
-                        let pipeline = sluice_systems::assemble_distributed(&setup, link).unwrap();
-                        let mut sim = Simulation {
-                            state: setup.state,
-                            pipeline,
-                        };
-                        sim.run_until(0.5).unwrap();
-                        sim.state.gauges
-                    })
-                })
-                .collect();
-            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        let logs = on_ranks(&scene, ranks, |mut sim| {
+            sim.run_until(0.5).unwrap();
+            sim.state.gauges
         });
         for got in &logs {
             assert_eq!(got.times, want.times, "{ranks} ranks: sample times");
