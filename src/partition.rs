@@ -2,24 +2,13 @@
 //! model says of it.
 
 use sluice_engine::decompose::{self, Decomposition};
-use sluice_engine::particles::Kind;
-use sluice_engine::scene::{BoundaryKind, Setup};
+use sluice_engine::scene::Setup;
 
 use crate::CliError;
 
 pub fn print(setup: &Setup, ranks: usize) -> Result<(), CliError> {
     let state = &setup.state;
-    let p = &state.particles;
-    let pos: Vec<_> = p
-        .pos
-        .iter()
-        .zip(&p.kind)
-        .filter(|(_, k)| **k != Kind::EXCLUDED)
-        .map(|(x, _)| *x)
-        .collect();
-    let rewritten = setup.shepard_every.is_some() || setup.boundary_kind == BoundaryKind::Modified;
-    let halo = decompose::halo_width(&state.params, &p.ghost, rewritten);
-    let d = decompose::slabs(&state.grid, &pos, ranks, halo)
+    let d = sluice_systems::link::decomposition(setup, ranks)
         .map_err(|e| CliError::Usage(format!("--ranks {ranks}: {e}")))?;
     println!("{}", table(&d, state.grid.cell));
     println!("{}", scaling(&d, state.params.dim, ranks));

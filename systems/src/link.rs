@@ -116,15 +116,15 @@ pub fn give_back(v: &mut View, p: Particles) {
     }
 }
 
-/// Keeps in `setup` the particles that `comm`'s rank owns when the scene's particles
-/// are cut into `comm.size()` slabs (`decompose::slabs`, the same cut on every rank),
-/// and returns the link that rank's comm systems share.
-pub fn partition(
-    setup: &mut sluice_engine::scene::Setup,
-    comm: Arc<dyn Comm>,
-) -> Result<Arc<Link>, sluice_engine::decompose::DecomposeError> {
+/// How a run of `setup` over `ranks` ranks cuts the domain: `decompose::slabs` of its
+/// live particles, with the halo its pipeline needs (`decompose::halo_width`). Every
+/// rank computes the same cut; `sluice plan --ranks` prints it.
+pub fn decomposition(
+    setup: &sluice_engine::scene::Setup,
+    ranks: usize,
+) -> Result<sluice_engine::decompose::Decomposition, sluice_engine::decompose::DecomposeError> {
     use sluice_engine::decompose;
-    let s = &mut setup.state;
+    let s = &setup.state;
     let p = &s.particles;
     let live: Vec<glam::Vec3> = p
         .pos
@@ -136,13 +136,23 @@ pub fn partition(
     let rewritten = setup.shepard_every.is_some()
         || setup.boundary_kind == sluice_engine::scene::BoundaryKind::Modified;
     let halo = decompose::halo_width(&s.params, &p.ghost, rewritten);
-    let d = decompose::slabs(&s.grid, &live, comm.size(), halo)?;
+    decompose::slabs(&s.grid, &live, ranks, halo)
+}
+
+/// Keeps in `setup` the particles that `comm`'s rank owns under `decomposition`, and
+/// returns the link that rank's comm systems share.
+pub fn partition(
+    setup: &mut sluice_engine::scene::Setup,
+    comm: Arc<dyn Comm>,
+) -> Result<Arc<Link>, sluice_engine::decompose::DecomposeError> {
+    let d = decomposition(setup, comm.size())?;
+    let p = &mut setup.state.particles;
     let keep: Vec<bool> = p
         .pos
         .iter()
         .map(|x| d.owner(x[d.axis]) == comm.rank())
         .collect();
-    s.particles.retain(&keep);
+    p.retain(&keep);
     Ok(Link::new(comm, d))
 }
 
