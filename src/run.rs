@@ -5,7 +5,8 @@ use std::path::Path;
 use std::sync::Arc;
 
 use sluice_engine::comm::Comm;
-use sluice_engine::driver::{self, Options, Origin};
+use sluice_engine::driver::{self, Options, Origin, Resume};
+use sluice_engine::output::Checkpoint;
 use sluice_engine::scene::{self, Resolution, Scene, Setup};
 use sluice_engine::{GaugeLog, Lanes, Simulation};
 
@@ -101,41 +102,42 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
         driver::prepare_output(dir)?;
     }
     let out_dir = scene.output_dir();
-    // A distributed run's rank 0 writes `gauges.csv` (the gauges are collected over the
-    // ranks) and `run.log`; no rank holds the whole state for a snapshot or checkpoint.
+    // Every rank of a distributed run writes its pieces; rank 0 what names them, and
+    // `gauges.csv` and `run.log` (the gauges are collected over the ranks).
     let lead = world.as_ref().is_none_or(|w| w.rank() == 0);
-    let output = (!args.no_output && lead).then(|| out_dir.clone());
-    let wrote = output.is_some();
-    let whole = world.is_none();
-    if !whole && resume.is_some() {
-        return Err(CliError::Usage(
-            "--restart: a distributed run writes no checkpoints yet".into(),
-        ));
-    }
-    let options = Options {
-        output,
-        snapshots: whole,
-        steps: args.steps,
-        warmup: args.warmup,
-        profiler: !args.no_profiler || args.profile.is_some(),
-        trace_steps: args.profile.as_ref().map(|_| args.trace_steps),
-        resume,
-        checkpoints: whole,
-    };
+    let output = (!args.no_output).then(|| out_dir.clone());
+    let wrote = output.is_some() && lead;
     let origin = Origin {
         scene: &scene,
         path: &args.scene.scene,
         fluid: setup.fluid,
         boundary: setup.boundary,
     };
-    let sim = match world.clone() {
-        Some(world) => distributed(setup, world, args.scene.backend.as_deref())?,
-        None => sluice_systems::simulation(
-            setup,
-            &scene,
-            &args.scene.scene,
-            args.scene.backend.as_deref(),
-        )?,
+    let (sim, resume) = match world.clone() {
+        Some(world) => {
+            let backend = args.scene.backend.as_deref();
+            distributed(setup, world, backend, resume)?
+        }
+        None => {
+            let sim = sluice_systems::simulation(
+                setup,
+                &scene,
+                &args.scene.scene,
+                args.scene.backend.as_deref(),
+            )?;
+            (sim, resume.map(Resume::from))
+        }
+    };
+    let options = Options {
+        output,
+        snapshots: true,
+        steps: args.steps,
+        warmup: args.warmup,
+        profiler: !args.no_profiler || args.profile.is_some(),
+        trace_steps: args.profile.as_ref().map(|_| args.trace_steps),
+        resume,
+        checkpoints: true,
+        world: world.clone(),
     };
     let mut progress = Progress::new(scene.run.end_time, args.json || !lead);
     let mut done = driver::simulate(origin, sim, options, &mut [&mut progress])?;
@@ -187,28 +189,20 @@ fn sum_over_ranks(s: &mut driver::Summary, world: &dyn Comm) {
     s.excluded = world.sum_u64(s.excluded as u64) as usize;
 }
 
-/// This rank's part of the scene, with the pipeline that exchanges what crosses its
-/// cuts (`sluice_systems::assemble_distributed`); on the CPU.
+/// This rank's part of the scene (`sluice_systems::simulation_on_ranks`), on the CPU.
 fn distributed(
-    mut setup: Setup,
+    setup: Setup,
     world: Arc<dyn Comm>,
     backend: Option<&str>,
-) -> Result<Simulation, CliError> {
+    resume: Option<Checkpoint>,
+) -> Result<(Simulation, Option<Resume>), CliError> {
     if backend.is_some_and(|b| b.trim() != "cpu") {
         return Err(CliError::Usage(format!(
             "--backend {}: a distributed run is on the CPU for now",
             backend.unwrap_or_default()
         )));
     }
-    let ranks = world.size();
-    let link = sluice_systems::link::partition(&mut setup, world)
-        .map_err(|e| CliError::Usage(format!("{ranks} MPI ranks: {e}")))?;
-    let pipeline = sluice_systems::assemble_distributed(&setup, link)
-        .map_err(|e| CliError::Usage(format!("{ranks} MPI ranks: {e}")))?;
-    Ok(Simulation {
-        state: setup.state,
-        pipeline,
-    })
+    Ok(sluice_systems::simulation_on_ranks(setup, world, resume)?)
 }
 
 /// `force_<name>.svg` beside `gauges.csv` for each force gauge: its components against

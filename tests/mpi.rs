@@ -5,9 +5,12 @@
 //! the ranks as threads.
 #![cfg(feature = "mpi")]
 
-use std::process::Command;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
 
 use serde_json::Value;
+use sluice_engine::output::Checkpoint;
 
 mod launch;
 mod scratch;
@@ -106,14 +109,14 @@ fn more_ranks_than_the_scene_has_slabs_is_refused() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(
-        stderr.contains("2 MPI ranks") && stderr.contains("the most that fit is 1"),
+        stderr.contains("2 ranks:") && stderr.contains("the most that fit is 1"),
         "{stderr}"
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
 }
 
-/// Rank 0 writes `gauges.csv` and `run.log` (no snapshot, no checkpoint: no rank holds
-/// the whole state): the gauges of `spheric_test2` at dp 0.05 to 0.3 s on 2 ranks are
+/// Rank 0 writes `gauges.csv` and `run.log` beside the snapshots' `.pvtp` and the
+/// checkpoint's manifest: the gauges of `spheric_test2` at dp 0.05 to 0.3 s on 2 ranks are
 /// one process's, a height or pressure to the digit, a force within 1e-5 of the
 /// largest.
 #[test]
@@ -151,8 +154,14 @@ fn rank_0_writes_the_gauges_of_the_whole_run() {
         "{}",
         String::from_utf8_lossy(&many.stderr)
     );
-    assert!(two.join("run.log").exists());
-    assert!(!two.join("checkpoint.bin").exists() && !two.join("snap_00000.vtp").exists());
+    for file in [
+        "run.log",
+        "checkpoint.bin",
+        "snap_00000.pvtp",
+        "snap_00000/0001.vtp",
+    ] {
+        assert!(two.join(file).exists(), "{file}");
+    }
     let read = |d: &std::path::Path| -> Vec<Vec<String>> {
         std::fs::read_to_string(d.join("gauges.csv"))
             .unwrap()
@@ -186,4 +195,127 @@ fn rank_0_writes_the_gauges_of_the_whole_run() {
             }
         }
     }
+}
+
+/// The 2D dam break at dp 0.01 on one thread a rank, writing into `out` (any more
+/// arguments after).
+fn dam_break(out: &Path, more: &[&str]) -> Vec<std::ffi::OsString> {
+    [
+        "run",
+        "scenes/dam_break_2d.ron",
+        "--dp",
+        "0.01",
+        "--threads",
+        "1",
+        "--out",
+    ]
+    .iter()
+    .map(Into::into)
+    .chain([out.as_os_str().to_owned()])
+    .chain(more.iter().map(Into::into))
+    .collect()
+}
+
+fn mpirun_ok(ranks: usize, args: &[std::ffi::OsString]) {
+    let args: Vec<&std::ffi::OsStr> = args.iter().map(|a| a.as_os_str()).collect();
+    let out = mpirun(ranks, &args);
+    assert!(
+        out.status.success(),
+        "{ranks} ranks: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The process of `rank` among those writing into `out`.
+fn rank_process(out: &Path, rank: usize) -> Option<String> {
+    let want = format!("OMPI_COMM_WORLD_RANK={rank}");
+    std::fs::read_dir("/proc").ok()?.flatten().find_map(|e| {
+        let cmdline = std::fs::read(e.path().join("cmdline")).ok()?;
+        let environ = std::fs::read(e.path().join("environ")).ok()?;
+        let has = |bytes: &[u8], s: &str| bytes.split(|&b| b == 0).any(|w| w == s.as_bytes());
+        let ours = has(&cmdline, out.to_str()?) && has(&cmdline, launch::BIN);
+        (ours && has(&environ, &want)).then(|| e.file_name().to_string_lossy().into_owned())
+    })
+}
+
+/// Every particle's (id, position bits) in the checkpoint of `dir`, by id; its time.
+fn checkpoint(dir: &Path) -> (f64, Vec<(u32, [u32; 3])>) {
+    let c = Checkpoint::read(&dir.join("checkpoint.bin")).expect("a whole checkpoint");
+    let p = &c.particles;
+    let mut bits: Vec<_> = (0..p.len())
+        .map(|i| (p.id[i], p.pos[i].to_array().map(f32::to_bits)))
+        .collect();
+    bits.sort_by_key(|b| b.0);
+    (c.header.time, bits)
+}
+
+/// A job that loses a rank mid-run (killed, as when its node dies) ends, and Open MPI
+/// takes the other rank with it. The checkpoint left is whole: its manifest names
+/// pieces of one step, every one there. Restarted from it on 2 ranks and on 3, the run
+/// ends as one process that never stopped, bit for bit.
+#[test]
+fn a_job_that_loses_a_rank_restarts_from_its_last_whole_checkpoint() {
+    let dir = scratch::Scratch::new("mpi", "killed");
+    let path = |name: &str| -> PathBuf { dir.path().join(name) };
+    let killed = path("killed");
+    let args = dam_break(&killed, &["--end-time", "5"]);
+    let mut job = Command::new("mpirun")
+        .args(["--oversubscribe", "-np", "2", launch::BIN])
+        .args(&args)
+        .current_dir(ROOT)
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start mpirun");
+    let snapshots = || {
+        std::fs::read_to_string(killed.join("run.log"))
+            .map(|t| t.lines().filter(|l| l.contains("snap_")).count())
+            .unwrap_or(0)
+    };
+    let start = Instant::now();
+    while snapshots() < 5 {
+        assert!(start.elapsed() < Duration::from_secs(300), "no snapshots");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let pid = rank_process(&killed, 1).expect("rank 1 runs");
+    let status = Command::new("kill").args(["-9", &pid]).status().unwrap();
+    assert!(status.success(), "kill rank 1 ({pid})");
+    let ended = job.wait().expect("the job ends");
+    assert!(!ended.success(), "the job went on without rank 1");
+    let log = std::fs::read_to_string(killed.join("run.log")).unwrap();
+    assert!(!log.contains("run summary"), "the run ended first:\n{log}");
+
+    let (t, _) = checkpoint(&killed);
+    assert!(t > 0.0, "a checkpoint after the start: t = {t}");
+    let end = format!("{}", t + 0.03);
+    let again = path("again");
+    let copied = Command::new("cp")
+        .arg("-r")
+        .arg(&killed)
+        .arg(&again)
+        .status();
+    assert!(copied.unwrap().success());
+    let whole = launch::sluice_in(
+        Path::new(ROOT),
+        &dam_break(&path("whole"), &["--end-time", &end]),
+    );
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    let restart = |dir: &Path| {
+        let mut a = dam_break(dir, &["--end-time", &end, "--restart"]);
+        a.push(dir.as_os_str().to_owned());
+        a
+    };
+    mpirun_ok(2, &restart(&killed));
+    mpirun_ok(3, &restart(&again));
+    let want = checkpoint(&path("whole"));
+    assert!(want.0 > t);
+    assert_eq!(checkpoint(&killed), want, "restarted on 2 ranks");
+    assert_eq!(checkpoint(&again), want, "restarted on 3 ranks");
 }

@@ -33,4 +33,4 @@ pub mod stress;
 pub mod tabulate;
 
 pub use assemble::{apply_backends, assemble, assemble_distributed};
-pub use runnable::{apply_backend_spec, backend_spec, simulation};
+pub use runnable::{apply_backend_spec, backend_spec, simulation, simulation_on_ranks};

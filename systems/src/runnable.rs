@@ -59,3 +59,28 @@ pub fn simulation(
         pipeline,
     })
 }
+
+/// One rank's part of the scene, as a simulation whose pipeline exchanges what crosses
+/// its cuts (`assemble_distributed`), on the CPU; with what is left of a restart to
+/// apply. A restart puts `checkpoint` into the whole scene first and cuts that, so the
+/// checkpoint may come from any number of ranks, or from one process.
+pub fn simulation_on_ranks(
+    mut setup: Setup,
+    world: std::sync::Arc<dyn sluice_engine::comm::Comm>,
+    checkpoint: Option<sluice_engine::output::Checkpoint>,
+) -> Result<(Simulation, Option<sluice_engine::driver::Resume>), RunError> {
+    use sluice_engine::driver::{Resume, restore};
+    let resume = match checkpoint {
+        Some(c) => Some(Resume::Restored(restore(&mut setup.state, c)?)),
+        None => None,
+    };
+    let ranks = world.size();
+    let refuse = |e: String| RunError::Input(format!("{ranks} ranks: {e}"));
+    let link = crate::link::partition(&mut setup, world).map_err(|e| refuse(e.to_string()))?;
+    let pipeline = crate::assemble_distributed(&setup, link).map_err(refuse)?;
+    let sim = Simulation {
+        state: setup.state,
+        pipeline,
+    };
+    Ok((sim, resume))
+}

@@ -112,7 +112,7 @@ pub fn record_run(
                     time: checkpoint.header.time,
                     dir: run.dir.to_owned(),
                 });
-                options.resume = Some(checkpoint);
+                options.resume = Some(checkpoint.into());
             }
             Err(e) => note(Note::Afresh(e)),
         }

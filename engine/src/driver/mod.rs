@@ -16,7 +16,10 @@ pub use error::RunError;
 pub use observer::{Observer, Stop, drive};
 pub use profile::{profile_report, write_profile};
 pub use recorder::{COLLECTION, Recorder, SnapshotFile};
-pub use restart::{fingerprint, load as load_checkpoint, resume, save as save_checkpoint};
+pub use restart::{
+    Resume, fingerprint, load as load_checkpoint, restore, resume, save as save_checkpoint,
+    save_manifest, save_piece,
+};
 pub use run_log::RunLog;
 pub use simulate::{Finished, Options, Origin, install_profiler, prepare_output, simulate};
 pub use summary::{Counted, Share, Summary, peak_rss};

@@ -2,8 +2,15 @@
 //! a snapshot with its entry in `snapshots.pvd`, `gauges.csv`, the checkpoint a
 //! restart goes on from, and a line of `run.log`, in that order, so the collection and
 //! the log name only files already whole.
+//!
+//! On the ranks of a distributed run each writes its piece of the snapshot and of the
+//! checkpoint; rank 0 writes what names them (`.pvtp`, the collection, the manifest)
+//! and the files of the whole run (`gauges.csv`, `run.log`). After each write the ranks
+//! agree whether every one succeeded (`together`), so what names the pieces is written
+//! only once they are all whole, and a rank whose write failed stops every rank.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use super::clock::Clock;
@@ -11,9 +18,11 @@ use super::error::RunError;
 use super::observer::Observer;
 use super::restart;
 use super::run_log::RunLog;
+use crate::comm::Comm;
 use crate::error::StepError;
 use crate::output::{
-    CollectionEntry, read_collection, write_atomic, write_collection, write_snapshot,
+    CollectionEntry, read_collection, write_atomic, write_collection, write_parallel_snapshot,
+    write_snapshot,
 };
 use crate::particles::Kind;
 use crate::simulation::Simulation;
@@ -57,6 +66,8 @@ pub struct Recorder {
     log: Option<RunLog>,
     /// Whether the state at the start is already on disk (a restart's).
     resumed: bool,
+    /// The other ranks, where this process holds one part of the run.
+    world: Option<Arc<dyn Comm>>,
 }
 
 impl Recorder {
@@ -74,7 +85,20 @@ impl Recorder {
             checkpoints: None,
             log: None,
             resumed: false,
+            world: None,
         }
+    }
+
+    /// As one rank of `world`: this rank's pieces, and on rank 0 what names them and
+    /// the run's own files. Before `with_restarts` and `with_log`.
+    pub fn on_ranks(mut self, world: Arc<dyn Comm>) -> Recorder {
+        self.world = Some(world);
+        self
+    }
+
+    /// Whether this process writes the files of the whole run.
+    fn lead(&self) -> bool {
+        self.world.as_ref().is_none_or(|w| w.rank() == 0)
     }
 
     /// Without snapshot files (gauges, checkpoints and the log only).
@@ -93,13 +117,12 @@ impl Recorder {
             began,
             last: None,
         });
-        self.log = Some(RunLog::new(&self.dir));
-        self
+        self.with_log()
     }
 
     /// With the run log and no checkpoints.
     pub fn with_log(mut self) -> Recorder {
-        self.log = Some(RunLog::new(&self.dir));
+        self.log = self.lead().then(|| RunLog::new(&self.dir));
         self
     }
 
@@ -160,53 +183,152 @@ impl Recorder {
     fn write(&mut self, sim: &mut Simulation, snapshot: bool) -> Result<(), RunError> {
         let _span = tracing::info_span!("write", category = "output").entered();
         sim.sync();
-        let s = &sim.state;
-        let name = if self.snapshots && snapshot {
-            let name = format!("snap_{:05}.vtp", self.count);
-            let path = self.dir.join(&name);
-            write_snapshot(&path, &s.particles, s.time).map_err(RunError::io(&path))?;
-            self.collection.push(CollectionEntry {
-                time: s.time,
-                file: name.clone(),
-            });
-            let pvd = self.dir.join(COLLECTION);
-            write_collection(&pvd, &self.collection).map_err(RunError::io(&pvd))?;
-            let p = &s.particles;
-            let live = (0..p.len()).filter(|&i| p.kind[i] != Kind::EXCLUDED);
-            self.written.push(SnapshotFile {
-                path,
-                time: s.time,
-                particles: live.clone().count(),
-                id_sum: live.map(|i| p.id[i] as u64).sum(),
-            });
-            self.count += 1;
-            name
-        } else {
-            "no snapshot".to_owned()
+        let name = match self.snapshots && snapshot {
+            true => self.snapshot(sim)?,
+            false => "no snapshot".to_owned(),
         };
-        if !s.gauges.names.is_empty() {
+        let s = &sim.state;
+        if self.lead() && !s.gauges.names.is_empty() {
             let path = self.dir.join("gauges.csv");
-            write_atomic(&path, |w| s.gauges.write_csv(w)).map_err(RunError::io(&path))?;
+            let wrote = write_atomic(&path, |w| s.gauges.write_csv(w)).map_err(RunError::io(&path));
+            self.together(wrote)?;
             self.gauge_rows = Some((
                 s.gauges.rows.len(),
                 s.gauges.times.last().copied().unwrap_or(0.0),
             ));
+        } else if !s.gauges.names.is_empty() {
+            self.together(Ok(()))?;
         }
-        if let Some(c) = &mut self.checkpoints {
-            let wall_s = c.wall_before + c.began.elapsed().as_secs_f64();
-            restart::save(&self.dir, sim, &c.fingerprint, self.count, wall_s)?;
-            c.last = Some(s.step);
-        }
+        self.checkpoint(sim)?;
+        let s = &sim.state;
         let line = format!(
             "t = {:.6} s, step {}, dt = {:.3e} s, {name}, {} particles, {} excluded",
             s.time,
             s.step,
             s.dt,
-            s.particles.len(),
-            s.exclusions.len()
+            self.sum(s.particles.len() as u64),
+            self.sum(s.exclusions.len() as u64)
         );
         self.log(line);
-        self.flush()
+        let flushed = self.flush();
+        self.together(flushed)
+    }
+
+    /// The snapshot (on a rank: its piece, and on rank 0 the `.pvtp` of all of them)
+    /// and its entry in the collection; its name.
+    fn snapshot(&mut self, sim: &Simulation) -> Result<String, RunError> {
+        let s = &sim.state;
+        let p = &s.particles;
+        let live = (0..p.len()).filter(|&i| p.kind[i] != Kind::EXCLUDED);
+        let particles = self.sum(live.clone().count() as u64) as usize;
+        let id_sum = self.sum(live.map(|i| p.id[i] as u64).sum());
+        let stem = format!("snap_{:05}", self.count);
+        let name = match &self.world {
+            None => {
+                let name = format!("{stem}.vtp");
+                let path = self.dir.join(&name);
+                write_snapshot(&path, p, s.time).map_err(RunError::io(&path))?;
+                name
+            }
+            Some(world) => {
+                let (rank, ranks) = (world.rank(), world.size());
+                let folder = self.dir.join(&stem);
+                let path = folder.join(format!("{rank:04}.vtp"));
+                let wrote = std::fs::create_dir_all(&folder)
+                    .map_err(RunError::io(&folder))
+                    .and_then(|()| write_snapshot(&path, p, s.time).map_err(RunError::io(&path)));
+                self.together(wrote)?;
+                let name = format!("{stem}.pvtp");
+                let path = self.dir.join(&name);
+                let pieces: Vec<String> =
+                    (0..ranks).map(|r| format!("{stem}/{r:04}.vtp")).collect();
+                let wrote = match rank {
+                    0 => write_parallel_snapshot(&path, &pieces).map_err(RunError::io(&path)),
+                    _ => Ok(()),
+                };
+                self.together(wrote)?;
+                name
+            }
+        };
+        let path = self.dir.join(&name);
+        self.collection.push(CollectionEntry {
+            time: s.time,
+            file: name.clone(),
+        });
+        if self.lead() {
+            let pvd = self.dir.join(COLLECTION);
+            let wrote = write_collection(&pvd, &self.collection).map_err(RunError::io(&pvd));
+            self.together(wrote)?;
+        } else {
+            self.together(Ok(()))?;
+        }
+        self.written.push(SnapshotFile {
+            path,
+            time: s.time,
+            particles,
+            id_sum,
+        });
+        self.count += 1;
+        Ok(name)
+    }
+
+    /// The checkpoint, where the run keeps them: in one process one file; on the ranks
+    /// every piece, then (once all are whole) rank 0's manifest.
+    fn checkpoint(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        let Some(c) = &self.checkpoints else {
+            return Ok(());
+        };
+        let wall_s = c.wall_before + c.began.elapsed().as_secs_f64();
+        let fingerprint = c.fingerprint.clone();
+        match self.world.clone() {
+            None => restart::save(&self.dir, sim, &fingerprint, self.count, wall_s)?,
+            Some(world) => {
+                let wrote = restart::save_piece(&self.dir, sim, &fingerprint, world.rank());
+                self.together(wrote)?;
+                let pairs = world.sum_u64(sim.state.stats.pairs);
+                let wrote = match world.rank() {
+                    0 => {
+                        let ranks = (world.size(), pairs);
+                        restart::save_manifest(
+                            &self.dir,
+                            sim,
+                            &fingerprint,
+                            self.count,
+                            wall_s,
+                            ranks,
+                        )
+                    }
+                    _ => Ok(()),
+                };
+                self.together(wrote)?;
+            }
+        }
+        if let Some(c) = &mut self.checkpoints {
+            c.last = Some(sim.state.step);
+        }
+        Ok(())
+    }
+
+    /// `x` summed over the ranks (itself in one process).
+    fn sum(&self, x: u64) -> u64 {
+        self.world.as_ref().map_or(x, |w| w.sum_u64(x))
+    }
+
+    /// Whether every rank's write succeeded: this rank's error, or one that says how
+    /// many others failed (each reports its own), so that every rank stops together.
+    fn together(&self, wrote: Result<(), RunError>) -> Result<(), RunError> {
+        let Some(world) = &self.world else {
+            return wrote;
+        };
+        let failed = world.sum_u64(wrote.is_err() as u64);
+        match wrote {
+            Ok(()) if failed > 0 => Err(RunError::Other(format!(
+                "rank {}: stopped with the run, since {failed} other rank(s) could not write \
+                 their files (each says why)",
+                world.rank()
+            ))),
+            wrote => wrote,
+        }
     }
 }
 

@@ -2,6 +2,7 @@
 //! and its files, a restart, a warm-up left out of the timing, and the summary.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use sluice_profiling::{Profile, ProfileLayer};
@@ -10,10 +11,10 @@ use tracing_subscriber::layer::SubscriberExt;
 use super::error::RunError;
 use super::observer::{Observer, Stop, drive};
 use super::recorder::Recorder;
-use super::restart;
+use super::restart::{self, Resume};
 use super::summary::{Counted, Summary};
+use crate::comm::Comm;
 use crate::error::SceneError;
-use crate::output::Checkpoint;
 use crate::scene::{Scene, Setup};
 use crate::simulation::Simulation;
 
@@ -54,10 +55,12 @@ pub struct Options {
     /// Keep a Chrome trace of this many steps.
     pub trace_steps: Option<u64>,
     /// Go on from this checkpoint of an earlier run of the same scene.
-    pub resume: Option<Checkpoint>,
-    /// A checkpoint beside each output (off where the state is not whole in this
-    /// process: a rank of a distributed run holds its part only).
+    pub resume: Option<Resume>,
+    /// A checkpoint beside each output.
     pub checkpoints: bool,
+    /// The other ranks, where `sim` is one rank's part of a distributed run: each
+    /// writes its pieces of the files (`Recorder::on_ranks`).
+    pub world: Option<Arc<dyn Comm>>,
 }
 
 impl Options {
@@ -73,6 +76,7 @@ impl Options {
             trace_steps: None,
             resume: None,
             checkpoints: true,
+            world: None,
         }
     }
 }
@@ -175,6 +179,10 @@ pub fn simulate(
     let began = Instant::now();
     let mut recorder = options.output.as_deref().map(|dir| {
         let r = Recorder::files(dir, scene.run.output_interval);
+        let r = match options.world.clone() {
+            Some(world) => r.on_ranks(world),
+            None => r,
+        };
         let r = match options.checkpoints {
             true => r.with_restarts(restart::fingerprint(scene), began),
             false => r.with_log(),
@@ -185,8 +193,8 @@ pub fn simulate(
             r.without_snapshots()
         }
     });
-    if let Some(checkpoint) = options.resume.take() {
-        let (snapshots, wall_before) = restart::resume(&mut sim, checkpoint, origin.path)?;
+    if let Some(resume) = options.resume.take() {
+        let (snapshots, wall_before) = restart::resume(&mut sim, resume, origin.path)?;
         if let Some(r) = &mut recorder {
             r.resumed(snapshots, wall_before);
             r.log(format!(

@@ -7,6 +7,12 @@
 //! text format would have to prove every float round-trips; the rest is a JSON header.
 //! Only what persists from step to step is kept: every other column (keys, rates,
 //! the cell table) is rewritten by the step before it is read.
+//!
+//! A distributed run writes one piece per rank (its own particles and exclusions) into
+//! a folder of that step, then rank 0 a manifest in the same format that holds no
+//! particles and names the pieces. The manifest is renamed into place only after every
+//! piece is whole, so the manifest on disk always names a whole set; `Checkpoint::read`
+//! of a manifest reads its pieces as one checkpoint, whatever the rank count.
 
 use crate::lanes::Lanes;
 use std::io::{Read, Write};
@@ -49,6 +55,22 @@ pub struct Header {
     /// those were scalar).
     #[serde(default)]
     pub lanes: Option<Lanes>,
+    /// The files of a distributed run's pieces, relative to this one's folder (empty in
+    /// a piece and in a one-process checkpoint).
+    #[serde(default)]
+    pub pieces: Vec<String>,
+}
+
+/// What a restart takes from a checkpoint besides the state: when each stage is next
+/// due, and what the run had written and cost before it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Schedule {
+    pub step: u64,
+    pub time: f64,
+    pub next_due: Vec<(String, f64)>,
+    pub snapshots: usize,
+    pub wall_s: f64,
+    pub lanes: Option<Lanes>,
 }
 
 /// A checkpoint read back.
@@ -69,6 +91,18 @@ pub enum CheckpointError {
     Version(u32),
     #[error("unreadable header: {0}")]
     Header(#[from] serde_json::Error),
+    #[error("piece {piece}: {source}")]
+    Piece {
+        piece: String,
+        #[source]
+        source: Box<CheckpointError>,
+    },
+    #[error("piece {piece} is of step {theirs}, the manifest of step {ours}")]
+    PieceStep {
+        piece: String,
+        theirs: u64,
+        ours: u64,
+    },
     #[error("column {column} holds {bytes} bytes, expected {expected} for {particles} particles")]
     Column {
         column: &'static str,
@@ -92,10 +126,8 @@ pub struct Context<'a> {
     pub wall_s: f64,
 }
 
-/// Writes the persistent state of `s`.
-pub fn write_checkpoint(w: &mut dyn Write, s: &SimState, context: Context) -> std::io::Result<()> {
-    let p = &s.particles;
-    let header = Header {
+fn header(s: &SimState, context: Context) -> Header {
+    Header {
         version: VERSION,
         scene: context.scene.to_owned(),
         next_due: context.next_due,
@@ -108,10 +140,37 @@ pub fn write_checkpoint(w: &mut dyn Write, s: &SimState, context: Context) -> st
         stats: s.stats.clone(),
         exclusions: s.exclusions.clone(),
         gauges: s.gauges.clone(),
-        particles: p.len(),
+        particles: s.particles.len(),
         lanes: Some(s.lanes),
-    };
-    let json = serde_json::to_vec(&header).map_err(std::io::Error::other)?;
+        pieces: Vec::new(),
+    }
+}
+
+/// Writes the persistent state of `s`.
+pub fn write_checkpoint(w: &mut dyn Write, s: &SimState, context: Context) -> std::io::Result<()> {
+    write_parts(w, &header(s, context), &s.particles)
+}
+
+/// Writes a distributed run's manifest: the clock and logs of `s` (rank 0's state, its
+/// pair count the sum over the ranks, its gauges collected over them) with `pieces`,
+/// and no particles of its own.
+pub fn write_manifest(
+    w: &mut dyn Write,
+    s: &SimState,
+    context: Context,
+    pairs: u64,
+    pieces: Vec<String>,
+) -> std::io::Result<()> {
+    let mut h = header(s, context);
+    h.particles = 0;
+    h.exclusions.clear();
+    h.stats.pairs = pairs;
+    h.pieces = pieces;
+    write_parts(w, &h, &Particles::default())
+}
+
+fn write_parts(w: &mut dyn Write, header: &Header, p: &Particles) -> std::io::Result<()> {
+    let json = serde_json::to_vec(header).map_err(std::io::Error::other)?;
     w.write_all(MAGIC)?;
     put(w, &json)?;
     put(w, bytemuck::cast_slice(&p.pos))?;
@@ -159,7 +218,37 @@ fn column<T: bytemuck::Pod>(
 }
 
 impl Checkpoint {
+    /// Reads a checkpoint; a manifest is read with all its pieces, as one.
     pub fn read(path: &Path) -> Result<Checkpoint, CheckpointError> {
+        let mut whole = Checkpoint::read_one(path)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let pieces = std::mem::take(&mut whole.header.pieces);
+        if pieces.is_empty() {
+            return Ok(whole);
+        }
+        for piece in pieces {
+            let located = |source| CheckpointError::Piece {
+                piece: piece.clone(),
+                source: Box::new(source),
+            };
+            let part = Checkpoint::read_one(&dir.join(&piece)).map_err(located)?;
+            if part.header.step != whole.header.step {
+                return Err(CheckpointError::PieceStep {
+                    piece,
+                    theirs: part.header.step,
+                    ours: whole.header.step,
+                });
+            }
+            whole.particles.append(&part.particles);
+            whole.header.particles += part.header.particles;
+            whole.header.exclusions.extend(part.header.exclusions);
+        }
+        // Each rank logs its own exclusions in step order; as one log, by step and id.
+        whole.header.exclusions.sort_by_key(|e| (e.step, e.id));
+        Ok(whole)
+    }
+
+    fn read_one(path: &Path) -> Result<Checkpoint, CheckpointError> {
         let limit = std::fs::metadata(path)?.len();
         let mut r = std::io::BufReader::new(std::fs::File::open(path)?);
         let mut magic = [0u8; 8];
@@ -189,7 +278,7 @@ impl Checkpoint {
     /// the same scene; the columns a step rewrites are sized to match and zeroed. The
     /// ghost offsets (mDBC) are not stored: they come from the geometry, so they are
     /// taken from `s`, fresh from the build and in id order, by each particle's id.
-    pub fn restore(self, s: &mut SimState) {
+    pub fn restore(self, s: &mut SimState) -> Schedule {
         let n = self.header.particles;
         let xsph = !s.particles.vel_move.is_empty();
         let symplectic = !s.particles.pos_prev.is_empty();
@@ -230,5 +319,13 @@ impl Checkpoint {
         s.stats = h.stats;
         s.exclusions = h.exclusions;
         s.gauges = h.gauges;
+        Schedule {
+            step: h.step,
+            time: h.time,
+            next_due: h.next_due,
+            snapshots: h.snapshots,
+            wall_s: h.wall_s,
+            lanes: h.lanes,
+        }
     }
 }

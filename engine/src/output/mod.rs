@@ -4,9 +4,13 @@
 mod atomic;
 mod checkpoint;
 mod pvd;
+mod pvtp;
 mod vtk;
 
 pub use atomic::write_atomic;
-pub use checkpoint::{Checkpoint, CheckpointError, Context, Header, write_checkpoint};
+pub use checkpoint::{
+    Checkpoint, CheckpointError, Context, Header, Schedule, write_checkpoint, write_manifest,
+};
 pub use pvd::{CollectionEntry, read_collection, write_collection};
+pub use pvtp::write_parallel_snapshot;
 pub use vtk::write_snapshot;
