@@ -101,4 +101,10 @@ impl Comm for Mpi {
             .all_reduce_into(&x, &mut sum, SystemOperation::sum());
         sum
     }
+
+    fn sum_u64s(&self, values: &mut [u64]) {
+        let mine = values.to_vec();
+        self.world
+            .all_reduce_into(&mine[..], values, SystemOperation::sum());
+    }
 }

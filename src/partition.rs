@@ -10,21 +10,21 @@ pub fn print(setup: &Setup, ranks: usize) -> Result<(), CliError> {
     let state = &setup.state;
     let d = sluice_systems::link::decomposition(setup, ranks)
         .map_err(|e| CliError::Usage(format!("--ranks {ranks}: {e}")))?;
-    println!("{}", table(&d, state.grid.cell));
+    println!("{}", table(&d, state.grid.cell, setup.rebalance));
     println!("{}", scaling(&d, state.params.dim, ranks));
     Ok(())
 }
 
-fn table(d: &Decomposition, cell: f32) -> String {
+fn table(d: &Decomposition, cell: f32, rebalance: f32) -> String {
     let mut out = format!(
         "decomposition: {} slabs along {}, cut on cell planes of {:.4} m, halo {:.4} m; \
-         imbalance {:.1}% (rebalanced past {:.0}%), halo sent per step {} particles\n",
+         imbalance {:.1}% (cut again past {:.0}%: run.rebalance), halo sent per step {} particles\n",
         d.slabs.len(),
         d.axis_name(),
         cell,
         d.halo_width,
         100.0 * d.imbalance(),
-        100.0 * decompose::DEFAULT_REBALANCE,
+        100.0 * rebalance,
         d.halo_total(),
     );
     out += &format!(

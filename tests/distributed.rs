@@ -11,7 +11,7 @@ use glam::Vec3;
 use sluice_engine::Simulation;
 use sluice_engine::comm::{Comm, Local};
 use sluice_engine::scene::Scene;
-use sluice_systems::link::partition;
+use sluice_systems::link::{Link, partition};
 
 /// Every particle's (id, position, velocity, density, kind) as bits, by id.
 type Bits = Vec<(u32, [u32; 3], [u32; 3], u32, u32)>;
@@ -38,11 +38,12 @@ fn bits(sims: &[Simulation]) -> Bits {
 }
 
 /// `scene` on `ranks` ranks, each a thread with its part of the scene and the
-/// distributed pipeline, driven by `drive`; what each returns, in rank order.
+/// distributed pipeline, driven by `drive` (with the rank's link); what each returns,
+/// in rank order.
 fn on_ranks<T: Send>(
     scene: &Scene,
     ranks: usize,
-    drive: impl Fn(Simulation) -> T + Sync,
+    drive: impl Fn(Simulation, &Link) -> T + Sync,
 ) -> Vec<T> {
     let world = Local::world(ranks);
     std::thread::scope(|s| {
@@ -53,11 +54,13 @@ fn on_ranks<T: Send>(
                 s.spawn(move || {
                     let mut setup = setup(scene);
                     let link = partition(&mut setup, Arc::new(comm) as Arc<dyn Comm>).unwrap();
-                    let pipeline = sluice_systems::assemble_distributed(&setup, link).unwrap();
-                    drive(Simulation {
+                    let pipeline =
+                        sluice_systems::assemble_distributed(&setup, link.clone()).unwrap();
+                    let sim = Simulation {
                         state: setup.state,
                         pipeline,
-                    })
+                    };
+                    drive(sim, &link)
                 })
             })
             .collect();
@@ -68,7 +71,7 @@ fn on_ranks<T: Send>(
 /// `scene` run `steps` steps on `ranks` ranks; every rank's state at the end, and
 /// the dt and time each ended with.
 fn run(scene: &Scene, ranks: usize, steps: usize) -> (Vec<Simulation>, Vec<(u32, u64)>) {
-    let sims = on_ranks(scene, ranks, |mut sim| {
+    let sims = on_ranks(scene, ranks, |mut sim, _| {
         for _ in 0..steps {
             sim.step().unwrap();
         }
@@ -171,7 +174,7 @@ fn gauges_read_on_their_owners_rank_match_one_process() {
         .fold(0.0, f32::max);
     assert!(largest > 100.0, "the front reached the box: {largest} N/m");
     for ranks in [2, 3] {
-        let logs = on_ranks(&scene, ranks, |mut sim| {
+        let logs = on_ranks(&scene, ranks, |mut sim, _| {
             sim.run_until(0.5).unwrap();
             sim.state.gauges
         });
@@ -202,4 +205,37 @@ fn gauges_read_on_their_owners_rank_match_one_process() {
             }
         }
     }
+}
+
+/// The 2D dam break on 3 ranks with a tight balance (2%): as the water runs along the
+/// tank the ranks cut the domain again, each time on every rank, moving particles to
+/// their new owners, and the run still ends as one process, bit for bit.
+#[test]
+fn a_run_that_cuts_its_domain_again_ends_as_one_process() {
+    let mut scene = shipped("dam_break_2d.ron", 0.01);
+    scene.run.rebalance = 0.02;
+    let steps = 600;
+    let want = bits(std::slice::from_ref(&one_process(&scene, steps)));
+    let ends = on_ranks(&scene, 3, |mut sim, link| {
+        for _ in 0..steps {
+            sim.step().unwrap();
+        }
+        let held = sim.state.particles.len();
+        (sim, link.recuts(), held)
+    });
+    let recuts: Vec<usize> = ends.iter().map(|e| e.1).collect();
+    assert!(recuts[0] >= 2, "cut again {} times", recuts[0]);
+    assert!(recuts.iter().all(|&r| r == recuts[0]), "{recuts:?}");
+    let held = ends.iter().map(|e| e.2);
+    let imbalance = sluice_engine::decompose::imbalance(held);
+    assert!(imbalance < 0.1, "{imbalance}");
+    let sims: Vec<Simulation> = ends.into_iter().map(|e| e.0).collect();
+    let got = bits(&sims);
+    assert_eq!(got.len(), want.len());
+    let first = got.iter().zip(&want).position(|(a, b)| a != b);
+    assert!(
+        first.is_none(),
+        "particle {:?} differs",
+        first.map(|i| want[i].0)
+    );
 }

@@ -27,6 +27,10 @@ pub trait Comm: Send + Sync {
     /// Each entry of `values` summed over all ranks (every rank passes as many): a gauge
     /// row, each gauge read by the rank that owns it and 0 elsewhere, or a partial sum.
     fn sum_f32s(&self, values: &mut [f32]);
+
+    /// Each entry of `values` summed over all ranks, exactly: a count per rank, or per
+    /// cell plane (`rebalance`).
+    fn sum_u64s(&self, values: &mut [u64]);
 }
 
 /// One process: no neighbours, and every reduction is the value itself.
@@ -55,6 +59,8 @@ impl Comm for Solo {
     }
 
     fn sum_f32s(&self, _values: &mut [f32]) {}
+
+    fn sum_u64s(&self, _values: &mut [u64]) {}
 }
 
 /// What the ranks of a `Local` world share for their reductions: one slot per rank,
@@ -186,6 +192,17 @@ impl Comm for Local {
             }
         }
     }
+
+    fn sum_u64s(&self, values: &mut [u64]) {
+        let all = self.gather(bytemuck::cast_slice(values).to_vec());
+        values.fill(0);
+        for bytes in all {
+            let theirs: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
+            for (v, t) in values.iter_mut().zip(theirs) {
+                *v += t;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -222,6 +239,13 @@ mod tests {
                 let mut row = [r as f32, 1.0];
                 c.sum_f32s(&mut row);
                 assert_eq!(row, [(n * (n - 1) / 2) as f32, n as f32]);
+                let mut counts = vec![0u64; n];
+                counts[r] = u64::MAX / 8 - r as u64;
+                c.sum_u64s(&mut counts);
+                assert_eq!(
+                    counts,
+                    (0..n as u64).map(|k| u64::MAX / 8 - k).collect::<Vec<_>>()
+                );
                 (
                     String::from_utf8(low).unwrap(),
                     String::from_utf8(high).unwrap(),

@@ -216,11 +216,67 @@ pub fn slabs(
         .filter(|&a| grid.dims[a] > 1)
         .max_by(|&a, &b| extent[a].total_cmp(&extent[b]).then(b.cmp(&a)))
         .unwrap_or(0);
-    let planes = grid.dims[axis];
-    let mut count = vec![0usize; planes as usize];
+    let mut count = vec![0usize; grid.dims[axis] as usize];
     for p in pos {
         count[grid.coords(*p)[axis] as usize] += 1;
     }
+    let among = |from: f32, to: f32| {
+        pos.iter()
+            .filter(|p| p[axis] >= from && p[axis] < to)
+            .count()
+    };
+    cut(grid, axis, &count, ranks, halo_width, extent, among)
+}
+
+impl Decomposition {
+    /// Live particles at `pos` in each of `grid`'s cell planes along the axis: what
+    /// `recut` takes, summed over the ranks.
+    pub fn plane_counts(&self, grid: &Grid, pos: &[Vec3]) -> Vec<u64> {
+        let mut count = vec![0u64; grid.dims[self.axis] as usize];
+        for p in pos {
+            count[grid.coords(*p)[self.axis] as usize] += 1;
+        }
+        count
+    }
+
+    /// The cut again, along the same axis with the same halo, for particles that now
+    /// fill the planes as `count` says (`plane_counts`, over every rank). Without the
+    /// positions a slab's halo is counted in whole planes: those the halo width
+    /// reaches into, an upper bound.
+    pub fn recut(&self, grid: &Grid, count: &[u64]) -> Result<Decomposition, DecomposeError> {
+        let count: Vec<usize> = count.iter().map(|&c| c as usize).collect();
+        let origin = grid.origin[self.axis];
+        let in_planes = |from: f32, to: f32| -> usize {
+            let a = (((from - origin) / grid.cell).floor().max(0.0) as usize).min(count.len());
+            let b = (((to - origin) / grid.cell).ceil().max(0.0) as usize).min(count.len());
+            count[a..b.max(a)].iter().sum()
+        };
+        let ranks = self.slabs.len();
+        cut(
+            grid,
+            self.axis,
+            &count,
+            ranks,
+            self.halo_width,
+            self.extent,
+            in_planes,
+        )
+    }
+}
+
+/// Slabs of `grid`'s cell planes along `axis` for particles that fill the planes as
+/// `count` says; `among(from, to)` counts those with `from <= x < to` along it (the
+/// halos).
+fn cut(
+    grid: &Grid,
+    axis: usize,
+    count: &[usize],
+    ranks: usize,
+    halo_width: f32,
+    extent: Vec3,
+    among: impl Fn(f32, f32) -> usize,
+) -> Result<Decomposition, DecomposeError> {
+    let planes = grid.dims[axis];
     let first = count.iter().position(|&c| c > 0).unwrap_or(0) as u32;
     let last = count.iter().rposition(|&c| c > 0).unwrap_or(0) as u32 + 1;
     let min_planes = ((halo_width / grid.cell).ceil() as u32).max(1);
@@ -236,28 +292,18 @@ pub fn slabs(
             max,
         });
     }
-    let cuts = balanced_cuts(&count, first, last, ranks, min_planes);
+    let cuts = balanced_cuts(count, first, last, ranks, min_planes);
     let plane_at = |k: u32| grid.origin[axis] + k as f32 * grid.cell;
     let slabs = (0..ranks)
         .map(|r| {
             let planes =
                 if r == 0 { 0 } else { cuts[r] }..if r + 1 == ranks { planes } else { cuts[r + 1] };
             let (a, b) = (plane_at(planes.start), plane_at(planes.end));
-            let inside = |x: f32, from: f32, to: f32| x >= from && x < to;
-            let along = |p: &Vec3| p[axis];
-            let low = if r == 0 {
-                0
-            } else {
-                pos.iter()
-                    .filter(|p| inside(along(p), a - halo_width, a))
-                    .count()
-            };
+            let low = if r == 0 { 0 } else { among(a - halo_width, a) };
             let high = if r + 1 == ranks {
                 0
             } else {
-                pos.iter()
-                    .filter(|p| inside(along(p), b, b + halo_width))
-                    .count()
+                among(b, b + halo_width)
             };
             let owned = count[planes.start as usize..planes.end as usize]
                 .iter()
@@ -437,6 +483,37 @@ mod tests {
             [80usize, 120].into_iter(),
             DEFAULT_REBALANCE
         ));
+    }
+
+    /// The water has run to the far end: cut again from the plane counts, the slabs
+    /// follow it and hold the cut `slabs` would make from the positions themselves.
+    #[test]
+    fn a_recut_from_plane_counts_follows_the_particles() {
+        let g = grid(Vec3::new(4.0, 1.0, 1.0), 0.1);
+        let before = lattice(4.0, 0.1);
+        let d = slabs(&g, &before, 3, 0.2).unwrap();
+        let mut after = lattice(4.0, 0.1);
+        after.extend(
+            lattice(1.0, 0.1)
+                .iter()
+                .map(|p| *p + Vec3::new(3.0, 0.01, 0.01)),
+        );
+        let counts: Vec<u64> = d.plane_counts(&g, &after);
+        let held = (0..3).map(|r| after.iter().filter(|p| d.owner(p.x) == r).count());
+        assert!(needs_rebalance(held, DEFAULT_REBALANCE));
+        let again = d.recut(&g, &counts).unwrap();
+        let fresh = slabs(&g, &after, 3, 0.2).unwrap();
+        assert_eq!(again.axis, d.axis);
+        assert_eq!(again.halo_width, d.halo_width);
+        let planes =
+            |d: &Decomposition| d.slabs.iter().map(|s| s.planes.clone()).collect::<Vec<_>>();
+        assert_eq!(planes(&again), planes(&fresh));
+        assert!(again.imbalance() < 0.05, "{:?}", again.slabs);
+        // Halos in whole planes: at least the particles within the halo width.
+        for (a, f) in again.slabs.iter().zip(&fresh.slabs) {
+            assert_eq!(a.particles, f.particles);
+            assert!(a.halo.0 >= f.halo.0 && a.halo.1 >= f.halo.1, "{a:?} {f:?}");
+        }
     }
 
     #[test]

@@ -4,7 +4,10 @@ use sluice_engine::scene::{BoundaryKind, Integrator, Setup};
 use sluice_engine::{Backend, Pipeline};
 
 use crate::link::{Link, columns};
-use crate::{agree::Agree, collect::Collect, exchange::Exchange, migrate::Migrate, screen::Screen};
+use crate::{
+    agree::Agree, collect::Collect, exchange::Exchange, migrate::Migrate, rebalance::Rebalance,
+    screen::Screen,
+};
 
 use crate::reduce::Role;
 use crate::{
@@ -116,7 +119,8 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     }
     p.push(Exclude::default(), cpu);
     if let Some(link) = link {
-        p.push(Migrate::new(link, &all), cpu);
+        p.push(Migrate::new(link.clone(), &all), cpu);
+        p.push(Rebalance::new(link, &all), cpu);
     }
     p
 }

@@ -25,6 +25,7 @@ pub mod migrate;
 pub mod mirror;
 pub mod predict;
 pub mod probe;
+pub mod rebalance;
 pub mod reduce;
 pub mod reorder;
 pub mod screen;

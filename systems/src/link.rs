@@ -1,10 +1,11 @@
 //! What the comm systems of one rank share: the transport to the other ranks, the
 //! decomposition, and where the particles this rank owns end in its columns for the
 //! current step (`exchange` appends the halo after them; `screen` and `migrate` tell
-//! halo from owned by the sort's permutation).
+//! halo from owned by the sort's permutation). `rebalance` replaces the cut, between
+//! steps, on every rank at once.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, RwLock, RwLockReadGuard};
 
 use sluice_engine::comm::Comm;
 use sluice_engine::decompose::Decomposition;
@@ -12,18 +13,45 @@ use sluice_engine::{Field, PARTICLE_STATE, Particles, View};
 
 pub struct Link {
     pub comm: Arc<dyn Comm>,
-    pub decomposition: Decomposition,
+    decomposition: RwLock<Decomposition>,
+    /// The busiest rank's excess over the mean past which `rebalance` cuts again.
+    pub rebalance: f32,
     /// Particles owned at the start of the step: columns `0..owned` before the sort.
     owned: AtomicUsize,
+    /// Times the domain was cut again.
+    recuts: AtomicUsize,
 }
 
 impl Link {
-    pub fn new(comm: Arc<dyn Comm>, decomposition: Decomposition) -> Arc<Link> {
+    pub fn new(comm: Arc<dyn Comm>, decomposition: Decomposition, rebalance: f32) -> Arc<Link> {
         Arc::new(Link {
             comm,
-            decomposition,
+            decomposition: RwLock::new(decomposition),
+            rebalance,
             owned: AtomicUsize::new(0),
+            recuts: AtomicUsize::new(0),
         })
+    }
+
+    /// The cut in force.
+    pub fn cut(&self) -> RwLockReadGuard<'_, Decomposition> {
+        self.decomposition
+            .read()
+            .expect("a rank's systems run on one thread")
+    }
+
+    /// Puts `d` in force (every rank does, at the same point of the same step).
+    pub fn recut(&self, d: Decomposition) {
+        *self
+            .decomposition
+            .write()
+            .expect("a rank's systems run on one thread") = d;
+        self.recuts.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// Times `recut` was called over the run so far.
+    pub fn recuts(&self) -> usize {
+        self.recuts.load(Ordering::Relaxed)
     }
 
     pub fn rank(&self) -> usize {
@@ -153,7 +181,7 @@ pub fn partition(
         .map(|x| d.owner(x[d.axis]) == comm.rank())
         .collect();
     p.retain(&keep);
-    Ok(Link::new(comm, d))
+    Ok(Link::new(comm, d, setup.rebalance))
 }
 
 /// Appends to `p` the parcels the two neighbours sent (`Comm::swap`'s answer); what

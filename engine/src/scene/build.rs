@@ -34,6 +34,8 @@ pub struct Setup {
     /// `run.max_clamped_steps`, for the dt reduction that enforces it.
     pub max_clamped_steps: Option<u64>,
     pub integrator: Integrator,
+    /// `run.rebalance`, for a distributed run.
+    pub rebalance: f32,
 }
 
 impl Setup {
@@ -118,6 +120,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         boundary,
         boundary_kind: phys.boundary,
         max_clamped_steps: scene.run.max_clamped_steps,
+        rebalance: scene.run.rebalance,
         integrator: phys.integrator,
     })
 }

@@ -370,6 +370,14 @@ pub struct Run {
     /// past its stable step. None: no limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_clamped_steps: Option<u64>,
+    /// A distributed run cuts the domain again once its busiest rank holds this share
+    /// more particles than the mean (0.1: 10% more).
+    #[serde(default = "default_rebalance")]
+    pub rebalance: f32,
+}
+
+fn default_rebalance() -> f32 {
+    crate::decompose::DEFAULT_REBALANCE
 }
 
 fn default_output_interval() -> f64 {

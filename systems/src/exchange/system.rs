@@ -35,7 +35,7 @@ impl System for Exchange {
             .filter(|&i| p.kind[i] != Kind::EXCLUDED)
             .collect();
         let live_pos: Vec<_> = live.iter().map(|&i| p.pos[i]).collect();
-        let (down, up) = self.link.decomposition.halo_out(rank, &live_pos);
+        let (down, up) = self.link.cut().halo_out(rank, &live_pos);
         let pick = |which: Vec<usize>| -> Vec<u8> {
             let which: Vec<usize> = which.into_iter().map(|k| live[k]).collect();
             parcel::to_bytes(&p.take(&which))

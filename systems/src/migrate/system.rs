@@ -44,7 +44,7 @@ impl System for Migrate {
             .filter(|&i| keep[i] && p.kind[i] != Kind::EXCLUDED)
             .collect();
         let pos: Vec<_> = mine.iter().map(|&i| p.pos[i]).collect();
-        let (down, up) = self.link.decomposition.leavers(rank, &pos);
+        let (down, up) = self.link.cut().leavers(rank, &pos);
         let mut pack = |which: Vec<usize>| -> Vec<u8> {
             let which: Vec<usize> = which.into_iter().map(|k| mine[k]).collect();
             for &i in &which {

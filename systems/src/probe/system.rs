@@ -78,7 +78,7 @@ impl Probe {
     /// Whether this process reads the gauge at `point`.
     fn reads(&self, point: Vec3) -> bool {
         self.link.as_ref().is_none_or(|l| {
-            let d = &l.decomposition;
+            let d = l.cut();
             d.owner(point[d.axis]) == l.rank()
         })
     }
