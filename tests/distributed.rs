@@ -54,8 +54,7 @@ fn on_ranks<T: Send>(
                 s.spawn(move || {
                     let mut setup = setup(scene);
                     let link = partition(&mut setup, Arc::new(comm) as Arc<dyn Comm>).unwrap();
-                    let pipeline =
-                        sluice_systems::assemble_distributed(&setup, link.clone()).unwrap();
+                    let pipeline = sluice_systems::assemble_distributed(&setup, link.clone());
                     let sim = Simulation {
                         state: setup.state,
                         pipeline,
@@ -238,4 +237,32 @@ fn a_run_that_cuts_its_domain_again_ends_as_one_process() {
         "particle {:?} differs",
         first.map(|i| want[i].0)
     );
+}
+
+/// Symplectic on 2 and 3 ranks: `refresh` hands each halo its owner's half-step state
+/// before the second sweep and the ranks agree on the next dt, so the 2D dam break
+/// (300 steps) ends as one process, bit for bit; and so does the modern 2D slice of
+/// SPHERIC Test 2 (Symplectic, mDBC and density diffusion) through the first 0.1 s.
+#[test]
+fn symplectic_on_several_ranks_ends_as_one_process() {
+    let mut dam = shipped("dam_break_2d.ron", 0.01);
+    dam.physics.integrator = sluice_engine::scene::Integrator::Symplectic;
+    let modern = shipped("spheric_test2_2d_modern.ron", 0.01);
+    for (scene, steps, ranks) in [(&dam, 300, vec![2, 3]), (&modern, 250, vec![2])] {
+        let one = one_process(scene, steps);
+        let want = bits(std::slice::from_ref(&one));
+        let clock = (one.state.dt.to_bits(), one.state.time.to_bits());
+        for r in ranks {
+            let (sims, clocks) = run(scene, r, steps);
+            assert!(clocks.iter().all(|c| *c == clock), "{r} ranks: {clocks:?}");
+            let got = bits(&sims);
+            assert_eq!(got.len(), want.len());
+            let first = got.iter().zip(&want).position(|(a, b)| a != b);
+            assert!(
+                first.is_none(),
+                "{r} ranks: particle {:?} differs",
+                first.map(|i| want[i].0)
+            );
+        }
+    }
 }

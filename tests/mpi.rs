@@ -67,15 +67,20 @@ fn clock(s: &Value) -> Vec<String> {
 }
 
 /// The 2D dam break to 0.08 s (about 2,000 steps, Shepard filters and Euler steps
-/// among them) and SPHERIC Test 2 at dp 0.05 to 0.3 s (its gauges collected over the
-/// ranks) on 2 and 4 ranks (oversubscribed on a 2-core machine).
+/// among them), SPHERIC Test 2 at dp 0.05 to 0.3 s (its gauges collected over the
+/// ranks) and its modern 2D slice (Symplectic, mDBC, density diffusion) at dp 0.01 to
+/// 0.1 s, on 2 and 4 ranks (oversubscribed on a 2-core machine).
 #[test]
 fn two_and_four_ranks_take_the_steps_of_one_process() {
-    let cases: [(&str, &[&str]); 2] = [
+    let cases: [(&str, &[&str]); 3] = [
         ("scenes/dam_break_2d.ron", &["--end-time", "0.08"]),
         (
             "scenes/spheric_test2.ron",
             &["--end-time", "0.3", "--dp", "0.05"],
+        ),
+        (
+            "scenes/spheric_test2_2d_modern.ron",
+            &["--end-time", "0.1", "--dp", "0.01"],
         ),
     ];
     for (scene, extra) in cases {

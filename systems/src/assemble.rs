@@ -6,7 +6,7 @@ use sluice_engine::{Backend, Pipeline};
 use crate::link::{Link, columns};
 use crate::{
     agree::Agree, collect::Collect, exchange::Exchange, migrate::Migrate, rebalance::Rebalance,
-    screen::Screen,
+    refresh::Refresh, screen::Screen,
 };
 
 use crate::reduce::Role;
@@ -36,13 +36,11 @@ pub fn assemble(setup: &Setup) -> Pipeline {
 /// The same step on one rank of a distributed run, with the systems that exchange what
 /// crosses its cuts: `exchange` (the halo in) first, `screen` and `agree` around
 /// `reduce` (one dt for every rank), `migrate` (the halo out, the particles that moved
-/// across a cut) last. Verlet only for now: Symplectic needs a second exchange before
-/// its half-step sweep. Gauges are read by the rank that owns them and `collect`ed.
-pub fn assemble_distributed(setup: &Setup, link: Arc<Link>) -> Result<Pipeline, String> {
-    if setup.integrator == Integrator::Symplectic {
-        return Err("a distributed run takes the Verlet integrator for now".into());
-    }
-    Ok(assemble_for(setup, Some(link)))
+/// across a cut) and `rebalance` last. Symplectic `refresh`es the halo with its owners'
+/// half-step state before the second sweep, and agrees on the next step's dt after the
+/// corrector's reduction. Gauges are read by the rank that owns them and `collect`ed.
+pub fn assemble_distributed(setup: &Setup, link: Arc<Link>) -> Pipeline {
+    assemble_for(setup, Some(link))
 }
 
 fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
@@ -110,10 +108,23 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
         // as DualSPHysics): a particle moves dt/2 |v|, a small part of a cell.
         Integrator::Symplectic => {
             let limit = setup.max_clamped_steps;
+            let screen = |p: &mut Pipeline| {
+                if let Some(link) = &link {
+                    p.push(Screen::new(link.clone()), cpu);
+                }
+            };
+            screen(&mut p);
             p.push(Reduce::symplectic(Role::Predictor, limit), cpu);
             p.push(Predict::default(), cpu);
+            if let Some(link) = &link {
+                p.push(Refresh::new(link.clone()), cpu);
+            }
             sweep(&mut p);
+            screen(&mut p);
             p.push(Reduce::symplectic(Role::Corrector, limit), cpu);
+            if let Some(link) = &link {
+                p.push(Agree::next(link.clone()), cpu);
+            }
             p.push(Correct::new(setup.xsph), cpu);
         }
     }

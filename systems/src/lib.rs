@@ -27,6 +27,7 @@ pub mod predict;
 pub mod probe;
 pub mod rebalance;
 pub mod reduce;
+pub mod refresh;
 pub mod reorder;
 pub mod screen;
 pub mod sort;

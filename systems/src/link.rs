@@ -5,7 +5,7 @@
 //! steps, on every rank at once.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Arc, RwLock, RwLockReadGuard};
+use std::sync::{Arc, Mutex, RwLock, RwLockReadGuard};
 
 use sluice_engine::comm::Comm;
 use sluice_engine::decompose::Decomposition;
@@ -20,6 +20,18 @@ pub struct Link {
     owned: AtomicUsize,
     /// Times the domain was cut again.
     recuts: AtomicUsize,
+    /// What this step's `exchange` sent and received, for `refresh`.
+    halo: Mutex<Halo>,
+}
+
+/// The halo of the current step, by index before the sort (`order` maps each sorted
+/// index back to one): what `exchange` sent each neighbour, and where what each sent
+/// this rank was appended.
+#[derive(Clone, Debug, Default)]
+pub struct Halo {
+    pub sent: (Vec<usize>, Vec<usize>),
+    pub from_low: std::ops::Range<usize>,
+    pub from_high: std::ops::Range<usize>,
 }
 
 impl Link {
@@ -30,7 +42,23 @@ impl Link {
             rebalance,
             owned: AtomicUsize::new(0),
             recuts: AtomicUsize::new(0),
+            halo: Mutex::new(Halo::default()),
         })
+    }
+
+    pub fn set_halo(&self, halo: Halo) {
+        *self
+            .halo
+            .lock()
+            .expect("a rank's systems run on one thread") = halo;
+    }
+
+    /// This step's halo, as `exchange` left it.
+    pub fn halo(&self) -> Halo {
+        self.halo
+            .lock()
+            .expect("a rank's systems run on one thread")
+            .clone()
     }
 
     /// The cut in force.

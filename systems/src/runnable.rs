@@ -77,7 +77,7 @@ pub fn simulation_on_ranks(
     let ranks = world.size();
     let refuse = |e: String| RunError::Input(format!("{ranks} ranks: {e}"));
     let link = crate::link::partition(&mut setup, world).map_err(|e| refuse(e.to_string()))?;
-    let pipeline = crate::assemble_distributed(&setup, link).map_err(refuse)?;
+    let pipeline = crate::assemble_distributed(&setup, link);
     let sim = Simulation {
         state: setup.state,
         pipeline,

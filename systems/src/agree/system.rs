@@ -14,6 +14,9 @@ pub struct Agree {
     link: Arc<Link>,
     /// The smallest and largest agreed dt so far.
     range: (f32, f32),
+    /// Symplectic's: the dt of the next step (`dt_next`), which the corrector's
+    /// reduction decides; the step's own dt is the last step's agreed `dt_next`.
+    next: bool,
 }
 
 impl Agree {
@@ -23,6 +26,19 @@ impl Agree {
             info,
             link,
             range: (f32::INFINITY, 0.0),
+            next: false,
+        }
+    }
+
+    /// Symplectic's, after the corrector's reduction: every rank takes the smallest
+    /// `dt_next`. The predictor's reduction records the step's dt, already agreed.
+    pub fn next(link: Arc<Link>) -> Agree {
+        let info = declare!("agree", Comm, reads[TimeStepNext], writes[TimeStepNext]);
+        Agree {
+            info,
+            link,
+            range: (f32::INFINITY, 0.0),
+            next: true,
         }
     }
 }
@@ -31,6 +47,11 @@ impl System for Agree {
     sluice_engine::declared!(field info);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
+        if self.next {
+            let next = v.dt_next.get_mut();
+            *next = self.link.comm.min_f32(*next);
+            return Ok(());
+        }
         let dt = v.dt.get_mut();
         *dt = self.link.comm.min_f32(*dt);
         self.range = (self.range.0.min(*dt), self.range.1.max(*dt));

@@ -4,7 +4,7 @@ use sluice_engine::parcel;
 use sluice_engine::particles::Kind;
 use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
-use crate::link::{Link, adopt, give_back, lend};
+use crate::link::{Halo, Link, adopt, give_back, lend};
 
 /// Exchange: sends each neighbour this rank's particles within the halo width of the
 /// cut between them, and appends what they send as this rank's halo. The halo's own
@@ -36,19 +36,23 @@ impl System for Exchange {
             .collect();
         let live_pos: Vec<_> = live.iter().map(|&i| p.pos[i]).collect();
         let (down, up) = self.link.cut().halo_out(rank, &live_pos);
-        let pick = |which: Vec<usize>| -> Vec<u8> {
-            let which: Vec<usize> = which.into_iter().map(|k| live[k]).collect();
-            parcel::to_bytes(&p.take(&which))
-        };
-        let (down, up) = (pick(down), pick(up));
+        let sent: (Vec<usize>, Vec<usize>) = (
+            down.into_iter().map(|k| live[k]).collect(),
+            up.into_iter().map(|k| live[k]).collect(),
+        );
+        let pick = |which: &[usize]| parcel::to_bytes(&p.take(which));
+        let (down, up) = (pick(&sent.0), pick(&sent.1));
         let (from_low, from_high) = self.link.comm.swap(down, up);
-        adopt(
-            &mut p,
-            (from_low, from_high),
-            v.step,
-            rank,
-            "the halo from a neighbour",
-        )?;
+        let what = "the halo from a neighbour";
+        let owned = p.len();
+        adopt(&mut p, (from_low, Vec::new()), v.step, rank, what)?;
+        let low = p.len();
+        adopt(&mut p, (Vec::new(), from_high), v.step, rank, what)?;
+        self.link.set_halo(Halo {
+            sent,
+            from_low: owned..low,
+            from_high: low..p.len(),
+        });
         give_back(v, p);
         Ok(())
     }
