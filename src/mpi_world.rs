@@ -15,6 +15,8 @@ const UP: i32 = 2;
 
 pub struct Mpi {
     world: SimpleCommunicator,
+    /// This rank's index among the ranks on its node (its GPU, under `--backend gpu`).
+    local: usize,
     /// Finalizes MPI when dropped, after the run.
     _universe: Universe,
 }
@@ -29,14 +31,21 @@ impl Mpi {
     pub fn init() -> Result<Mpi, CliError> {
         let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Serialized)
             .ok_or_else(|| CliError::Other("MPI was already initialized".into()))?;
+        let world = universe.world();
+        let local = world.split_shared(world.rank()).rank() as usize;
         Ok(Mpi {
-            world: universe.world(),
+            world,
+            local,
             _universe: universe,
         })
     }
 }
 
 impl Comm for Mpi {
+    fn local_rank(&self) -> usize {
+        self.local
+    }
+
     fn rank(&self) -> usize {
         self.world.rank() as usize
     }

@@ -6,9 +6,8 @@ use std::sync::Arc;
 
 use sluice_engine::comm::Comm;
 use sluice_engine::driver::{self, Options, Origin, Resume};
-use sluice_engine::output::Checkpoint;
 use sluice_engine::scene::{self, Resolution, Scene, Setup};
-use sluice_engine::{GaugeLog, Lanes, Simulation};
+use sluice_engine::{GaugeLog, Lanes};
 
 use crate::CliError;
 use crate::cli::{RunArgs, SceneArgs};
@@ -115,8 +114,12 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
     };
     let (sim, resume) = match world.clone() {
         Some(world) => {
-            let backend = args.scene.backend.as_deref();
-            distributed(setup, world, backend, resume)?
+            let how = (
+                &scene,
+                args.scene.scene.as_path(),
+                args.scene.backend.as_deref(),
+            );
+            sluice_systems::simulation_on_ranks(setup, world, resume, how)?
         }
         None => {
             let sim = sluice_systems::simulation(
@@ -187,22 +190,6 @@ fn sum_over_ranks(s: &mut driver::Summary, world: &dyn Comm) {
         0.0
     };
     s.excluded = world.sum_u64(s.excluded as u64) as usize;
-}
-
-/// This rank's part of the scene (`sluice_systems::simulation_on_ranks`), on the CPU.
-fn distributed(
-    setup: Setup,
-    world: Arc<dyn Comm>,
-    backend: Option<&str>,
-    resume: Option<Checkpoint>,
-) -> Result<(Simulation, Option<Resume>), CliError> {
-    if backend.is_some_and(|b| b.trim() != "cpu") {
-        return Err(CliError::Usage(format!(
-            "--backend {}: a distributed run is on the CPU for now",
-            backend.unwrap_or_default()
-        )));
-    }
-    Ok(sluice_systems::simulation_on_ranks(setup, world, resume)?)
 }
 
 /// `force_<name>.svg` beside `gauges.csv` for each force gauge: its components against

@@ -266,3 +266,57 @@ fn symplectic_on_several_ranks_ends_as_one_process() {
         }
     }
 }
+
+/// `--backend gpu` on 2 ranks (each a thread with its own GPU context; the comm
+/// systems stay on the host): the 2D dam break ends as one process on the GPU, bit for
+/// bit. Where no adapter opens the test says SKIPPED, unless SLUICE_REQUIRE_GPU is set.
+#[test]
+fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
+    let opened = sluice_engine::gpu::GpuContext::new();
+    if let Err(e) = &opened
+        && std::env::var_os("SLUICE_REQUIRE_GPU").is_none()
+    {
+        println!("SKIPPED ranks_on_the_gpu_end_as_one_process_on_the_gpu: {e}");
+        return;
+    }
+    drop(opened);
+    let scene = shipped("dam_break_2d.ron", 0.02);
+    let path = common::scene_path("dam_break_2d.ron");
+    let steps = 200;
+    let mut one = sluice_systems::simulation(setup(&scene), &scene, &path, Some("gpu")).unwrap();
+    for _ in 0..steps {
+        one.step().unwrap();
+    }
+    one.sync();
+    let want = bits(std::slice::from_ref(&one));
+    let sims: Vec<Simulation> = std::thread::scope(|s| {
+        let handles: Vec<_> = Local::world(2)
+            .into_iter()
+            .map(|comm| {
+                let (scene, path) = (&scene, &path);
+                s.spawn(move || {
+                    let world = Arc::new(comm) as Arc<dyn Comm>;
+                    let how = (scene, path.as_path(), Some("gpu"));
+                    let (mut sim, _) =
+                        sluice_systems::simulation_on_ranks(setup(scene), world, None, how)
+                            .unwrap();
+                    assert!(sim.pipeline.needs_gpu());
+                    for _ in 0..steps {
+                        sim.step().unwrap();
+                    }
+                    sim.sync();
+                    sim
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let got = bits(&sims);
+    assert_eq!(got.len(), want.len());
+    let first = got.iter().zip(&want).position(|(a, b)| a != b);
+    assert!(
+        first.is_none(),
+        "particle {:?} differs",
+        first.map(|i| want[i].0)
+    );
+}

@@ -68,8 +68,10 @@ fn on_ranks(scene: &Scene, ranks: usize, out: &Path, restart: bool) {
                 let origin = Origin::new(scene, path, &setup);
                 let checkpoint =
                     restart.then(|| driver::load_checkpoint(out, scene, path).expect("it loads"));
+                let how = (scene, path.as_path(), None);
                 let (sim, resume) =
-                    sluice_systems::simulation_on_ranks(setup, world.clone(), checkpoint).unwrap();
+                    sluice_systems::simulation_on_ranks(setup, world.clone(), checkpoint, how)
+                        .unwrap();
                 let options = Options {
                     world: Some(world),
                     ..options(out, resume)

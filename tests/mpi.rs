@@ -92,6 +92,28 @@ fn two_and_four_ranks_take_the_steps_of_one_process() {
     }
 }
 
+/// `--backend gpu` under `mpirun`: each rank opens the GPU of its local rank (on a
+/// machine with a software adapter only, that one, shared), and 2 ranks take the steps
+/// of one process on the GPU. Without an adapter it says SKIPPED, unless
+/// SLUICE_REQUIRE_GPU is set.
+#[test]
+fn ranks_on_the_gpu_take_the_steps_of_one_process_on_the_gpu() {
+    let scene = "scenes/dam_break_2d.ron";
+    let extra = ["--end-time", "0.05", "--dp", "0.02", "--backend", "gpu"];
+    let probe = launch::sluice_in(
+        Path::new(ROOT),
+        &["run", scene, "--backend=gpu", "--no-output", "--steps=1"],
+    );
+    let stderr = String::from_utf8_lossy(&probe.stderr);
+    if stderr.contains("no GPU adapter") && std::env::var_os("SLUICE_REQUIRE_GPU").is_none() {
+        println!("SKIPPED ranks_on_the_gpu_take_the_steps_of_one_process_on_the_gpu: {stderr}");
+        return;
+    }
+    let one = summary(1, scene, &extra);
+    let two = summary(2, scene, &extra);
+    assert_eq!(clock(&two), clock(&one));
+}
+
 #[test]
 fn more_ranks_than_the_scene_has_slabs_is_refused() {
     let out = Command::new("mpirun")

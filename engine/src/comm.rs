@@ -13,6 +13,12 @@ pub trait Comm: Send + Sync {
     fn rank(&self) -> usize;
     fn size(&self) -> usize;
 
+    /// This rank's index among those on its machine: which of its GPUs it takes. Every
+    /// rank of a `Local` world is on one machine.
+    fn local_rank(&self) -> usize {
+        self.rank()
+    }
+
     /// Sends `low` to rank - 1 and `high` to rank + 1 and returns what those two sent
     /// this rank (`(from_low, from_high)`; empty where there is no such rank, and what
     /// would go to it is dropped). Every rank calls it at the same point of the step.

@@ -164,11 +164,13 @@ pub fn apply_backends(p: &mut Pipeline, spec: &str) -> Result<(), String> {
     let mut missing = Vec::new();
     for stage in p.stages_mut() {
         let name = stage.system.info().name;
+        // The comm systems are host work between ranks: the default leaves them there.
+        let host = stage.system.info().category == sluice_engine::Category::Comm;
         stage.backend = overrides
             .iter()
             .rev()
             .find(|(n, _)| n == name)
-            .map_or(default, |(_, b)| *b);
+            .map_or(if host { Backend::Cpu } else { default }, |(_, b)| *b);
         if stage.backend == Backend::Gpu && !stage.system.has_gpu() {
             missing.push(name);
         }

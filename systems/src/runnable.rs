@@ -61,23 +61,36 @@ pub fn simulation(
 }
 
 /// One rank's part of the scene, as a simulation whose pipeline exchanges what crosses
-/// its cuts (`assemble_distributed`), on the CPU; with what is left of a restart to
-/// apply. A restart puts `checkpoint` into the whole scene first and cuts that, so the
-/// checkpoint may come from any number of ranks, or from one process.
+/// its cuts (`assemble_distributed`), on the backends `chosen` (or the scene) asks for:
+/// the comm systems stay on the host, and a rank with GPU stages opens the GPU of its
+/// local rank. With what is left of a restart to apply: a restart puts `checkpoint`
+/// into the whole scene first and cuts that, so the checkpoint may come from any
+/// number of ranks, or from one process.
 pub fn simulation_on_ranks(
     mut setup: Setup,
     world: std::sync::Arc<dyn sluice_engine::comm::Comm>,
     checkpoint: Option<sluice_engine::output::Checkpoint>,
+    (scene, path, chosen): (&Scene, &Path, Option<&str>),
 ) -> Result<(Simulation, Option<sluice_engine::driver::Resume>), RunError> {
     use sluice_engine::driver::{Resume, restore};
     let resume = match checkpoint {
         Some(c) => Some(Resume::Restored(restore(&mut setup.state, c)?)),
         None => None,
     };
-    let ranks = world.size();
-    let refuse = |e: String| RunError::Input(format!("{ranks} ranks: {e}"));
-    let link = crate::link::partition(&mut setup, world).map_err(|e| refuse(e.to_string()))?;
-    let pipeline = crate::assemble_distributed(&setup, link);
+    let (ranks, local) = (world.size(), world.local_rank());
+    let link = crate::link::partition(&mut setup, world)
+        .map_err(|e| RunError::Input(format!("{ranks} ranks: {e}")))?;
+    let mut pipeline = crate::assemble_distributed(&setup, link);
+    apply_backend_spec(&mut pipeline, chosen, scene, path)?;
+    if pipeline.needs_gpu() {
+        let gpu = GpuContext::for_rank(local).map_err(|e| RunError::Other(e.to_string()))?;
+        gpu.check_fits(
+            setup.state.particles.len(),
+            setup.state.grid.nkeys() as usize,
+        )
+        .map_err(|e| RunError::Other(e.to_string()))?;
+        pipeline.set_gpu(GpuColumns::new(gpu));
+    }
     let sim = Simulation {
         state: setup.state,
         pipeline,

@@ -101,8 +101,33 @@ impl GpuContext {
     /// asking for the adapter's own limits: wgpu's defaults allow only 8 storage buffers
     /// per stage.
     pub fn new() -> Result<GpuContext, GpuError> {
+        GpuContext::open(None)
+    }
+
+    /// For the `local`th rank on its node: the adapter of that index among the node's
+    /// GPUs (cycling where there are fewer), or any, where none is a GPU (a software
+    /// adapter is then shared).
+    pub fn for_rank(local: usize) -> Result<GpuContext, GpuError> {
+        GpuContext::open(Some(local))
+    }
+
+    fn open(local: Option<usize>) -> Result<GpuContext, GpuError> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        if let Some(local) = local {
+            let gpus: Vec<wgpu::Adapter> =
+                pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
+                    .into_iter()
+                    .filter(|a| {
+                        use wgpu::DeviceType::{DiscreteGpu, IntegratedGpu};
+                        matches!(a.get_info().device_type, DiscreteGpu | IntegratedGpu)
+                    })
+                    .collect();
+            let count = gpus.len();
+            if let Some(adapter) = gpus.into_iter().nth(local % count.max(1)) {
+                return GpuContext::with_adapter(adapter);
+            }
+        }
         let found = || -> Vec<String> {
             pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
                 .iter()
@@ -122,6 +147,14 @@ impl GpuContext {
             reason: e.to_string(),
             found: found(),
         })?;
+        GpuContext::with_adapter(adapter)
+    }
+
+    fn with_adapter(adapter: wgpu::Adapter) -> Result<GpuContext, GpuError> {
+        let found = || {
+            let i = adapter.get_info();
+            vec![format!("{} ({:?})", i.name, i.backend)]
+        };
         let timestamps = adapter.features() & wgpu::Features::TIMESTAMP_QUERY;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("sluice"),
