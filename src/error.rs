@@ -14,6 +14,9 @@ pub enum CliError {
     Usage(String),
     #[error("{0}")]
     Other(String),
+    /// Stopped by a signal, its files whole: exits as a shell reports the signal.
+    #[error("{message}")]
+    Interrupted { signal: usize, message: String },
 }
 
 impl CliError {
@@ -22,6 +25,7 @@ impl CliError {
             CliError::Scene(_) | CliError::Usage(_) => 2,
             CliError::Run(e) if e.is_input() => 2,
             CliError::Step(_) | CliError::Run(_) | CliError::Other(_) => 1,
+            CliError::Interrupted { signal, .. } => (128 + signal).min(255) as u8,
         }
     }
 }

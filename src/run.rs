@@ -51,7 +51,59 @@ pub fn overridden(dp: Option<f32>) -> &'static [&'static str] {
 
 /// `world`: the other ranks, where this process is one of several.
 pub fn run(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError> {
+    catch_signals()?;
     in_pool(args.threads, || execute(args, world))
+}
+
+/// SIGINT and SIGTERM end the run at the end of its step, with a checkpoint and the
+/// summary (`driver::interrupt_requests`); a second one exits at once, as the shell
+/// reports a signal (128 + its number), leaving the last checkpoint as it was.
+fn catch_signals() -> Result<(), CliError> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    use signal_hook::flag;
+    let requests = driver::interrupt_requests();
+    let again = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let fail = |e: std::io::Error| CliError::Other(format!("cannot catch signals: {e}"));
+    for signal in [SIGINT, SIGTERM] {
+        flag::register_conditional_shutdown(signal, 128 + signal, again.clone()).map_err(fail)?;
+        flag::register(signal, again.clone()).map_err(fail)?;
+        flag::register_usize(signal, requests.clone(), signal as usize).map_err(fail)?;
+    }
+    Ok(())
+}
+
+/// The error that ends a run a signal stopped, with the command that goes on from it.
+fn interrupted(
+    signal: usize,
+    done: &driver::Finished,
+    out: Option<&Path>,
+    args: &RunArgs,
+) -> CliError {
+    let name = match signal {
+        2 => "SIGINT".to_owned(),
+        15 => "SIGTERM".to_owned(),
+        n => format!("signal {n}"),
+    };
+    let s = &done.sim.state;
+    let at = format!("stopped by {name} at step {}, t = {:.6} s", s.step, s.time);
+    let message = match out {
+        Some(dir) => {
+            let mut command = format!("sluice run {}", args.scene.scene.display());
+            if let Some(dp) = args.scene.dp {
+                command += &format!(" --dp {dp}");
+            }
+            if let Some(t) = args.end_time {
+                command += &format!(" --end-time {t}");
+            }
+            format!(
+                "{at}; the checkpoint in {} is whole: go on with `{command} --restart {}`",
+                dir.display(),
+                dir.display()
+            )
+        }
+        None => format!("{at}; with --no-output nothing was kept to go on from"),
+    };
+    CliError::Interrupted { signal, message }
 }
 
 /// Runs `f` on `threads` worker threads (None: as many as there are cores).
@@ -147,8 +199,16 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
     if let Some(world) = &world {
         sum_over_ranks(&mut done.summary, world.as_ref());
     }
+    let stopped = done.interrupted.map(|signal| {
+        interrupted(
+            signal,
+            &done,
+            (!args.no_output).then_some(out_dir.as_path()),
+            args,
+        )
+    });
     if !lead {
-        return Ok(());
+        return stopped.map_or(Ok(()), Err);
     }
     if let Some(dir) = &args.profile {
         driver::write_profile(dir, &done, &args.scene.scene)?;
@@ -174,7 +234,7 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
             println!("profile: {}", dir.display());
         }
     }
-    Ok(())
+    stopped.map_or(Ok(()), Err)
 }
 
 /// The summary of every rank's part as one: pairs and exclusions summed (the pairs

@@ -3,6 +3,8 @@
 
 mod clock;
 mod error;
+mod interrupt;
+mod lock;
 mod observer;
 mod profile;
 mod recorder;
@@ -13,6 +15,8 @@ mod summary;
 
 pub use clock::{Clock, next_multiple};
 pub use error::RunError;
+pub use interrupt::requests as interrupt_requests;
+pub use lock::{PARTIAL, remove_partial};
 pub use observer::{Observer, Stop, drive};
 pub use profile::{profile_report, write_profile};
 pub use recorder::{COLLECTION, Recorder, SnapshotFile};

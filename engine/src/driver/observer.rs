@@ -33,6 +33,13 @@ pub trait Observer {
         Ok(())
     }
 
+    /// After every observer's `after_step`: whether the run should end here, as if at
+    /// its end (`finish` follows).
+    fn stop(&mut self, sim: &Simulation) -> bool {
+        let _ = sim;
+        false
+    }
+
     /// The run reached its end; the host's columns are current.
     fn finish(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
         let _ = sim;
@@ -81,6 +88,13 @@ pub fn drive(
         }
         for o in observers.iter_mut() {
             o.after_step(sim, began)?;
+        }
+        let mut stop = false;
+        for o in observers.iter_mut() {
+            stop |= o.stop(sim);
+        }
+        if stop {
+            break;
         }
     }
     sim.sync();

@@ -9,6 +9,8 @@ use sluice_profiling::{Profile, ProfileLayer};
 use tracing_subscriber::layer::SubscriberExt;
 
 use super::error::RunError;
+use super::interrupt::Interrupt;
+use super::lock;
 use super::observer::{Observer, Stop, drive};
 use super::recorder::Recorder;
 use super::restart::{self, Resume};
@@ -90,6 +92,9 @@ pub struct Finished {
     pub warmup_steps: u64,
     /// Wall seconds of the whole run, over its restarts, output included.
     pub total_wall_s: f64,
+    /// The signal that stopped the run before its end (its end state is the last
+    /// checkpoint, where it writes them).
+    pub interrupted: Option<usize>,
 }
 
 /// Installs the profiling layer as the global subscriber (once per process: a later
@@ -163,8 +168,30 @@ pub fn simulate(
     watch: &mut [&mut dyn Observer],
 ) -> Result<Finished, RunError> {
     let scene = origin.scene;
+    let lead = options.world.as_ref().is_none_or(|w| w.rank() == 0);
+    // Held to the end of the run: one run per folder.
+    let mut _lock = None;
     if let Some(dir) = &options.output {
         prepare_output(dir)?;
+        let taken = match lead {
+            true => lock::lock(dir).and_then(|file| {
+                _lock = Some(file);
+                lock::remove_partial(dir).map_err(RunError::io(dir))
+            }),
+            false => Ok(()),
+        };
+        // Every rank waits for rank 0's lock and clean-up, and stops if they failed.
+        match &options.world {
+            Some(w) if w.sum_u64(taken.is_err() as u64) > 0 => {
+                return Err(taken.err().unwrap_or_else(|| {
+                    RunError::Input(format!(
+                        "{}: rank 0 could not take the folder",
+                        dir.display()
+                    ))
+                }));
+            }
+            _ => taken?,
+        }
     }
     let profile = if options.profiler {
         install_profiler()
@@ -234,7 +261,8 @@ pub fn simulate(
         Some(n) => Stop::Step(first + n + options.warmup),
         None => Stop::Time(scene.run.end_time),
     };
-    let mut observers: Vec<&mut dyn Observer> = vec![&mut timing];
+    let mut interrupt = Interrupt::new(options.world.clone());
+    let mut observers: Vec<&mut dyn Observer> = vec![&mut timing, &mut interrupt];
     if let Some(r) = &mut recorder {
         observers.push(r);
     }
@@ -259,5 +287,6 @@ pub fn simulate(
         profile,
         warmup_steps: from.steps - first,
         total_wall_s,
+        interrupted: interrupt.signal,
     })
 }

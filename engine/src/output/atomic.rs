@@ -7,7 +7,10 @@ pub fn write_atomic(
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
     let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
-    let mut tmp = tempfile::NamedTempFile::new_in(dir.unwrap_or(Path::new(".")))?;
+    // Named so that the next run into the folder knows one left by a kill mid-write.
+    let mut tmp = tempfile::Builder::new()
+        .prefix(crate::driver::PARTIAL)
+        .tempfile_in(dir.unwrap_or(Path::new(".")))?;
     // A temporary file is private (0600); what a run writes is for others to read too.
     #[cfg(unix)]
     {

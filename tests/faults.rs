@@ -1,0 +1,171 @@
+//! What a run does when its machine, not its physics, stops it: a scheduler's SIGTERM
+//! (a checkpoint and the command to go on), a second signal (out at once, the last
+//! checkpoint whole), a second run into a folder a run is writing (refused).
+
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+mod command;
+mod launch;
+mod scratch;
+
+use command::{p, sluice, sluice_ok};
+use launch::BIN;
+use scratch::Scratch;
+use sluice_engine::output::Checkpoint;
+
+const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/dam_break_2d.ron");
+const COMMON: [&str; 3] = ["--dp=0.01", "--end-time=0.6", "--threads=2"];
+
+/// `sluice run` of the dam break into `out`, left running.
+fn start(out: &Path) -> Child {
+    Command::new(BIN)
+        .args(["run", SCENE, "--out", p(out)])
+        .args(COMMON)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start sluice")
+}
+
+/// Waits until the run in `out` has logged `n` snapshots.
+fn wait_for_snapshots(out: &Path, n: usize) {
+    let start = Instant::now();
+    loop {
+        let logged = std::fs::read_to_string(out.join("run.log"))
+            .map(|t| t.lines().filter(|l| l.contains("snap_")).count())
+            .unwrap_or(0);
+        if logged >= n {
+            return;
+        }
+        assert!(start.elapsed() < Duration::from_secs(120), "no snapshots");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn signal(child: &Child, name: &str) {
+    let status = Command::new("kill")
+        .args([&format!("-{name}"), &child.id().to_string()])
+        .status()
+        .expect("run kill");
+    assert!(status.success());
+}
+
+/// Every particle column, and the clock, of the checkpoint in `dir`.
+fn state(dir: &Path) -> (u64, u64, Vec<Vec<u8>>) {
+    let c = Checkpoint::read(&dir.join("checkpoint.bin")).expect("a whole checkpoint");
+    let p = &c.particles;
+    let columns = vec![
+        bytemuck::cast_slice(&p.pos).to_vec(),
+        bytemuck::cast_slice(&p.vel).to_vec(),
+        bytemuck::cast_slice(&p.rho).to_vec(),
+        bytemuck::cast_slice(&p.id).to_vec(),
+    ];
+    (c.header.step, c.header.time.to_bits(), columns)
+}
+
+/// A SIGTERM ends the run at the end of its step with exit status 143, a checkpoint of
+/// that step and the command that goes on; going on ends as the run never stopped.
+#[test]
+fn a_sigtermed_run_restarts_and_ends_bit_identical() {
+    let dir = Scratch::new("faults", "sigterm");
+    let (whole, stopped) = (dir.path().join("whole"), dir.path().join("stopped"));
+    let mut args = vec!["run", SCENE, "--out", p(&whole)];
+    args.extend(COMMON);
+    sluice_ok(&args);
+
+    let child = start(&stopped);
+    wait_for_snapshots(&stopped, 4);
+    signal(&child, "TERM");
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert!(stderr.contains("stopped by SIGTERM at step"), "{stderr}");
+    let restart = format!("--restart {}", stopped.display());
+    assert!(
+        stderr.contains(&restart) && stderr.contains("--dp 0.01"),
+        "{stderr}"
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("steps"));
+    let (at, t, _) = state(&stopped);
+    assert!(
+        f64::from_bits(t) < 0.6,
+        "stopped at t = {}",
+        f64::from_bits(t)
+    );
+    let log = std::fs::read_to_string(stopped.join("run.log")).unwrap();
+    assert!(
+        log.contains(&format!("step {at},")),
+        "the checkpoint's step is logged"
+    );
+
+    let mut args = vec!["run", SCENE, "--restart", p(&stopped)];
+    args.extend(COMMON);
+    sluice_ok(&args);
+    assert_eq!(state(&stopped), state(&whole));
+}
+
+/// Two signals in a row: the second ends the process at once. Whatever it was
+/// writing, the checkpoint on disk is whole, and the next run into the folder starts
+/// with no temporary file of the killed one left.
+#[test]
+fn a_second_signal_exits_at_once_and_leaves_the_checkpoint_whole() {
+    let dir = Scratch::new("faults", "twice");
+    let out = dir.path().join("run");
+    let child = start(&out);
+    wait_for_snapshots(&out, 3);
+    signal(&child, "INT");
+    signal(&child, "INT");
+    let ended = child.wait_with_output().unwrap();
+    assert_eq!(ended.status.code(), Some(130));
+    state(&out);
+    let mut args = vec!["run", SCENE, "--restart", p(&out)];
+    args.extend(COMMON);
+    sluice_ok(&args);
+    let partial = std::fs::read_dir(&out)
+        .unwrap()
+        .flatten()
+        .filter(|e| {
+            e.file_name()
+                .to_string_lossy()
+                .starts_with(".sluice-partial-")
+        })
+        .count();
+    assert_eq!(partial, 0);
+}
+
+/// A second run into the folder of a running one is refused, naming the first's
+/// process, and writes nothing there; once the first has ended the folder is free.
+#[test]
+fn a_second_run_into_a_locked_folder_is_refused() {
+    let dir = Scratch::new("faults", "locked");
+    let out = dir.path().join("run");
+    let first = start(&out);
+    wait_for_snapshots(&out, 1);
+    let mut args = vec!["run", SCENE, "--out", p(&out)];
+    args.extend(COMMON);
+    let second = sluice(&args);
+    let stderr = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains(&format!("(process {})", first.id())),
+        "{stderr}"
+    );
+    signal(&first, "KILL");
+    first.wait_with_output().unwrap();
+    let again = sluice(&[
+        "run",
+        SCENE,
+        "--out",
+        p(&out),
+        "--dp=0.02",
+        "--end-time=0.01",
+    ]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+}
