@@ -169,3 +169,98 @@ fn a_second_run_into_a_locked_folder_is_refused() {
         String::from_utf8_lossy(&again.stderr)
     );
 }
+
+/// The largest file in `dir`.
+fn largest_file(dir: &Path) -> u64 {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_type().unwrap().is_file())
+        .map(|e| e.metadata().unwrap().len())
+        .max()
+        .unwrap_or(0)
+}
+
+/// A disk that fills: with the file size limited (RLIMIT_FSIZE, SIGXFSZ ignored, so a
+/// write past it fails with EFBIG) to the largest file of a run to 0.1 s (a snapshot),
+/// the run to 1 s stops once its checkpoint, which holds the growing gauge log, passes
+/// it. It names the file and the OS error, leaves no partial file, and
+/// keeps its last checkpoint whole; going on from it without the limit ends as the
+/// run never stopped.
+#[test]
+fn a_run_out_of_disk_stops_with_its_last_checkpoint_whole() {
+    use std::os::unix::process::CommandExt;
+    let dir = Scratch::new("faults", "full");
+    let path = |n: &str| dir.path().join(n);
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spheric_test2_2d.ron");
+    let run = |out: &Path, end: &str| {
+        sluice_ok(&[
+            "run",
+            scene,
+            "--dp=0.02",
+            "--out",
+            p(out),
+            "--end-time",
+            end,
+        ]);
+    };
+    run(&path("short"), "0.1");
+    run(&path("whole"), "1.0");
+    let limit = largest_file(&path("short"));
+    let full = path("full");
+    let mut child = Command::new(BIN);
+    child.args([
+        "run",
+        scene,
+        "--dp=0.02",
+        "--end-time=1.0",
+        "--out",
+        p(&full),
+    ]);
+    // SAFETY: between fork and exec the closure calls only async-signal-safe functions
+    // (signal, setrlimit) and allocates nothing.
+    unsafe {
+        child.pre_exec(move || {
+            libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+            let cap = libc::rlimit {
+                rlim_cur: limit,
+                rlim_max: limit,
+            };
+            match libc::setrlimit(libc::RLIMIT_FSIZE, &cap) {
+                0 => Ok(()),
+                _ => Err(std::io::Error::last_os_error()),
+            }
+        });
+    }
+    let out = child
+        .output()
+        .expect("start sluice under a file-size limit");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("File too large"), "{stderr}");
+    assert!(stderr.contains(p(&full)), "names the file: {stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let leftover: Vec<_> = std::fs::read_dir(&full)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with(".sluice-partial-"))
+        .collect();
+    assert!(leftover.is_empty(), "{leftover:?}");
+    let (_, t, _) = state(&full);
+    let t = f64::from_bits(t);
+    assert!(
+        (0.1..1.0).contains(&t),
+        "the last checkpoint is at t = {t}"
+    );
+
+    sluice_ok(&[
+        "run",
+        scene,
+        "--dp=0.02",
+        "--end-time=1.0",
+        "--restart",
+        p(&full),
+    ]);
+    assert_eq!(state(&full), state(&path("whole")));
+}
