@@ -249,10 +249,7 @@ fn a_run_out_of_disk_stops_with_its_last_checkpoint_whole() {
     assert!(leftover.is_empty(), "{leftover:?}");
     let (_, t, _) = state(&full);
     let t = f64::from_bits(t);
-    assert!(
-        (0.1..1.0).contains(&t),
-        "the last checkpoint is at t = {t}"
-    );
+    assert!((0.1..1.0).contains(&t), "the last checkpoint is at t = {t}");
 
     sluice_ok(&[
         "run",
@@ -263,4 +260,50 @@ fn a_run_out_of_disk_stops_with_its_last_checkpoint_whole() {
         p(&full),
     ]);
     assert_eq!(state(&full), state(&path("whole")));
+}
+
+/// A scheduler that kills without a warning signal: with `checkpoint_every_wall` the
+/// run checkpoints on the wall clock between its outputs (here it has none after the
+/// first), so a SIGKILL loses only the steps since the last, and going on from it ends
+/// as the run never stopped.
+#[test]
+fn checkpoints_on_the_wall_clock_bound_what_a_kill_loses() {
+    let dir = Scratch::new("faults", "wall");
+    let text = std::fs::read_to_string(SCENE).unwrap().replace(
+        "output_interval: 0.02,",
+        "output_interval: 10.0, checkpoint_every_wall: Some(0.3),",
+    );
+    assert!(text.contains("checkpoint_every_wall"));
+    let scene = dir.write("wall.ron", &text);
+    let (whole, killed) = (dir.path().join("whole"), dir.path().join("killed"));
+    let mut args = vec!["run", p(&scene), "--out", p(&whole)];
+    args.extend(COMMON);
+    sluice_ok(&args);
+
+    let child = Command::new(BIN)
+        .args(["run", p(&scene), "--out", p(&killed)])
+        .args(COMMON)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let on_the_clock = |t: String| t.matches("checkpoint on the wall clock").count();
+    while std::fs::read_to_string(killed.join("run.log")).map_or(0, on_the_clock) < 2 {
+        assert!(
+            start.elapsed() < Duration::from_secs(120),
+            "no wall-clock checkpoint"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    signal(&child, "KILL");
+    child.wait_with_output().unwrap();
+    let (at, t, _) = state(&killed);
+    assert!(at > 0 && f64::from_bits(t) < 0.6, "checkpoint at step {at}");
+
+    let mut args = vec!["run", p(&scene), "--restart", p(&killed)];
+    args.extend(COMMON);
+    sluice_ok(&args);
+    assert_eq!(state(&killed), state(&whole));
 }

@@ -49,6 +49,8 @@ struct Checkpoints {
     began: Instant,
     /// The step of the last checkpoint written.
     last: Option<u64>,
+    /// `run.checkpoint_every_wall`, and when the last checkpoint was written.
+    every_wall: Option<(f64, Instant)>,
 }
 
 pub struct Recorder {
@@ -116,8 +118,26 @@ impl Recorder {
             wall_before: 0.0,
             began,
             last: None,
+            every_wall: None,
         });
         self.with_log()
+    }
+
+    /// A checkpoint also every `seconds` of wall time (between outputs).
+    pub fn checkpoint_every_wall(mut self, seconds: Option<f64>) -> Recorder {
+        if let Some(c) = &mut self.checkpoints {
+            c.every_wall = seconds.map(|s| (s, Instant::now()));
+        }
+        self
+    }
+
+    /// Whether a checkpoint is due on the wall clock: rank 0's clock decides for all.
+    fn wall_due(&self) -> bool {
+        let Some((every, last)) = self.checkpoints.as_ref().and_then(|c| c.every_wall) else {
+            return false;
+        };
+        let mine = self.lead() && last.elapsed().as_secs_f64() >= every;
+        self.sum(mine as u64) > 0
     }
 
     /// With the run log and no checkpoints.
@@ -305,6 +325,9 @@ impl Recorder {
         }
         if let Some(c) = &mut self.checkpoints {
             c.last = Some(sim.state.step);
+            if let Some((_, last)) = &mut c.every_wall {
+                *last = Instant::now();
+            }
         }
         Ok(())
     }
@@ -345,6 +368,16 @@ impl Observer for Recorder {
     fn after_step(&mut self, sim: &mut Simulation, _began: f64) -> Result<(), RunError> {
         if self.clock.tick(sim.state.time) {
             self.write(sim, true)?;
+        } else if self.wall_due() {
+            sim.sync();
+            self.checkpoint(sim)?;
+            let s = &sim.state;
+            self.log(format!(
+                "t = {:.6} s, step {}, checkpoint on the wall clock",
+                s.time, s.step
+            ));
+            let flushed = self.flush();
+            self.together(flushed)?;
         }
         Ok(())
     }

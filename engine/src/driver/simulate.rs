@@ -211,7 +211,9 @@ pub fn simulate(
             None => r,
         };
         let r = match options.checkpoints {
-            true => r.with_restarts(restart::fingerprint(scene), began),
+            true => r
+                .with_restarts(restart::fingerprint(scene), began)
+                .checkpoint_every_wall(scene.run.checkpoint_every_wall),
             false => r.with_log(),
         };
         if options.snapshots {

@@ -374,6 +374,10 @@ pub struct Run {
     /// more particles than the mean (0.1: 10% more).
     #[serde(default = "default_rebalance")]
     pub rebalance: f32,
+    /// Also a checkpoint whenever this many wall seconds have passed since the last,
+    /// for a scheduler that kills a job at its time limit without a warning signal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint_every_wall: Option<f64>,
 }
 
 fn default_rebalance() -> f32 {

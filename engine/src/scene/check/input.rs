@@ -374,6 +374,9 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
     }
     non_negative(path, "run.dt_min", r.dt_min)?;
     positive(path, "run.rebalance", r.rebalance)?;
+    if let Some(s) = r.checkpoint_every_wall {
+        positive(path, "run.checkpoint_every_wall", s)?;
+    }
     if !(r.max_excluded_fraction >= 0.0 && r.max_excluded_fraction <= 1.0) {
         return Err(invalid(
             path,
