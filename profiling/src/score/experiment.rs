@@ -41,23 +41,43 @@ pub enum ExperimentError {
         line: usize,
         reason: String,
     },
-    #[error("{}: no data rows", path.display())]
-    Empty { path: PathBuf },
+    #[error("{}: no data rows (lines read: {lines})", path.display())]
+    Empty { path: PathBuf, lines: usize },
 }
 
 impl Experiment {
     /// Reads the whitespace-separated SPHERIC Test 2 file. The first non-blank line is
-    /// taken as the header when it does not start with a number: its units in
+    /// taken as the header when none of its words is a number: its units in
     /// parentheses make it split into 26 tokens, so it cannot be parsed as a row, and
     /// its height labels are wrong anyway (the columns are mapped by physical meaning,
-    /// as SOURCE.md establishes).
+    /// as SOURCE.md establishes). A first line that mixes numbers and text is a damaged
+    /// row, not a header, and is refused rather than skipped.
     pub fn load(path: impl AsRef<Path>) -> Result<Experiment, ExperimentError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ExperimentError::Io {
+        let bytes = std::fs::read(path).map_err(|source| ExperimentError::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        Self::parse(path, &text)
+        let text = std::str::from_utf8(&bytes).map_err(|e| {
+            // Where the text stops being text: a binary file, or a damaged download.
+            let at = e.valid_up_to();
+            let before = &bytes[..at];
+            let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
+            let start = before
+                .iter()
+                .rposition(|&b| b == b'\n')
+                .map_or(0, |i| i + 1);
+            let column = 1 + String::from_utf8_lossy(&before[start..]).chars().count();
+            ExperimentError::Line {
+                path: path.to_path_buf(),
+                line,
+                reason: format!(
+                    "character {column}: byte {:#04x} is not UTF-8 text",
+                    bytes[at]
+                ),
+            }
+        })?;
+        Self::parse(path, text)
     }
 
     /// The samples of a signal such as `"P1"` or `"H2"`, on [`Experiment::time`].
@@ -77,15 +97,17 @@ impl Experiment {
         let mut time = Vec::new();
         let mut columns: Vec<Vec<f64>> = vec![Vec::new(); COLUMNS - 1];
         let mut seen_first = false;
+        let mut lines = 0;
         for (index, raw) in text.lines().enumerate() {
             let line = index + 1;
+            lines = line;
             let mut tokens = raw.split_whitespace().peekable();
-            let Some(first) = tokens.peek() else {
+            if tokens.peek().is_none() {
                 continue;
-            };
+            }
             if !seen_first {
                 seen_first = true;
-                if first.parse::<f64>().is_err() {
+                if raw.split_whitespace().all(|t| t.parse::<f64>().is_err()) {
                     continue;
                 }
             }
@@ -94,7 +116,8 @@ impl Experiment {
             for token in tokens {
                 if count < COLUMNS {
                     row[count] = parse_number(token).map_err(|reason| {
-                        line_error(line, format!("column {}: {reason}", count + 1))
+                        let field = field_name(count);
+                        line_error(line, format!("column {} ({field}): {reason}", count + 1))
                     })?;
                 }
                 count += 1;
@@ -102,7 +125,9 @@ impl Experiment {
             if count != COLUMNS {
                 return Err(line_error(
                     line,
-                    format!("expected {COLUMNS} numbers, found {count}"),
+                    format!(
+                        "expected {COLUMNS} numbers (time, P1-P8, four heights), found {count}"
+                    ),
                 ));
             }
             if let Some(&previous) = time.last()
@@ -124,6 +149,7 @@ impl Experiment {
         if time.is_empty() {
             return Err(ExperimentError::Empty {
                 path: path.to_path_buf(),
+                lines,
             });
         }
         let signals = SIGNAL_NAMES
@@ -135,13 +161,36 @@ impl Experiment {
     }
 }
 
+/// What an error calls column `index` (0-based): by physical meaning, as the signals
+/// are named, since the file's own labels for two heights are wrong.
+fn field_name(index: usize) -> &'static str {
+    match index {
+        0 => "time",
+        i => SIGNAL_NAMES[i - 1],
+    }
+}
+
 /// Rust's float parser accepts "NaN" and "inf"; a measurement file holding them is
 /// damaged, and letting them through would silently poison every metric.
 fn parse_number(token: &str) -> Result<f64, String> {
     match token.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
-        Ok(_) => Err(format!("{token:?} is not a finite number")),
-        Err(_) => Err(format!("{token:?} is not a number")),
+        Ok(_) => Err(format!("{} is not a finite number", quoted(token))),
+        Err(_) => Err(format!("{} is not a number", quoted(token))),
+    }
+}
+
+/// The token as an error shows it: whole when short, its start when not, so that a
+/// line of garbage a megabyte long does not become a megabyte of message.
+fn quoted(token: &str) -> String {
+    const SHOWN: usize = 40;
+    match token.char_indices().nth(SHOWN) {
+        None => format!("{token:?}"),
+        Some((end, _)) => format!(
+            "{:?}... (a word of {} characters)",
+            &token[..end],
+            token.chars().count()
+        ),
     }
 }
 
@@ -250,12 +299,91 @@ mod tests {
     }
 
     #[test]
+    fn unsorted_times_name_the_first_line_out_of_order() {
+        let text = format!(
+            "Time (s)\n{}\n{}\n{}\n{}\n",
+            row(0.0),
+            row(0.003),
+            row(0.002),
+            row(0.004)
+        );
+        let message = parse_str(&text).unwrap_err().to_string();
+        assert!(
+            message.contains("line 4: time 0.002 does not increase (previous row: 0.003)"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn a_damaged_first_row_is_not_taken_for_the_header() {
+        // No header, and text in the first row's time: refused, not skipped.
+        let text = format!("{}\n{}\n", row(0.0).replacen('0', "x", 1), row(0.001));
+        let message = parse_str(&text).unwrap_err().to_string();
+        assert!(
+            message.contains("line 1: column 1 (time): \"x\" is not a number"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn errors_name_the_field_and_cut_long_words() {
+        let bad = row(0.001).replacen(" 5.5 ", " 5,5 ", 1);
+        let message = parse_str(&format!("{}\n{bad}\n", row(0.0)))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.ends_with("line 2: column 12 (H1): \"5,5\" is not a number"),
+            "{message}"
+        );
+        let long = format!("{} {}", row(0.001), "9".repeat(100_000));
+        let message = parse_str(&format!("{}\n{long}\n", row(0.0)))
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains("found 14"), "{message}");
+        let long = row(0.001).replacen(" 1.5 ", &format!(" 1{} ", "x".repeat(100_000)), 1);
+        let message = parse_str(&format!("{}\n{long}\n", row(0.0)))
+            .unwrap_err()
+            .to_string();
+        assert!(message.len() < 200, "{message}");
+        assert!(
+            message.contains("(a word of 100001 characters)"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn binary_garbage_names_its_line_and_character() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("garbage.dat");
+        let mut bytes = format!("Time (s)\n{}\n", row(0.0)).into_bytes();
+        bytes.extend_from_slice(b"0.001 2\xff\xfe 3\n");
+        std::fs::write(&path, &bytes).unwrap();
+        let message = Experiment::load(&path).unwrap_err().to_string();
+        assert!(
+            message.ends_with("line 3: character 8: byte 0xff is not UTF-8 text"),
+            "{message}"
+        );
+    }
+
+    #[test]
+    fn crlf_and_tabs_are_whitespace() {
+        let text = format!(
+            "Time (s)\r\n{}\r\n{}\r\n",
+            row(0.0),
+            row(0.001).replace(' ', "\t")
+        );
+        assert_eq!(parse_str(&text).unwrap().time, vec![0.0, 0.001]);
+    }
+
+    #[test]
     fn missing_or_empty_file_is_an_error() {
         let err = Experiment::load("/nonexistent/spheric.dat").unwrap_err();
         assert!(err.to_string().contains("/nonexistent/spheric.dat"));
         assert!(matches!(
             parse_str("Time (s) P1\n \n"),
-            Err(ExperimentError::Empty { .. })
+            Err(ExperimentError::Empty { lines: 2, .. })
         ));
+        let message = parse_str("").unwrap_err().to_string();
+        assert_eq!(message, "inline.dat: no data rows (lines read: 0)");
     }
 }
