@@ -153,6 +153,9 @@ pub struct RunArgs {
     /// Override the scene's output folder.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Run into a folder that holds another scene's output, removing that output first.
+    #[arg(long)]
+    pub overwrite: bool,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,

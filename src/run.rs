@@ -193,6 +193,7 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
         resume,
         checkpoints: true,
         world: world.clone(),
+        overwrite: args.overwrite,
     };
     let mut progress = Progress::new(scene.run.end_time, args.json || !lead);
     let mut done = driver::simulate(origin, sim, options, &mut [&mut progress])?;

@@ -50,6 +50,58 @@ pub fn lock(dir: &Path) -> Result<File, RunError> {
     Ok(file)
 }
 
+/// The files a run writes into its folder, by name: what `claim` removes of another
+/// scene's run.
+fn is_output(name: &str) -> bool {
+    name == "run.log"
+        || name == "gauges.csv"
+        || name == "snapshots.pvd"
+        || name == "checkpoint.bin"
+        || name == "checkpoint_pieces"
+        || (name.starts_with("snap_") && !name.contains('.'))
+        || (name.starts_with("snap_") && (name.ends_with(".vtp") || name.ends_with(".pvtp")))
+        || (name.starts_with("force_") && name.ends_with(".svg"))
+}
+
+/// Takes `dir` for a fresh run of the scene `source` names (`Origin::source`): a folder
+/// whose run log names another scene is refused, unless `overwrite`, which removes
+/// that run's files first. A rerun of the same scene writes over its own files.
+pub fn claim(dir: &Path, source: &str, overwrite: bool) -> Result<(), RunError> {
+    let log = dir.join("run.log");
+    let Ok(text) = std::fs::read_to_string(&log) else {
+        return Ok(());
+    };
+    let theirs = text
+        .lines()
+        .find(|l| l.starts_with("scene "))
+        .and_then(|l| l.split(": ").next())
+        .unwrap_or_default();
+    // By name: the same scene by another path (relative, absolute) is the same scene.
+    let name = |s: &str| s.split(" from ").next().unwrap_or_default().to_owned();
+    if theirs.is_empty() || name(theirs) == name(source) {
+        return Ok(());
+    }
+    if !overwrite {
+        return Err(RunError::Input(format!(
+            "{} holds the output of another run ({theirs}); give this run another --out,              or pass --overwrite to remove that output first",
+            dir.display()
+        )));
+    }
+    for entry in std::fs::read_dir(dir).map_err(RunError::io(dir))?.flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if !is_output(&name) {
+            continue;
+        }
+        let path = entry.path();
+        let removed = match entry.file_type().is_ok_and(|t| t.is_dir()) {
+            true => std::fs::remove_dir_all(&path),
+            false => std::fs::remove_file(&path),
+        };
+        removed.map_err(RunError::io(&path))?;
+    }
+    Ok(())
+}
+
 /// Removes what a run killed mid-write left in `dir` and its subfolders (one level):
 /// the temporary files of the atomic writer, never renamed into place.
 pub fn remove_partial(dir: &Path) -> std::io::Result<()> {
@@ -103,6 +155,29 @@ mod tests {
             left,
             vec!["checkpoint_pieces/0000000010/0000.bin".to_owned()]
         );
+    }
+
+    #[test]
+    fn another_scenes_folder_is_taken_only_with_overwrite() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::write(
+            d.join("run.log"),
+            "scene a (2D) from a.ron: 10 fluid\nt = 0\n",
+        )
+        .unwrap();
+        for f in ["snap_00000.vtp", "gauges.csv", "notes.txt"] {
+            std::fs::write(d.join(f), "x").unwrap();
+        }
+        claim(d, "scene a (2D) from ./a.ron", false).expect("its own folder, by another path");
+        let refused = claim(d, "scene b (3D) from b.ron", false)
+            .unwrap_err()
+            .to_string();
+        assert!(refused.contains("scene a (2D) from a.ron") && refused.contains("--overwrite"));
+        assert!(d.join("snap_00000.vtp").exists());
+        claim(d, "scene b (3D) from b.ron", true).unwrap();
+        let left: Vec<_> = walk(d);
+        assert_eq!(left, vec!["notes.txt".to_owned()]);
     }
 
     fn walk(dir: &Path) -> Vec<String> {

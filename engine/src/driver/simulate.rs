@@ -31,6 +31,16 @@ pub struct Origin<'a> {
 }
 
 impl<'a> Origin<'a> {
+    /// How the run log's first line names the scene: what `lock::claim` compares.
+    pub fn source(&self) -> String {
+        format!(
+            "scene {} ({}D) from {}",
+            self.scene.name,
+            self.scene.dimension,
+            self.path.display()
+        )
+    }
+
     /// The scene built as `setup`, from the file at `path`.
     pub fn new(scene: &'a Scene, path: &'a Path, setup: &Setup) -> Origin<'a> {
         Origin {
@@ -63,6 +73,9 @@ pub struct Options {
     /// The other ranks, where `sim` is one rank's part of a distributed run: each
     /// writes its pieces of the files (`Recorder::on_ranks`).
     pub world: Option<Arc<dyn Comm>>,
+    /// Whether a run may go into a folder that holds another scene's output (which is
+    /// removed first); refused otherwise.
+    pub overwrite: bool,
 }
 
 impl Options {
@@ -79,6 +92,7 @@ impl Options {
             resume: None,
             checkpoints: true,
             world: None,
+            overwrite: false,
         }
     }
 }
@@ -176,7 +190,11 @@ pub fn simulate(
         let taken = match lead {
             true => lock::lock(dir).and_then(|file| {
                 _lock = Some(file);
-                lock::remove_partial(dir).map_err(RunError::io(dir))
+                lock::remove_partial(dir).map_err(RunError::io(dir))?;
+                match options.resume.is_some() {
+                    true => Ok(()),
+                    false => lock::claim(dir, &origin.source(), options.overwrite),
+                }
             }),
             false => Ok(()),
         };
@@ -235,10 +253,8 @@ pub fn simulate(
     let (fluid, boundary) = (origin.fluid, origin.boundary);
     let params = &sim.state.params;
     let line = format!(
-        "scene {} ({}D) from {}: {fluid} fluid + {boundary} boundary particles, dp = {}, h = {}, c0 = {}",
-        scene.name,
-        scene.dimension,
-        origin.path.display(),
+        "{}: {fluid} fluid + {boundary} boundary particles, dp = {}, h = {}, c0 = {}",
+        origin.source(),
         params.dp,
         params.h,
         params.c0
