@@ -272,6 +272,9 @@ fn run_writes_snapshots_and_a_run_log() {
             checkpoint = true;
         } else if name == "snapshots.pvd" {
             collection = true;
+        } else if name == "run.lock" {
+            // The folder's lock, left for the next run to take (removing it would race
+            // with one waiting on it).
         } else if let Some(n) = name
             .strip_prefix("snap_")
             .and_then(|s| s.strip_suffix(".vtp"))
