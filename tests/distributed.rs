@@ -37,6 +37,19 @@ fn bits(sims: &[Simulation]) -> Bits {
     all
 }
 
+/// Asserts the ranks' particles are the one process's, bit for bit; `what` says which
+/// run failed.
+fn assert_same(sims: &[Simulation], want: &Bits, what: &str) {
+    let got = bits(sims);
+    assert_eq!(got.len(), want.len(), "{what}: particles");
+    let first = got.iter().zip(want).position(|(a, b)| a != b);
+    assert!(
+        first.is_none(),
+        "{what}: particle {:?} differs",
+        first.map(|i| want[i].0)
+    );
+}
+
 /// `scene` on `ranks` ranks, each a thread with its part of the scene and the
 /// distributed pipeline, driven by `drive` (with the rank's link); what each returns,
 /// in rank order.
@@ -107,14 +120,7 @@ fn two_and_four_ranks_end_as_one_process_bit_for_bit() {
             clocks.iter().all(|c| *c == clock),
             "{ranks} ranks: {clocks:?} against {clock:?}"
         );
-        let got = bits(&sims);
-        assert_eq!(got.len(), want.len(), "{ranks} ranks: particles");
-        let first = got.iter().zip(&want).position(|(a, b)| a != b);
-        assert!(
-            first.is_none(),
-            "{ranks} ranks: particle {:?} differs",
-            first.map(|i| want[i].0)
-        );
+        assert_same(&sims, &want, &format!("{ranks} ranks"));
         // Every rank holds some of the fluid: the slabs cut through it.
         assert!(
             sims.iter()
@@ -142,14 +148,7 @@ fn a_3d_dam_break_with_mdbc_on_two_ranks_ends_as_one_process() {
         sims.iter()
             .all(|s| s.state.particles.count(sluice_engine::Kind::FLUID) > 0)
     );
-    let got = bits(&sims);
-    assert_eq!(got.len(), want.len());
-    let first = got.iter().zip(&want).position(|(a, b)| a != b);
-    assert!(
-        first.is_none(),
-        "particle {:?} differs",
-        first.map(|i| want[i].0)
-    );
+    assert_same(&sims, &want, "2 ranks");
 }
 
 /// The 2D slice of SPHERIC Test 2 through the box's impact (to 0.5 s) on 2 and 3
@@ -229,14 +228,7 @@ fn a_run_that_cuts_its_domain_again_ends_as_one_process() {
     let imbalance = sluice_engine::decompose::imbalance(held);
     assert!(imbalance < 0.1, "{imbalance}");
     let sims: Vec<Simulation> = ends.into_iter().map(|e| e.0).collect();
-    let got = bits(&sims);
-    assert_eq!(got.len(), want.len());
-    let first = got.iter().zip(&want).position(|(a, b)| a != b);
-    assert!(
-        first.is_none(),
-        "particle {:?} differs",
-        first.map(|i| want[i].0)
-    );
+    assert_same(&sims, &want, "3 ranks");
 }
 
 /// Symplectic on 2 and 3 ranks: `refresh` hands each halo its owner's half-step state
@@ -255,14 +247,7 @@ fn symplectic_on_several_ranks_ends_as_one_process() {
         for r in ranks {
             let (sims, clocks) = run(scene, r, steps);
             assert!(clocks.iter().all(|c| *c == clock), "{r} ranks: {clocks:?}");
-            let got = bits(&sims);
-            assert_eq!(got.len(), want.len());
-            let first = got.iter().zip(&want).position(|(a, b)| a != b);
-            assert!(
-                first.is_none(),
-                "{r} ranks: particle {:?} differs",
-                first.map(|i| want[i].0)
-            );
+            assert_same(&sims, &want, &format!("{r} ranks"));
         }
     }
 }
@@ -311,12 +296,5 @@ fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
-    let got = bits(&sims);
-    assert_eq!(got.len(), want.len());
-    let first = got.iter().zip(&want).position(|(a, b)| a != b);
-    assert!(
-        first.is_none(),
-        "particle {:?} differs",
-        first.map(|i| want[i].0)
-    );
+    assert_same(&sims, &want, "2 ranks");
 }

@@ -233,3 +233,27 @@ pub fn adopt(
     }
     Ok(())
 }
+
+/// Sends the particles `mine[k]` for each k of `down` to rank - 1 and of `up` to
+/// rank + 1, drops them and every other particle `keep` says no to, and adopts what the
+/// neighbours send: `migrate`'s hand-over, and each of `rebalance`'s.
+pub fn hand_over(
+    link: &Link,
+    p: &mut Particles,
+    mut keep: Vec<bool>,
+    mine: &[usize],
+    (down, up): (Vec<usize>, Vec<usize>),
+    (step, what): (u64, &str),
+) -> Result<(), sluice_engine::StepError> {
+    let mut pack = |which: Vec<usize>| -> Vec<u8> {
+        let which: Vec<usize> = which.into_iter().map(|k| mine[k]).collect();
+        for &i in &which {
+            keep[i] = false;
+        }
+        sluice_engine::parcel::to_bytes(&p.take(&which))
+    };
+    let (down, up) = (pack(down), pack(up));
+    p.retain(&keep);
+    let sent = link.comm.swap(down, up);
+    adopt(p, sent, step, link.rank(), what)
+}

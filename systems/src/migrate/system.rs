@@ -1,11 +1,10 @@
 use std::collections::HashSet;
 use std::sync::Arc;
 
-use sluice_engine::parcel;
 use sluice_engine::particles::Kind;
 use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
-use crate::link::{Link, adopt, give_back, lend};
+use crate::link::{Link, give_back, hand_over, lend};
 
 /// Migrate: at the end of a step, drops the halo `exchange` appended (and whatever the
 /// step logged about it: its exclusions are its owner's to log), sends the particles
@@ -32,7 +31,7 @@ impl System for Migrate {
         let step = v.step;
         let order = v.order.get().clone();
         let mut p = lend(v);
-        let mut keep: Vec<bool> = (0..p.len()).map(|i| !self.link.is_halo(order[i])).collect();
+        let keep: Vec<bool> = (0..p.len()).map(|i| !self.link.is_halo(order[i])).collect();
         let halo: HashSet<u32> = (0..p.len())
             .filter(|&i| !keep[i])
             .map(|i| p.id[i])
@@ -44,19 +43,9 @@ impl System for Migrate {
             .filter(|&i| keep[i] && p.kind[i] != Kind::EXCLUDED)
             .collect();
         let pos: Vec<_> = mine.iter().map(|&i| p.pos[i]).collect();
-        let (down, up) = self.link.cut().leavers(rank, &pos);
-        let mut pack = |which: Vec<usize>| -> Vec<u8> {
-            let which: Vec<usize> = which.into_iter().map(|k| mine[k]).collect();
-            for &i in &which {
-                keep[i] = false;
-            }
-            parcel::to_bytes(&p.take(&which))
-        };
-        let (down, up) = (pack(down), pack(up));
-        p.retain(&keep);
-        let (from_low, from_high) = self.link.comm.swap(down, up);
+        let leavers = self.link.cut().leavers(rank, &pos);
         let what = "the particles a neighbour sent";
-        adopt(&mut p, (from_low, from_high), step, rank, what)?;
+        hand_over(&self.link, &mut p, keep, &mine, leavers, (step, what))?;
         give_back(v, p);
         Ok(())
     }

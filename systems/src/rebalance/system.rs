@@ -1,9 +1,9 @@
 use std::sync::Arc;
 
 use sluice_engine::particles::Kind;
-use sluice_engine::{Field, StepError, System, SystemInfo, View, declare, parcel};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
 
-use crate::link::{Link, adopt, give_back, lend};
+use crate::link::{Link, give_back, hand_over, lend};
 
 /// Steps between the checks of the balance: each is one reduction of a count per rank,
 /// cheap beside a step, and the load drifts over hundreds of steps, not one.
@@ -63,23 +63,14 @@ impl System for Rebalance {
             loop {
                 let mine = live(&p);
                 let pos: Vec<_> = mine.iter().map(|&i| p.pos[i]).collect();
-                let (down, up) = self.link.cut().leavers(rank, &pos);
-                let moving = (down.len() + up.len()) as u64;
+                let leavers = self.link.cut().leavers(rank, &pos);
+                let moving = (leavers.0.len() + leavers.1.len()) as u64;
                 if self.link.comm.sum_u64(moving) == 0 {
                     break;
                 }
-                let mut keep = vec![true; p.len()];
-                let mut pack = |which: Vec<usize>| -> Vec<u8> {
-                    let which: Vec<usize> = which.into_iter().map(|k| mine[k]).collect();
-                    for &i in &which {
-                        keep[i] = false;
-                    }
-                    parcel::to_bytes(&p.take(&which))
-                };
-                let (down, up) = (pack(down), pack(up));
-                p.retain(&keep);
-                let sent = self.link.comm.swap(down, up);
-                adopt(&mut p, sent, v.step, rank, "the particles of a new cut")?;
+                let keep = vec![true; p.len()];
+                let what = (v.step, "the particles of a new cut");
+                hand_over(&self.link, &mut p, keep, &mine, leavers, what)?;
             }
         }
         give_back(v, p);
