@@ -20,6 +20,13 @@ pub fn plan(plan: &PlanArgs) -> Result<(), CliError> {
         setup.state.params.h,
         setup.state.params.c0,
     );
+    let footprint = sluice_engine::scene::check(&scene, &args.scene)?;
+    println!(
+        "memory: about {} bytes at the peak of a CPU run ({} particles, {} cells)",
+        sluice_engine::scene::memory::need(&scene, &footprint),
+        footprint.particles(),
+        footprint.cells
+    );
     let mut query = setup.world.query::<&SceneBody>();
     let mut bodies: Vec<&SceneBody> = query.iter().collect();
     bodies.sort_by_key(|b| b.index);

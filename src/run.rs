@@ -24,6 +24,11 @@ pub fn load_setup(args: &SceneArgs) -> Result<(Scene, Setup), CliError> {
         }
         scene.resolution = Resolution::Dp(dp);
     }
+    // Before the build allocates: a scene too big for this machine is refused here.
+    let footprint =
+        scene::check(&scene, &args.scene).map_err(|e| e.located(overridden(args.dp)))?;
+    scene::memory::fits(&scene, &footprint, &scene::memory::limits())
+        .map_err(|e| CliError::Usage(format!("{}: {e}", args.scene.display())))?;
     let mut setup =
         scene::build(&scene, &args.scene).map_err(|e| e.located(overridden(args.dp)))?;
     setup.state.lanes = lanes(args.simd)?;

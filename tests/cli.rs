@@ -42,9 +42,11 @@ struct Row {
 }
 
 /// The plan's fluid count and its rows, cut by the header's column positions (the
-/// bodies' lines left out).
+/// bodies' lines and the memory estimate left out).
 fn parse_plan(stdout: &str) -> (usize, Vec<Row>) {
-    let mut lines = stdout.lines().filter(|l| !l.starts_with("body "));
+    let mut lines = stdout
+        .lines()
+        .filter(|l| !l.starts_with("body ") && !l.starts_with("memory: "));
     let first = lines.next().expect("a scene line");
     let fluid = first
         .split(": ")

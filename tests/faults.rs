@@ -307,3 +307,76 @@ fn checkpoints_on_the_wall_clock_bound_what_a_kill_loses() {
     sluice_ok(&args);
     assert_eq!(state(&killed), state(&whole));
 }
+
+/// A scene too big for the process's memory (here the address space is limited to
+/// 2 GiB, as `ulimit -v` does) is refused at once, before its columns are allocated,
+/// with what it needs, what the limit allows and the dp that would fit; without the
+/// check the allocation failed minutes in, with SIGABRT.
+#[test]
+fn a_scene_too_big_for_memory_is_refused_before_it_allocates() {
+    use std::os::unix::process::CommandExt;
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spheric_test2.ron");
+    let mut child = Command::new(BIN);
+    child.args(["run", scene, "--dp=0.002", "--no-output"]);
+    // SAFETY: between fork and exec the closure calls only setrlimit, which is
+    // async-signal-safe, and allocates nothing.
+    unsafe {
+        child.pre_exec(|| {
+            let cap = libc::rlimit {
+                rlim_cur: 2 << 30,
+                rlim_max: 2 << 30,
+            };
+            match libc::setrlimit(libc::RLIMIT_AS, &cap) {
+                0 => Ok(()),
+                _ => Err(std::io::Error::last_os_error()),
+            }
+        });
+    }
+    let start = Instant::now();
+    let out = child
+        .output()
+        .expect("start sluice under an address-space limit");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    for words in ["need about", "address-space limit", "a dp of about"] {
+        assert!(stderr.contains(words), "{words}: {stderr}");
+    }
+    assert!(
+        start.elapsed() < Duration::from_secs(20),
+        "{:?}",
+        start.elapsed()
+    );
+}
+
+/// `sluice plan`'s estimate of the peak memory against the peak a run reaches (the
+/// summary's resident high-water mark), at 36k and 459k particles: within 20%.
+#[test]
+fn the_memory_estimate_holds_the_measured_peak_within_20_percent() {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spheric_test2.ron");
+    for dp in ["0.03", "0.012"] {
+        let plan = sluice_ok(&["plan", scene, "--dp", dp]);
+        let estimate: f64 = plan
+            .lines()
+            .find_map(|l| l.strip_prefix("memory: about "))
+            .and_then(|l| l.split(' ').next())
+            .and_then(|n| n.parse().ok())
+            .unwrap_or_else(|| panic!("no estimate in:\n{plan}"));
+        let run = sluice_ok(&[
+            "run",
+            scene,
+            "--dp",
+            dp,
+            "--steps=2",
+            "--no-output",
+            "--json",
+        ]);
+        let line = run.lines().find(|l| l.starts_with('{')).expect("a summary");
+        let summary: serde_json::Value = serde_json::from_str(line).unwrap();
+        let peak = summary["peak_rss_bytes"].as_f64().expect("a peak");
+        let ratio = estimate / peak;
+        assert!(
+            (0.8..1.2).contains(&ratio),
+            "dp {dp}: {estimate} against {peak}"
+        );
+    }
+}

@@ -8,6 +8,7 @@ mod derive;
 mod entities;
 mod lattice;
 mod load;
+pub mod memory;
 mod model;
 mod resolution;
 mod stages;

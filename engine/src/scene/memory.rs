@@ -1,0 +1,135 @@
+//! The memory a run of a scene will take, known from the scene's exact particle count
+//! and cell table before any column is allocated, held against what the process may
+//! have: the machine's available memory, the cgroup's limit and the address-space
+//! limit (`ulimit -v`). A scene that does not fit is refused with both figures and the
+//! dp that would, instead of aborting when an allocation fails minutes later.
+
+use std::path::Path;
+
+use super::model::{BoundaryKind, Integrator, Scene};
+use super::stages::Footprint;
+
+/// The process before the particles: code, the thread pool's stacks, the allocator.
+const BASE: u64 = 8 << 20;
+
+/// Bytes a particle costs at the peak of a CPU run (every column, the sort's and
+/// reorder's scratch, the pair loops' buffers), fitted to `spheric_test2` runs at
+/// 36k, 111k and 459k particles (13.3, 25.0 and 82.6 MB peak resident): 165 per
+/// particle over 6.75 MB. Symplectic's `pos_prev` and mDBC's ghost offsets add a
+/// column of 12 bytes each, and their copies in the sort, measured at 207 per particle
+/// with both and density diffusion.
+const PER_PARTICLE: u64 = 165;
+const PER_OPTION: u64 = 21;
+
+/// A cell of the table: its first index, at 4 bytes, in each of two halves.
+const PER_CELL: u64 = 8;
+
+/// The memory a CPU run of `scene` will reach at its peak, in bytes.
+pub fn need(scene: &Scene, footprint: &Footprint) -> u64 {
+    let p = &scene.physics;
+    let options = (p.integrator == Integrator::Symplectic) as u64
+        + (p.boundary == BoundaryKind::Modified) as u64;
+    BASE + footprint.particles() as u64 * (PER_PARTICLE + options * PER_OPTION)
+        + footprint.cells * PER_CELL
+}
+
+/// What the process may use, and what says so.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Limit {
+    pub bytes: u64,
+    pub what: &'static str,
+}
+
+/// The limits this process runs under, each where it can be read.
+pub fn limits() -> Vec<Limit> {
+    let mut out = Vec::new();
+    if let Some(kib) = field("/proc/meminfo", "MemAvailable:") {
+        out.push(Limit {
+            bytes: kib * 1024,
+            what: "the machine's available memory (MemAvailable)",
+        });
+    }
+    let cgroup = |name: &str| -> Option<u64> {
+        std::fs::read_to_string(Path::new("/sys/fs/cgroup").join(name))
+            .ok()?
+            .trim()
+            .parse()
+            .ok()
+    };
+    if let Some(max) = cgroup("memory.max") {
+        let used = cgroup("memory.current").unwrap_or(0);
+        out.push(Limit {
+            bytes: max.saturating_sub(used),
+            what: "the cgroup's memory limit (memory.max, less memory.current)",
+        });
+    }
+    if let Some(limit) = address_space_limit() {
+        let used = field("/proc/self/status", "VmSize:").unwrap_or(0) * 1024;
+        out.push(Limit {
+            bytes: limit.saturating_sub(used),
+            what: "the address-space limit (ulimit -v, less what the process maps now)",
+        });
+    }
+    out
+}
+
+/// A `name  value kB` line of a /proc file.
+fn field(path: &str, name: &str) -> Option<u64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let line = text.lines().find(|l| l.starts_with(name))?;
+    line[name.len()..].split_whitespace().next()?.parse().ok()
+}
+
+/// The soft limit on the address space, in bytes, where there is one.
+fn address_space_limit() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = text.lines().find(|l| l.starts_with("Max address space"))?;
+    line["Max address space".len()..]
+        .split_whitespace()
+        .next()?
+        .parse()
+        .ok()
+}
+
+/// A scene too big for the smallest limit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "{particles} particles at dp = {dp} need about {} of memory, and {what} allows {}: \
+     a dp of about {fit:.4} or more would fit",
+    gb(*need), gb(*allowed)
+)]
+pub struct TooBig {
+    pub particles: usize,
+    pub dp: f32,
+    pub need: u64,
+    pub allowed: u64,
+    pub what: &'static str,
+    pub fit: f32,
+}
+
+fn gb(bytes: u64) -> String {
+    format!("{:.2} GB", bytes as f64 / 1e9)
+}
+
+/// The memory `scene` needs, or why it does not fit under `limits`.
+pub fn fits(scene: &Scene, footprint: &Footprint, limits: &[Limit]) -> Result<u64, TooBig> {
+    let need = need(scene, footprint);
+    let Some(tight) = limits.iter().min_by_key(|l| l.bytes) else {
+        return Ok(need);
+    };
+    if need <= tight.bytes {
+        return Ok(need);
+    }
+    // The count falls as dp^-dim; what is left after the base is for the particles.
+    let room = tight.bytes.saturating_sub(BASE).max(1) as f64;
+    let ratio = (need - BASE) as f64 / room;
+    let fit = footprint.dp * ratio.powf(1.0 / scene.dimension as f64) as f32 * 1.02;
+    Err(TooBig {
+        particles: footprint.particles(),
+        dp: footprint.dp,
+        need,
+        allowed: tight.bytes,
+        what: tight.what,
+        fit,
+    })
+}
