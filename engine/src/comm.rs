@@ -133,6 +133,21 @@ impl Local {
             .collect()
     }
 
+    /// Each entry of `values` summed over the ranks, in rank order from 0.
+    fn sum_each<T>(&self, values: &mut [T])
+    where
+        T: bytemuck::Pod + Default + std::ops::AddAssign,
+    {
+        let all = self.gather(bytemuck::cast_slice(values).to_vec());
+        values.fill(T::default());
+        for bytes in all {
+            let theirs: Vec<T> = bytemuck::pod_collect_to_vec(&bytes);
+            for (v, t) in values.iter_mut().zip(theirs) {
+                *v += t;
+            }
+        }
+    }
+
     /// Every rank's `x`, in rank order.
     fn gather(&self, x: Vec<u8>) -> Vec<Vec<u8>> {
         self.board.slots.lock().expect("a rank panicked")[self.rank] = x;
@@ -189,25 +204,11 @@ impl Comm for Local {
 
     /// In rank order, from 0.
     fn sum_f32s(&self, values: &mut [f32]) {
-        let all = self.gather(bytemuck::cast_slice(values).to_vec());
-        values.fill(0.0);
-        for bytes in all {
-            let theirs: Vec<f32> = bytemuck::pod_collect_to_vec(&bytes);
-            for (v, t) in values.iter_mut().zip(theirs) {
-                *v += t;
-            }
-        }
+        self.sum_each(values);
     }
 
     fn sum_u64s(&self, values: &mut [u64]) {
-        let all = self.gather(bytemuck::cast_slice(values).to_vec());
-        values.fill(0);
-        for bytes in all {
-            let theirs: Vec<u64> = bytemuck::pod_collect_to_vec(&bytes);
-            for (v, t) in values.iter_mut().zip(theirs) {
-                *v += t;
-            }
-        }
+        self.sum_each(values);
     }
 }
 

@@ -208,16 +208,15 @@ impl Recorder {
             false => "no snapshot".to_owned(),
         };
         let s = &sim.state;
-        if self.lead() && !s.gauges.names.is_empty() {
+        if !s.gauges.names.is_empty() {
             let path = self.dir.join("gauges.csv");
-            let wrote = write_atomic(&path, |w| s.gauges.write_csv(w)).map_err(RunError::io(&path));
-            self.together(wrote)?;
+            self.lead_writes(|| {
+                write_atomic(&path, |w| s.gauges.write_csv(w)).map_err(RunError::io(&path))
+            })?;
             self.gauge_rows = Some((
                 s.gauges.rows.len(),
                 s.gauges.times.last().copied().unwrap_or(0.0),
             ));
-        } else if !s.gauges.names.is_empty() {
-            self.together(Ok(()))?;
         }
         self.checkpoint(sim)?;
         let s = &sim.state;
@@ -262,11 +261,9 @@ impl Recorder {
                 let path = self.dir.join(&name);
                 let pieces: Vec<String> =
                     (0..ranks).map(|r| format!("{stem}/{r:04}.vtp")).collect();
-                let wrote = match rank {
-                    0 => write_parallel_snapshot(&path, &pieces).map_err(RunError::io(&path)),
-                    _ => Ok(()),
-                };
-                self.together(wrote)?;
+                self.lead_writes(|| {
+                    write_parallel_snapshot(&path, &pieces).map_err(RunError::io(&path))
+                })?;
                 name
             }
         };
@@ -275,13 +272,8 @@ impl Recorder {
             time: s.time,
             file: name.clone(),
         });
-        if self.lead() {
-            let pvd = self.dir.join(COLLECTION);
-            let wrote = write_collection(&pvd, &self.collection).map_err(RunError::io(&pvd));
-            self.together(wrote)?;
-        } else {
-            self.together(Ok(()))?;
-        }
+        let pvd = self.dir.join(COLLECTION);
+        self.lead_writes(|| write_collection(&pvd, &self.collection).map_err(RunError::io(&pvd)))?;
         self.written.push(SnapshotFile {
             path,
             time: s.time,
@@ -306,21 +298,10 @@ impl Recorder {
                 let wrote = restart::save_piece(&self.dir, sim, &fingerprint, world.rank());
                 self.together(wrote)?;
                 let pairs = world.sum_u64(sim.state.stats.pairs);
-                let wrote = match world.rank() {
-                    0 => {
-                        let ranks = (world.size(), pairs);
-                        restart::save_manifest(
-                            &self.dir,
-                            sim,
-                            &fingerprint,
-                            self.count,
-                            wall_s,
-                            ranks,
-                        )
-                    }
-                    _ => Ok(()),
-                };
-                self.together(wrote)?;
+                let ranks = (world.size(), pairs);
+                self.lead_writes(|| {
+                    restart::save_manifest(&self.dir, sim, &fingerprint, self.count, wall_s, ranks)
+                })?;
             }
         }
         if let Some(c) = &mut self.checkpoints {
@@ -330,6 +311,16 @@ impl Recorder {
             }
         }
         Ok(())
+    }
+
+    /// A file of the whole run, written by rank 0 (by the one process) alone; every
+    /// rank learns whether it was.
+    fn lead_writes(&self, write: impl FnOnce() -> Result<(), RunError>) -> Result<(), RunError> {
+        let wrote = match self.lead() {
+            true => write(),
+            false => Ok(()),
+        };
+        self.together(wrote)
     }
 
     /// `x` summed over the ranks (itself in one process).
