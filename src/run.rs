@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use sluice_engine::comm::Comm;
 use sluice_engine::driver::{self, Options, Origin, Resume};
+use sluice_engine::output::whole_series;
 use sluice_engine::scene::{self, Resolution, Scene, Setup};
 use sluice_engine::{GaugeLog, Lanes};
 
@@ -220,7 +221,9 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
         driver::write_profile(dir, &done, &args.scene.scene)?;
     }
     if wrote {
-        plot_forces(&out_dir, &scene, &done.sim.state.gauges)?;
+        let log = whole_series(&out_dir.join(driver::GAUGES), &done.sim.state.gauges)
+            .map_err(CliError::Other)?;
+        plot_forces(&out_dir, &scene, &log)?;
     }
     if args.json {
         println!(

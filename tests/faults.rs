@@ -171,52 +171,58 @@ fn a_second_run_into_a_locked_folder_is_refused() {
 }
 
 /// The largest file in `dir`.
-fn largest_file(dir: &Path) -> u64 {
-    std::fs::read_dir(dir)
+/// The sizes of the files in `dir`, largest first.
+fn sizes(dir: &Path) -> Vec<u64> {
+    let mut sizes: Vec<u64> = std::fs::read_dir(dir)
         .unwrap()
         .flatten()
         .filter(|e| e.file_type().unwrap().is_file())
         .map(|e| e.metadata().unwrap().len())
-        .max()
-        .unwrap_or(0)
+        .collect();
+    sizes.sort_unstable_by(|a, b| b.cmp(a));
+    sizes
+}
+
+fn largest_file(dir: &Path) -> u64 {
+    sizes(dir).first().copied().unwrap_or(0)
+}
+
+fn second_largest(dir: &Path) -> u64 {
+    sizes(dir).get(1).copied().unwrap_or(0)
 }
 
 /// A disk that fills: with the file size limited (RLIMIT_FSIZE, SIGXFSZ ignored, so a
-/// write past it fails with EFBIG) to the largest file of a run to 0.1 s (a snapshot),
-/// the run to 1 s stops once its checkpoint, which holds the growing gauge log, passes
-/// it. It names the file and the OS error, leaves no partial file, and
-/// keeps its last checkpoint whole; going on from it without the limit ends as the
-/// run never stopped.
+/// write past it fails with EFBIG) to what `gauges.csv` holds after 700 of its 1000
+/// rows and part of the next (more than any snapshot or checkpoint), the run to 1 s stops at the append that
+/// passes it. It names the file and the OS error, cuts the file back to its last whole
+/// row, leaves no partial file, and keeps its last checkpoint whole; going on from it
+/// without the limit ends as the run never stopped, its `gauges.csv` byte for byte.
 #[test]
 fn a_run_out_of_disk_stops_with_its_last_checkpoint_whole() {
     use std::os::unix::process::CommandExt;
     let dir = Scratch::new("faults", "full");
     let path = |n: &str| dir.path().join(n);
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spheric_test2_2d.ron");
-    let run = |out: &Path, end: &str| {
-        sluice_ok(&[
-            "run",
-            scene,
-            "--dp=0.02",
-            "--out",
-            p(out),
-            "--end-time",
-            end,
-        ]);
+    let args = |out: &Path| {
+        ["run", scene, "--dp=0.04", "--end-time=1.0", "--out", p(out)].map(str::to_owned)
     };
-    run(&path("short"), "0.1");
-    run(&path("whole"), "1.0");
-    let limit = largest_file(&path("short"));
+    let whole = path("whole");
+    sluice_ok(&args(&whole).each_ref().map(String::as_str));
+    let gauges = std::fs::read_to_string(whole.join("gauges.csv")).unwrap();
+    // Mid-row, so that the failed append has written part of a row.
+    let limit: u64 = gauges
+        .lines()
+        .take(701)
+        .map(|l| l.len() as u64 + 1)
+        .sum::<u64>()
+        + 20;
+    assert!(
+        largest_file(&whole) == gauges.len() as u64 && limit > second_largest(&whole),
+        "the gauges are what fills the disk"
+    );
     let full = path("full");
     let mut child = Command::new(BIN);
-    child.args([
-        "run",
-        scene,
-        "--dp=0.02",
-        "--end-time=1.0",
-        "--out",
-        p(&full),
-    ]);
+    child.args(args(&full));
     // SAFETY: between fork and exec the closure calls only async-signal-safe functions
     // (signal, setrlimit) and allocates nothing.
     unsafe {
@@ -238,7 +244,10 @@ fn a_run_out_of_disk_stops_with_its_last_checkpoint_whole() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("File too large"), "{stderr}");
-    assert!(stderr.contains(p(&full)), "names the file: {stderr}");
+    assert!(
+        stderr.contains(p(&full.join("gauges.csv"))),
+        "names the file: {stderr}"
+    );
     assert!(!stderr.contains("panicked"), "{stderr}");
     let leftover: Vec<_> = std::fs::read_dir(&full)
         .unwrap()
@@ -247,19 +256,23 @@ fn a_run_out_of_disk_stops_with_its_last_checkpoint_whole() {
         .filter(|n| n.starts_with(".sluice-partial-"))
         .collect();
     assert!(leftover.is_empty(), "{leftover:?}");
+    let cut = std::fs::read_to_string(full.join("gauges.csv")).unwrap();
+    assert!(
+        gauges.starts_with(&cut) && cut.ends_with('\n') && (cut.len() as u64) < limit,
+        "gauges.csv is cut back to its last whole row"
+    );
     let (_, t, _) = state(&full);
     let t = f64::from_bits(t);
-    assert!((0.1..1.0).contains(&t), "the last checkpoint is at t = {t}");
+    assert!((0.5..0.8).contains(&t), "the last checkpoint is at t = {t}");
 
-    sluice_ok(&[
-        "run",
-        scene,
-        "--dp=0.02",
-        "--end-time=1.0",
-        "--restart",
-        p(&full),
-    ]);
-    assert_eq!(state(&full), state(&path("whole")));
+    let mut again = args(&full).to_vec();
+    again.extend(["--restart".to_owned(), p(&full).to_owned()]);
+    sluice_ok(&again.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(state(&full), state(&whole));
+    assert_eq!(
+        std::fs::read_to_string(full.join("gauges.csv")).unwrap(),
+        gauges
+    );
 }
 
 /// A scheduler that kills without a warning signal: with `checkpoint_every_wall` the

@@ -34,7 +34,7 @@ pub use params::Params;
 pub use particles::{Kind, Particles};
 pub use pipeline::{Backend, Pipeline, Stage, run_alone};
 pub use simulation::Simulation;
-pub use state::{Exclusion, ExclusionReason, GaugeLog, SimState};
+pub use state::{Exclusion, ExclusionReason, GaugeLog, OnDisk, SimState};
 pub use system::{Category, Finish, Schedule, System, SystemInfo};
 /// For `declare!`, which opens each system's span.
 #[doc(hidden)]

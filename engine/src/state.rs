@@ -99,28 +99,58 @@ pub struct SimState {
     pub lanes: Lanes,
 }
 
-/// The gauges' time series: one row of values per sample time.
+/// The gauges' time series: one row of values per sample time. A run that writes
+/// `gauges.csv` moves its rows there at each output (`on_disk`) and keeps only those
+/// taken since, so a run of a million steps holds no more than an output interval's
+/// rows, and a checkpoint names the file's length instead of copying the series.
 #[derive(Clone, Debug, Default, PartialEq, serde::Deserialize, serde::Serialize)]
 pub struct GaugeLog {
     pub names: Vec<String>,
     pub times: Vec<f64>,
     pub rows: Vec<Vec<f32>>,
+    /// The rows before `rows`, moved to `gauges.csv` (absent from checkpoints written
+    /// before the file was appended to: those hold the whole series).
+    #[serde(default)]
+    pub on_disk: Option<OnDisk>,
+}
+
+/// How much of a gauge series is in `gauges.csv`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Deserialize, serde::Serialize)]
+pub struct OnDisk {
+    pub rows: usize,
+    /// The file's length with those rows: a restart cuts the file back to it.
+    pub bytes: u64,
 }
 
 impl GaugeLog {
-    /// One gauge's series.
+    /// One gauge's series (of the rows in memory).
     pub fn series(&self, name: &str) -> Option<Vec<f32>> {
         let i = self.names.iter().position(|n| n == name)?;
         Some(self.rows.iter().map(|r| r[i]).collect())
     }
 
-    /// CSV: a `time` column, then one column per gauge.
-    pub fn write_csv(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    /// Rows taken over the whole run: those on disk and those in memory.
+    pub fn total_rows(&self) -> usize {
+        self.on_disk.map_or(0, |d| d.rows) + self.rows.len()
+    }
+
+    /// Rows before those in memory.
+    pub fn rows_on_disk(&self) -> usize {
+        self.on_disk.map_or(0, |d| d.rows)
+    }
+
+    /// The CSV header line: a `time` column, then one column per gauge.
+    pub fn write_header(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
         write!(w, "time")?;
         for n in &self.names {
             write!(w, ",{n}")?;
         }
-        writeln!(w)?;
+        writeln!(w)
+    }
+
+    /// The rows in memory as CSV lines. A value is written as the shortest text that
+    /// reads back to the same f32, so the file holds the series exactly.
+    pub fn write_rows(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
         for (t, row) in self.times.iter().zip(&self.rows) {
             write!(w, "{t:.6}")?;
             for v in row {
@@ -129,6 +159,20 @@ impl GaugeLog {
             writeln!(w)?;
         }
         Ok(())
+    }
+
+    /// The header and the rows in memory.
+    pub fn write_csv(&self, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+        self.write_header(w)?;
+        self.write_rows(w)
+    }
+
+    /// Forgets the rows in memory, now `on_disk` as the file of `bytes` holds them.
+    pub fn moved_to_disk(&mut self, bytes: u64) {
+        let rows = self.total_rows();
+        self.on_disk = Some(OnDisk { rows, bytes });
+        self.times.clear();
+        self.rows.clear();
     }
 }
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 use sluice_engine::driver::{self, Observer, Options, Origin, RunError};
-use sluice_engine::output::write_atomic;
+use sluice_engine::output::{whole_series, write_atomic};
 use sluice_engine::scene::{Scene, Setup};
 use sluice_engine::state::GaugeLog;
 use sluice_profiling::score::{
@@ -140,7 +140,8 @@ pub fn record_run(
             wall_s: done.total_wall_s,
             steps_per_s: steps as f64 / done.total_wall_s,
         },
-        gauges: done.sim.state.gauges.clone(),
+        gauges: whole_series(&run.dir.join(driver::GAUGES), &done.sim.state.gauges)
+            .map_err(RunError::Other)?,
     };
     let json = serde_json::to_string(&record).map_err(|e| RunError::Other(e.to_string()))?;
     write_atomic(&record_path, |w| w.write_all(json.as_bytes()))

@@ -19,7 +19,7 @@ pub use interrupt::requests as interrupt_requests;
 pub use lock::{PARTIAL, remove_partial};
 pub use observer::{Observer, Stop, drive};
 pub use profile::{profile_report, write_profile};
-pub use recorder::{COLLECTION, Recorder, SnapshotFile};
+pub use recorder::{COLLECTION, GAUGES, Recorder, SnapshotFile};
 pub use restart::{
     Resume, fingerprint, load as load_checkpoint, restore, resume, save as save_checkpoint,
     save_manifest, save_piece,

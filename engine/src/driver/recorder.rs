@@ -21,14 +21,18 @@ use super::run_log::RunLog;
 use crate::comm::Comm;
 use crate::error::StepError;
 use crate::output::{
-    CollectionEntry, read_collection, write_atomic, write_collection, write_parallel_snapshot,
-    write_snapshot,
+    CollectionEntry, append_gauges, cut_back, read_collection, write_collection,
+    write_parallel_snapshot, write_snapshot,
 };
 use crate::particles::Kind;
 use crate::simulation::Simulation;
+use crate::state::GaugeLog;
 
 /// The collection of the snapshots, with their times, in the run's folder.
 pub const COLLECTION: &str = "snapshots.pvd";
+
+/// The gauges' series, in the run's folder.
+pub const GAUGES: &str = "gauges.csv";
 
 /// A snapshot as written, for a reader that checks it later.
 #[derive(Clone, Debug)]
@@ -146,9 +150,19 @@ impl Recorder {
         self
     }
 
-    /// Goes on from a checkpoint: its snapshot count, its wall time, and the log in
-    /// the folder; the state at the start is not written again.
-    pub fn resumed(&mut self, snapshots: usize, wall_before: f64) {
+    /// Goes on from a checkpoint: its snapshot count, its wall time, the log in the
+    /// folder, and `gauges.csv` cut back to the rows of `gauges` (the checkpoint's);
+    /// the state at the start is not written again.
+    pub fn resumed(
+        &mut self,
+        snapshots: usize,
+        wall_before: f64,
+        gauges: &GaugeLog,
+    ) -> Result<(), RunError> {
+        let path = self.dir.join(GAUGES);
+        if self.lead() {
+            cut_back(&path, gauges).map_err(RunError::io(&path))?;
+        }
         self.count = snapshots;
         self.collection = read_collection(&self.dir.join(COLLECTION)).unwrap_or_default();
         self.collection.truncate(snapshots);
@@ -159,6 +173,7 @@ impl Recorder {
         if let Some(log) = &mut self.log {
             log.reopen();
         }
+        Ok(())
     }
 
     /// Adds a line to the run log (written with the next output or `flush`).
@@ -168,8 +183,8 @@ impl Recorder {
         }
     }
 
-    pub fn flush(&self) -> Result<(), RunError> {
-        self.log.as_ref().map_or(Ok(()), RunLog::flush)
+    pub fn flush(&mut self) -> Result<(), RunError> {
+        self.log.as_mut().map_or(Ok(()), RunLog::flush)
     }
 
     pub fn dir(&self) -> &Path {
@@ -207,17 +222,7 @@ impl Recorder {
             true => self.snapshot(sim)?,
             false => "no snapshot".to_owned(),
         };
-        let s = &sim.state;
-        if !s.gauges.names.is_empty() {
-            let path = self.dir.join("gauges.csv");
-            self.lead_writes(|| {
-                write_atomic(&path, |w| s.gauges.write_csv(w)).map_err(RunError::io(&path))
-            })?;
-            self.gauge_rows = Some((
-                s.gauges.rows.len(),
-                s.gauges.times.last().copied().unwrap_or(0.0),
-            ));
-        }
+        self.gauges(sim)?;
         self.checkpoint(sim)?;
         let s = &sim.state;
         let line = format!(
@@ -282,6 +287,25 @@ impl Recorder {
         });
         self.count += 1;
         Ok(name)
+    }
+
+    /// Moves the gauge rows taken since the last output to `gauges.csv` (rank 0
+    /// writes them; every rank lets them go).
+    fn gauges(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
+        let log = &mut sim.state.gauges;
+        if log.names.is_empty() {
+            return Ok(());
+        }
+        let last = log.times.last().copied();
+        let path = self.dir.join(GAUGES);
+        let lead = self.lead();
+        self.lead_writes(|| append_gauges(&path, log).map_err(RunError::io(&path)))?;
+        if !lead {
+            log.moved_to_disk(0);
+        }
+        let last = last.or(self.gauge_rows.map(|(_, t)| t)).unwrap_or(0.0);
+        self.gauge_rows = Some((log.total_rows(), last));
+        Ok(())
     }
 
     /// The checkpoint, where the run keeps them: in one process one file; on the ranks
@@ -361,6 +385,7 @@ impl Observer for Recorder {
             self.write(sim, true)?;
         } else if self.wall_due() {
             sim.sync();
+            self.gauges(sim)?;
             self.checkpoint(sim)?;
             let s = &sim.state;
             self.log(format!(

@@ -243,7 +243,7 @@ pub fn simulate(
     if let Some(resume) = options.resume.take() {
         let (snapshots, wall_before) = restart::resume(&mut sim, resume, origin.path)?;
         if let Some(r) = &mut recorder {
-            r.resumed(snapshots, wall_before);
+            r.resumed(snapshots, wall_before, &sim.state.gauges)?;
             r.log(format!(
                 "restart from the checkpoint at step {}, t = {:.6} s",
                 sim.state.step, sim.state.time

@@ -32,10 +32,13 @@ impl System for Collect {
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let log = v.gauges.get_mut();
-        for row in &mut log.rows[self.done..] {
+        // Counted over the whole run: the recorder moves rows to disk at each output,
+        // and a restart goes on after the rows its checkpoint had.
+        let first = log.rows_on_disk();
+        for row in &mut log.rows[self.done.max(first) - first..] {
             self.link.comm.sum_f32s(row);
         }
-        self.done = log.rows.len();
+        self.done = log.total_rows();
         Ok(())
     }
 }
