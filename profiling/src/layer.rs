@@ -238,7 +238,7 @@ mod tests {
         assert_eq!(download.samples.len(), 2);
         assert_eq!(interact.samples.len(), 2);
         assert_eq!(rows[2].samples.len(), 1, "output outside the steps");
-        for (&d, &i) in download.samples.iter().zip(&interact.samples) {
+        for (&d, &i) in download.samples.kept().iter().zip(interact.samples.kept()) {
             // Sleeps overshoot on a loaded machine, so the bounds are loose above; what
             // they must tell apart is 21 ms from the 51 ms that includes the nested span.
             assert!((0.030..0.050).contains(&d), "download {d}");
@@ -248,7 +248,7 @@ mod tests {
         let steps = profile.steps();
         assert_eq!(steps.len(), 2);
         let rows_sum: f64 = rows[..2].iter().map(|r| r.total.as_secs_f64()).sum();
-        let steps_sum: f64 = steps.iter().sum();
+        let steps_sum = steps.total();
         assert!(
             (rows_sum / steps_sum - 1.0).abs() < 0.02,
             "rows {rows_sum} s, steps {steps_sum} s"
@@ -268,6 +268,6 @@ mod tests {
         });
         let row = &profile.rows()[0];
         assert_eq!(row.gpu, Some(Duration::from_millis(4)));
-        assert_eq!(row.gpu_samples, [1e-3, 3e-3]);
+        assert_eq!(row.gpu_samples.kept(), [1e-3, 3e-3]);
     }
 }

@@ -21,4 +21,4 @@ pub use report::{
     Adapter, CategoryRow, GaugeBatches, Machine, Report, RunFigures, SceneFigures, SystemRow,
     Throughput, Timing,
 };
-pub use stats::Stats;
+pub use stats::{Samples, Stats};

@@ -2,7 +2,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 use crate::report::GaugeBatches;
-use crate::stats::Stats;
+use crate::stats::{Samples, Stats};
 use crate::trace::Trace;
 
 /// One span name's figures: a system, a transfer or an output write.
@@ -19,8 +19,8 @@ pub struct Row {
     /// on an adapter that has them; `total` is then the host's time to submit and wait.
     pub gpu: Option<Duration>,
     /// Seconds per step in which it ran; outside steps, per run.
-    pub samples: Vec<f64>,
-    pub gpu_samples: Vec<f64>,
+    pub samples: Samples,
+    pub gpu_samples: Samples,
 }
 
 impl Row {
@@ -37,8 +37,8 @@ impl Row {
 #[derive(Clone, Debug, Default)]
 pub(crate) struct CategorySamples {
     pub name: String,
-    pub host: Vec<f64>,
-    pub gpu: Vec<f64>,
+    pub host: Samples,
+    pub gpu: Samples,
 }
 
 #[derive(Default)]
@@ -47,7 +47,7 @@ pub(crate) struct Inner {
     /// Time each row has gathered in the step now open: (row, host s, GPU s).
     open: Vec<(usize, f64, Option<f64>)>,
     in_step: bool,
-    pub steps: Vec<f64>,
+    pub steps: Samples,
     /// `queue.submit`s made inside steps.
     pub submits: u64,
     /// Gauge batches read back (in steps and at outputs), the samples in them, and the
@@ -68,8 +68,8 @@ impl Inner {
                     count: 0,
                     total: Duration::ZERO,
                     gpu: None,
-                    samples: Vec::new(),
-                    gpu_samples: Vec::new(),
+                    samples: Samples::default(),
+                    gpu_samples: Samples::default(),
                 });
                 self.rows.len() - 1
             }
@@ -221,8 +221,8 @@ impl Profile {
         self.lock().rows.iter().map(|r| r.total).sum()
     }
 
-    /// Wall time of each step span, seconds.
-    pub fn steps(&self) -> Vec<f64> {
+    /// Wall time of the step spans, seconds.
+    pub fn steps(&self) -> Samples {
         self.lock().steps.clone()
     }
 

@@ -15,7 +15,7 @@ pub use checks::{CheckResult, PairCheck};
 pub use expect::{BoundCheck, Verdict, fmt_value};
 pub use inject::{Injected, Injector, Status};
 pub use manifest::{Case, Check, Expect, Metric, Suite, load as load_manifest};
-pub use measure::Sample;
+pub use measure::{Sample, sample};
 pub use outputs::Written;
 pub use report::{CaseReport, SuiteReport};
 pub use runner::{CaseRun, RunConfig, case_dir, run_case};
