@@ -179,7 +179,8 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 0)]
     pub warmup: u64,
     /// Continue the earlier run whose output folder this is, from its last complete
-    /// snapshot (its checkpoint.bin), writing on into that folder (or --out).
+    /// snapshot (its checkpoint.bin), writing on into that folder (or --out); or from
+    /// one of the checkpoints kept in it (`run.keep_checkpoints`), named as a file.
     #[arg(long)]
     pub restart: Option<PathBuf>,
     /// Install no profiling layer (to measure what the layer costs).

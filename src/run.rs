@@ -147,7 +147,7 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
                         .to_owned(),
                 ));
             }
-            scene.run.output = Some(dir.clone());
+            scene.run.output = Some(driver::restart_target(dir).0);
             Some(driver::load_checkpoint(dir, &scene, &args.scene.scene)?)
         }
         None => None,

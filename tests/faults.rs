@@ -325,6 +325,78 @@ fn checkpoints_on_the_wall_clock_bound_what_a_kill_loses() {
 /// 2 GiB, as `ulimit -v` does) is refused at once, before its columns are allocated,
 /// with what it needs, what the limit allows and the dp that would fit; without the
 /// check the allocation failed minutes in, with SIGABRT.
+/// A checkpoint that turns out bad is not the only one: with `keep_checkpoints:
+/// Some(3)` the run keeps its three newest. Damaged on disk, the last is refused with
+/// the kept ones named; going on from the one before ends as the run never stopped,
+/// its gauges included, and drops the kept checkpoint it replaced.
+#[test]
+fn a_damaged_last_checkpoint_leaves_the_kept_ones_to_go_on_from() {
+    let dir = Scratch::new("faults", "keep");
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spheric_test2_2d.ron");
+    let text = std::fs::read_to_string(shipped).unwrap().replace(
+        "output_interval: 0.05,",
+        "output_interval: 0.05, keep_checkpoints: Some(3),",
+    );
+    assert!(text.contains("keep_checkpoints"));
+    let scene = dir.write("keep.ron", &text);
+    let (whole, damaged) = (dir.path().join("whole"), dir.path().join("damaged"));
+    fn args<'a>(scene: &'a Path, out: &'a Path) -> [&'a str; 6] {
+        [
+            "run",
+            p(scene),
+            "--dp=0.04",
+            "--end-time=0.4",
+            "--out",
+            p(out),
+        ]
+    }
+    sluice_ok(&args(&scene, &whole));
+    sluice_ok(&args(&scene, &damaged));
+    let kept = |d: &Path| -> Vec<String> {
+        let mut names: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with("checkpoint_"))
+            .collect();
+        names.sort();
+        names
+    };
+    let names = kept(&damaged);
+    assert_eq!(names.len(), 3, "{names:?}");
+    let last = std::fs::read(damaged.join("checkpoint.bin")).unwrap();
+    assert_eq!(std::fs::read(damaged.join(&names[2])).unwrap(), last);
+
+    // A flipped bit in a density, on disk: the newest kept name is the same file.
+    let mut bad = last.clone();
+    let at = bad.len() - 100;
+    bad[at] ^= 0x10;
+    std::fs::write(damaged.join("checkpoint.bin"), &bad).unwrap();
+    let restart = |from: &Path| {
+        let mut a = args(&scene, &damaged).to_vec();
+        a.extend(["--restart", p(from)]);
+        sluice(&a)
+    };
+    let out = restart(&damaged);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    for older in &names[..2] {
+        assert!(stderr.contains(older.as_str()), "names {older}: {stderr}");
+    }
+    assert!(!stderr.contains(names[2].as_str()), "{stderr}");
+
+    let out = restart(&damaged.join(&names[1]));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(state(&damaged), state(&whole));
+    let gauges = |d: &Path| std::fs::read(d.join("gauges.csv")).unwrap();
+    assert_eq!(gauges(&damaged), gauges(&whole));
+    assert_eq!(kept(&damaged), kept(&whole));
+}
+
 #[test]
 fn a_scene_too_big_for_memory_is_refused_before_it_allocates() {
     use std::os::unix::process::CommandExt;

@@ -21,8 +21,8 @@ pub use observer::{Observer, Stop, drive};
 pub use profile::{profile_report, write_profile};
 pub use recorder::{COLLECTION, GAUGES, Recorder, SnapshotFile};
 pub use restart::{
-    Resume, fingerprint, load as load_checkpoint, restore, resume, save as save_checkpoint,
-    save_manifest, save_piece,
+    Resume, fingerprint, kept as kept_checkpoints, load as load_checkpoint, restore, resume,
+    save as save_checkpoint, save_manifest, save_piece, target as restart_target,
 };
 pub use run_log::RunLog;
 pub use simulate::{Finished, Options, Origin, install_profiler, prepare_output, simulate};

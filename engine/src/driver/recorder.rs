@@ -26,7 +26,7 @@ use crate::output::{
 };
 use crate::particles::Kind;
 use crate::simulation::Simulation;
-use crate::state::GaugeLog;
+use crate::state::SimState;
 
 /// The collection of the snapshots, with their times, in the run's folder.
 pub const COLLECTION: &str = "snapshots.pvd";
@@ -55,6 +55,8 @@ struct Checkpoints {
     last: Option<u64>,
     /// `run.checkpoint_every_wall`, and when the last checkpoint was written.
     every_wall: Option<(f64, Instant)>,
+    /// `run.keep_checkpoints`: how many of the newest stay.
+    keep: usize,
 }
 
 pub struct Recorder {
@@ -123,6 +125,7 @@ impl Recorder {
             began,
             last: None,
             every_wall: None,
+            keep: 1,
         });
         self.with_log()
     }
@@ -131,6 +134,14 @@ impl Recorder {
     pub fn checkpoint_every_wall(mut self, seconds: Option<f64>) -> Recorder {
         if let Some(c) = &mut self.checkpoints {
             c.every_wall = seconds.map(|s| (s, Instant::now()));
+        }
+        self
+    }
+
+    /// Keeps the `keep` newest checkpoints (the last alone if None).
+    pub fn keep_checkpoints(mut self, keep: Option<u32>) -> Recorder {
+        if let Some(c) = &mut self.checkpoints {
+            c.keep = keep.map_or(1, |k| k.max(1) as usize);
         }
         self
     }
@@ -151,17 +162,19 @@ impl Recorder {
     }
 
     /// Goes on from a checkpoint: its snapshot count, its wall time, the log in the
-    /// folder, and `gauges.csv` cut back to the rows of `gauges` (the checkpoint's);
-    /// the state at the start is not written again.
+    /// folder, and `gauges.csv` cut back to the rows of `state` (the checkpoint's); the
+    /// state at the start is not written again.
     pub fn resumed(
         &mut self,
         snapshots: usize,
         wall_before: f64,
-        gauges: &GaugeLog,
+        state: &SimState,
     ) -> Result<(), RunError> {
         let path = self.dir.join(GAUGES);
         if self.lead() {
-            cut_back(&path, gauges).map_err(RunError::io(&path))?;
+            cut_back(&path, &state.gauges).map_err(RunError::io(&path))?;
+            // Going on from a kept checkpoint replaces the run after it.
+            restart::forget_later(&self.dir, Some(state.step))?;
         }
         self.count = snapshots;
         self.collection = read_collection(&self.dir.join(COLLECTION)).unwrap_or_default();
@@ -315,16 +328,17 @@ impl Recorder {
             return Ok(());
         };
         let wall_s = c.wall_before + c.began.elapsed().as_secs_f64();
-        let fingerprint = c.fingerprint.clone();
+        let (fingerprint, keep) = (c.fingerprint.clone(), c.keep);
+        let written = (self.count, wall_s);
         match self.world.clone() {
-            None => restart::save(&self.dir, sim, &fingerprint, self.count, wall_s)?,
+            None => restart::save(&self.dir, sim, &fingerprint, written, keep)?,
             Some(world) => {
                 let wrote = restart::save_piece(&self.dir, sim, &fingerprint, world.rank());
                 self.together(wrote)?;
                 let pairs = world.sum_u64(sim.state.stats.pairs);
                 let ranks = (world.size(), pairs);
                 self.lead_writes(|| {
-                    restart::save_manifest(&self.dir, sim, &fingerprint, self.count, wall_s, ranks)
+                    restart::save_manifest(&self.dir, sim, &fingerprint, written, ranks, keep)
                 })?;
             }
         }
@@ -377,6 +391,10 @@ impl Observer for Recorder {
             return Ok(());
         }
         self.clock.tick(sim.state.time);
+        if self.checkpoints.is_some() {
+            let dir = self.dir.clone();
+            self.lead_writes(|| restart::forget_later(&dir, None))?;
+        }
         self.write(sim, true)
     }
 

@@ -8,7 +8,7 @@
 //! the folders of older steps go once a newer manifest is in place.
 
 use crate::lanes::Lanes;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use super::error::RunError;
 use crate::output::{
@@ -39,13 +39,16 @@ impl From<Checkpoint> for Resume {
 }
 
 /// The scene as a restart must find it again: everything but where it stops, where
-/// it writes and which backends run it (a run may go on further, elsewhere, or on
-/// another device).
+/// it writes, which backends run it and how often it keeps checkpoints (a run may go
+/// on further, elsewhere, on another device, or keep more of them).
 pub fn fingerprint(scene: &Scene) -> String {
     let mut s = scene.clone();
     s.run.end_time = 0.0;
     s.run.output = None;
     s.backend = None;
+    // How the run is kept, not what it computes.
+    s.run.checkpoint_every_wall = None;
+    s.run.keep_checkpoints = None;
     ron::to_string(&s).expect("a scene serialises")
 }
 
@@ -62,12 +65,14 @@ fn next_due(sim: &Simulation) -> Vec<(String, f64)> {
 }
 
 /// Writes `dir/checkpoint.bin` for the state `sim` is in now.
+/// Writes `dir/checkpoint.bin` for the state `sim` is in now, and keeps the `keep`
+/// newest checkpoints (`keep_newest`).
 pub fn save(
     dir: &Path,
     sim: &Simulation,
     fingerprint: &str,
-    snapshots: usize,
-    wall_s: f64,
+    (snapshots, wall_s): (usize, f64),
+    keep: usize,
 ) -> Result<(), RunError> {
     let context = Context {
         scene: fingerprint,
@@ -78,12 +83,90 @@ pub fn save(
     let path = dir.join(FILE);
     write_atomic(&path, |w| write_checkpoint(w, &sim.state, context))
         .map_err(RunError::io(&path))?;
-    // Pieces of an earlier distributed run into this folder are no checkpoint's now.
-    let pieces = dir.join(PIECES);
-    match pieces.exists() {
-        true => std::fs::remove_dir_all(&pieces).map_err(RunError::io(&pieces)),
-        false => Ok(()),
+    keep_newest(dir, sim.state.step, keep)
+}
+
+/// The name of the checkpoint of `step` kept beside `checkpoint.bin`.
+pub fn kept_name(step: u64) -> String {
+    format!("checkpoint_{step:010}.bin")
+}
+
+/// The step of a kept checkpoint's file name.
+fn kept_step(name: &str) -> Option<u64> {
+    let digits = name.strip_prefix("checkpoint_")?.strip_suffix(".bin")?;
+    (digits.len() == 10).then(|| digits.parse().ok())?
+}
+
+/// Files of `dir` (or of its `checkpoint_pieces`) whose names `step_of` reads, by step.
+fn by_step(dir: &Path, step_of: impl Fn(&str) -> Option<u64>) -> Vec<(u64, PathBuf)> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut found: Vec<(u64, PathBuf)> = entries
+        .flatten()
+        .filter_map(|e| Some((step_of(e.file_name().to_str()?)?, e.path())))
+        .collect();
+    found.sort();
+    found
+}
+
+/// The checkpoints kept in `dir` beside its last, oldest first: (step, file).
+pub fn kept(dir: &Path) -> Vec<(u64, PathBuf)> {
+    by_step(dir, kept_step)
+}
+
+/// After the checkpoint of `step` is in place as `checkpoint.bin`: with `keep` over 1
+/// it is linked (or copied) as `checkpoint_<step>.bin` too, and the kept ones beyond
+/// the `keep` newest go, with the piece folders of a distributed run that no kept
+/// checkpoint names (with `keep` 1, all but this step's).
+fn keep_newest(dir: &Path, step: u64, keep: usize) -> Result<(), RunError> {
+    if keep > 1 {
+        let (last, named) = (dir.join(FILE), dir.join(kept_name(step)));
+        let _ = std::fs::remove_file(&named);
+        if std::fs::hard_link(&last, &named).is_err() {
+            let copy = write_atomic(&named, |w| {
+                std::io::copy(&mut std::fs::File::open(&last)?, w).map(drop)
+            });
+            copy.map_err(RunError::io(&named))?;
+        }
     }
+    let named = kept(dir);
+    let (old, newest) = match keep > 1 {
+        true => named.split_at(named.len().saturating_sub(keep)),
+        false => (named.as_slice(), &[][..]),
+    };
+    for (_, path) in old {
+        std::fs::remove_file(path).map_err(RunError::io(path))?;
+    }
+    let mut live: Vec<u64> = newest.iter().map(|(s, _)| *s).collect();
+    live.push(step);
+    remove_pieces(dir, |s| !live.contains(&s))
+}
+
+/// Removes the piece folders of the steps `gone` picks.
+fn remove_pieces(dir: &Path, gone: impl Fn(u64) -> bool) -> Result<(), RunError> {
+    let folder = dir.join(PIECES);
+    for (s, path) in by_step(&folder, |n| n.parse().ok()) {
+        if gone(s) {
+            std::fs::remove_dir_all(&path).map_err(RunError::io(&path))?;
+        }
+    }
+    match std::fs::read_dir(&folder).map(|mut d| d.next().is_none()) {
+        Ok(true) => std::fs::remove_dir(&folder).map_err(RunError::io(&folder)),
+        _ => Ok(()),
+    }
+}
+
+/// Forgets the checkpoints of `dir` that a run starting at `step` (None: a fresh run)
+/// replaces: those kept of later steps (or all of them), with their pieces.
+pub fn forget_later(dir: &Path, step: Option<u64>) -> Result<(), RunError> {
+    let later = |s: u64| step.is_none_or(|at| s > at);
+    for (s, path) in kept(dir) {
+        if later(s) {
+            std::fs::remove_file(&path).map_err(RunError::io(&path))?;
+        }
+    }
+    remove_pieces(dir, later)
 }
 
 /// The piece of `rank` of the checkpoint at `step`, relative to the run's folder.
@@ -112,14 +195,14 @@ pub fn save_piece(
 }
 
 /// Writes the manifest of the checkpoint whose `ranks` pieces are whole on disk (rank 0,
-/// after every rank has said so), then removes the pieces of every other step.
+/// after every rank has said so), then keeps the `keep` newest (`keep_newest`).
 pub fn save_manifest(
     dir: &Path,
     sim: &Simulation,
     fingerprint: &str,
-    snapshots: usize,
-    wall_s: f64,
+    (snapshots, wall_s): (usize, f64),
     (ranks, pairs): (usize, u64),
+    keep: usize,
 ) -> Result<(), RunError> {
     let step = sim.state.step;
     let context = Context {
@@ -134,21 +217,39 @@ pub fn save_manifest(
         write_manifest(w, &sim.state, context, pairs, pieces)
     })
     .map_err(RunError::io(&path))?;
-    let folder = dir.join(PIECES);
-    let current = format!("{step:010}");
-    for entry in std::fs::read_dir(&folder).map_err(RunError::io(&folder))? {
-        let entry = entry.map_err(RunError::io(&folder))?;
-        if entry.file_name() != current.as_str() {
-            let old = entry.path();
-            std::fs::remove_dir_all(&old).map_err(RunError::io(&old))?;
-        }
-    }
-    Ok(())
+    keep_newest(dir, step, keep)
 }
 
-/// Reads the checkpoint of the run in `dir` and checks that it was made from `scene`.
-pub fn load(dir: &Path, scene: &Scene, scene_path: &Path) -> Result<Checkpoint, RunError> {
-    let path = dir.join(FILE);
+/// The run's folder and the checkpoint to go on from, for `--restart PATH`: a run's
+/// folder (its last checkpoint) or one of the checkpoints kept in it.
+pub fn target(path: &Path) -> (PathBuf, PathBuf) {
+    match path.is_file() {
+        true => {
+            let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
+            (dir.unwrap_or(Path::new(".")).to_owned(), path.to_owned())
+        }
+        false => (path.to_owned(), path.join(FILE)),
+    }
+}
+
+/// Whether two paths are one file (a kept checkpoint is a hard link to the last).
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let id = |p: &Path| std::fs::metadata(p).map(|m| (m.dev(), m.ino())).ok();
+        id(a).is_some() && id(a) == id(b)
+    }
+    #[cfg(not(unix))]
+    {
+        a == b
+    }
+}
+
+/// Reads the checkpoint `--restart PATH` names (`target`) and checks that it was made
+/// from `scene`. A damaged one names the earlier checkpoints kept beside it.
+pub fn load(at: &Path, scene: &Scene, scene_path: &Path) -> Result<Checkpoint, RunError> {
+    let (dir, path) = target(at);
     if !path.exists() {
         return Err(RunError::Input(format!(
             "--restart {}: no {FILE} there (a run writes one with each snapshot; was it \
@@ -156,8 +257,19 @@ pub fn load(dir: &Path, scene: &Scene, scene_path: &Path) -> Result<Checkpoint, 
             dir.display()
         )));
     }
-    let checkpoint =
-        Checkpoint::read(&path).map_err(|e| RunError::Input(format!("{}: {e}", path.display())))?;
+    let checkpoint = Checkpoint::read(&path).map_err(|e| {
+        let earlier: Vec<String> = kept(&dir)
+            .into_iter()
+            .rev()
+            .filter(|(_, p)| !same_file(p, &path))
+            .map(|(step, p)| format!("\n  --restart {} (step {step})", p.display()))
+            .collect();
+        let hint = match earlier.is_empty() {
+            true => String::new(),
+            false => format!("\nearlier checkpoints kept there:{}", earlier.concat()),
+        };
+        RunError::Input(format!("{}: {e}{hint}", path.display()))
+    })?;
     let ours = fingerprint(scene);
     let theirs = &checkpoint.header.scene;
     // As scenes, not text: a field the model gained since (with its default) is no

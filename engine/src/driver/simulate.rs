@@ -231,7 +231,8 @@ pub fn simulate(
         let r = match options.checkpoints {
             true => r
                 .with_restarts(restart::fingerprint(scene), began)
-                .checkpoint_every_wall(scene.run.checkpoint_every_wall),
+                .checkpoint_every_wall(scene.run.checkpoint_every_wall)
+                .keep_checkpoints(scene.run.keep_checkpoints),
             false => r.with_log(),
         };
         if options.snapshots {
@@ -243,7 +244,7 @@ pub fn simulate(
     if let Some(resume) = options.resume.take() {
         let (snapshots, wall_before) = restart::resume(&mut sim, resume, origin.path)?;
         if let Some(r) = &mut recorder {
-            r.resumed(snapshots, wall_before, &sim.state.gauges)?;
+            r.resumed(snapshots, wall_before, &sim.state)?;
             r.log(format!(
                 "restart from the checkpoint at step {}, t = {:.6} s",
                 sim.state.step, sim.state.time

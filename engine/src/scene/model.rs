@@ -378,6 +378,11 @@ pub struct Run {
     /// for a scheduler that kills a job at its time limit without a warning signal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub checkpoint_every_wall: Option<f64>,
+    /// Keep this many of the newest checkpoints (`checkpoint_<step>.bin` beside the
+    /// last, `checkpoint.bin`), so that one found damaged is not the only one. None:
+    /// the last alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub keep_checkpoints: Option<u32>,
 }
 
 fn default_rebalance() -> f32 {

@@ -377,6 +377,9 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
     if let Some(s) = r.checkpoint_every_wall {
         positive(path, "run.checkpoint_every_wall", s)?;
     }
+    if let Some(k) = r.keep_checkpoints {
+        positive(path, "run.keep_checkpoints", k)?;
+    }
     if !(r.max_excluded_fraction >= 0.0 && r.max_excluded_fraction <= 1.0) {
         return Err(invalid(
             path,
