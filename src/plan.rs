@@ -1,8 +1,8 @@
 use crate::CliError;
 use crate::cli::PlanArgs;
 use crate::run::load_setup;
-use sluice_engine::Pipeline;
 use sluice_engine::scene::{Integrator, SceneBody};
+use sluice_engine::{Pipeline, driver};
 
 /// `sluice plan`: the pipeline, one system a line, as it would run.
 pub fn plan(plan: &PlanArgs) -> Result<(), CliError> {
@@ -26,6 +26,16 @@ pub fn plan(plan: &PlanArgs) -> Result<(), CliError> {
         sluice_engine::scene::memory::need(&scene, &footprint),
         footprint.particles(),
         footprint.cells
+    );
+    let writes = driver::estimate_writes(&scene, footprint.particles(), 0.0, true);
+    println!(
+        "disk: about {} bytes to the end time ({} snapshots of {}, checkpoints of {}, {} of \
+         gauges)",
+        writes.total(),
+        writes.snapshots,
+        writes.snapshot_bytes,
+        writes.checkpoint_bytes,
+        writes.gauge_bytes
     );
     let mut query = setup.world.query::<&SceneBody>();
     let mut bodies: Vec<&SceneBody> = query.iter().collect();

@@ -42,11 +42,13 @@ struct Row {
 }
 
 /// The plan's fluid count and its rows, cut by the header's column positions (the
-/// bodies' lines and the memory estimate left out).
+/// bodies' lines and the memory and disk estimates left out).
 fn parse_plan(stdout: &str) -> (usize, Vec<Row>) {
-    let mut lines = stdout
-        .lines()
-        .filter(|l| !l.starts_with("body ") && !l.starts_with("memory: "));
+    let mut lines = stdout.lines().filter(|l| {
+        !["body ", "memory: ", "disk: "]
+            .iter()
+            .any(|p| l.starts_with(p))
+    });
     let first = lines.next().expect("a scene line");
     let fluid = first
         .split(": ")

@@ -397,6 +397,76 @@ fn a_damaged_last_checkpoint_leaves_the_kept_ones_to_go_on_from() {
     assert_eq!(kept(&damaged), kept(&whole));
 }
 
+/// The disk up front: what a run will write is estimated from the scene before its
+/// first step, each file within 10% of what the run then writes (the gauges within
+/// 30%: their text is as long as the values), and a run that will not fit on its
+/// file system is warned, on stderr and in its log, with both figures.
+#[test]
+fn what_a_run_will_write_is_known_and_a_shortfall_warned() {
+    let dir = Scratch::new("faults", "disk");
+    let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spheric_test2_2d.ron");
+    let out = dir.path().join("run");
+    sluice_ok(&[
+        "run",
+        shipped,
+        "--dp=0.04",
+        "--end-time=0.4",
+        "--out",
+        p(&out),
+    ]);
+    let plan = sluice_ok(&["plan", shipped, "--dp=0.04"]);
+    let line = plan
+        .lines()
+        .find(|l| l.starts_with("disk: "))
+        .expect("a disk line");
+    let numbers: Vec<u64> = line
+        .split(|c: char| !c.is_ascii_digit())
+        .filter_map(|w| w.parse().ok())
+        .collect();
+    let [_, snapshots, snapshot, checkpoint, gauges] = numbers[..] else {
+        panic!("{line}");
+    };
+    // The plan's estimate runs to the scene's end time, 1 s: 21 outputs at 0.05 s.
+    assert_eq!(snapshots, 21, "{line}");
+    let size = |name: &str| std::fs::metadata(out.join(name)).unwrap().len() as f64;
+    let near =
+        |estimate: u64, actual: f64, within: f64| (estimate as f64 / actual - 1.0).abs() < within;
+    assert!(near(snapshot, size("snap_00000.vtp"), 0.1), "{line}");
+    assert!(near(checkpoint, size("checkpoint.bin"), 0.1), "{line}");
+    // The run went to 0.4 s of the plan's 1 s.
+    assert!(near(gauges * 4 / 10, size("gauges.csv"), 0.3), "{line}");
+
+    // A million snapshots of 100k particles: terabytes, more than this disk has.
+    let text = std::fs::read_to_string(shipped).unwrap().replace(
+        "end_time: 1.0,\n        output_interval: 0.05,",
+        "end_time: 1000.0,\n        output_interval: 0.001,",
+    );
+    assert!(text.contains("output_interval: 0.001"));
+    let scene = dir.write("huge.ron", &text);
+    let big = dir.path().join("big");
+    let run = sluice(&[
+        "run",
+        p(&scene),
+        "--dp=0.0025",
+        "--steps=1",
+        "--out",
+        p(&big),
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "a warning, not a refusal: {stderr}");
+    let warning = stderr
+        .lines()
+        .find(|l| l.starts_with("warning: this run will write about "))
+        .unwrap_or_else(|| panic!("{stderr}"));
+    assert!(
+        warning.contains(p(&big)) && warning.contains(" free"),
+        "{warning}"
+    );
+    assert!(warning.contains("1000001 snapshots"), "{warning}");
+    let log = std::fs::read_to_string(big.join("run.log")).unwrap();
+    assert!(log.contains(warning), "{log}");
+}
+
 #[test]
 fn a_scene_too_big_for_memory_is_refused_before_it_allocates() {
     use std::os::unix::process::CommandExt;

@@ -2,6 +2,7 @@
 //! the clock they fire on, and the files a run leaves.
 
 mod clock;
+mod disk;
 mod error;
 mod interrupt;
 mod lock;
@@ -14,6 +15,7 @@ mod simulate;
 mod summary;
 
 pub use clock::{Clock, next_multiple};
+pub use disk::{Writes, estimate as estimate_writes};
 pub use error::RunError;
 pub use interrupt::requests as interrupt_requests;
 pub use lock::{PARTIAL, remove_partial};

@@ -8,6 +8,7 @@ use std::time::{Duration, Instant};
 use sluice_profiling::{Profile, ProfileLayer};
 use tracing_subscriber::layer::SubscriberExt;
 
+use super::disk;
 use super::error::RunError;
 use super::interrupt::Interrupt;
 use super::lock;
@@ -252,6 +253,15 @@ pub fn simulate(
         }
     }
     let (fluid, boundary) = (origin.fluid, origin.boundary);
+    if let (Some(dir), true) = (&options.output, lead) {
+        let writes = disk::estimate(scene, fluid + boundary, sim.state.time, options.snapshots);
+        if let Some(warning) = disk::shortfall(dir, &writes) {
+            eprintln!("warning: {warning}");
+            if let Some(r) = &mut recorder {
+                r.log(format!("warning: {warning}"));
+            }
+        }
+    }
     let params = &sim.state.params;
     let line = format!(
         "{}: {fluid} fluid + {boundary} boundary particles, dp = {}, h = {}, c0 = {}",
