@@ -34,6 +34,10 @@ pub struct Args {
     /// Another resolution than the scene's.
     #[arg(long)]
     pub dp: Option<f32>,
+    /// Another share of the fluid that may be excluded before the run fails than the
+    /// scene's (`run.max_excluded_fraction`): one-layer walls leak over a long run.
+    #[arg(long)]
+    pub max_excluded: Option<f64>,
 }
 
 /// One sample of the run.
@@ -161,6 +165,9 @@ pub fn soak(args: &Args) -> Result<Vec<Line>, Box<dyn Error>> {
     let mut scene = scene::load(&args.scene)?;
     if let Some(dp) = args.dp {
         scene.resolution = Resolution::Dp(dp);
+    }
+    if let Some(share) = args.max_excluded {
+        scene.run.max_excluded_fraction = share;
     }
     // The step count ends the run, not the scene's end time (far enough, and within
     // the scene loader's bound on the snapshot count).

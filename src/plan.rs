@@ -27,6 +27,12 @@ pub fn plan(plan: &PlanArgs) -> Result<(), CliError> {
         footprint.particles(),
         footprint.cells
     );
+    println!(
+        "gpu: about {} bytes of device memory on a discrete GPU ({} a particle; an \
+         adapter that shares the host's memory takes them, and its own, from it)",
+        sluice_engine::scene::memory::gpu_need(footprint.particles(), false),
+        sluice_engine::scene::memory::GPU_PER_PARTICLE
+    );
     let writes = driver::estimate_writes(&scene, footprint.particles(), 0.0, true);
     println!(
         "disk: about {} bytes to the end time ({} snapshots of {}, checkpoints of {}, {} of \

@@ -78,6 +78,29 @@ fn catch_signals() -> Result<(), CliError> {
     Ok(())
 }
 
+/// The command that goes on from the checkpoint in `dir`, as `args` ran the scene.
+fn going_on(dir: &Path, args: &RunArgs) -> String {
+    let mut command = format!("sluice run {}", args.scene.scene.display());
+    if let Some(dp) = args.scene.dp {
+        command += &format!(" --dp {dp}");
+    }
+    if let Some(t) = args.end_time {
+        command += &format!(" --end-time {t}");
+    }
+    format!("{command} --restart {}", dir.display())
+}
+
+/// A run the GPU failed under, with the command that goes on from its last checkpoint
+/// on the CPU.
+fn on_the_cpu(e: driver::RunError, out: Option<&Path>, args: &RunArgs) -> CliError {
+    match (&e, out) {
+        (driver::RunError::Step(sluice_engine::StepError::Device { .. }), Some(dir)) => {
+            CliError::Other(format!("{e}:\n  {} --backend cpu", going_on(dir, args)))
+        }
+        _ => e.into(),
+    }
+}
+
 /// The error that ends a run a signal stopped, with the command that goes on from it.
 fn interrupted(
     signal: usize,
@@ -93,20 +116,11 @@ fn interrupted(
     let s = &done.sim.state;
     let at = format!("stopped by {name} at step {}, t = {:.6} s", s.step, s.time);
     let message = match out {
-        Some(dir) => {
-            let mut command = format!("sluice run {}", args.scene.scene.display());
-            if let Some(dp) = args.scene.dp {
-                command += &format!(" --dp {dp}");
-            }
-            if let Some(t) = args.end_time {
-                command += &format!(" --end-time {t}");
-            }
-            format!(
-                "{at}; the checkpoint in {} is whole: go on with `{command} --restart {}`",
-                dir.display(),
-                dir.display()
-            )
-        }
+        Some(dir) => format!(
+            "{at}; the checkpoint in {} is whole: go on with `{}`",
+            dir.display(),
+            going_on(dir, args)
+        ),
         None => format!("{at}; with --no-output nothing was kept to go on from"),
     };
     CliError::Interrupted { signal, message }
@@ -202,7 +216,8 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
         overwrite: args.overwrite,
     };
     let mut progress = Progress::new(scene.run.end_time, args.json || !lead);
-    let mut done = driver::simulate(origin, sim, options, &mut [&mut progress])?;
+    let mut done = driver::simulate(origin, sim, options, &mut [&mut progress])
+        .map_err(|e| on_the_cpu(e, (!args.no_output).then_some(out_dir.as_path()), args))?;
     if let Some(world) = &world {
         sum_over_ranks(&mut done.summary, world.as_ref());
     }

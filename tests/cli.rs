@@ -42,10 +42,10 @@ struct Row {
 }
 
 /// The plan's fluid count and its rows, cut by the header's column positions (the
-/// bodies' lines and the memory and disk estimates left out).
+/// bodies' lines and the memory, GPU and disk estimates left out).
 fn parse_plan(stdout: &str) -> (usize, Vec<Row>) {
     let mut lines = stdout.lines().filter(|l| {
-        !["body ", "memory: ", "disk: "]
+        !["body ", "memory: ", "gpu: ", "disk: "]
             .iter()
             .any(|p| l.starts_with(p))
     });

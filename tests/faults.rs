@@ -406,14 +406,7 @@ fn what_a_run_will_write_is_known_and_a_shortfall_warned() {
     let dir = Scratch::new("faults", "disk");
     let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spheric_test2_2d.ron");
     let out = dir.path().join("run");
-    sluice_ok(&[
-        "run",
-        shipped,
-        "--dp=0.04",
-        "--end-time=0.4",
-        "--out",
-        p(&out),
-    ]);
+    sluice_ok(&["run", shipped, "--dp=0.04", "--out", p(&out)]);
     let plan = sluice_ok(&["plan", shipped, "--dp=0.04"]);
     let line = plan
         .lines()
@@ -426,15 +419,14 @@ fn what_a_run_will_write_is_known_and_a_shortfall_warned() {
     let [_, snapshots, snapshot, checkpoint, gauges] = numbers[..] else {
         panic!("{line}");
     };
-    // The plan's estimate runs to the scene's end time, 1 s: 21 outputs at 0.05 s.
+    // To the scene's end time, 1 s: 21 outputs at 0.05 s.
     assert_eq!(snapshots, 21, "{line}");
     let size = |name: &str| std::fs::metadata(out.join(name)).unwrap().len() as f64;
     let near =
         |estimate: u64, actual: f64, within: f64| (estimate as f64 / actual - 1.0).abs() < within;
     assert!(near(snapshot, size("snap_00000.vtp"), 0.1), "{line}");
     assert!(near(checkpoint, size("checkpoint.bin"), 0.1), "{line}");
-    // The run went to 0.4 s of the plan's 1 s.
-    assert!(near(gauges * 4 / 10, size("gauges.csv"), 0.3), "{line}");
+    assert!(near(gauges, size("gauges.csv"), 0.3), "{line}");
 
     // A million snapshots of 100k particles: terabytes, more than this disk has.
     let text = std::fs::read_to_string(shipped).unwrap().replace(

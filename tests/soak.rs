@@ -18,6 +18,7 @@ fn a_long_runs_outputs_cost_the_same_at_its_end_as_at_its_start() {
         every: 500,
         out: dir.path().join("run"),
         dp: Some(0.04),
+        max_excluded: None,
     };
     let lines = soak::soak(&args).unwrap();
     assert_eq!(lines.len(), 8);

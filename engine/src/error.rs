@@ -106,6 +106,18 @@ pub enum StepError {
         rank: usize,
         message: String,
     },
+    /// The GPU failed under the step: what it computed since is not trusted, and the
+    /// run's last checkpoint is the state to go on from, on any backend.
+    #[error(
+        "step {step}, t = {time:.6} s: {message}; the run's last checkpoint is whole \
+         (checkpoints do not depend on the backend): go on from it on the CPU with \
+         --restart and --backend cpu"
+    )]
+    Device {
+        step: u64,
+        time: f64,
+        message: String,
+    },
     #[error("step {step}, t = {time:.6} s: {kind} particle {id} has {field} = {value}")]
     NonFinite {
         step: u64,

@@ -169,8 +169,28 @@ impl Pipeline {
         self.stages.iter().any(|s| s.system.info().name == name)
     }
 
-    /// Runs one step's stages in order (the clock is advanced by the caller).
+    /// The fault the GPU reported, as the error of the step at `state`'s clock.
+    pub fn device_fault(&self, state: &SimState) -> Option<StepError> {
+        let message = self.gpu.as_ref()?.ctx.fault()?;
+        Some(StepError::Device {
+            step: state.step,
+            time: state.time,
+            message,
+        })
+    }
+
+    /// Runs one step's stages in order (the clock is advanced by the caller). A fault
+    /// of the GPU under the step is its error, before any other the step's systems met
+    /// (reading the zeros a lost device gives).
     pub fn run(&mut self, state: &mut SimState) -> Result<(), StepError> {
+        let ran = self.run_stages(state);
+        match self.device_fault(state) {
+            Some(fault) => Err(fault),
+            None => ran,
+        }
+    }
+
+    fn run_stages(&mut self, state: &mut SimState) -> Result<(), StepError> {
         let mut ran_gpu = Vec::new();
         for (index, stage) in self.stages.iter_mut().enumerate() {
             if !stage.is_due(state.step, state.time) {

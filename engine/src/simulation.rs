@@ -24,6 +24,12 @@ impl Simulation {
         self.pipeline.sync(&mut self.state);
     }
 
+    /// The fault the GPU reported, if it has (what `sync` brought back is then not to
+    /// be written anywhere).
+    pub fn device_fault(&self) -> Option<StepError> {
+        self.pipeline.device_fault(&self.state)
+    }
+
     /// The state, for a change from outside the step to `fields` (see
     /// `Pipeline::host_mut`).
     pub fn host_mut(&mut self, fields: &[Field]) -> &mut SimState {

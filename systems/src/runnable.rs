@@ -38,6 +38,34 @@ pub fn apply_backend_spec(
 }
 
 /// The scene's simulation on the backends `chosen` (or the scene) asks for.
+/// An adapter that shares the host's memory (software, integrated) takes what a GPU
+/// run needs from the same memory the host columns are in: it must fit what is left.
+/// wgpu 30 cannot tell how much memory a discrete GPU has free (gfx-rs/wgpu#2447), so
+/// there only the adapter's buffer limits are checked (`check_fits`), and an
+/// allocation that fails ends the run as a GPU fault, with its checkpoint whole.
+fn shared_memory_fits(gpu: &GpuContext, particles: usize) -> Result<(), RunError> {
+    use sluice_engine::scene::memory;
+    use wgpu::DeviceType::{Cpu, IntegratedGpu};
+    if !matches!(gpu.info.device_type, Cpu | IntegratedGpu) {
+        return Ok(());
+    }
+    let need = memory::gpu_need(particles, true);
+    let limits = memory::limits();
+    match limits.iter().min_by_key(|l| l.bytes) {
+        Some(tight) if need > tight.bytes => Err(RunError::Input(format!(
+            "{particles} particles on the GPU adapter {} ({:?}, which shares the host's \
+             memory) need about {:.2} GB more, and {} allows {:.2} GB: use a coarser dp, \
+             or --backend cpu",
+            gpu.info.name,
+            gpu.info.device_type,
+            need as f64 / 1e9,
+            tight.what,
+            tight.bytes as f64 / 1e9
+        ))),
+        _ => Ok(()),
+    }
+}
+
 pub fn simulation(
     setup: Setup,
     scene: &Scene,
@@ -52,6 +80,7 @@ pub fn simulation(
         let particles = setup.fluid + setup.boundary;
         gpu.check_fits(particles, setup.state.grid.nkeys() as usize)
             .map_err(|e| RunError::Other(e.to_string()))?;
+        shared_memory_fits(&gpu, particles)?;
         pipeline.set_gpu(GpuColumns::new(gpu));
     }
     Ok(Simulation {
@@ -89,6 +118,7 @@ pub fn simulation_on_ranks(
             setup.state.grid.nkeys() as usize,
         )
         .map_err(|e| RunError::Other(e.to_string()))?;
+        shared_memory_fits(&gpu, setup.state.particles.len())?;
         pipeline.set_gpu(GpuColumns::new(gpu));
     }
     let sim = Simulation {

@@ -16,9 +16,10 @@ const HEADER: u64 = 4096;
 /// Bytes a particle takes in a checkpoint: position, velocity and its previous value
 /// (12 each), density and its previous value, pressure, kind, id (4 each).
 const CHECKPOINT_PER_PARTICLE: u64 = 56;
-/// Bytes of a gauge value in `gauges.csv` (a float's shortest text and its comma),
-/// and of a row's time.
-const GAUGE_VALUE: u64 = 11;
+/// Bytes of a gauge value in `gauges.csv` (a float's shortest text, about 8
+/// characters where dry gauges read `0` and wet ones up to 10, and its comma), and of
+/// a row's time.
+const GAUGE_VALUE: u64 = 9;
 const GAUGE_TIME: u64 = 9;
 
 /// What a run from `from` seconds to the scene's end time writes.

@@ -231,6 +231,10 @@ impl Recorder {
     fn write(&mut self, sim: &mut Simulation, snapshot: bool) -> Result<(), RunError> {
         let _span = tracing::info_span!("write", category = "output").entered();
         sim.sync();
+        // Never a snapshot or a checkpoint of what a failed device gave back.
+        if let Some(fault) = sim.device_fault() {
+            return Err(fault.into());
+        }
         let name = match self.snapshots && snapshot {
             true => self.snapshot(sim)?,
             false => "no snapshot".to_owned(),
@@ -403,6 +407,9 @@ impl Observer for Recorder {
             self.write(sim, true)?;
         } else if self.wall_due() {
             sim.sync();
+            if let Some(fault) = sim.device_fault() {
+                return Err(fault.into());
+            }
             self.gauges(sim)?;
             self.checkpoint(sim)?;
             let s = &sim.state;

@@ -1,5 +1,5 @@
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
 
 use wgpu::util::DeviceExt;
 
@@ -24,6 +24,19 @@ pub struct GpuContext {
     pub(super) staging: Mutex<Option<wgpu::Buffer>>,
     /// Buffers made through `create_buffer` so far: a step that makes none is checked.
     created: AtomicU64,
+    /// The first fault the device reported: lost, out of memory, or an error wgpu's
+    /// default handler would have panicked on. The step that sees it fails with it
+    /// (`GpuContext::fault`) instead of the process aborting, so the run's last
+    /// checkpoint stays whole and a user can go on from it on another backend.
+    fault: Arc<Mutex<Option<String>>>,
+}
+
+/// Keeps the first fault; those that follow from it say nothing new.
+fn record(fault: &Mutex<Option<String>>, what: String) {
+    let mut held = fault
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    held.get_or_insert(what);
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -166,6 +179,23 @@ impl GpuContext {
             reason: e.to_string(),
             found: found(),
         })?;
+        let fault = Arc::new(Mutex::new(None));
+        let held = fault.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            let what = match &e {
+                wgpu::Error::OutOfMemory { .. } => format!("the GPU is out of memory ({e})"),
+                _ => format!("the GPU reported an error: {e}"),
+            };
+            record(&held, what);
+        }));
+        let held = fault.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            let why = match message.is_empty() {
+                true => String::new(),
+                false => format!(": {message}"),
+            };
+            record(&held, format!("the GPU device was lost ({reason:?}){why}"));
+        });
         let timer = (!timestamps.is_empty()).then(|| super::Timer::new(&device, &queue));
         let placeholder = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("placeholder"),
@@ -183,7 +213,22 @@ impl GpuContext {
             recording: Recording::default(),
             staging: Mutex::new(None),
             created: AtomicU64::new(0),
+            fault,
         })
+    }
+
+    /// The first fault the device reported, if it has: what it computed since cannot
+    /// be trusted.
+    pub fn fault(&self) -> Option<String> {
+        self.fault
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner())
+            .clone()
+    }
+
+    /// Records a fault found by the caller (a download that could not be mapped).
+    pub fn report_fault(&self, what: String) {
+        record(&self.fault, what);
     }
 
     /// The buffer bound in place of a column a shader declares but the run lacks.

@@ -53,18 +53,39 @@ pub fn download_bytes(gpu: &GpuContext, buffer: &wgpu::Buffer, size: u64) -> Vec
 }
 
 /// Maps the first `size` bytes of a staging buffer whose copies were submitted, waits,
-/// copies them out and unmaps it for the next use.
+/// copies them out and unmaps it for the next use. A device that is lost, or a map
+/// that fails, is recorded as the context's fault and gives zeros: the step that asked
+/// fails with the fault before anything reads them (`GpuContext::fault`).
 pub fn read_mapped(gpu: &GpuContext, staging: &wgpu::Buffer, size: u64) -> Vec<u8> {
     let slice = staging.slice(..size);
-    slice.map_async(wgpu::MapMode::Read, |_| {});
-    gpu.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .expect("the GPU device was lost while waiting for a download");
-    let data = {
-        let view = slice
-            .get_mapped_range()
-            .expect("a mapped staging buffer has a mapped range");
-        view.to_vec()
+    let mapped = std::sync::Arc::new(std::sync::Mutex::new(None));
+    let answer = mapped.clone();
+    slice.map_async(wgpu::MapMode::Read, move |result| {
+        if let Ok(mut a) = answer.lock() {
+            *a = Some(result);
+        }
+    });
+    if let Err(e) = gpu.device.poll(wgpu::PollType::wait_indefinitely()) {
+        gpu.report_fault(format!("the GPU stopped while a download waited: {e}"));
+    }
+    let result = mapped.lock().ok().and_then(|mut a| a.take());
+    match result {
+        Some(Ok(())) => {}
+        Some(Err(e)) => {
+            gpu.report_fault(format!("a download from the GPU could not be mapped: {e}"));
+            return vec![0; size as usize];
+        }
+        None => {
+            gpu.report_fault("a download from the GPU never completed".to_owned());
+            return vec![0; size as usize];
+        }
+    }
+    let data = match slice.get_mapped_range() {
+        Ok(view) => view.to_vec(),
+        Err(e) => {
+            gpu.report_fault(format!("a download from the GPU has no mapped range: {e}"));
+            vec![0; size as usize]
+        }
     };
     staging.unmap();
     data

@@ -24,6 +24,21 @@ const PER_OPTION: u64 = 21;
 /// A cell of the table: its first index, at 4 bytes, in each of two halves.
 const PER_CELL: u64 = 8;
 
+/// Bytes a particle costs on a GPU besides its host columns: its device copies of the
+/// columns, the sort's and the pair loops' buffers. Measured on lavapipe, whose device
+/// memory is the process's, as the peak resident set of a GPU run less the CPU run's
+/// at 17k, 60k, 111k and 242k particles of `spheric_test2`: 158 per particle, over a
+/// fixed 90 MB that is the software adapter's own (its compiled shaders).
+pub const GPU_PER_PARTICLE: u64 = 160;
+const SOFTWARE_ADAPTER: u64 = 90 << 20;
+
+/// The device memory a GPU run of `particles` takes, in bytes; on an adapter that
+/// shares the host's memory (`shared`: software or integrated), with what the adapter
+/// itself takes there.
+pub fn gpu_need(particles: usize, shared: bool) -> u64 {
+    particles as u64 * GPU_PER_PARTICLE + if shared { SOFTWARE_ADAPTER } else { 0 }
+}
+
 /// The memory a CPU run of `scene` will reach at its peak, in bytes.
 pub fn need(scene: &Scene, footprint: &Footprint) -> u64 {
     let p = &scene.physics;
