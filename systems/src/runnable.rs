@@ -49,10 +49,9 @@ fn shared_memory_fits(gpu: &GpuContext, particles: usize) -> Result<(), RunError
     if !matches!(gpu.info.device_type, Cpu | IntegratedGpu) {
         return Ok(());
     }
-    let need = memory::gpu_need(particles, true);
-    let limits = memory::limits();
-    match limits.iter().min_by_key(|l| l.bytes) {
-        Some(tight) if need > tight.bytes => Err(RunError::Input(format!(
+    match memory::gpu_fits_shared(particles, &memory::limits()) {
+        Ok(_) => Ok(()),
+        Err((need, tight)) => Err(RunError::Input(format!(
             "{particles} particles on the GPU adapter {} ({:?}, which shares the host's \
              memory) need about {:.2} GB more, and {} allows {:.2} GB: use a coarser dp, \
              or --backend cpu",
@@ -62,7 +61,6 @@ fn shared_memory_fits(gpu: &GpuContext, particles: usize) -> Result<(), RunError
             tight.what,
             tight.bytes as f64 / 1e9
         ))),
-        _ => Ok(()),
     }
 }
 

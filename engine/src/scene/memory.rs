@@ -39,6 +39,17 @@ pub fn gpu_need(particles: usize, shared: bool) -> u64 {
     particles as u64 * GPU_PER_PARTICLE + if shared { SOFTWARE_ADAPTER } else { 0 }
 }
 
+/// What a GPU run of `particles` on an adapter that shares the host's memory needs
+/// of it, or that and the tightest of `limits` (taken after the host's columns are
+/// allocated), where it does not fit.
+pub fn gpu_fits_shared(particles: usize, limits: &[Limit]) -> Result<u64, (u64, Limit)> {
+    let need = gpu_need(particles, true);
+    match limits.iter().min_by_key(|l| l.bytes) {
+        Some(tight) if need > tight.bytes => Err((need, tight.clone())),
+        _ => Ok(need),
+    }
+}
+
 /// The memory a CPU run of `scene` will reach at its peak, in bytes.
 pub fn need(scene: &Scene, footprint: &Footprint) -> u64 {
     let p = &scene.physics;
@@ -147,4 +158,36 @@ pub fn fits(scene: &Scene, footprint: &Footprint, limits: &[Limit]) -> Result<u6
         what: tight.what,
         fit,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_gpu_run_must_fit_what_the_host_has_left() {
+        let limits = [
+            Limit {
+                bytes: 4 << 30,
+                what: "the machine's available memory (MemAvailable)",
+            },
+            Limit {
+                bytes: 1 << 30,
+                what: "the cgroup's memory limit (memory.max, less memory.current)",
+            },
+        ];
+        // A million particles: 160 MB and the adapter's 90 MB.
+        assert_eq!(
+            gpu_fits_shared(1_000_000, &limits),
+            Ok(160_000_000 + (90 << 20))
+        );
+        let (need, tight) = gpu_fits_shared(10_000_000, &limits).unwrap_err();
+        assert_eq!(need, 1_600_000_000 + (90 << 20));
+        assert_eq!(tight, limits[1]);
+        assert_eq!(gpu_need(10_000_000, false), 1_600_000_000);
+        assert!(
+            gpu_fits_shared(10_000_000, &[]).is_ok(),
+            "no limit read: no refusal"
+        );
+    }
 }
