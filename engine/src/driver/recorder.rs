@@ -21,7 +21,7 @@ use super::run_log::RunLog;
 use crate::comm::Comm;
 use crate::error::StepError;
 use crate::output::{
-    CollectionEntry, append_gauges, cut_back, read_collection, write_collection,
+    CollectionEntry, append_collection, append_gauges, cut_back, read_collection, write_collection,
     write_parallel_snapshot, write_snapshot,
 };
 use crate::particles::Kind;
@@ -65,9 +65,13 @@ pub struct Recorder {
     snapshots: bool,
     /// Snapshots of the run so far, over its restarts: the next one's number.
     count: usize,
-    written: Vec<SnapshotFile>,
-    /// The snapshots of the run so far, over its restarts, as `snapshots.pvd` lists them.
-    collection: Vec<CollectionEntry>,
+    /// The snapshots this process wrote, where its caller asked (`noting_snapshots`):
+    /// a long run would keep a record per output.
+    written: Option<Vec<SnapshotFile>>,
+    /// Where the closing tags of `snapshots.pvd` begin (None before it is written).
+    collection: Option<u64>,
+    /// Its entries as a restart found them, written whole with the next snapshot.
+    resumed_collection: Vec<CollectionEntry>,
     /// Rows of gauges.csv at its last write, and the time of the last.
     gauge_rows: Option<(usize, f64)>,
     checkpoints: Option<Checkpoints>,
@@ -87,8 +91,9 @@ impl Recorder {
             clock: Clock::new(interval),
             snapshots: true,
             count: 0,
-            written: Vec::new(),
-            collection: Vec::new(),
+            written: None,
+            collection: None,
+            resumed_collection: Vec::new(),
             gauge_rows: None,
             checkpoints: None,
             log: None,
@@ -107,6 +112,13 @@ impl Recorder {
     /// Whether this process writes the files of the whole run.
     fn lead(&self) -> bool {
         self.world.as_ref().is_none_or(|w| w.rank() == 0)
+    }
+
+    /// Keeping a record of every snapshot this process writes (`written`), for a caller
+    /// that reads them back.
+    pub fn noting_snapshots(mut self) -> Recorder {
+        self.written = Some(Vec::new());
+        self
     }
 
     /// Without snapshot files (gauges, checkpoints and the log only).
@@ -177,8 +189,9 @@ impl Recorder {
             restart::forget_later(&self.dir, Some(state.step))?;
         }
         self.count = snapshots;
-        self.collection = read_collection(&self.dir.join(COLLECTION)).unwrap_or_default();
-        self.collection.truncate(snapshots);
+        let mut entries = read_collection(&self.dir.join(COLLECTION)).unwrap_or_default();
+        entries.truncate(snapshots);
+        self.resumed_collection = entries;
         self.resumed = true;
         if let Some(c) = &mut self.checkpoints {
             c.wall_before = wall_before;
@@ -209,9 +222,9 @@ impl Recorder {
         self.count
     }
 
-    /// The snapshots this process wrote.
+    /// The snapshots this process wrote (none unless `noting_snapshots`).
     pub fn written(&self) -> &[SnapshotFile] {
-        &self.written
+        self.written.as_deref().unwrap_or_default()
     }
 
     /// Rows and last time of `gauges.csv` as last written, if it was.
@@ -290,18 +303,36 @@ impl Recorder {
             }
         };
         let path = self.dir.join(&name);
-        self.collection.push(CollectionEntry {
+        let entry = CollectionEntry {
             time: s.time,
             file: name.clone(),
-        });
+        };
         let pvd = self.dir.join(COLLECTION);
-        self.lead_writes(|| write_collection(&pvd, &self.collection).map_err(RunError::io(&pvd)))?;
-        self.written.push(SnapshotFile {
-            path,
-            time: s.time,
-            particles,
-            id_sum,
-        });
+        let mut tail = self.collection;
+        let mut entries = match tail {
+            Some(_) => Vec::new(),
+            None => std::mem::take(&mut self.resumed_collection),
+        };
+        self.lead_writes(|| {
+            let written = match tail {
+                Some(at) => append_collection(&pvd, at, &entry),
+                None => {
+                    entries.push(entry);
+                    write_collection(&pvd, &entries)
+                }
+            };
+            tail = Some(written.map_err(RunError::io(&pvd))?);
+            Ok(())
+        })?;
+        self.collection = tail;
+        if let Some(written) = &mut self.written {
+            written.push(SnapshotFile {
+                path,
+                time: s.time,
+                particles,
+                id_sum,
+            });
+        }
         self.count += 1;
         Ok(name)
     }

@@ -15,6 +15,6 @@ pub use checkpoint::{
     Checkpoint, CheckpointError, Context, Header, Schedule, write_checkpoint, write_manifest,
 };
 pub use gauges::{append_gauges, cut_back, read_gauges, whole_series};
-pub use pvd::{CollectionEntry, read_collection, write_collection};
+pub use pvd::{CollectionEntry, append_collection, read_collection, write_collection};
 pub use pvtp::write_parallel_snapshot;
 pub use vtk::write_snapshot;

@@ -1,10 +1,11 @@
 //! The `.pvd` collection of a run's snapshots: ParaView reads each snapshot's physical
-//! time from it (a numbered series of files only gives their order). It is rewritten
-//! whole at each snapshot, so it lists exactly the snapshots already whole on disk.
+//! time from it (a numbered series of files only gives their order). Each snapshot's
+//! entry is added once the snapshot is whole on disk, over the closing tags and with
+//! them, so it lists exactly the snapshots already whole.
 
 use std::path::Path;
 
-use super::atomic::write_atomic;
+use super::atomic::{append_at, write_atomic};
 
 /// A snapshot in the collection: its simulated time and its file, relative to the
 /// collection's folder.
@@ -14,8 +15,19 @@ pub struct CollectionEntry {
     pub file: String,
 }
 
-/// Writes the collection of `entries` to `path`.
-pub fn write_collection(path: &Path, entries: &[CollectionEntry]) -> std::io::Result<()> {
+/// What closes the collection, after its last entry.
+const TAIL: &str = "  </Collection>\n</VTKFile>\n";
+
+fn entry(e: &CollectionEntry) -> String {
+    format!(
+        "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n",
+        e.time, e.file
+    )
+}
+
+/// Writes the collection of `entries` to `path`; returns where its closing tags
+/// begin, for `append_collection`.
+pub fn write_collection(path: &Path, entries: &[CollectionEntry]) -> std::io::Result<u64> {
     write_atomic(path, |w| {
         writeln!(w, "<?xml version=\"1.0\"?>")?;
         writeln!(
@@ -24,15 +36,26 @@ pub fn write_collection(path: &Path, entries: &[CollectionEntry]) -> std::io::Re
         )?;
         writeln!(w, "  <Collection>")?;
         for e in entries {
-            writeln!(
-                w,
-                "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>",
-                e.time, e.file
-            )?;
+            w.write_all(entry(e).as_bytes())?;
         }
-        writeln!(w, "  </Collection>")?;
-        writeln!(w, "</VTKFile>")
-    })
+        w.write_all(TAIL.as_bytes())
+    })?;
+    Ok(std::fs::metadata(path)?.len() - TAIL.len() as u64)
+}
+
+/// Adds `e` to the collection at `path` whose closing tags begin at `tail`, and its
+/// closing tags after it, in one write over the old ones: what a snapshot costs does
+/// not grow with the collection. Returns where the closing tags begin now. A write
+/// that fails puts the closing tags back after the entries before it.
+pub fn append_collection(path: &Path, tail: u64, e: &CollectionEntry) -> std::io::Result<u64> {
+    let line = entry(e);
+    match append_at(path, tail, format!("{line}{TAIL}").as_bytes()) {
+        Ok(_) => Ok(tail + line.len() as u64),
+        Err(err) => {
+            let _ = append_at(path, tail, TAIL.as_bytes());
+            Err(err)
+        }
+    }
 }
 
 /// The entries of a collection `write_collection` wrote, in order (a restart goes on
@@ -78,5 +101,26 @@ mod tests {
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.contains("timestep=\"0.1000000001\""), "{text}");
         assert_eq!(read_collection(&path).unwrap(), entries);
+    }
+
+    #[test]
+    fn appended_entries_make_the_collection_written_at_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let (once, grown) = (dir.path().join("once.pvd"), dir.path().join("grown.pvd"));
+        let entries: Vec<CollectionEntry> = (0..5)
+            .map(|i| CollectionEntry {
+                time: i as f64 * 0.05,
+                file: format!("snap_{i:05}.vtp"),
+            })
+            .collect();
+        write_collection(&once, &entries).unwrap();
+        let mut tail = write_collection(&grown, &entries[..1]).unwrap();
+        for e in &entries[1..] {
+            tail = append_collection(&grown, tail, e).unwrap();
+        }
+        let text = std::fs::read_to_string(&grown).unwrap();
+        assert_eq!(text, std::fs::read_to_string(&once).unwrap());
+        assert_eq!(tail, (text.len() - TAIL.len()) as u64);
+        assert_eq!(read_collection(&grown).unwrap(), entries);
     }
 }

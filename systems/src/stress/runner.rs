@@ -133,7 +133,7 @@ pub fn run_case(case: &Case, config: &RunConfig) -> Result<CaseRun, RunError> {
                 (t.path().to_owned(), Some(t))
             }
         };
-        let recorder = Recorder::files(&dir, scene.run.output_interval);
+        let recorder = Recorder::files(&dir, scene.run.output_interval).noting_snapshots();
         (Some(recorder), temp)
     } else {
         (None, None)
