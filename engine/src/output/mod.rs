@@ -1,7 +1,7 @@
 //! Output files, each written to a temporary file beside its target and renamed into
-//! place, so an interrupted run leaves whole files or none. The two logs that grow
-//! with the run (`gauges.csv`, `run.log`) are appended to instead, at a length the
-//! writer keeps, and cut back to it when a write fails.
+//! place, so an interrupted run leaves whole files or none. The files that grow with
+//! the run (`gauges.csv`, `run.log`, the `.pvd` collection) are appended to instead,
+//! at a length the writer keeps, and cut back to it when a write fails.
 
 mod atomic;
 mod checkpoint;
