@@ -2,7 +2,7 @@
 //! (a checkpoint and the command to go on), a second signal (out at once, the last
 //! checkpoint whole), a second run into a folder a run is writing (refused).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -183,12 +183,11 @@ fn sizes(dir: &Path) -> Vec<u64> {
     sizes
 }
 
-fn largest_file(dir: &Path) -> u64 {
-    sizes(dir).first().copied().unwrap_or(0)
-}
-
-fn second_largest(dir: &Path) -> u64 {
-    sizes(dir).get(1).copied().unwrap_or(0)
+/// A shipped scene with `from` replaced by `to`, written into `dir` as `name`.
+fn variant(dir: &Scratch, scene: &str, (from, to): (&str, &str), name: &str) -> PathBuf {
+    let text = std::fs::read_to_string(scene).unwrap().replace(from, to);
+    assert!(text.contains(to), "{scene} has no `{from}`");
+    dir.write(name, &text)
 }
 
 /// A disk that fills: with the file size limited (RLIMIT_FSIZE, SIGXFSZ ignored, so a
@@ -217,7 +216,7 @@ fn a_run_out_of_disk_stops_with_its_last_checkpoint_whole() {
         .sum::<u64>()
         + 20;
     assert!(
-        largest_file(&whole) == gauges.len() as u64 && limit > second_largest(&whole),
+        sizes(&whole)[0] == gauges.len() as u64 && limit > sizes(&whole)[1],
         "the gauges are what fills the disk"
     );
     let full = path("full");
@@ -282,12 +281,11 @@ fn a_run_out_of_disk_stops_with_its_last_checkpoint_whole() {
 #[test]
 fn checkpoints_on_the_wall_clock_bound_what_a_kill_loses() {
     let dir = Scratch::new("faults", "wall");
-    let text = std::fs::read_to_string(SCENE).unwrap().replace(
+    let wall = (
         "output_interval: 0.02,",
         "output_interval: 10.0, checkpoint_every_wall: Some(0.3),",
     );
-    assert!(text.contains("checkpoint_every_wall"));
-    let scene = dir.write("wall.ron", &text);
+    let scene = variant(&dir, SCENE, wall, "wall.ron");
     let (whole, killed) = (dir.path().join("whole"), dir.path().join("killed"));
     let mut args = vec!["run", p(&scene), "--out", p(&whole)];
     args.extend(COMMON);
@@ -333,12 +331,11 @@ fn checkpoints_on_the_wall_clock_bound_what_a_kill_loses() {
 fn a_damaged_last_checkpoint_leaves_the_kept_ones_to_go_on_from() {
     let dir = Scratch::new("faults", "keep");
     let shipped = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spheric_test2_2d.ron");
-    let text = std::fs::read_to_string(shipped).unwrap().replace(
+    let keep = (
         "output_interval: 0.05,",
         "output_interval: 0.05, keep_checkpoints: Some(3),",
     );
-    assert!(text.contains("keep_checkpoints"));
-    let scene = dir.write("keep.ron", &text);
+    let scene = variant(&dir, shipped, keep, "keep.ron");
     let (whole, damaged) = (dir.path().join("whole"), dir.path().join("damaged"));
     fn args<'a>(scene: &'a Path, out: &'a Path) -> [&'a str; 6] {
         [
@@ -429,12 +426,11 @@ fn what_a_run_will_write_is_known_and_a_shortfall_warned() {
     assert!(near(gauges, size("gauges.csv"), 0.3), "{line}");
 
     // A million snapshots of 100k particles: terabytes, more than this disk has.
-    let text = std::fs::read_to_string(shipped).unwrap().replace(
+    let huge = (
         "end_time: 1.0,\n        output_interval: 0.05,",
         "end_time: 1000.0,\n        output_interval: 0.001,",
     );
-    assert!(text.contains("output_interval: 0.001"));
-    let scene = dir.write("huge.ron", &text);
+    let scene = variant(&dir, shipped, huge, "huge.ron");
     let big = dir.path().join("big");
     let run = sluice(&[
         "run",

@@ -243,11 +243,7 @@ impl Recorder {
     /// (the end state, kept only for a restart).
     fn write(&mut self, sim: &mut Simulation, snapshot: bool) -> Result<(), RunError> {
         let _span = tracing::info_span!("write", category = "output").entered();
-        sim.sync();
-        // Never a snapshot or a checkpoint of what a failed device gave back.
-        if let Some(fault) = sim.device_fault() {
-            return Err(fault.into());
-        }
+        synced(sim)?;
         let name = match self.snapshots && snapshot {
             true => self.snapshot(sim)?,
             false => "no snapshot".to_owned(),
@@ -419,6 +415,16 @@ impl Recorder {
     }
 }
 
+/// Brings the host's columns up to date for a write; never a snapshot or a checkpoint
+/// of what a failed device gave back.
+fn synced(sim: &mut Simulation) -> Result<(), RunError> {
+    sim.sync();
+    match sim.device_fault() {
+        Some(fault) => Err(fault.into()),
+        None => Ok(()),
+    }
+}
+
 impl Observer for Recorder {
     fn start(&mut self, sim: &mut Simulation) -> Result<(), RunError> {
         if self.resumed {
@@ -437,10 +443,7 @@ impl Observer for Recorder {
         if self.clock.tick(sim.state.time) {
             self.write(sim, true)?;
         } else if self.wall_due() {
-            sim.sync();
-            if let Some(fault) = sim.device_fault() {
-                return Err(fault.into());
-            }
+            synced(sim)?;
             self.gauges(sim)?;
             self.checkpoint(sim)?;
             let s = &sim.state;

@@ -108,22 +108,10 @@ pub fn read_gauges(path: &Path) -> Result<GaugeLog, String> {
 
 /// Cuts the file at `path` back to the rows a checkpoint's `log` counts (a restart).
 pub fn cut_back(path: &Path, log: &GaugeLog) -> std::io::Result<()> {
-    let Some(on_disk) = log.on_disk else {
-        return Ok(());
-    };
-    let file = std::fs::OpenOptions::new().write(true).open(path)?;
-    let len = file.metadata()?.len();
-    if len < on_disk.bytes {
-        return Err(std::io::Error::new(
-            std::io::ErrorKind::UnexpectedEof,
-            format!(
-                "it holds {len} bytes where the checkpoint's run had written {}",
-                on_disk.bytes
-            ),
-        ));
+    match log.on_disk {
+        Some(on_disk) => append_at(path, on_disk.bytes, &[]).map(drop),
+        None => Ok(()),
     }
-    file.set_len(on_disk.bytes)?;
-    file.sync_data()
 }
 
 #[cfg(test)]
