@@ -50,6 +50,16 @@ fn assert_same(sims: &[Simulation], want: &Bits, what: &str) {
     );
 }
 
+/// The pairs the ranks counted, summed, are the one process's: a rank counts the pairs
+/// of the particles it owns, not those of its halo (their owners count them).
+fn assert_pairs(sims: &[Simulation], one: &Simulation, what: &str) {
+    let summed: u64 = sims.iter().map(|s| s.state.stats.pairs).sum();
+    assert_eq!(
+        summed, one.state.stats.pairs,
+        "{what}: pairs summed over the ranks"
+    );
+}
+
 /// `scene` on `ranks` ranks, each a thread with its part of the scene and the
 /// distributed pipeline, driven by `drive` (with the rank's link); what each returns,
 /// in rank order.
@@ -121,6 +131,7 @@ fn two_and_four_ranks_end_as_one_process_bit_for_bit() {
             "{ranks} ranks: {clocks:?} against {clock:?}"
         );
         assert_same(&sims, &want, &format!("{ranks} ranks"));
+        assert_pairs(&sims, &one, &format!("{ranks} ranks"));
         // Every rank holds some of the fluid: the slabs cut through it.
         assert!(
             sims.iter()
@@ -142,8 +153,10 @@ fn a_3d_dam_break_with_mdbc_on_two_ranks_ends_as_one_process() {
         Fluid(min: [0.0, 0.0, 0.0], max: [0.9, 0.3, 0.3])], run: (end_time: 1.0))",
     );
     let steps = 150;
-    let want = bits(std::slice::from_ref(&one_process(&scene, steps)));
+    let one = one_process(&scene, steps);
+    let want = bits(std::slice::from_ref(&one));
     let (sims, _) = run(&scene, 2, steps);
+    assert_pairs(&sims, &one, "2 ranks");
     assert!(
         sims.iter()
             .all(|s| s.state.particles.count(sluice_engine::Kind::FLUID) > 0)
@@ -248,6 +261,7 @@ fn symplectic_on_several_ranks_ends_as_one_process() {
             let (sims, clocks) = run(scene, r, steps);
             assert!(clocks.iter().all(|c| *c == clock), "{r} ranks: {clocks:?}");
             assert_same(&sims, &want, &format!("{r} ranks"));
+            assert_pairs(&sims, &one, &format!("{r} ranks"));
         }
     }
 }

@@ -87,9 +87,21 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     // (2.1 without); still water to 5 s is no worse without it (docs/validation.md).
     let confine = setup.boundary > 0 && (!modified || setup.dynamic_walls());
     let sweep = |p: &mut Pipeline| {
-        p.push(Interact::new(setup.xsph).with_diffusion(diffusion), cpu);
-        if confine {
-            p.push(Confine::default(), cpu);
+        let interact = Interact::new(setup.xsph).with_diffusion(diffusion);
+        let confine_ = Confine::default();
+        match &link {
+            Some(link) => {
+                p.push(interact.on_rank(link.clone()), cpu);
+                if confine {
+                    p.push(confine_.on_rank(link.clone()), cpu);
+                }
+            }
+            None => {
+                p.push(interact, cpu);
+                if confine {
+                    p.push(confine_, cpu);
+                }
+            }
         }
     };
     sweep(&mut p);

@@ -11,6 +11,15 @@ pub struct Columns<'a> {
     pub pos: &'a [Vec3],
     pub vel: &'a [Vec3],
     pub key: &'a [u32],
+    /// Per boundary particle, whether it is another rank's halo (`interact::Scope::halo`):
+    /// its rate is left zero and its pairs uncounted. Empty: none is.
+    pub halo: &'a [bool],
+}
+
+/// Whether boundary particle `a` is halo (`Columns::halo`).
+#[inline(always)]
+pub(super) fn is_halo(c: &Columns, a: usize) -> bool {
+    c.halo.get(a).copied().unwrap_or(false)
 }
 
 /// Continuity (eq. 3) for boundary particles `0..drho.len()` over their fluid
@@ -68,6 +77,10 @@ fn scalar(p: &Params, grid: &Grid, cell_begin: &[u32], c: &Columns, drho: &mut [
     drho.par_iter_mut()
         .enumerate()
         .map(|(a, drho)| {
+            if is_halo(c, a) {
+                *drho = 0.0;
+                return 0;
+            }
             let (pa, va) = (c.pos[a], c.vel[a]);
             let mut d = 0.0f32;
             let mut pairs = 0u64;

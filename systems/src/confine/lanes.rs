@@ -86,6 +86,9 @@ fn particle<S: Wide>(
     a: usize,
     hits: &mut Vec<u32>,
 ) -> (f32, u64) {
+    if super::cpu::is_halo(c, a) {
+        return (0.0, 0);
+    }
     let w = S::F32_LANES;
     let cell = cell_of(grid, c.key[a]);
     let fluid = rows(grid, cell_begin, cell, grid.ncells());

@@ -1,20 +1,53 @@
+use std::sync::Arc;
+
 use sluice_engine::gpu::{GpuColumns, Kernel};
-use sluice_engine::{StepError, System, View};
+use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+
+use crate::link::Link;
 
 /// Dynamic boundary condition: the density rate of boundary particles from their fluid
 /// neighbours (continuity only; they receive no momentum update). Absent from a scene
 /// without boundary particles.
-#[derive(Default)]
 pub struct Confine {
+    info: SystemInfo,
     gpu: Option<Kernel>,
+    /// On one rank of a distributed run: the halo, left out (`Interact::on_rank`).
+    link: Option<Arc<Link>>,
+    halo: Vec<bool>,
+}
+
+impl Default for Confine {
+    fn default() -> Confine {
+        let info = declare!("confine", Pi, reads [Position, Velocity, CellKey, CellBegin],
+            writes [DensityRate, Pairs], gpu);
+        Confine {
+            info,
+            gpu: None,
+            link: None,
+            halo: Vec::new(),
+        }
+    }
+}
+
+impl Confine {
+    /// The same on one rank of a distributed run (`Interact::on_rank`).
+    pub fn on_rank(mut self, link: Arc<Link>) -> Confine {
+        self.info = self.info.reads(&[Field::Order]);
+        self.link = Some(link);
+        self
+    }
 }
 
 impl System for Confine {
-    sluice_engine::declared!("confine", Pi, reads [Position, Velocity, CellKey, CellBegin],
-        writes [DensityRate, Pairs], gpu);
+    sluice_engine::declared!(field info);
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let range = v.boundary_range();
+        if let Some(link) = &self.link {
+            let order = &v.order.get()[range.clone()];
+            self.halo.clear();
+            self.halo.extend(order.iter().map(|&old| link.is_halo(old)));
+        }
         *v.pairs.get_mut() += super::confine(
             v.params,
             v.grid,
@@ -23,6 +56,7 @@ impl System for Confine {
                 pos: v.pos.get(),
                 vel: v.vel.get(),
                 key: v.key.get(),
+                halo: &self.halo,
             },
             &mut v.drho.get_mut()[range],
             v.lanes,

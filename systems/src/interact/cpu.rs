@@ -39,8 +39,23 @@ pub(super) struct Sums {
     pub pairs: u64,
 }
 
+impl Sums {
+    /// What a halo particle `a` gets: no rates and no pairs (`Scope::halo`).
+    #[inline(always)]
+    pub fn of_halo(g: &Gather, a: usize) -> Option<Sums> {
+        let halo = g.halo.get(a - g.first_fluid).copied().unwrap_or(false);
+        halo.then(|| Sums {
+            acc: Vec3::ZERO,
+            drho: 0.0,
+            visc_max: 0.0,
+            vel_move: g.c.vel[a],
+            pairs: 0,
+        })
+    }
+}
+
 /// Which fluid particles the loop computes, and what it adds to their continuity.
-pub struct Scope {
+pub struct Scope<'a> {
     /// The first fluid particle's sorted index.
     pub first: usize,
     /// Density diffusion (PHYSICS.md, "Beyond the 2011 scheme"), summed over the same
@@ -48,6 +63,11 @@ pub struct Scope {
     pub diffusion: Option<DiffusionRule>,
     /// The lane width of the loop (`Scalar`: the reference loop below).
     pub lanes: Lanes,
+    /// Per fluid particle (from `first`), whether it is another rank's halo: its rates
+    /// are never used (`screen`, `refresh` and `migrate` see to that), so they are left
+    /// zero and its pairs uncounted, which its owner counts. Empty: every particle is
+    /// this process's.
+    pub halo: &'a [bool],
 }
 
 /// What the loop keeps from step to step.
@@ -87,6 +107,7 @@ pub fn interact_with(
         terms: &pressure_terms[..],
         first_fluid: scope.first,
         rule: scope.diffusion.unwrap_or_default(),
+        halo: scope.halo,
     };
     if scope.lanes != Lanes::Scalar {
         scratch.split.fill(c.pos, scope.lanes.width());
@@ -139,6 +160,8 @@ pub(super) struct Gather<'a> {
     pub first_fluid: usize,
     /// Read only by the instantiations with diffusion.
     pub rule: DiffusionRule,
+    /// `Scope::halo`.
+    pub halo: &'a [bool],
 }
 
 /// The scalar loop: one pair at a time, the reference every vector width is tested on.
@@ -176,7 +199,11 @@ fn particle<const XSPH: bool, const DIFFUSION: bool>(g: &Gather, a: usize) -> Su
         terms,
         first_fluid,
         rule,
+        ..
     } = *g;
+    if let Some(halo) = Sums::of_halo(g, a) {
+        return halo;
+    }
     let four_h2 = 4.0 * p.h * p.h;
     let inv_h = 1.0 / p.h;
     let (m, eta2) = (p.mass, p.eta2);

@@ -120,6 +120,9 @@ fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
     a: usize,
     hits: &mut Vec<u32>,
 ) -> Sums {
+    if let Some(halo) = Sums::of_halo(g, a) {
+        return halo;
+    }
     let w = S::F32_LANES;
     let (grid, cell_begin) = (g.grid, g.cell_begin);
     let cell = cell_of(grid, g.c.key[a]);

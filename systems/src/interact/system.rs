@@ -1,5 +1,9 @@
+use std::sync::Arc;
+
 use sluice_engine::gpu::GpuColumns;
 use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+
+use crate::link::Link;
 
 /// Interaction: momentum (pressure, artificial viscosity, gravity) and continuity for
 /// every fluid particle, against fluid and boundary neighbours; and the XSPH velocity
@@ -11,6 +15,10 @@ pub struct Interact {
     pub diffusion: Option<super::DiffusionRule>,
     scratch: super::Scratch,
     gpu: Option<super::InteractGpu>,
+    /// On one rank of a distributed run: the halo `exchange` appended, whose rates are
+    /// left out (`Scope::halo`).
+    link: Option<Arc<Link>>,
+    halo: Vec<bool>,
 }
 
 impl Interact {
@@ -25,12 +33,23 @@ impl Interact {
             diffusion: None,
             scratch: super::Scratch::default(),
             gpu: None,
+            link: None,
+            halo: Vec::new(),
         }
     }
 
     /// The same with density diffusion by `rule` (None: without).
     pub fn with_diffusion(mut self, rule: Option<super::DiffusionRule>) -> Interact {
         self.diffusion = rule;
+        self
+    }
+
+    /// The same on one rank of a distributed run: the halo's rates are not computed
+    /// and its pairs not counted (its owner counts them), which takes the halo's share
+    /// of the step off each rank and makes the summed pair count the one process's.
+    pub fn on_rank(mut self, link: Arc<Link>) -> Interact {
+        self.info = self.info.reads(&[Field::Order]);
+        self.link = Some(link);
         self
     }
 }
@@ -57,10 +76,16 @@ impl System for Interact {
             press: v.press.get(),
             key: v.key.get(),
         };
+        if let Some(link) = &self.link {
+            let order = &v.order.get()[range.clone()];
+            self.halo.clear();
+            self.halo.extend(order.iter().map(|&old| link.is_halo(old)));
+        }
         let scope = super::Scope {
             first: range.start,
             diffusion: self.diffusion,
             lanes: v.lanes,
+            halo: &self.halo,
         };
         *v.pairs.get_mut() += super::interact_with(
             v.params,
