@@ -6,6 +6,15 @@
 #include "common/neighbours.wgsl"
 #include "common/counters.wgsl"
 
+// `halo_from`: `interact.wgsl`'s `Sweep::halo_from`, the halo's bound on one rank of a
+// distributed run (0xffffffff in one process, where `halo_order` is a placeholder).
+struct Halo {
+    halo_from: u32,
+    _pad1: u32,
+    _pad2: u32,
+    _pad3: u32,
+}
+
 // Group 0, generated from `BINDINGS` in `systems/src/confine/gpu.rs`:
 #bindings
 
@@ -18,7 +27,11 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_
     let boundary = boundary_range();
     let a = boundary.x + id.x;
     if (a < boundary.y) {
-        atomicAdd(&group_pairs, confine(a));
+        if (halo.halo_from != 0xffffffffu && halo_order[a] >= halo.halo_from) {
+            drho[a] = 0.0;
+        } else {
+            atomicAdd(&group_pairs, confine(a));
+        }
     }
     workgroupBarrier();
     if (li == 0u) {

@@ -9,11 +9,15 @@
 // `diffusion`: 0 without density diffusion, else `DiffusionRule::bits`
 // (`systems/src/interact/diffusion.rs`): bit 1 none near walls, bit 2 boundary pairs,
 // bit 3 hydrostatic correction.
+// `halo_from`: on one rank of a distributed run, particles whose index before the sort
+// (`halo_order`, the `order` column) is at least this are another rank's halo, left
+// without rates or pairs (`Scope::halo` in `systems/src/interact/cpu.rs`); 0xffffffff
+// in one process, where `halo_order` is a placeholder.
 struct Sweep {
     xsph: u32,
     diffusion: u32,
-    _pad1: u32,
-    _pad2: u32,
+    halo_from: u32,
+    _pad: u32,
 }
 
 // Group 0, generated from `BINDINGS` in `systems/src/interact/gpu.rs`:
@@ -27,11 +31,25 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_
     let fluid = fluid_range();
     let a = fluid.x + id.x;
     if (a < fluid.y) {
-        atomicAdd(&group_pairs, interact(a, fluid.x));
+        if (sweep.halo_from != 0xffffffffu && halo_order[a] >= sweep.halo_from) {
+            leave_halo(a);
+        } else {
+            atomicAdd(&group_pairs, interact(a, fluid.x));
+        }
     }
     workgroupBarrier();
     if (li == 0u) {
         count_pairs(atomicLoad(&group_pairs));
+    }
+}
+
+// What a halo particle gets: no rates (`Sums::of_halo`).
+fn leave_halo(a: u32) {
+    set_acc(a, vec3<f32>(0.0));
+    drho[a] = 0.0;
+    visc_max[a] = 0.0;
+    if (sweep.xsph != 0u) {
+        set_vel_move(a, vel_of(a));
     }
 }
 

@@ -268,7 +268,7 @@ fn symplectic_on_several_ranks_ends_as_one_process() {
 
 /// `--backend gpu` on 2 ranks (each a thread with its own GPU context; the comm
 /// systems stay on the host): the 2D dam break ends as one process on the GPU, bit for
-/// bit. Where no adapter opens the test says SKIPPED, unless SLUICE_REQUIRE_GPU is set.
+/// bit, with its pairs (the twins of `interact` and `confine` leave the halo out). Where no adapter opens the test says SKIPPED, unless SLUICE_REQUIRE_GPU is set.
 #[test]
 fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
     let opened = sluice_engine::gpu::GpuContext::new();
@@ -311,4 +311,5 @@ fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });
     assert_same(&sims, &want, "2 ranks");
+    assert_pairs(&sims, &one, "2 ranks on the GPU");
 }

@@ -86,6 +86,11 @@ impl Link {
         self.comm.rank()
     }
 
+    /// Particles owned at the start of the step (`is_halo`'s bound).
+    pub fn owned(&self) -> usize {
+        self.owned.load(Ordering::Relaxed)
+    }
+
     pub fn set_owned(&self, n: usize) {
         self.owned.store(n, Ordering::Relaxed);
     }

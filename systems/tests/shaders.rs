@@ -276,7 +276,7 @@ fn the_generated_header_declares_each_binding_as_wgsl_would() {
         );
     }
     let confine = source("confine.wgsl", sluice_systems::confine::BINDINGS).unwrap();
-    let counters = "@group(0) @binding(7) var<storage, read_write> counters: Counters;";
+    let counters = "@group(0) @binding(9) var<storage, read_write> counters: Counters;";
     assert!(confine.lines().any(|l| l == counters), "{counters}");
 }
 

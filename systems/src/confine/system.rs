@@ -1,7 +1,7 @@
 use std::sync::Arc;
 
-use sluice_engine::gpu::{GpuColumns, Kernel};
-use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+use sluice_engine::gpu::GpuColumns;
+use sluice_engine::{StepError, System, SystemInfo, View, declare};
 
 use crate::link::Link;
 
@@ -10,7 +10,7 @@ use crate::link::Link;
 /// without boundary particles.
 pub struct Confine {
     info: SystemInfo,
-    gpu: Option<Kernel>,
+    gpu: Option<super::ConfineGpu>,
     /// On one rank of a distributed run: the halo, left out (`Interact::on_rank`).
     link: Option<Arc<Link>>,
     halo: Vec<bool>,
@@ -32,7 +32,7 @@ impl Default for Confine {
 impl Confine {
     /// The same on one rank of a distributed run (`Interact::on_rank`).
     pub fn on_rank(mut self, link: Arc<Link>) -> Confine {
-        self.info = self.info.reads(&[Field::Order]);
+        self.info = self.info.reads(&[sluice_engine::Field::Order]);
         self.link = Some(link);
         self
     }
@@ -65,8 +65,11 @@ impl System for Confine {
     }
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
-        let kernel = self.gpu.get_or_insert_with(|| super::kernel(&g.ctx));
-        kernel.dispatch_over(g, v.len as u32, |_| None);
+        let kernel = self
+            .gpu
+            .get_or_insert_with(|| super::ConfineGpu::new(&g.ctx));
+        let halo_from = self.link.as_ref().map(|l| l.owned() as u32);
+        kernel.dispatch(g, v.len, halo_from);
         Ok(())
     }
 }

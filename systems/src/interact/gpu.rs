@@ -11,7 +11,23 @@ struct Sweep {
     xsph: u32,
     /// `DiffusionRule::bits`: 0 without density diffusion.
     diffusion: u32,
-    _pad: [u32; 2],
+    /// The halo: particles whose index before the sort (`order`) is at least this are
+    /// another rank's, left without rates or pairs (`Scope::halo`); `NO_HALO` in one
+    /// process.
+    halo_from: u32,
+    _pad: u32,
+}
+
+/// `Sweep::halo_from` where there is no halo.
+pub const NO_HALO: u32 = u32::MAX;
+
+/// What the twins of `interact` and `confine` bind as `halo_order`: the `order` column on
+/// a rank (`halo_from` given), else a placeholder they never read.
+pub fn halo_order(g: &GpuColumns, halo_from: Option<u32>) -> wgpu::BufferBinding<'_> {
+    match halo_from {
+        Some(_) => g.buffer(Field::Order).as_entire_buffer_binding(),
+        None => g.ctx.placeholder(),
+    }
 }
 
 /// What `shaders/interact.wgsl` binds, binding i at index i: the system's columns in
@@ -20,37 +36,46 @@ struct Sweep {
 /// of which only the fluid's entries are written; the pairs are added to the counters.
 pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
     Params, Grid, uniform("sweep", "Sweep"), read(Position), read(Velocity), read(Density),
-    read(Pressure), read(CellKey), read(CellBegin), write(Acceleration), write(DensityRate),
-    write(ViscMax), write(MoveVelocity), Counters
+    read(Pressure), read(CellKey), read(CellBegin), buffer("halo_order", "u32", Read),
+    write(Acceleration), write(DensityRate), write(ViscMax), write(MoveVelocity), Counters
 };
 
 /// The GPU twin of `interact`: `shaders/interact.wgsl`, one thread per particle (every
 /// particle is an upper bound on the fluid ones).
 pub struct InteractGpu {
     kernel: Kernel,
-    /// `Sweep` without and with XSPH, written once.
+    /// `Sweep` without and with XSPH, written when it changes (the halo's bound does,
+    /// on a rank).
     sweeps: Slots<Sweep>,
+    diffusion: u32,
 }
 
 impl InteractGpu {
     /// The kernel with density diffusion by `rule` (None: without).
     pub fn with_diffusion(gpu: &GpuContext, rule: Option<DiffusionRule>) -> InteractGpu {
-        let sweep = |xsph| Sweep {
-            xsph,
-            diffusion: DiffusionRule::bits(rule),
-            _pad: [0; 2],
-        };
         InteractGpu {
             kernel: Kernel::new(gpu, "interact.wgsl", BINDINGS),
-            sweeps: Slots::of(gpu, "sweep", &[sweep(0), sweep(1)]),
+            sweeps: Slots::new(gpu, "sweep", 2),
+            diffusion: DiffusionRule::bits(rule),
         }
     }
 
-    /// Dispatches over the `n` particles with the columns and counters of `g`.
-    pub fn dispatch(&self, g: &GpuColumns, n: usize, xsph: bool) {
+    /// Dispatches over the `n` particles with the columns and counters of `g`; on one
+    /// rank of a distributed run `halo_from` is its owned count (`Link::owned`), and
+    /// `halo_order` is the `order` column that tells the halo by it (the system declares
+    /// it there); in one process a placeholder.
+    pub fn dispatch(&self, g: &GpuColumns, n: usize, xsph: bool, halo_from: Option<u32>) {
+        let sweep = Sweep {
+            xsph: xsph as u32,
+            diffusion: self.diffusion,
+            halo_from: halo_from.unwrap_or(NO_HALO),
+            _pad: 0,
+        };
+        self.sweeps.set(&g.ctx, xsph as usize, &sweep);
         self.kernel.dispatch_over(g, n as u32, |b| match b {
             Binding::Uniform(..) => Some(self.sweeps.binding(xsph as usize)),
             Binding::Write(Field::MoveVelocity) if !xsph => Some(g.ctx.placeholder()),
+            Binding::Buffer(..) => Some(halo_order(g, halo_from)),
             _ => None,
         });
     }

@@ -104,7 +104,8 @@ impl System for Interact {
         let kernel = self
             .gpu
             .get_or_insert_with(|| super::InteractGpu::with_diffusion(&g.ctx, diffusion));
-        kernel.dispatch(g, v.len, self.xsph);
+        let halo_from = self.link.as_ref().map(|l| l.owned() as u32);
+        kernel.dispatch(g, v.len, self.xsph, halo_from);
         Ok(())
     }
 }
