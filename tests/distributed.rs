@@ -1,5 +1,5 @@
 //! A distributed run, its ranks as threads of this process (`comm::Local`): the same
-//! pipeline on each rank's slab, with `exchange`, `screen`, `agree` and `migrate`,
+//! pipeline on each rank's slab, with `exchange`, `agree` and `migrate`,
 //! ends with the particles of the one-process run, bit for bit.
 
 mod common;

@@ -6,7 +6,7 @@ use sluice_engine::{Backend, Pipeline};
 use crate::link::{Link, columns};
 use crate::{
     agree::Agree, collect::Collect, exchange::Exchange, migrate::Migrate, rebalance::Rebalance,
-    refresh::Refresh, screen::Screen,
+    refresh::Refresh,
 };
 
 use crate::reduce::Role;
@@ -34,8 +34,9 @@ pub fn assemble(setup: &Setup) -> Pipeline {
 }
 
 /// The same step on one rank of a distributed run, with the systems that exchange what
-/// crosses its cuts: `exchange` (the halo in) first, `screen` and `agree` around
-/// `reduce` (one dt for every rank), `migrate` (the halo out, the particles that moved
+/// crosses its cuts: `exchange` (the halo in) first, `agree` after `reduce` (one dt
+/// for every rank; `interact` leaves the halo's rates zero, so a rank's dt comes from
+/// its own particles), `migrate` (the halo out, the particles that moved
 /// across a cut) and `rebalance` last. Symplectic `refresh`es the halo with its owners'
 /// half-step state before the second sweep, and agrees on the next step's dt after the
 /// corrector's reduction. Gauges are read by the rank that owns them and `collect`ed.
@@ -107,9 +108,6 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     sweep(&mut p);
     match setup.integrator {
         Integrator::Verlet => {
-            if let Some(link) = &link {
-                p.push(Screen::new(link.clone()), cpu);
-            }
             p.push(Reduce::with_clamp_limit(setup.max_clamped_steps), cpu);
             if let Some(link) = &link {
                 p.push(Agree::new(link.clone()), cpu);
@@ -120,19 +118,12 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
         // as DualSPHysics): a particle moves dt/2 |v|, a small part of a cell.
         Integrator::Symplectic => {
             let limit = setup.max_clamped_steps;
-            let screen = |p: &mut Pipeline| {
-                if let Some(link) = &link {
-                    p.push(Screen::new(link.clone()), cpu);
-                }
-            };
-            screen(&mut p);
             p.push(Reduce::symplectic(Role::Predictor, limit), cpu);
             p.push(Predict::default(), cpu);
             if let Some(link) = &link {
                 p.push(Refresh::new(link.clone()), cpu);
             }
             sweep(&mut p);
-            screen(&mut p);
             p.push(Reduce::symplectic(Role::Corrector, limit), cpu);
             if let Some(link) = &link {
                 p.push(Agree::next(link.clone()), cpu);

@@ -29,7 +29,6 @@ pub mod rebalance;
 pub mod reduce;
 pub mod refresh;
 pub mod reorder;
-pub mod screen;
 pub mod sort;
 pub mod stress;
 pub mod tabulate;

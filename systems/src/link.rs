@@ -1,6 +1,6 @@
 //! What the comm systems of one rank share: the transport to the other ranks, the
 //! decomposition, and where the particles this rank owns end in its columns for the
-//! current step (`exchange` appends the halo after them; `screen` and `migrate` tell
+//! current step (`exchange` appends the halo after them; `interact`, `confine` and `migrate` tell
 //! halo from owned by the sort's permutation). `rebalance` replaces the cut, between
 //! steps, on every rank at once.
 

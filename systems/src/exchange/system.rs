@@ -8,8 +8,9 @@ use crate::link::{Halo, Link, adopt, give_back, lend};
 
 /// Exchange: sends each neighbour this rank's particles within the halo width of the
 /// cut between them, and appends what they send as this rank's halo. The halo's own
-/// rates come out wrong (its far neighbours are not here) and are never used: `screen`
-/// keeps them out of dt, `migrate` drops the halo at the end of the step. Every
+/// rates would come out wrong (its far neighbours are not here): `interact` and `confine`
+/// leave them zero, which keeps them out of dt, and `migrate` drops the halo at the end
+/// of the step. Every
 /// persistent column travels: the step reads them all for its own particles.
 pub struct Exchange {
     info: SystemInfo,

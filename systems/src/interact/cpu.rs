@@ -64,7 +64,8 @@ pub struct Scope<'a> {
     /// The lane width of the loop (`Scalar`: the reference loop below).
     pub lanes: Lanes,
     /// Per fluid particle (from `first`), whether it is another rank's halo: its rates
-    /// are never used (`screen`, `refresh` and `migrate` see to that), so they are left
+    /// are never used (`refresh` and `migrate` see to that, and zero keeps them out of
+    /// dt), so they are left
     /// zero and its pairs uncounted, which its owner counts. Empty: every particle is
     /// this process's.
     pub halo: &'a [bool],

@@ -7,8 +7,8 @@ use crate::link::Link;
 /// Refresh: Symplectic's second exchange, between `predict` and the half-step sweep.
 /// Each rank sends its neighbours the half-step state of the particles it sent them as
 /// halo at the start of the step, and overwrites its own halo with what they send. A
-/// halo particle's own prediction used rates that miss its far neighbours (and `screen`
-/// zeroed its acceleration); its owner's is the one one process computes. The halo is
+/// halo particle's own prediction used no rates (`interact` leaves the halo's zero);
+/// its owner's is the one one process computes. The halo is
 /// the same particles in the same places, so the neighbour list stays valid, as it
 /// does for one process between the halves.
 pub struct Refresh {
