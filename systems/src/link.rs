@@ -86,6 +86,13 @@ impl Link {
         self.comm.rank()
     }
 
+    /// Fills `halo` with `is_halo` of each sorted particle of `order` (a range of the
+    /// column): the mask `interact` and `confine` skip the halo by.
+    pub fn mark_halo(&self, order: &[u32], halo: &mut Vec<bool>) {
+        halo.clear();
+        halo.extend(order.iter().map(|&old| self.is_halo(old)));
+    }
+
     /// Particles owned at the start of the step (`is_halo`'s bound).
     pub fn owned(&self) -> usize {
         self.owned.load(Ordering::Relaxed)

@@ -44,9 +44,7 @@ impl System for Confine {
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let range = v.boundary_range();
         if let Some(link) = &self.link {
-            let order = &v.order.get()[range.clone()];
-            self.halo.clear();
-            self.halo.extend(order.iter().map(|&old| link.is_halo(old)));
+            link.mark_halo(&v.order.get()[range.clone()], &mut self.halo);
         }
         *v.pairs.get_mut() += super::confine(
             v.params,

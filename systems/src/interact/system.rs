@@ -77,9 +77,7 @@ impl System for Interact {
             key: v.key.get(),
         };
         if let Some(link) = &self.link {
-            let order = &v.order.get()[range.clone()];
-            self.halo.clear();
-            self.halo.extend(order.iter().map(|&old| link.is_halo(old)));
+            link.mark_halo(&v.order.get()[range.clone()], &mut self.halo);
         }
         let scope = super::Scope {
             first: range.start,
