@@ -266,9 +266,55 @@ fn symplectic_on_several_ranks_ends_as_one_process() {
     }
 }
 
-/// `--backend gpu` on 2 ranks (each a thread with its own GPU context; the comm
-/// systems stay on the host): the 2D dam break ends as one process on the GPU, bit for
-/// bit, with its pairs (the twins of `interact` and `confine` leave the halo out). Where no adapter opens the test says SKIPPED, unless SLUICE_REQUIRE_GPU is set.
+/// `scene` on 2 GPU ranks (each a thread with its own GPU context) for `steps` steps
+/// with backends `spec`, then `more` steps: each rank's state, and the bytes it moved
+/// between host and GPU (down, up) and held over the last `more` steps.
+fn gpu_ranks(
+    (scene, file): (&Scene, &str),
+    spec: &str,
+    (steps, more): (usize, usize),
+) -> Vec<(Simulation, (u64, u64), usize)> {
+    let path = common::scene_path(file);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = Local::world(2)
+            .into_iter()
+            .map(|comm| {
+                let path = &path;
+                s.spawn(move || {
+                    let world = Arc::new(comm) as Arc<dyn Comm>;
+                    let how = (scene, path.as_path(), Some(spec));
+                    let (mut sim, _) =
+                        sluice_systems::simulation_on_ranks(setup(scene), world, None, how)
+                            .unwrap();
+                    assert!(sim.pipeline.needs_gpu());
+                    for _ in 0..steps {
+                        sim.step().unwrap();
+                    }
+                    let moved = |sim: &Simulation| sim.pipeline.gpu().unwrap().ctx.bytes_moved();
+                    let before = moved(&sim);
+                    let mut held = 0;
+                    for _ in 0..more {
+                        sim.step().unwrap();
+                        held += sim.state.particles.len();
+                    }
+                    let after = moved(&sim);
+                    sim.sync();
+                    (sim, (after.0 - before.0, after.1 - before.1), held)
+                })
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
+
+/// `--backend gpu` on 2 ranks: the 2D dam break ends as one process on the GPU, bit
+/// for bit, with its pairs (the twins of `interact` and `confine` leave the halo out).
+/// The twins of `exchange` and `migrate` pick the halo and the leavers on the GPU, so
+/// a step takes far less through the host than the host twins, which took every
+/// column both ways: under a fifth of their bytes, each way. A tight balance (1%) has
+/// the ranks cut again every check, through `rebalance`'s GPU twin. With the host
+/// twins on GPU ranks the end is the same. Where no
+/// adapter opens the test says SKIPPED, unless SLUICE_REQUIRE_GPU is set.
 #[test]
 fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
     let opened = sluice_engine::gpu::GpuContext::new();
@@ -279,37 +325,84 @@ fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
         return;
     }
     drop(opened);
-    let scene = shipped("dam_break_2d.ron", 0.02);
+    let mut scene = shipped("dam_break_2d.ron", 0.02);
+    scene.run.rebalance = 0.01;
     let path = common::scene_path("dam_break_2d.ron");
-    let steps = 200;
+    let (steps, more) = (180, 20);
+    let mut one = sluice_systems::simulation(setup(&scene), &scene, &path, Some("gpu")).unwrap();
+    for _ in 0..steps + more {
+        one.step().unwrap();
+    }
+    one.sync();
+    let want = bits(std::slice::from_ref(&one));
+    // Persistent columns: three vectors and five scalars, of 4-byte words.
+    let persistent = 4 * (3 * 3 + 5);
+    let mut shares = Vec::new();
+    for spec in ["gpu", "gpu,exchange=cpu,migrate=cpu"] {
+        let (sims, moved): (Vec<Simulation>, Vec<_>) =
+            gpu_ranks((&scene, "dam_break_2d.ron"), spec, (steps, more))
+                .into_iter()
+                .map(|(sim, bytes, held)| (sim, (bytes, held)))
+                .unzip();
+        assert_same(&sims, &want, spec);
+        assert_pairs(&sims, &one, spec);
+        for (rank, (sim, ((down, up), held))) in sims.iter().zip(&moved).enumerate() {
+            let on_gpu = |name: &str| {
+                let stage = sim
+                    .pipeline
+                    .stages()
+                    .iter()
+                    .find(|s| s.system.info().name == name);
+                stage.unwrap().backend == sluice_engine::Backend::Gpu
+            };
+            assert_eq!(on_gpu("exchange"), spec == "gpu", "{spec}: exchange");
+            assert_eq!(on_gpu("migrate"), spec == "gpu", "{spec}: migrate");
+            let columns = (*held * persistent) as f64;
+            let share = (*down as f64 / columns, *up as f64 / columns);
+            println!("{spec}: rank {rank} moved {share:.4?} (down, up) of its columns a step");
+            shares.push(share);
+        }
+    }
+    // At dp 0.02 a rank's halo is near half its particles: the twins move about a
+    // tenth of what the host twins did; at the resolutions users run, less.
+    for (gpu, host) in shares[..2].iter().zip(&shares[2..]) {
+        assert!(
+            gpu.0 < 0.2 * host.0 && gpu.1 < 0.2 * host.1,
+            "{gpu:?} against {host:?}"
+        );
+    }
+}
+
+/// The modern 2D slice of SPHERIC Test 2 (Symplectic, with `refresh` on the host
+/// between the GPU sweeps; mDBC, whose ghost offsets the GPU twins of `exchange` and
+/// `migrate` carry; density diffusion) on 2 GPU ranks, with a tight balance so that
+/// the ranks may cut again: it ends as one process on the GPU, bit for bit, with its
+/// pairs. SKIPPED as the test above.
+#[test]
+fn the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu() {
+    let opened = sluice_engine::gpu::GpuContext::new();
+    if let Err(e) = &opened
+        && std::env::var_os("SLUICE_REQUIRE_GPU").is_none()
+    {
+        println!("SKIPPED the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu: {e}");
+        return;
+    }
+    drop(opened);
+    let file = "spheric_test2_2d_modern.ron";
+    let mut scene = shipped(file, 0.02);
+    scene.run.rebalance = 0.02;
+    let path = common::scene_path(file);
+    let steps = 150;
     let mut one = sluice_systems::simulation(setup(&scene), &scene, &path, Some("gpu")).unwrap();
     for _ in 0..steps {
         one.step().unwrap();
     }
     one.sync();
     let want = bits(std::slice::from_ref(&one));
-    let sims: Vec<Simulation> = std::thread::scope(|s| {
-        let handles: Vec<_> = Local::world(2)
-            .into_iter()
-            .map(|comm| {
-                let (scene, path) = (&scene, &path);
-                s.spawn(move || {
-                    let world = Arc::new(comm) as Arc<dyn Comm>;
-                    let how = (scene, path.as_path(), Some("gpu"));
-                    let (mut sim, _) =
-                        sluice_systems::simulation_on_ranks(setup(scene), world, None, how)
-                            .unwrap();
-                    assert!(sim.pipeline.needs_gpu());
-                    for _ in 0..steps {
-                        sim.step().unwrap();
-                    }
-                    sim.sync();
-                    sim
-                })
-            })
-            .collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    });
-    assert_same(&sims, &want, "2 ranks");
-    assert_pairs(&sims, &one, "2 ranks on the GPU");
+    let sims: Vec<Simulation> = gpu_ranks((&scene, file), "gpu", (steps - 20, 20))
+        .into_iter()
+        .map(|r| r.0)
+        .collect();
+    assert_same(&sims, &want, "2 GPU ranks, modern");
+    assert_pairs(&sims, &one, "2 GPU ranks, modern");
 }

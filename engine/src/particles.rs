@@ -7,6 +7,9 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
+use crate::access::ColumnMut;
+use crate::field::Field;
+
 /// What a particle is. `Excluded` marks a fluid particle that left the computation this
 /// step; the next sort moves it past the end of the active range and drops it.
 #[repr(transparent)]
@@ -83,6 +86,82 @@ impl Particles {
         self.visc_max.resize(n, 0.0);
         if xsph {
             self.vel_move.resize(n, Vec3::ZERO);
+        }
+    }
+
+    /// The bytes of the column of particle field `f`: what a GPU twin that adds
+    /// particles uploads after its own.
+    ///
+    /// # Panics
+    /// If `f` is not a particle column.
+    pub fn bytes(&self, f: Field) -> &[u8] {
+        match f {
+            Field::Position => bytemuck::cast_slice(&self.pos),
+            Field::Velocity => bytemuck::cast_slice(&self.vel),
+            Field::VelocityPrev => bytemuck::cast_slice(&self.vel_prev),
+            Field::Density => bytemuck::cast_slice(&self.rho),
+            Field::DensityPrev => bytemuck::cast_slice(&self.rho_prev),
+            Field::Pressure => bytemuck::cast_slice(&self.press),
+            Field::Kind => bytemuck::cast_slice(&self.kind),
+            Field::Id => bytemuck::cast_slice(&self.id),
+            Field::CellKey => bytemuck::cast_slice(&self.key),
+            Field::Acceleration => bytemuck::cast_slice(&self.acc),
+            Field::DensityRate => bytemuck::cast_slice(&self.drho),
+            Field::ViscMax => bytemuck::cast_slice(&self.visc_max),
+            Field::MoveVelocity => bytemuck::cast_slice(&self.vel_move),
+            Field::PositionPrev => bytemuck::cast_slice(&self.pos_prev),
+            Field::GhostOffset => bytemuck::cast_slice(&self.ghost),
+            other => panic!("`{other}` is not a particle column"),
+        }
+    }
+
+    /// The column of particle field `f`, typed.
+    ///
+    /// # Panics
+    /// If `f` is not a particle column.
+    pub fn column_mut(&mut self, f: Field) -> ColumnMut<'_> {
+        match f {
+            Field::Position => ColumnMut::Vec3(&mut self.pos),
+            Field::Velocity => ColumnMut::Vec3(&mut self.vel),
+            Field::VelocityPrev => ColumnMut::Vec3(&mut self.vel_prev),
+            Field::Density => ColumnMut::F32(&mut self.rho),
+            Field::DensityPrev => ColumnMut::F32(&mut self.rho_prev),
+            Field::Pressure => ColumnMut::F32(&mut self.press),
+            Field::Kind => ColumnMut::Kind(&mut self.kind),
+            Field::Id => ColumnMut::U32(&mut self.id),
+            Field::CellKey => ColumnMut::U32(&mut self.key),
+            Field::Acceleration => ColumnMut::Vec3(&mut self.acc),
+            Field::DensityRate => ColumnMut::F32(&mut self.drho),
+            Field::ViscMax => ColumnMut::F32(&mut self.visc_max),
+            Field::MoveVelocity => ColumnMut::Vec3(&mut self.vel_move),
+            Field::PositionPrev => ColumnMut::Vec3(&mut self.pos_prev),
+            Field::GhostOffset => ColumnMut::Vec3(&mut self.ghost),
+            other => panic!("`{other}` is not a particle column"),
+        }
+    }
+
+    /// Makes the column of particle field `f` hold the elements `bytes` is (a whole
+    /// number of them): a parcel's column as a GPU twin downloaded it.
+    pub fn set_bytes(&mut self, f: Field, bytes: &[u8]) {
+        match self.column_mut(f) {
+            ColumnMut::Vec3(c) => *c = bytemuck::pod_collect_to_vec(bytes),
+            ColumnMut::F32(c) => *c = bytemuck::pod_collect_to_vec(bytes),
+            ColumnMut::U32(c) => *c = bytemuck::pod_collect_to_vec(bytes),
+            ColumnMut::Kind(c) => *c = bytemuck::pod_collect_to_vec(bytes),
+        }
+    }
+
+    /// Gives the columns `fields` `n` particles each: the host's side of a GPU twin
+    /// that changed the count on the GPU, whose copy is then the current one (the
+    /// host's values are stale until the executor downloads them).
+    pub fn resize(&mut self, fields: &[Field], n: usize) {
+        for &f in fields {
+            match self.column_mut(f) {
+                ColumnMut::Vec3(c) => c.resize(n, Vec3::ZERO),
+                ColumnMut::F32(c) => c.resize(n, 0.0),
+                ColumnMut::U32(c) => c.resize(n, 0),
+                ColumnMut::Kind(c) => c.resize(n, Kind::EXCLUDED),
+            }
         }
     }
 

@@ -215,9 +215,13 @@ impl Pipeline {
                     Backend::Cpu => stage.run_cpu(state)?,
                     Backend::Gpu => {
                         let gpu = self.gpu.as_mut().expect("a GPU stage has a GPU");
+                        let n = state.particles.len() as u32;
                         if ran_gpu.is_empty() {
-                            let n = state.particles.len() as u32;
                             gpu.begin_step(&state.params, &state.grid.uniform(n));
+                        } else {
+                            // A stage before this one (a comm system's, on either
+                            // side) changed the count.
+                            gpu.ctx.set_grid(&state.grid.uniform(n));
                         }
                         ran_gpu.push(index);
                         let mut view = View::new(stage.system.info(), state);

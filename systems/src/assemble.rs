@@ -167,8 +167,10 @@ pub fn apply_backends(p: &mut Pipeline, spec: &str) -> Result<(), String> {
     let mut missing = Vec::new();
     for stage in p.stages_mut() {
         let name = stage.system.info().name;
-        // The comm systems are host work between ranks: the default leaves them there.
-        let host = stage.system.info().category == sluice_engine::Category::Comm;
+        // The comm systems without a GPU twin are host work between ranks: the default
+        // leaves them there.
+        let host = stage.system.info().category == sluice_engine::Category::Comm
+            && !stage.system.has_gpu();
         stage.backend = overrides
             .iter()
             .rev()

@@ -8,6 +8,7 @@ mod assemble;
 pub mod lanes;
 pub mod link;
 pub mod neighbours;
+mod pick;
 mod runnable;
 pub mod score_run;
 

@@ -120,20 +120,45 @@ fn full_pipelines() -> Vec<sluice_engine::Pipeline> {
         .collect()
 }
 
-/// Every system of the full pipeline has a GPU twin and a shader named after it, and
-/// every shader outside `common/` is some system's: removing either fails here.
+/// The full pipeline as one rank of two runs it, Symplectic (for `refresh`).
+fn distributed_pipeline() -> sluice_engine::Pipeline {
+    use std::sync::Arc;
+
+    use sluice_engine::comm::{Comm, Local};
+    let path = Path::new("full.ron");
+    let text = FULL.replacen("(boundary:", "(integrator: Symplectic, boundary:", 1);
+    let mut setup = scene::build(&scene::parse(path, &text).unwrap(), path).unwrap();
+    let comm = Local::world(2).swap_remove(0);
+    let link = sluice_systems::link::partition(&mut setup, Arc::new(comm) as Arc<dyn Comm>);
+    sluice_systems::assemble_distributed(&setup, link.unwrap())
+}
+
+/// Every system of the full pipeline, and of a distributed one, has a GPU twin and a
+/// shader named after it, but the comm systems that only talk to the other ranks
+/// (`agree`, `collect`, `rebalance`, `refresh`); every shader outside `common/` is
+/// some system's: removing either fails here.
 #[test]
 fn every_system_has_a_gpu_twin_and_its_own_shader() {
-    let pipelines = full_pipelines();
+    let mut pipelines = full_pipelines();
+    pipelines.push(distributed_pipeline());
+    let host_only = ["agree", "collect", "rebalance", "refresh"];
     let names: BTreeSet<String> = pipelines
         .iter()
         .flat_map(|p| p.stages())
+        .filter(|s| !host_only.contains(&s.system.info().name))
         .map(|s| {
             let name = s.system.info().name;
             assert!(s.system.has_gpu(), "`{name}` has no GPU twin");
             format!("{name}.wgsl")
         })
         .collect();
+    let comm: Vec<&str> = pipelines[3]
+        .stages()
+        .iter()
+        .map(|s| s.system.info().name)
+        .filter(|n| host_only.contains(n))
+        .collect();
+    assert_eq!(comm, ["collect", "refresh", "agree", "rebalance"]);
     assert!(names.len() >= 11, "the full pipeline has {names:?}");
     let shaders: BTreeSet<String> = SHADERS
         .iter()
@@ -247,6 +272,8 @@ fn twins() -> Vec<(&'static str, &'static [Binding])> {
         ("predict", predict::BINDINGS),
         ("correct", correct::BINDINGS),
         ("exclude", exclude::BINDINGS),
+        ("exchange", exchange::BINDINGS),
+        ("migrate", migrate::BINDINGS),
     ]
 }
 

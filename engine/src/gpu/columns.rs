@@ -295,13 +295,7 @@ impl GpuColumns {
     /// If a system's twin runs and does not declare `f` written.
     #[track_caller]
     pub fn upload(&mut self, f: Field, bytes: &[u8]) {
-        if let Some(system) = &self.running {
-            assert!(
-                system.writes.contains(&f),
-                "system `{}` uploads `{f}`, which it does not declare (add it to its writes)",
-                system.name
-            );
-        }
+        self.check_writes(f, "uploads");
         let _span =
             tracing::info_span!("upload", category = "transfer", field = f.as_str()).entered();
         // Buffers are at least 16 bytes: wgpu refuses empty ones, and a column of no
@@ -323,6 +317,82 @@ impl GpuColumns {
             self.ctx.write(&self.buffers[&f], 0, bytes);
         }
         self.current.insert(f, Current::Both);
+    }
+
+    /// Makes the GPU column of `f` hold `to` particles, of which the first `kept` (of
+    /// what it held) stay: a twin that adds particles on the GPU (`exchange`,
+    /// `migrate`) grows the buffer here, by a quarter more than asked, so that a halo
+    /// that grows by a few particles a step does not reallocate every step.
+    ///
+    /// # Panics
+    /// If a system's twin runs and does not declare `f` written.
+    #[track_caller]
+    pub fn resize(&mut self, f: Field, kept: usize, to: usize) {
+        self.check_writes(f, "resizes");
+        let words = f.words() as u64 * 4;
+        let needed = (to as u64 * words).max(16);
+        if self.buffers.get(&f).is_some_and(|b| b.size() >= needed) {
+            return;
+        }
+        let size = (needed + needed / 4).next_multiple_of(4);
+        let grown = self.ctx.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(f.as_str()),
+            size,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        if let Some(old) = self.buffers.get(&f) {
+            let bytes = (kept.min(to) as u64 * words).min(old.size());
+            if bytes > 0 {
+                self.ctx
+                    .encode(|e| e.copy_buffer_to_buffer(old, 0, &grown, 0, bytes));
+            }
+        }
+        self.buffers.insert(f, grown);
+    }
+
+    /// Writes `bytes` into the GPU column of `f` from particle `first` on (the column
+    /// must hold them: `resize`).
+    ///
+    /// # Panics
+    /// If a system's twin runs and does not declare `f` written.
+    #[track_caller]
+    pub fn write_from(&self, f: Field, first: usize, bytes: &[u8]) {
+        self.check_writes(f, "writes");
+        if !bytes.is_empty() {
+            let at = first as u64 * f.words() as u64 * 4;
+            self.ctx.write(&self.buffers[&f], at, bytes);
+        }
+    }
+
+    /// Zeroes particles `first..first + count` of the GPU column of `f`, as
+    /// `Particles::append` zeroes the per-step columns of the particles it adds.
+    ///
+    /// # Panics
+    /// If a system's twin runs and does not declare `f` written.
+    #[track_caller]
+    pub fn zero(&self, f: Field, first: usize, count: usize) {
+        self.check_writes(f, "zeroes");
+        let words = f.words() as u64 * 4;
+        if count > 0 {
+            let buffer = &self.buffers[&f];
+            let at = first as u64 * words;
+            self.ctx
+                .encode(|e| e.clear_buffer(buffer, at, Some(count as u64 * words)));
+        }
+    }
+
+    #[track_caller]
+    fn check_writes(&self, f: Field, what: &str) {
+        if let Some(system) = &self.running {
+            assert!(
+                system.writes.contains(&f),
+                "system `{}` {what} `{f}`, which it does not declare (add it to its writes)",
+                system.name
+            );
+        }
     }
 
     /// Makes the host copy of `f` current; downloads (in a "transfer" span) if it was not.

@@ -24,6 +24,8 @@ pub struct GpuContext {
     pub(super) staging: Mutex<Option<wgpu::Buffer>>,
     /// Buffers made through `create_buffer` so far: a step that makes none is checked.
     created: AtomicU64,
+    /// Bytes read back from the GPU and written to it, so far.
+    moved: [AtomicU64; 2],
     /// The first fault the device reported: lost, out of memory, or an error wgpu's
     /// default handler would have panicked on. The step that sees it fails with it
     /// (`GpuContext::fault`) instead of the process aborting, so the run's last
@@ -213,6 +215,7 @@ impl GpuContext {
             recording: Recording::default(),
             staging: Mutex::new(None),
             created: AtomicU64::new(0),
+            moved: [AtomicU64::new(0), AtomicU64::new(0)],
             fault,
         })
     }
@@ -253,6 +256,18 @@ impl GpuContext {
         self.created.load(Ordering::Relaxed)
     }
 
+    /// Bytes (downloaded, uploaded) so far: what crossed between host and GPU, the
+    /// readbacks and queued writes both.
+    pub fn bytes_moved(&self) -> (u64, u64) {
+        let [down, up] = &self.moved;
+        (down.load(Ordering::Relaxed), up.load(Ordering::Relaxed))
+    }
+
+    /// Counts `bytes` read back from the GPU.
+    pub fn count_download(&self, bytes: u64) {
+        self.moved[0].fetch_add(bytes, Ordering::Relaxed);
+    }
+
     /// `queue.submit`s so far.
     pub fn submits(&self) -> u64 {
         self.recording.submits()
@@ -273,6 +288,7 @@ impl GpuContext {
     /// submitted first, or it would see the new bytes.
     pub fn write(&self, buffer: &wgpu::Buffer, offset: u64, bytes: &[u8]) {
         self.submit("write");
+        self.moved[1].fetch_add(bytes.len() as u64, Ordering::Relaxed);
         self.queue.write_buffer(buffer, offset, bytes);
     }
 

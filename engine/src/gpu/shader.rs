@@ -18,6 +18,7 @@ pub const SHADERS: &[(&str, &str)] = embedded![
     "common/physics.wgsl",
     "common/neighbours.wgsl",
     "common/counters.wgsl",
+    "common/pick.wgsl",
     "bin.wgsl",
     "sort.wgsl",
     "tabulate.wgsl",
@@ -32,6 +33,8 @@ pub const SHADERS: &[(&str, &str)] = embedded![
     "correct.wgsl",
     "exclude.wgsl",
     "interact.wgsl",
+    "exchange.wgsl",
+    "migrate.wgsl",
 ];
 
 fn raw(name: &str) -> Option<&'static str> {

@@ -57,6 +57,7 @@ pub fn download_bytes(gpu: &GpuContext, buffer: &wgpu::Buffer, size: u64) -> Vec
 /// that fails, is recorded as the context's fault and gives zeros: the step that asked
 /// fails with the fault before anything reads them (`GpuContext::fault`).
 pub fn read_mapped(gpu: &GpuContext, staging: &wgpu::Buffer, size: u64) -> Vec<u8> {
+    gpu.count_download(size);
     let slice = staging.slice(..size);
     let mapped = std::sync::Arc::new(std::sync::Mutex::new(None));
     let answer = mapped.clone();

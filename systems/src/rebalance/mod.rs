@@ -1,5 +1,5 @@
-//! See `system.rs`: a comm system, host work between ranks (no GPU twin yet: a
-//! distributed run is on the CPU).
+//! See `system.rs`: a comm system, host work between ranks; its GPU twin moves the
+//! columns through the host only when it cuts again (no shader: it computes nothing).
 
 mod system;
 

@@ -1,13 +1,16 @@
 use std::sync::Arc;
 
+use sluice_engine::gpu::{GpuColumns, download};
 use sluice_engine::particles::Kind;
-use sluice_engine::{Field, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{
+    Field, Grid, Particles, Schedule, StepError, System, SystemInfo, View, declare,
+};
 
 use crate::link::{Link, give_back, hand_over, lend};
 
 /// Steps between the checks of the balance: each is one reduction of a count per rank,
 /// cheap beside a step, and the load drifts over hundreds of steps, not one.
-pub const CHECK_EVERY: u64 = 20;
+pub const CHECK_EVERY: u32 = 20;
 
 /// Rebalance: at the end of a step (after `migrate`), every `CHECK_EVERY` steps, finds
 /// how many particles each rank holds; where the busiest holds more than the scene's
@@ -16,64 +19,115 @@ pub const CHECK_EVERY: u64 = 20;
 /// owner. A slab can move by more than a neighbour's width, so the hand-over repeats,
 /// one neighbour further each time, until no rank holds a particle it does not own.
 /// The cut changes nothing of the results: a rank meets every neighbour of its
-/// particles in the order one process does, whatever the partition.
+/// particles in the order one process does, whatever the partition. Between its
+/// checks it is not due, so a GPU rank's columns stay on the GPU. Like `migrate`, it
+/// leaves the last entry of `cell_begin` the new count, so that the end of the step
+/// keeps the particles that came in.
 pub struct Rebalance {
     info: SystemInfo,
     link: Arc<Link>,
+    columns: Vec<Field>,
 }
 
 impl Rebalance {
     /// `columns`: every particle column of the run (`link::columns`).
     pub fn new(link: Arc<Link>, columns: &[Field]) -> Rebalance {
-        let info = declare!("rebalance", Comm).writes(columns);
-        Rebalance { info, link }
+        let info = declare!("rebalance", Comm, writes[CellBegin], gpu).writes(columns);
+        Rebalance {
+            info,
+            link,
+            columns: columns.to_vec(),
+        }
+    }
+}
+
+impl Rebalance {
+    /// Whether the ranks, holding `held` particles here, should be cut again: every
+    /// rank asks at the same step. The count is of every particle in the columns, the
+    /// few this step excluded among them, so that both twins ask it without a look at
+    /// the columns.
+    fn due(&self, held: usize) -> bool {
+        let (rank, ranks) = (self.link.rank(), self.link.comm.size());
+        let mut counts = vec![0u64; ranks];
+        counts[rank] = held as u64;
+        self.link.comm.sum_u64s(&mut counts);
+        let counts = counts.iter().map(|&c| c as usize);
+        sluice_engine::decompose::needs_rebalance(counts, self.link.rebalance)
+    }
+
+    /// Cuts the domain again from the live particles over all ranks and hands `p`'s
+    /// to their new owners.
+    fn recut(&self, grid: &Grid, step: u64, p: &mut Particles) -> Result<(), StepError> {
+        let rank = self.link.rank();
+        let live = |p: &Particles| -> Vec<usize> {
+            (0..p.len())
+                .filter(|&i| p.kind[i] != Kind::EXCLUDED)
+                .collect()
+        };
+        let mine: Vec<_> = live(p).iter().map(|&i| p.pos[i]).collect();
+        let mut planes = self.link.cut().plane_counts(grid, &mine);
+        self.link.comm.sum_u64s(&mut planes);
+        // Too few planes for the ranks now (all the particles in a corner): keep the
+        // cut, which still holds every particle.
+        let Ok(d) = self.link.cut().recut(grid, &planes) else {
+            return Ok(());
+        };
+        self.link.recut(d);
+        loop {
+            let mine = live(p);
+            let pos: Vec<_> = mine.iter().map(|&i| p.pos[i]).collect();
+            let leavers = self.link.cut().leavers(rank, &pos);
+            let moving = (leavers.0.len() + leavers.1.len()) as u64;
+            if self.link.comm.sum_u64(moving) == 0 {
+                return Ok(());
+            }
+            let keep = vec![true; p.len()];
+            let what = (step, "the particles of a new cut");
+            hand_over(&self.link, p, keep, &mine, leavers, what)?;
+        }
     }
 }
 
 impl System for Rebalance {
     sluice_engine::declared!(field info);
 
+    fn schedule(&self) -> Schedule {
+        Schedule::Every(CHECK_EVERY)
+    }
+
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
-        if !v.step.is_multiple_of(CHECK_EVERY) {
+        if !self.due(v.len) {
             return Ok(());
         }
-        let (rank, ranks) = (self.link.rank(), self.link.comm.size());
         let mut p = lend(v);
-        let live = |p: &sluice_engine::Particles| -> Vec<usize> {
-            (0..p.len())
-                .filter(|&i| p.kind[i] != Kind::EXCLUDED)
-                .collect()
-        };
-        let mut held = vec![0u64; ranks];
-        held[rank] = live(&p).len() as u64;
-        self.link.comm.sum_u64s(&mut held);
-        let counts = held.iter().map(|&c| c as usize);
-        if !sluice_engine::decompose::needs_rebalance(counts, self.link.rebalance) {
-            give_back(v, p);
+        let recut = self.recut(v.grid, v.step, &mut p);
+        let n = p.len() as u32;
+        give_back(v, p);
+        let end = 2 * v.grid.ncells() as usize;
+        if let Some(last) = v.cell_begin.get_mut().get_mut(end) {
+            *last = n;
+        }
+        recut
+    }
+
+    /// The counts are the host's; only a new cut takes the columns through it (whole:
+    /// any particle may change hands), and back.
+    fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
+        if !self.due(v.len) {
             return Ok(());
         }
-        let mine: Vec<_> = live(&p).iter().map(|&i| p.pos[i]).collect();
-        let mut planes = self.link.cut().plane_counts(v.grid, &mine);
-        self.link.comm.sum_u64s(&mut planes);
-        // Too few planes for the ranks now (all the particles in a corner): keep the
-        // cut, which still holds every particle.
-        let recut = self.link.cut().recut(v.grid, &planes);
-        if let Ok(d) = recut {
-            self.link.recut(d);
-            loop {
-                let mine = live(&p);
-                let pos: Vec<_> = mine.iter().map(|&i| p.pos[i]).collect();
-                let leavers = self.link.cut().leavers(rank, &pos);
-                let moving = (leavers.0.len() + leavers.1.len()) as u64;
-                if self.link.comm.sum_u64(moving) == 0 {
-                    break;
-                }
-                let keep = vec![true; p.len()];
-                let what = (v.step, "the particles of a new cut");
-                hand_over(&self.link, &mut p, keep, &mine, leavers, what)?;
-            }
+        let mut p = lend(v);
+        for &f in &self.columns {
+            let words: Vec<u32> = download(&g.ctx, g.buffer(f), v.len * f.words() as usize);
+            p.set_bytes(f, bytemuck::cast_slice(&words));
         }
+        let recut = self.recut(v.grid, v.step, &mut p);
+        for &f in &self.columns {
+            g.upload(f, p.bytes(f));
+        }
+        let (n, end) = (p.len() as u32, 2 * v.grid.ncells() as usize);
         give_back(v, p);
-        Ok(())
+        g.write_from(Field::CellBegin, end, bytemuck::bytes_of(&n));
+        recut
     }
 }
