@@ -373,11 +373,11 @@ fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
     }
 }
 
-/// The modern 2D slice of SPHERIC Test 2 (Symplectic, with `refresh` on the host
-/// between the GPU sweeps; mDBC, whose ghost offsets the GPU twins of `exchange` and
-/// `migrate` carry; density diffusion) on 2 GPU ranks, with a tight balance so that
-/// the ranks may cut again: it ends as one process on the GPU, bit for bit, with its
-/// pairs. SKIPPED as the test above.
+/// The modern 2D slice of SPHERIC Test 2 (Symplectic, whose `refresh` packs the halo's
+/// half-step state on the GPU; mDBC, whose ghost offsets the GPU twins of `exchange`
+/// and `migrate` carry; density diffusion) on 2 GPU ranks ends as one process on the
+/// GPU, bit for bit, with its pairs, and so it does with `refresh` on the host, which
+/// takes more than twice the bytes down. SKIPPED as the test above.
 #[test]
 fn the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu() {
     let opened = sluice_engine::gpu::GpuContext::new();
@@ -389,8 +389,7 @@ fn the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu() {
     }
     drop(opened);
     let file = "spheric_test2_2d_modern.ron";
-    let mut scene = shipped(file, 0.02);
-    scene.run.rebalance = 0.02;
+    let scene = shipped(file, 0.02);
     let path = common::scene_path(file);
     let steps = 150;
     let mut one = sluice_systems::simulation(setup(&scene), &scene, &path, Some("gpu")).unwrap();
@@ -399,10 +398,31 @@ fn the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu() {
     }
     one.sync();
     let want = bits(std::slice::from_ref(&one));
-    let sims: Vec<Simulation> = gpu_ranks((&scene, file), "gpu", (steps - 20, 20))
-        .into_iter()
-        .map(|r| r.0)
-        .collect();
-    assert_same(&sims, &want, "2 GPU ranks, modern");
-    assert_pairs(&sims, &one, "2 GPU ranks, modern");
+    let mut down = Vec::new();
+    for spec in ["gpu", "gpu,refresh=cpu"] {
+        let (sims, moved): (Vec<Simulation>, Vec<u64>) =
+            gpu_ranks((&scene, file), spec, (steps - 20, 20))
+                .into_iter()
+                .map(|(sim, (down, _), _)| (sim, down))
+                .unzip();
+        assert_same(&sims, &want, spec);
+        assert_pairs(&sims, &one, spec);
+        let refresh = sims[0]
+            .pipeline
+            .stages()
+            .iter()
+            .find(|s| s.system.info().name == "refresh");
+        let on_gpu = refresh.unwrap().backend == sluice_engine::Backend::Gpu;
+        assert_eq!(on_gpu, spec == "gpu", "{spec}: refresh");
+        println!("{spec}: {moved:?} bytes down over 20 steps");
+        down.push(moved);
+    }
+    // The host twin takes six columns down and up on top of the halo: the GPU twin, the
+    // halo alone.
+    for (gpu, host) in down[0].iter().zip(&down[1]) {
+        assert!(
+            2 * gpu < *host,
+            "{gpu} bytes down, against {host} with the host twin"
+        );
+    }
 }

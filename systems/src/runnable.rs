@@ -89,7 +89,7 @@ pub fn simulation(
 
 /// One rank's part of the scene, as a simulation whose pipeline exchanges what crosses
 /// its cuts (`assemble_distributed`), on the backends `chosen` (or the scene) asks for:
-/// the comm systems stay on the host, and a rank with GPU stages opens the GPU of its
+/// the comm systems without a GPU twin stay on the host, and a rank with GPU stages opens the GPU of its
 /// local rank. With what is left of a restart to apply: a restart puts `checkpoint`
 /// into the whole scene first and cuts that, so the checkpoint may come from any
 /// number of ranks, or from one process.

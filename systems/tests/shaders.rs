@@ -134,14 +134,15 @@ fn distributed_pipeline() -> sluice_engine::Pipeline {
 }
 
 /// Every system of the full pipeline, and of a distributed one, has a GPU twin and a
-/// shader named after it, but the comm systems that only talk to the other ranks
-/// (`agree`, `collect`, `rebalance`, `refresh`); every shader outside `common/` is
+/// shader named after it, but the comm systems that compute nothing on the GPU
+/// (`agree` and `collect` talk to the other ranks about a few numbers; `rebalance`'s
+/// twin only moves the columns when it cuts again); every shader outside `common/` is
 /// some system's: removing either fails here.
 #[test]
 fn every_system_has_a_gpu_twin_and_its_own_shader() {
     let mut pipelines = full_pipelines();
     pipelines.push(distributed_pipeline());
-    let host_only = ["agree", "collect", "rebalance", "refresh"];
+    let host_only = ["agree", "collect", "rebalance"];
     let names: BTreeSet<String> = pipelines
         .iter()
         .flat_map(|p| p.stages())
@@ -158,7 +159,7 @@ fn every_system_has_a_gpu_twin_and_its_own_shader() {
         .map(|s| s.system.info().name)
         .filter(|n| host_only.contains(n))
         .collect();
-    assert_eq!(comm, ["collect", "refresh", "agree", "rebalance"]);
+    assert_eq!(comm, ["collect", "agree", "rebalance"]);
     assert!(names.len() >= 11, "the full pipeline has {names:?}");
     let shaders: BTreeSet<String> = SHADERS
         .iter()
@@ -274,6 +275,7 @@ fn twins() -> Vec<(&'static str, &'static [Binding])> {
         ("exclude", exclude::BINDINGS),
         ("exchange", exchange::BINDINGS),
         ("migrate", migrate::BINDINGS),
+        ("refresh", refresh::BINDINGS),
     ]
 }
 

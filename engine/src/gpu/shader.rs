@@ -35,6 +35,7 @@ pub const SHADERS: &[(&str, &str)] = embedded![
     "interact.wgsl",
     "exchange.wgsl",
     "migrate.wgsl",
+    "refresh.wgsl",
 ];
 
 fn raw(name: &str) -> Option<&'static str> {

@@ -1,5 +1,5 @@
-//! See `system.rs`: a comm system, host work between ranks (no GPU twin yet: a
-//! distributed run is on the CPU).
+//! See `system.rs`: a comm system, host work between ranks, with no GPU twin (it
+//! agrees on one dt: two numbers).
 
 mod system;
 

@@ -1,6 +1,8 @@
-//! See `system.rs`: a comm system, host work between ranks (no GPU twin yet: a
-//! distributed run is on the CPU).
+//! See `system.rs` for what the system is and its CPU twin, `gpu.rs` for its GPU twin
+//! (`shaders/refresh.wgsl`).
 
+mod gpu;
 mod system;
 
+pub use gpu::*;
 pub use system::*;
