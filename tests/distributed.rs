@@ -266,6 +266,18 @@ fn symplectic_on_several_ranks_ends_as_one_process() {
     }
 }
 
+/// Whether a GPU adapter opens; where none does, `test` says SKIPPED, unless
+/// SLUICE_REQUIRE_GPU is set (then the test goes on, and fails).
+fn gpu_opens(test: &str) -> bool {
+    match sluice_engine::gpu::GpuContext::new() {
+        Err(e) if std::env::var_os("SLUICE_REQUIRE_GPU").is_none() => {
+            println!("SKIPPED {test}: {e}");
+            false
+        }
+        _ => true,
+    }
+}
+
 /// `scene` on 2 GPU ranks (each a thread with its own GPU context) for `steps` steps
 /// with backends `spec`, then `more` steps: each rank's state, and the bytes it moved
 /// between host and GPU (down, up) and held over the last `more` steps.
@@ -317,14 +329,9 @@ fn gpu_ranks(
 /// adapter opens the test says SKIPPED, unless SLUICE_REQUIRE_GPU is set.
 #[test]
 fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
-    let opened = sluice_engine::gpu::GpuContext::new();
-    if let Err(e) = &opened
-        && std::env::var_os("SLUICE_REQUIRE_GPU").is_none()
-    {
-        println!("SKIPPED ranks_on_the_gpu_end_as_one_process_on_the_gpu: {e}");
+    if !gpu_opens("ranks_on_the_gpu_end_as_one_process_on_the_gpu") {
         return;
     }
-    drop(opened);
     let mut scene = shipped("dam_break_2d.ron", 0.02);
     scene.run.rebalance = 0.01;
     let path = common::scene_path("dam_break_2d.ron");
@@ -380,14 +387,9 @@ fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
 /// takes more than twice the bytes down. SKIPPED as the test above.
 #[test]
 fn the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu() {
-    let opened = sluice_engine::gpu::GpuContext::new();
-    if let Err(e) = &opened
-        && std::env::var_os("SLUICE_REQUIRE_GPU").is_none()
-    {
-        println!("SKIPPED the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu: {e}");
+    if !gpu_opens("the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu") {
         return;
     }
-    drop(opened);
     let file = "spheric_test2_2d_modern.ron";
     let scene = shipped(file, 0.02);
     let path = common::scene_path(file);

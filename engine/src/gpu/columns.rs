@@ -303,14 +303,7 @@ impl GpuColumns {
         let size = (bytes.len() as u64).max(16).next_multiple_of(4);
         let fits = self.buffers.get(&f).is_some_and(|b| b.size() == size);
         if !fits {
-            let buffer = self.ctx.create_buffer(&wgpu::BufferDescriptor {
-                label: Some(f.as_str()),
-                size,
-                usage: wgpu::BufferUsages::STORAGE
-                    | wgpu::BufferUsages::COPY_SRC
-                    | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
+            let buffer = self.column_buffer(f, size);
             self.buffers.insert(f, buffer);
         }
         if !bytes.is_empty() {
@@ -334,15 +327,7 @@ impl GpuColumns {
         if self.buffers.get(&f).is_some_and(|b| b.size() >= needed) {
             return;
         }
-        let size = (needed + needed / 4).next_multiple_of(4);
-        let grown = self.ctx.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(f.as_str()),
-            size,
-            usage: wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_SRC
-                | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let grown = self.column_buffer(f, (needed + needed / 4).next_multiple_of(4));
         if let Some(old) = self.buffers.get(&f) {
             let bytes = (kept.min(to) as u64 * words).min(old.size());
             if bytes > 0 {
@@ -382,6 +367,18 @@ impl GpuColumns {
             self.ctx
                 .encode(|e| e.clear_buffer(buffer, at, Some(count as u64 * words)));
         }
+    }
+
+    /// A buffer for the column of `f`, of `size` bytes.
+    fn column_buffer(&self, f: Field, size: u64) -> wgpu::Buffer {
+        self.ctx.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(f.as_str()),
+            size,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
     }
 
     #[track_caller]

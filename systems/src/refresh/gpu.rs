@@ -72,7 +72,15 @@ impl RefreshGpu {
         }
     }
 
-    fn slot(&mut self, g: &GpuColumns, value: Refreshing) -> usize {
+    /// A slot holding the pass over the list `(first, count)` of column `f`, packed
+    /// from word `at`.
+    fn slot(&mut self, g: &GpuColumns, (first, m): (usize, usize), f: Field, at: u32) -> usize {
+        let value = Refreshing {
+            count: m as u32,
+            width: f.words(),
+            at,
+            first: first as u32,
+        };
         let slot = self.next;
         self.next += 1;
         self.slots.set(&g.ctx, slot, &value);
@@ -92,15 +100,8 @@ impl RefreshGpu {
         );
         fit(gpu, &mut self.inverse, "refresh inverse", 4 * n as u64);
         gpu.write(&self.lists, 0, bytemuck::cast_slice(lists));
-        let slot = self.slot(
-            g,
-            Refreshing {
-                count: n as u32,
-                width: 1,
-                at: 0,
-                first: 0,
-            },
-        );
+        // `invert` reads the count alone: the particles, one word each.
+        let slot = self.slot(g, (0, n), Field::Order, 0);
         self.invert.dispatch(
             gpu,
             n as u32,
@@ -126,13 +127,7 @@ impl RefreshGpu {
         for &((first, m), fields) in lists {
             for &f in fields {
                 if m > 0 {
-                    let value = Refreshing {
-                        count: m as u32,
-                        width: f.words(),
-                        at,
-                        first: first as u32,
-                    };
-                    let slot = self.slot(g, value);
+                    let slot = self.slot(g, (first, m), f, at);
                     self.dispatch(g, &self.pack, slot, m, (g.buffer(f), &self.packed));
                 }
                 at += m as u32 * f.words();
@@ -164,13 +159,7 @@ impl RefreshGpu {
         g.ctx.write(&self.received, 0, bytemuck::cast_slice(values));
         let mut at = 0u32;
         for &f in fields {
-            let value = Refreshing {
-                count: m as u32,
-                width: f.words(),
-                at,
-                first: first as u32,
-            };
-            let slot = self.slot(g, value);
+            let slot = self.slot(g, (first, m), f, at);
             self.dispatch(g, &self.unpack, slot, m, (&self.received, g.buffer(f)));
             at += m as u32 * f.words();
         }

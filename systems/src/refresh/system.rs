@@ -1,32 +1,19 @@
 use std::sync::Arc;
 
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Field, Particles, StepError, System, SystemInfo, View, declare, parcel};
+use sluice_engine::{
+    Field, PARTICLE_STATE, Particles, StepError, System, SystemInfo, View, declare, parcel,
+};
 
 use crate::link::Link;
 
-/// What a refresh overwrites: the half-step state.
-const REFRESHED: [Field; 6] = [
-    Field::Position,
-    Field::Velocity,
-    Field::VelocityPrev,
-    Field::Density,
-    Field::DensityPrev,
-    Field::Pressure,
-];
+/// What a refresh sends: the persistent columns but the ghost offset (which never
+/// changes), the half-step state with the kind and id that tell the receiver it is the
+/// particle it holds (`PARTICLE_STATE` lists them in that order).
+const SENT: &[Field] = PARTICLE_STATE.split_at(8).0;
 
-/// What a refresh sends: the half-step state, with the kind and id that tell the
-/// receiver it is the particle it holds.
-const SENT: [Field; 8] = [
-    Field::Position,
-    Field::Velocity,
-    Field::VelocityPrev,
-    Field::Density,
-    Field::DensityPrev,
-    Field::Pressure,
-    Field::Kind,
-    Field::Id,
-];
+/// What a refresh overwrites: the half-step state.
+const REFRESHED: &[Field] = SENT.split_at(6).0;
 
 /// Refresh: Symplectic's second exchange, between `predict` and the half-step sweep.
 /// Each rank sends its neighbours the half-step state of the particles it sent them as
@@ -154,8 +141,8 @@ impl System for Refresh {
         let words = twin.pack(
             g,
             &[
-                ((0, down), &SENT),
-                ((down, up), &SENT),
+                ((0, down), SENT),
+                ((down, up), SENT),
                 ((down + up, low), ids),
                 ((down + up + low, high), ids),
             ],
@@ -168,7 +155,7 @@ impl System for Refresh {
         };
         let mut parcel = |m: usize| {
             let mut p = Particles::default();
-            for f in SENT {
+            for &f in SENT {
                 p.set_bytes(f, bytemuck::cast_slice(take(m * f.words() as usize)));
             }
             parcel::to_bytes(&p)
@@ -184,7 +171,7 @@ impl System for Refresh {
                 .iter()
                 .flat_map(|&f| bytemuck::cast_slice::<u8, u32>(p.bytes(f)).iter().copied())
                 .collect();
-            twin.unpack(g, (first, p.len()), &REFRESHED, &values);
+            twin.unpack(g, (first, p.len()), REFRESHED, &values);
         }
         Ok(())
     }
