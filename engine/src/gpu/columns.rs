@@ -73,23 +73,7 @@ pub struct GpuColumns {
 
 /// The bytes of a field's host column.
 fn host_bytes(s: &SimState, f: Field) -> &[u8] {
-    let p = &s.particles;
     match f {
-        Field::Position => bytemuck::cast_slice(&p.pos),
-        Field::Velocity => bytemuck::cast_slice(&p.vel),
-        Field::VelocityPrev => bytemuck::cast_slice(&p.vel_prev),
-        Field::Density => bytemuck::cast_slice(&p.rho),
-        Field::DensityPrev => bytemuck::cast_slice(&p.rho_prev),
-        Field::Pressure => bytemuck::cast_slice(&p.press),
-        Field::Kind => bytemuck::cast_slice(&p.kind),
-        Field::Id => bytemuck::cast_slice(&p.id),
-        Field::CellKey => bytemuck::cast_slice(&p.key),
-        Field::Acceleration => bytemuck::cast_slice(&p.acc),
-        Field::DensityRate => bytemuck::cast_slice(&p.drho),
-        Field::ViscMax => bytemuck::cast_slice(&p.visc_max),
-        Field::MoveVelocity => bytemuck::cast_slice(&p.vel_move),
-        Field::PositionPrev => bytemuck::cast_slice(&p.pos_prev),
-        Field::GhostOffset => bytemuck::cast_slice(&p.ghost),
         Field::Order => bytemuck::cast_slice(&s.order),
         Field::CellBegin => bytemuck::cast_slice(&s.cell_begin),
         Field::TimeStep => bytemuck::bytes_of(&s.dt),
@@ -97,27 +81,12 @@ fn host_bytes(s: &SimState, f: Field) -> &[u8] {
         Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges | Field::Live => {
             unreachable!("`{f}` has no GPU copy")
         }
+        particle => s.particles.bytes(particle),
     }
 }
 
 fn host_bytes_mut(s: &mut SimState, f: Field) -> &mut [u8] {
-    let p = &mut s.particles;
     match f {
-        Field::Position => bytemuck::cast_slice_mut(&mut p.pos),
-        Field::Velocity => bytemuck::cast_slice_mut(&mut p.vel),
-        Field::VelocityPrev => bytemuck::cast_slice_mut(&mut p.vel_prev),
-        Field::Density => bytemuck::cast_slice_mut(&mut p.rho),
-        Field::DensityPrev => bytemuck::cast_slice_mut(&mut p.rho_prev),
-        Field::Pressure => bytemuck::cast_slice_mut(&mut p.press),
-        Field::Kind => bytemuck::cast_slice_mut(&mut p.kind),
-        Field::Id => bytemuck::cast_slice_mut(&mut p.id),
-        Field::CellKey => bytemuck::cast_slice_mut(&mut p.key),
-        Field::Acceleration => bytemuck::cast_slice_mut(&mut p.acc),
-        Field::DensityRate => bytemuck::cast_slice_mut(&mut p.drho),
-        Field::ViscMax => bytemuck::cast_slice_mut(&mut p.visc_max),
-        Field::MoveVelocity => bytemuck::cast_slice_mut(&mut p.vel_move),
-        Field::PositionPrev => bytemuck::cast_slice_mut(&mut p.pos_prev),
-        Field::GhostOffset => bytemuck::cast_slice_mut(&mut p.ghost),
         Field::Order => bytemuck::cast_slice_mut(&mut s.order),
         Field::CellBegin => bytemuck::cast_slice_mut(&mut s.cell_begin),
         Field::TimeStep => bytemuck::bytes_of_mut(&mut s.dt),
@@ -125,6 +94,7 @@ fn host_bytes_mut(s: &mut SimState, f: Field) -> &mut [u8] {
         Field::Pairs | Field::Stats | Field::Exclusions | Field::Gauges | Field::Live => {
             unreachable!("`{f}` has no GPU copy")
         }
+        particle => s.particles.bytes_mut(particle),
     }
 }
 
