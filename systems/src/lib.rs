@@ -8,7 +8,7 @@ mod assemble;
 pub mod lanes;
 pub mod link;
 pub mod neighbours;
-mod pick;
+pub mod pick;
 mod runnable;
 pub mod score_run;
 

@@ -36,6 +36,27 @@ struct Pack {
     at: u32,
 }
 
+/// The structs above as `shaders/common/pick.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] = &[
+    sluice_engine::layout!(
+        "Pick",
+        Pick {
+            count,
+            tiles,
+            capacity
+        }
+    ),
+    sluice_engine::layout!(
+        "Pack",
+        Pack {
+            list,
+            count,
+            width,
+            at
+        }
+    ),
+];
+
 /// The particle columns a parcel carries, of a run whose columns are `columns`.
 pub fn persistent(columns: &[Field]) -> Vec<Field> {
     PARTICLE_STATE

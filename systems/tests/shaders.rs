@@ -3,10 +3,9 @@
 //! what its system declares, and the parameter structs match their Rust twins.
 
 use std::collections::BTreeSet;
-use std::mem::{offset_of, size_of};
 use std::path::Path;
 
-use sluice_engine::gpu::{Binding, SHADERS, StepCounters, source};
+use sluice_engine::gpu::{Binding, Layout, SHADERS, StepCounters, source};
 use sluice_engine::scene;
 use sluice_engine::{GridUniform, Params, SystemInfo};
 
@@ -29,7 +28,7 @@ fn validate(name: &str, m: &naga::Module) -> naga::valid::ModuleInfo {
 fn bindings_of(shader: &str) -> &'static [Binding] {
     twins()
         .into_iter()
-        .find(|(n, _)| format!("{n}.wgsl") == shader)
+        .find(|(n, _, _)| format!("{n}.wgsl") == shader)
         .unwrap_or_else(|| panic!("{shader} is no twin's shader"))
         .1
 }
@@ -188,94 +187,165 @@ fn layout(m: &naga::Module, name: &str) -> (Vec<(String, u32)>, u32) {
     (members, layouter[handle].size)
 }
 
+/// Whether the WGSL struct `host.wgsl` of `m` lays out as the host's: every member that
+/// carries a value at the same offset (padding only in the size), and the same size.
+fn check_layout(m: &naga::Module, host: &Layout) -> Result<(), String> {
+    let (members, size) = layout(m, host.wgsl);
+    let wgsl: Vec<(String, u32)> = members
+        .into_iter()
+        .filter(|(n, _)| !n.starts_with('_'))
+        .collect();
+    let rust: Vec<(String, u32)> = host
+        .members
+        .iter()
+        .map(|&(n, o)| (n.to_string(), o as u32))
+        .collect();
+    if wgsl != rust || size as usize != host.size {
+        return Err(format!(
+            "{}: WGSL {wgsl:?} in {size} bytes, the host {rust:?} in {}",
+            host.wgsl, host.size
+        ));
+    }
+    Ok(())
+}
+
 #[test]
 fn params_struct_matches_its_wgsl_twin() {
     let m = module("common/params.wgsl", &[]);
-    let (members, size) = layout(&m, "Params");
-    let rust = [
-        ("gravity", offset_of!(Params, gravity)),
-        ("domain_min", offset_of!(Params, domain_min)),
-        ("domain_max", offset_of!(Params, domain_max)),
-        ("h", offset_of!(Params, h)),
-        ("mass", offset_of!(Params, mass)),
-        ("rho0", offset_of!(Params, rho0)),
-        ("inv_rho0", offset_of!(Params, inv_rho0)),
-        ("tait_b", offset_of!(Params, tait_b)),
-        ("c0", offset_of!(Params, c0)),
-        ("alpha", offset_of!(Params, alpha)),
-        ("eta2", offset_of!(Params, eta2)),
-        ("kernel_w", offset_of!(Params, kernel_w)),
-        ("kernel_f", offset_of!(Params, kernel_f)),
-        ("cfl", offset_of!(Params, cfl)),
-        ("xsph_eps", offset_of!(Params, xsph_eps)),
-        ("rho_min", offset_of!(Params, rho_min)),
-        ("rho_max", offset_of!(Params, rho_max)),
-        ("dt_min", offset_of!(Params, dt_min)),
-        ("dp", offset_of!(Params, dp)),
-        ("dim", offset_of!(Params, dim)),
-        ("ddt_coef", offset_of!(Params, ddt_coef)),
-        ("ddt_hydro", offset_of!(Params, ddt_hydro)),
-        ("_pad2", offset_of!(Params, _pad2)),
-    ];
-    let rust: Vec<(String, u32)> = rust
-        .iter()
-        .map(|(n, o)| (n.to_string(), *o as u32))
-        .collect();
-    assert_eq!(members, rust);
-    assert_eq!(size as usize, size_of::<Params>());
+    for host in [
+        sluice_engine::layout!(
+            "Params",
+            Params {
+                gravity,
+                domain_min,
+                domain_max,
+                h,
+                mass,
+                rho0,
+                inv_rho0,
+                tait_b,
+                c0,
+                alpha,
+                eta2,
+                kernel_w,
+                kernel_f,
+                cfl,
+                xsph_eps,
+                rho_min,
+                rho_max,
+                dt_min,
+                dp,
+                dim,
+                ddt_coef,
+                ddt_hydro
+            }
+        ),
+        sluice_engine::layout!(
+            "Grid",
+            GridUniform {
+                origin,
+                dims,
+                inv_cell,
+                ncells,
+                count,
+                reach
+            }
+        ),
+        sluice_engine::layout!(
+            "Counters",
+            StepCounters {
+                pairs_lo,
+                pairs_hi,
+                excluded,
+                bad_boundary
+            }
+        ),
+    ] {
+        check_layout(&m, &host).unwrap();
+    }
+}
 
-    let (members, size) = layout(&m, "Grid");
-    let rust = [
-        ("origin", offset_of!(GridUniform, origin)),
-        ("dims", offset_of!(GridUniform, dims)),
-        ("inv_cell", offset_of!(GridUniform, inv_cell)),
-        ("ncells", offset_of!(GridUniform, ncells)),
-        ("count", offset_of!(GridUniform, count)),
-        ("reach", offset_of!(GridUniform, reach)),
-    ];
-    let rust: Vec<(String, u32)> = rust
-        .iter()
-        .map(|(n, o)| (n.to_string(), *o as u32))
-        .collect();
-    assert_eq!(members, rust);
-    assert_eq!(size as usize, size_of::<GridUniform>());
+/// Every struct a twin binds (a uniform of its own, a buffer of structs) has the layout
+/// of the host struct its twin writes there.
+#[test]
+fn every_bound_struct_matches_its_host_layout() {
+    for (name, bindings, layouts) in twins() {
+        let shader = format!("{name}.wgsl");
+        let m = module(&shader, bindings);
+        for b in bindings {
+            let ty = match *b {
+                Binding::Uniform(_, ty) | Binding::Buffer(_, ty, _) => ty,
+                _ => continue,
+            };
+            let is_struct = m.types.iter().any(|(_, t)| {
+                t.name.as_deref() == Some(ty) && matches!(t.inner, naga::TypeInner::Struct { .. })
+            });
+            if !is_struct {
+                continue;
+            }
+            let host = layouts
+                .iter()
+                .find(|l| l.wgsl == ty)
+                .unwrap_or_else(|| panic!("{shader}: `{ty}` has no host layout in LAYOUTS"));
+            check_layout(&m, host).unwrap();
+        }
+    }
+}
 
-    let (members, size) = layout(&m, "Counters");
-    let rust = [
-        ("pairs_lo", offset_of!(StepCounters, pairs_lo)),
-        ("pairs_hi", offset_of!(StepCounters, pairs_hi)),
-        ("excluded", offset_of!(StepCounters, excluded)),
-        ("bad_boundary", offset_of!(StepCounters, bad_boundary)),
-    ];
-    let rust: Vec<(String, u32)> = rust
-        .iter()
-        .map(|(n, o)| (n.to_string(), *o as u32))
-        .collect();
-    assert_eq!(members, rust);
-    assert_eq!(size as usize, size_of::<StepCounters>());
+/// A member out of place on the host side is caught, as is a size that differs.
+#[test]
+fn a_wrong_host_layout_is_caught() {
+    let m = module("exchange.wgsl", sluice_systems::exchange::BINDINGS);
+    let band = sluice_systems::exchange::LAYOUTS[0];
+    check_layout(&m, &band).unwrap();
+    let mut swapped = band.members.to_vec();
+    swapped.swap(3, 4);
+    let swapped = Layout {
+        members: swapped.leak(),
+        ..band
+    };
+    assert!(check_layout(&m, &swapped).is_err());
+    let short = Layout {
+        size: band.size - 8,
+        ..band
+    };
+    assert!(check_layout(&m, &short).is_err());
 }
 
 /// Every GPU twin's declared bindings, by its system's name.
-fn twins() -> Vec<(&'static str, &'static [Binding])> {
+fn twins() -> Vec<(&'static str, &'static [Binding], Vec<Layout>)> {
     use sluice_systems::*;
+    let none = Vec::new;
     vec![
-        ("bin", bin::BINDINGS),
-        ("sort", sort::BINDINGS),
-        ("reorder", reorder::BINDINGS),
-        ("tabulate", tabulate::BINDINGS),
-        ("filter", filter::BINDINGS),
-        ("probe", probe::BINDINGS),
-        ("interact", interact::BINDINGS),
-        ("confine", confine::BINDINGS),
-        ("mirror", mirror::BINDINGS),
-        ("reduce", reduce::BINDINGS),
-        ("integrate", integrate::BINDINGS),
-        ("predict", predict::BINDINGS),
-        ("correct", correct::BINDINGS),
-        ("exclude", exclude::BINDINGS),
-        ("exchange", exchange::BINDINGS),
-        ("migrate", migrate::BINDINGS),
-        ("refresh", refresh::BINDINGS),
+        ("bin", bin::BINDINGS, none()),
+        ("sort", sort::BINDINGS, sort::LAYOUTS.to_vec()),
+        ("reorder", reorder::BINDINGS, reorder::LAYOUTS.to_vec()),
+        ("tabulate", tabulate::BINDINGS, tabulate::LAYOUTS.to_vec()),
+        ("filter", filter::BINDINGS, none()),
+        ("probe", probe::BINDINGS, probe::LAYOUTS.to_vec()),
+        ("interact", interact::BINDINGS, interact::LAYOUTS.to_vec()),
+        ("confine", confine::BINDINGS, confine::LAYOUTS.to_vec()),
+        ("mirror", mirror::BINDINGS, none()),
+        ("reduce", reduce::BINDINGS, reduce::LAYOUTS.to_vec()),
+        (
+            "integrate",
+            integrate::BINDINGS,
+            integrate::LAYOUTS.to_vec(),
+        ),
+        ("predict", predict::BINDINGS, none()),
+        ("correct", correct::BINDINGS, correct::LAYOUTS.to_vec()),
+        ("exclude", exclude::BINDINGS, none()),
+        (
+            "exchange",
+            exchange::BINDINGS,
+            [exchange::LAYOUTS, pick::LAYOUTS].concat(),
+        ),
+        (
+            "migrate",
+            migrate::BINDINGS,
+            [migrate::LAYOUTS, pick::LAYOUTS].concat(),
+        ),
+        ("refresh", refresh::BINDINGS, refresh::LAYOUTS.to_vec()),
     ]
 }
 
@@ -383,9 +453,9 @@ fn every_shader_binds_what_its_twin_declares() {
     let twins = twins();
     for stage in full_pipelines().iter().flat_map(|p| p.stages()) {
         let info = stage.system.info();
-        let (_, bindings) = twins
+        let (_, bindings, _) = twins
             .iter()
-            .find(|(n, _)| *n == info.name)
+            .find(|(n, _, _)| *n == info.name)
             .unwrap_or_else(|| panic!("`{}` has no BINDINGS listed here", info.name));
         check_bindings(&format!("{}.wgsl", info.name), bindings, info).unwrap();
     }

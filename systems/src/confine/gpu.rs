@@ -11,6 +11,10 @@ struct Halo {
     _pad: [u32; 3],
 }
 
+/// The structs above as `shaders/confine.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] =
+    &[sluice_engine::layout!("Halo", Halo { halo_from })];
+
 /// What `shaders/confine.wgsl` binds, binding i at index i: the system's columns less
 /// the density, which the continuity of a boundary particle does not use. The
 /// boundary's range comes from `cell_begin` on the GPU; the pairs are added to the

@@ -17,6 +17,18 @@ pub struct Band {
     _pad1: [f32; 2],
 }
 
+/// The structs above as `shaders/exchange.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] = &[sluice_engine::layout!(
+    "Band",
+    Band {
+        axis,
+        low,
+        high,
+        below,
+        above
+    }
+)];
+
 impl Band {
     /// The bands `Decomposition::halo_out` tests for `rank`, its sums made here as
     /// that loop makes them, so both twins compare against the same `f32`s.

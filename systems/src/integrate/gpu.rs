@@ -11,6 +11,10 @@ struct Step {
     _pad: [u32; 2],
 }
 
+/// The structs above as `shaders/integrate.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] =
+    &[sluice_engine::layout!("Step", Step { euler, xsph })];
+
 /// What `shaders/integrate.wgsl` binds, binding i at index i; dt is the first word of
 /// the time-step column `reduce` wrote, and `vel_move` a placeholder without XSPH.
 pub const BINDINGS: &[Binding] = sluice_engine::bindings! {

@@ -18,6 +18,16 @@ struct Sweep {
     _pad: u32,
 }
 
+/// The structs above as `shaders/interact.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] = &[sluice_engine::layout!(
+    "Sweep",
+    Sweep {
+        xsph,
+        diffusion,
+        halo_from
+    }
+)];
+
 /// `Sweep::halo_from` where there is no halo.
 pub const NO_HALO: u32 = u32::MAX;
 

@@ -17,6 +17,19 @@ pub struct Slab {
     _pad: [f32; 2],
 }
 
+/// The structs above as `shaders/migrate.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] = &[sluice_engine::layout!(
+    "Slab",
+    Slab {
+        axis,
+        owned,
+        low,
+        high,
+        lower,
+        upper
+    }
+)];
+
 impl Slab {
     /// `rank`'s slab as `Decomposition::owner` tells it from the others: a particle
     /// under its lower bound is a lower rank's, one at or over the next slab's lower

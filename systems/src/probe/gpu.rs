@@ -40,6 +40,32 @@ struct GaugeGeometry {
     _pad: [u32; 3],
 }
 
+/// The structs above as `shaders/probe.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] = &[
+    sluice_engine::layout!(
+        "Setup",
+        ProbeSetup {
+            top,
+            step,
+            limit,
+            heights,
+            pressures,
+            stride,
+            up,
+            forces,
+            dim
+        }
+    ),
+    sluice_engine::layout!(
+        "Gauge",
+        GaugeGeometry {
+            at,
+            fluid_at,
+            points
+        }
+    ),
+];
+
 fn vec4(v: Vec3) -> [f32; 4] {
     [v.x, v.y, v.z, 0.0]
 }

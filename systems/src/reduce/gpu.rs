@@ -15,6 +15,12 @@ struct Reduction {
     _pad: [u32; 2],
 }
 
+/// The structs above as `shaders/reduce.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] = &[sluice_engine::layout!(
+    "Reduction",
+    Reduction { groups, role }
+)];
+
 /// Workgroups of the first pass at most: enough to fill a large GPU, few enough for the
 /// one-workgroup second pass.
 const MAX_GROUPS: u32 = 1024;

@@ -12,6 +12,17 @@ struct Refreshing {
     first: u32,
 }
 
+/// The structs above as `shaders/refresh.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] = &[sluice_engine::layout!(
+    "Refreshing",
+    Refreshing {
+        count,
+        width,
+        at,
+        first
+    }
+)];
+
 /// What `shaders/refresh.wgsl` binds, binding i at index i: `src` and `dst` are a
 /// column and a packed buffer, one way or the other.
 pub const BINDINGS: &[Binding] = sluice_engine::bindings! {

@@ -11,6 +11,10 @@ struct Gather {
     _pad: [u32; 2],
 }
 
+/// The structs above as `shaders/reorder.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] =
+    &[sluice_engine::layout!("Gather", Gather { count, width })];
+
 /// What `shaders/reorder.wgsl` binds, binding i at index i: the column permuted (`src`)
 /// changes from dispatch to dispatch, through the scratch `dst`.
 pub const BINDINGS: &[Binding] = sluice_engine::bindings! {

@@ -16,6 +16,20 @@ struct Radix {
     _pad: u32,
 }
 
+/// The structs above as `shaders/sort.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] = &[sluice_engine::layout!(
+    "Radix",
+    Radix {
+        count,
+        tiles,
+        shift,
+        flags,
+        len,
+        blocks,
+        skip
+    }
+)];
+
 /// What `shaders/sort.wgsl` binds, binding i at index i; each pass binds its own. The
 /// keys come in from the `key` column and the last pass writes the `order` column, in
 /// place of `keys_in` and `index_out`.

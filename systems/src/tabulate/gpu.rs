@@ -10,6 +10,10 @@ struct Table {
     _pad: [u32; 2],
 }
 
+/// The structs above as `shaders/tabulate.wgsl` must lay them out.
+pub const LAYOUTS: &[sluice_engine::gpu::Layout] =
+    &[sluice_engine::layout!("Table", Table { count, entries })];
+
 /// What `shaders/tabulate.wgsl` binds, binding i at index i.
 pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
     uniform("table", "Table"), read(CellKey), write(CellBegin)
