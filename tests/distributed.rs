@@ -266,6 +266,62 @@ fn symplectic_on_several_ranks_ends_as_one_process() {
     }
 }
 
+/// Every exclusion as (id, step, reason), by id: what a run logged, to compare.
+type Logged = Vec<(u32, u64, String)>;
+
+fn logged<'a>(sims: impl IntoIterator<Item = &'a Simulation>) -> Logged {
+    let mut all: Logged = sims
+        .into_iter()
+        .flat_map(|s| &s.state.exclusions)
+        .map(|e| (e.id, e.step, format!("{:?}", e.reason)))
+        .collect();
+    all.sort();
+    all
+}
+
+/// Water on a floor that ends under the middle of it, in a domain that ends 5 cm
+/// below: the half past the floor's end falls out of the domain, across the cut of 2
+/// ranks, so particles leave while they are another rank's halo. Each is logged once,
+/// by its owner, as one process logs it (`migrate` forgets what the step logged about
+/// the halo), on CPU ranks and on GPU ranks, and the particles left are one process's.
+#[test]
+fn what_leaves_the_domain_is_logged_once_as_by_one_process() {
+    let scene = parse(
+        "Scene(name: \"ledge\", dimension: 2,
+        domain: (min: [-0.05, -0.05], max: [0.45, 0.2]), resolution: Dp(0.01),
+        bodies: [Solid(min: [-0.02, -0.02], max: [0.2, 0.0], layers: 2),
+        Fluid(min: [0.0, 0.0], max: [0.4, 0.1])],
+        run: (end_time: 1.0, max_excluded_fraction: 1.0))",
+    );
+    let mut one = simulation(&scene);
+    let mut steps = 0;
+    while one.state.exclusions.len() < 60 {
+        one.step().unwrap();
+        steps += 1;
+    }
+    let want = logged([&one]);
+    let (sims, _) = run(&scene, 2, steps);
+    assert_eq!(logged(&sims), want, "2 CPU ranks");
+    assert_same(&sims, &bits(std::slice::from_ref(&one)), "2 CPU ranks");
+    if gpu_opens("what_leaves_the_domain_is_logged_once_as_by_one_process") {
+        let file = "dam_break_2d.ron";
+        let path = common::scene_path(file);
+        let mut gpu =
+            sluice_systems::simulation(setup(&scene), &scene, &path, Some("gpu")).unwrap();
+        for _ in 0..steps {
+            gpu.step().unwrap();
+        }
+        gpu.sync();
+        let sims: Vec<Simulation> = gpu_ranks((&scene, file), "gpu", (steps, 0))
+            .into_iter()
+            .map(|e| e.0)
+            .collect();
+        assert!(!gpu.state.exclusions.is_empty());
+        assert_eq!(logged(&sims), logged([&gpu]), "2 GPU ranks");
+        assert_same(&sims, &bits(std::slice::from_ref(&gpu)), "2 GPU ranks");
+    }
+}
+
 /// Whether a GPU adapter opens; where none does, `test` says SKIPPED, unless
 /// SLUICE_REQUIRE_GPU is set (then the test goes on, and fails).
 fn gpu_opens(test: &str) -> bool {

@@ -192,10 +192,12 @@ impl Pipeline {
 
     fn run_stages(&mut self, state: &mut SimState) -> Result<(), StepError> {
         let mut ran_gpu = Vec::new();
-        for (index, stage) in self.stages.iter_mut().enumerate() {
-            if !stage.is_due(state.step, state.time) {
+        for index in 0..self.stages.len() {
+            if !self.stages[index].is_due(state.step, state.time) {
                 continue;
             }
+            self.settle_logs(index, &mut ran_gpu, state)?;
+            let stage = &mut self.stages[index];
             let device = stage.backend == Backend::Gpu;
             // Writes are read-modify-write (a system may write part of a column), so
             // both what a stage reads and what it writes must be current on its side.
@@ -240,24 +242,59 @@ impl Pipeline {
         }
         if let (Some(gpu), false) = (&mut self.gpu, ran_gpu.is_empty()) {
             gpu.finish_step(state);
-            for index in ran_gpu {
-                let system = &mut self.stages[index].system;
-                let mut view = View::new(system.info(), state);
-                gpu.enter(system.info());
-                let finish = system.finish_gpu(&mut view, gpu);
-                gpu.leave();
-                if finish? == Finish::OnHost {
-                    for &f in on_gpu(system.info()) {
-                        gpu.to_host(state, f);
-                    }
-                    run_on_host(system.as_mut(), state, |s, v| s.finish_on_host(v))?;
-                    for &f in written_on_gpu(system.info()) {
-                        gpu.wrote(f, false);
-                    }
+            self.finish(&ran_gpu, state)?;
+        }
+        Ok(())
+    }
+
+    /// Runs the finish of the GPU stages `ran` after the step's counters came back.
+    fn finish(&mut self, ran: &[usize], state: &mut SimState) -> Result<(), StepError> {
+        let gpu = self.gpu.as_mut().expect("only GPU stages finish");
+        for &index in ran {
+            let system = &mut self.stages[index].system;
+            let mut view = View::new(system.info(), state);
+            gpu.enter(system.info());
+            let finish = system.finish_gpu(&mut view, gpu);
+            gpu.leave();
+            if finish? == Finish::OnHost {
+                for &f in on_gpu(system.info()) {
+                    gpu.to_host(state, f);
+                }
+                run_on_host(system.as_mut(), state, |s, v| s.finish_on_host(v))?;
+                for &f in written_on_gpu(system.info()) {
+                    gpu.wrote(f, false);
                 }
             }
         }
         Ok(())
+    }
+
+    /// A GPU twin's exclusions are logged at its finish, once the counters say there
+    /// are some; a later stage that touches the log in the same step (`migrate`, which
+    /// forgets the halo's and then moves particles between ranks) must find it whole,
+    /// and the columns as the exclusions were found in. So before stage `next` runs,
+    /// the earlier GPU stages of `ran` that log exclusions are finished now, and leave
+    /// `ran`; the counters keep counting, and the step's end reads them all.
+    fn settle_logs(
+        &mut self,
+        next: usize,
+        ran: &mut Vec<usize>,
+        state: &mut SimState,
+    ) -> Result<(), StepError> {
+        let info = self.stages[next].system.info();
+        let log = Field::Exclusions;
+        if !(info.reads.contains(&log) || info.writes.contains(&log)) {
+            return Ok(());
+        }
+        let (logging, rest): (Vec<usize>, Vec<usize>) = ran
+            .iter()
+            .partition(|&&i| self.stages[i].system.info().writes.contains(&log));
+        if logging.is_empty() {
+            return Ok(());
+        }
+        *ran = rest;
+        self.gpu.as_mut().expect("GPU stages ran").settle();
+        self.finish(&logging, state)
     }
 
     /// The host's state, with `fields` made current there and marked written there,

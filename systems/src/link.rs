@@ -32,6 +32,10 @@ pub struct Halo {
     pub sent: (Vec<usize>, Vec<usize>),
     pub from_low: std::ops::Range<usize>,
     pub from_high: std::ops::Range<usize>,
+    /// The ids of what the neighbours sent, from both: what the step logs about them
+    /// is their owners' to log, and `migrate` forgets it by these without a look at the
+    /// columns.
+    pub ids: Vec<u32>,
 }
 
 impl Link {

@@ -201,6 +201,20 @@ impl GpuColumns {
         }
     }
 
+    /// Submits what the step recorded so far and reads back its counters to `last`,
+    /// without applying anything to the state: the step goes on, its counters go on
+    /// counting, and `finish_step` applies them at its end.
+    pub fn settle(&mut self) {
+        let _span =
+            tracing::info_span!("download", category = "transfer", field = "counters").entered();
+        let size = std::mem::size_of::<StepCounters>() as u64;
+        self.ctx
+            .encode(|e| e.copy_buffer_to_buffer(&self.counters, 0, &self.staging, 0, size));
+        self.ctx.submit("settle");
+        let bytes = read_mapped(&self.ctx, &self.staging, size);
+        self.last = bytemuck::pod_read_unaligned(&bytes);
+    }
+
     fn where_(&self, f: Field) -> Current {
         self.current.get(&f).copied().unwrap_or(Current::Host)
     }
@@ -360,6 +374,19 @@ impl GpuColumns {
                 system.name
             );
         }
+    }
+
+    /// The first `count` particles of the GPU column of `f` (in a "transfer" span), for
+    /// a twin that takes a column through the host itself: `rebalance` on a new cut.
+    ///
+    /// # Panics
+    /// If a system's twin runs and does not declare `f` read or written.
+    #[track_caller]
+    pub fn download(&self, f: Field, count: usize) -> Vec<u8> {
+        let buffer = self.buffer(f);
+        let _span =
+            tracing::info_span!("download", category = "transfer", field = f.as_str()).entered();
+        download_bytes(&self.ctx, buffer, (count * f.words() as usize * 4) as u64)
     }
 
     /// Makes the host copy of `f` current; downloads (in a "transfer" span) if it was not.

@@ -64,6 +64,7 @@ impl System for Exchange {
             sent,
             from_low: owned..low,
             from_high: low..p.len(),
+            ids: p.id[owned..].to_vec(),
         });
         give_back(v, p);
         Ok(())
@@ -101,6 +102,7 @@ impl System for Exchange {
             sent: (down.1, up.1),
             from_low: owned..low,
             from_high: low..end,
+            ids: [halo.id, high.id].concat(),
         });
         Ok(())
     }

@@ -1,7 +1,7 @@
 use std::collections::HashSet;
 use std::sync::Arc;
 
-use sluice_engine::gpu::{GpuColumns, download};
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::particles::Kind;
 use sluice_engine::{Field, Particles, StepError, System, SystemInfo, View, declare};
 
@@ -40,9 +40,13 @@ impl Migrate {
         }
     }
 
-    /// Forgets what this step logged about the halo particles `halo` (by id).
-    fn forget_halo(v: &mut View, halo: &HashSet<u32>) {
+    /// Forgets what this step logged about the halo (`exchange` left its ids).
+    fn forget_halo(&self, v: &mut View) {
         let step = v.step;
+        if !v.exclusions.get().iter().any(|e| e.step == step) {
+            return;
+        }
+        let halo: HashSet<u32> = self.link.halo().ids.into_iter().collect();
         v.exclusions
             .get_mut()
             .retain(|e| e.step != step || !halo.contains(&e.id));
@@ -67,11 +71,7 @@ impl System for Migrate {
         let keep: Vec<bool> = (0..p.len())
             .map(|i| i < live && !self.link.is_halo(order[i]))
             .collect();
-        let halo: HashSet<u32> = (0..p.len())
-            .filter(|&i| self.link.is_halo(order[i]))
-            .map(|i| p.id[i])
-            .collect();
-        Self::forget_halo(v, &halo);
+        self.forget_halo(v);
         let mine: Vec<usize> = (0..p.len())
             .filter(|&i| keep[i] && p.kind[i] != Kind::EXCLUDED)
             .collect();
@@ -90,15 +90,7 @@ impl System for Migrate {
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let (rank, step, n) = (self.link.rank(), v.step, v.len);
         let owned = self.link.owned();
-        if v.exclusions.get().iter().any(|e| e.step == step) {
-            let order: Vec<u32> = download(&g.ctx, g.buffer(Field::Order), n);
-            let id: Vec<u32> = download(&g.ctx, g.buffer(Field::Id), n);
-            let halo: HashSet<u32> = (0..n)
-                .filter(|&i| order[i] as usize >= owned)
-                .map(|i| id[i])
-                .collect();
-            Self::forget_halo(v, &halo);
-        }
+        self.forget_halo(v);
         let twin = self
             .gpu
             .get_or_insert_with(|| super::MigrateGpu::new(&g.ctx));

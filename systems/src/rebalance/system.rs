@@ -1,6 +1,6 @@
 use std::sync::Arc;
 
-use sluice_engine::gpu::{GpuColumns, download};
+use sluice_engine::gpu::GpuColumns;
 use sluice_engine::particles::Kind;
 use sluice_engine::{
     Field, Grid, Particles, Schedule, StepError, System, SystemInfo, View, declare,
@@ -118,8 +118,7 @@ impl System for Rebalance {
         }
         let mut p = lend(v);
         for &f in &self.columns {
-            let words: Vec<u32> = download(&g.ctx, g.buffer(f), v.len * f.words() as usize);
-            p.set_bytes(f, bytemuck::cast_slice(&words));
+            p.set_bytes(f, &g.download(f, v.len));
         }
         let recut = self.recut(v.grid, v.step, &mut p);
         for &f in &self.columns {
