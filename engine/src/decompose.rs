@@ -173,20 +173,15 @@ pub fn needs_rebalance(counts: impl Iterator<Item = usize> + Clone, threshold: f
 }
 
 /// The halo a rank needs so that its own particles' rates are exactly one process's.
-/// The interaction reads the halo within the kernel support 2h of the cut. Where a
-/// system rewrites halo particles from their own neighbours before the interaction
-/// reads them (`rewritten`: the Shepard filter's density, mDBC's wall density from the
-/// fluid around each ghost node), those values are right only if their neighbours are
-/// here too: another 2h, plus the farthest ghost node's offset (`ghost` is empty
-/// without mDBC). The halo's outer layer gets wrong values, which nothing of this
-/// rank's own reads.
-pub fn halo_width(params: &Params, ghost: &[Vec3], rewritten: bool) -> f32 {
+/// The interaction reads the halo within the kernel support 2h of the cut; mDBC's
+/// `mirror` reads the fluid within 2h of each wall particle's ghost node, up to the
+/// farthest ghost offset further (`ghost` is empty without mDBC). What `mirror` and the
+/// Shepard filter write on the halo's outer particles, which lack neighbours here, the
+/// halo's owners send again (`refresh`), so the halo need not reach their neighbours
+/// too.
+pub fn halo_width(params: &Params, ghost: &[Vec3]) -> f32 {
     let reach = ghost.iter().map(|g| g.length()).fold(0.0, f32::max);
-    if rewritten {
-        2.0 * params.support() + reach
-    } else {
-        params.support() + reach
-    }
+    params.support() + reach
 }
 
 fn axis_name(axis: usize) -> char {

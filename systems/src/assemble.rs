@@ -1,7 +1,7 @@
 use std::sync::Arc;
 
 use sluice_engine::scene::{BoundaryKind, Integrator, Setup};
-use sluice_engine::{Backend, Pipeline};
+use sluice_engine::{Backend, Pipeline, Schedule};
 
 use crate::link::{Link, columns};
 use crate::{
@@ -37,8 +37,9 @@ pub fn assemble(setup: &Setup) -> Pipeline {
 /// crosses its cuts: `exchange` (the halo in) first, `agree` after `reduce` (one dt
 /// for every rank; `interact` leaves the halo's rates zero, so a rank's dt comes from
 /// its own particles), `migrate` (the halo out, the particles that moved
-/// across a cut) and `rebalance` last. Symplectic `refresh`es the halo with its owners'
-/// half-step state before the second sweep, and agrees on the next step's dt after the
+/// across a cut) and `rebalance` last. The halo's densities are `refresh`ed from their
+/// owners after `mirror` and `filter` rewrite them; Symplectic refreshes the halo with
+/// its owners' half-step state before the second sweep, and agrees on the next step's dt after the
 /// corrector's reduction. Gauges are read by the rank that owns them and `collect`ed.
 pub fn assemble_distributed(setup: &Setup, link: Arc<Link>) -> Pipeline {
     assemble_for(setup, Some(link))
@@ -62,6 +63,9 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     p.push(Tabulate::default(), cpu);
     if modified && setup.boundary > 0 {
         p.push(Mirror::default(), cpu);
+        if let Some(link) = &link {
+            p.push(Refresh::density(link.clone(), Schedule::EveryStep), cpu);
+        }
     }
     let probe = Probe::from_setup(setup);
     if !probe.is_empty() {
@@ -75,6 +79,9 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     }
     if let Some(every) = setup.shepard_every {
         p.push(Filter::new(every), cpu);
+        if let Some(link) = &link {
+            p.push(Refresh::density(link.clone(), Schedule::Every(every)), cpu);
+        }
     }
     let diffusion = setup
         .density_diffusion
@@ -121,7 +128,7 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
             p.push(Reduce::symplectic(Role::Predictor, limit), cpu);
             p.push(Predict::default(), cpu);
             if let Some(link) = &link {
-                p.push(Refresh::new(link.clone()), cpu);
+                p.push(Refresh::half_step(link.clone()), cpu);
             }
             sweep(&mut p);
             p.push(Reduce::symplectic(Role::Corrector, limit), cpu);

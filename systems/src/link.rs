@@ -205,9 +205,7 @@ pub fn decomposition(
         .filter(|(_, k)| **k != sluice_engine::Kind::EXCLUDED)
         .map(|(x, _)| *x)
         .collect();
-    let rewritten = setup.shepard_every.is_some()
-        || setup.boundary_kind == sluice_engine::scene::BoundaryKind::Modified;
-    let halo = decompose::halo_width(&s.params, &p.ghost, rewritten);
+    let halo = decompose::halo_width(&s.params, &p.ghost);
     decompose::slabs(&s.grid, &live, ranks, halo)
 }
 

@@ -31,8 +31,8 @@ pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
     buffer("src", "u32", Read), buffer("dst", "u32", ReadWrite)
 };
 
-/// Dispatches a refresh records at most: the inversion, two parcels of eight columns,
-/// the halo's ids, and six columns unpacked from each side.
+/// Dispatches a refresh records at most: the inversion, two parcels of seven columns
+/// (six and the ids), the halo's ids, and six columns unpacked from each side.
 const PASSES: usize = 40;
 
 /// The GPU twin of `refresh`: the halo lists' particles packed on the GPU, and only

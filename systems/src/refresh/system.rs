@@ -1,84 +1,151 @@
 use std::sync::Arc;
 
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{
-    Field, PARTICLE_STATE, Particles, StepError, System, SystemInfo, View, declare, parcel,
-};
+use sluice_engine::{Field, Schedule, StepError, System, SystemInfo, View, declare};
 
 use crate::link::Link;
 
-/// What a refresh sends: the persistent columns but the ghost offset (which never
-/// changes), the half-step state with the kind and id that tell the receiver it is the
-/// particle it holds (`PARTICLE_STATE` lists them in that order).
-const SENT: &[Field] = PARTICLE_STATE.split_at(8).0;
+/// What Symplectic's refresh overwrites: the half-step state.
+const HALF_STEP: &[Field] = &[
+    Field::Position,
+    Field::Velocity,
+    Field::VelocityPrev,
+    Field::Density,
+    Field::DensityPrev,
+    Field::Pressure,
+];
 
-/// What a refresh overwrites: the half-step state.
-const REFRESHED: &[Field] = SENT.split_at(6).0;
+/// What a refresh after `mirror` or `filter` overwrites: the densities they rewrite,
+/// with the pressures that follow from them.
+const DENSITY: &[Field] = &[Field::Density, Field::Pressure];
 
-/// Refresh: Symplectic's second exchange, between `predict` and the half-step sweep.
-/// Each rank sends its neighbours the half-step state of the particles it sent them as
-/// halo at the start of the step, and overwrites its own halo with what they send. A
-/// halo particle's own prediction used no rates (`interact` leaves the halo's zero);
-/// its owner's is the one one process computes. The halo is
-/// the same particles in the same places, so the neighbour list stays valid, as it
-/// does for one process between the halves. The GPU twin packs and unpacks on the GPU:
-/// only the halo crosses to the host.
+/// Refresh: overwrites this rank's halo with what its owners hold now. Each rank sends
+/// its neighbours the columns `refreshed` of the particles it sent them as halo at the
+/// start of the step (with their ids, which the receiver checks against the particles
+/// it holds), and overwrites its own halo with what they send. The halo is the same
+/// particles in the same places, so the neighbour list stays valid.
+///
+/// - Symplectic's second exchange, between `predict` and the half-step sweep: a halo
+///   particle's own prediction used no rates (`interact` leaves the halo's zero); its
+///   owner's is the one one process computes.
+/// - After `mirror` and after `filter` (on its steps): each rewrites a particle's
+///   density from its neighbours, which the halo's outer particles lack, so their
+///   values come from their owners instead. The halo then need only reach the kernel
+///   support past the cut (plus mDBC's ghost offset), not twice it.
+///
+/// The GPU twin packs and unpacks on the GPU: only the halo crosses to the host.
 pub struct Refresh {
     info: SystemInfo,
     link: Arc<Link>,
+    refreshed: &'static [Field],
+    schedule: Schedule,
     gpu: Option<super::RefreshGpu>,
 }
 
 impl Refresh {
-    pub fn new(link: Arc<Link>) -> Refresh {
-        let info = declare!("refresh", Comm,
-            reads [Order, Kind, Id],
-            writes [Position, Velocity, VelocityPrev, Density, DensityPrev, Pressure], gpu);
+    /// Symplectic's refresh of the half-step state.
+    pub fn half_step(link: Arc<Link>) -> Refresh {
+        Refresh::of(link, HALF_STEP, Schedule::EveryStep)
+    }
+
+    /// The refresh of the densities a system before it rewrote, on that system's
+    /// steps.
+    pub fn density(link: Arc<Link>, schedule: Schedule) -> Refresh {
+        Refresh::of(link, DENSITY, schedule)
+    }
+
+    fn of(link: Arc<Link>, refreshed: &'static [Field], schedule: Schedule) -> Refresh {
+        let info = declare!("refresh", Comm, reads [Order, Id], gpu).writes(refreshed);
         Refresh {
             info,
             link,
+            refreshed,
+            schedule,
             gpu: None,
         }
     }
 
-    /// The parcels a neighbour sent, each checked against the ids of the halo slots it
-    /// refreshes (`ours`, in slot order).
+    /// Words a particle takes in a message: its refreshed columns, then its id.
+    fn words(&self) -> usize {
+        self.refreshed
+            .iter()
+            .map(|f| f.words() as usize)
+            .sum::<usize>()
+            + 1
+    }
+
+    /// Of each message a neighbour sent (field by field: the refreshed columns, then
+    /// the ids), the refreshed columns' words, checked against the ids of the halo
+    /// slots it refreshes (`ours`, in slot order).
     fn receive(
         &self,
         step: u64,
         sent: (Vec<u8>, Vec<u8>),
         ours: [Vec<u32>; 2],
-    ) -> Result<[Particles; 2], StepError> {
+    ) -> Result<[Vec<u32>; 2], StepError> {
         let fail = |message: String| StepError::Comm {
             step,
             rank: self.link.rank(),
             message,
         };
         let [low, high] = ours;
-        let check = |bytes: Vec<u8>, ours: Vec<u32>| -> Result<Particles, StepError> {
-            let p = parcel::from_bytes(&bytes)
-                .map_err(|e| fail(format!("the half-step halo from a neighbour: {e}")))?;
-            if p.len() != ours.len() {
+        let check = |bytes: Vec<u8>, ours: Vec<u32>| -> Result<Vec<u32>, StepError> {
+            let m = ours.len();
+            if bytes.len() != 4 * m * self.words() {
                 return Err(fail(format!(
-                    "a neighbour refreshed {} halo particles, it had sent {}",
-                    p.len(),
-                    ours.len()
+                    "a neighbour refreshed {} bytes of halo, {m} particles of {} words \
+                     were sent",
+                    bytes.len(),
+                    self.words()
                 )));
             }
-            if let Some(k) = (0..p.len()).find(|&k| p.id[k] != ours[k]) {
+            let mut words: Vec<u32> = bytemuck::pod_collect_to_vec(&bytes);
+            let ids = words.split_off(words.len() - m);
+            if let Some(k) = (0..m).find(|&k| ids[k] != ours[k]) {
                 return Err(fail(format!(
                     "the refreshed halo particle {} is not the one sent ({})",
-                    p.id[k], ours[k]
+                    ids[k], ours[k]
                 )));
             }
-            Ok(p)
+            Ok(words)
         };
         Ok([check(sent.0, low)?, check(sent.1, high)?])
     }
 }
 
+/// The bytes of column `f` of the view, for the fields a refresh sends.
+fn bytes<'a>(v: &'a View, f: Field) -> &'a [u8] {
+    match f {
+        Field::Position => bytemuck::cast_slice(v.pos.get()),
+        Field::Velocity => bytemuck::cast_slice(v.vel.get()),
+        Field::VelocityPrev => bytemuck::cast_slice(v.vel_prev.get()),
+        Field::Density => bytemuck::cast_slice(v.rho.get()),
+        Field::DensityPrev => bytemuck::cast_slice(v.rho_prev.get()),
+        Field::Pressure => bytemuck::cast_slice(v.press.get()),
+        Field::Id => bytemuck::cast_slice(v.id.get()),
+        other => unreachable!("refresh sends no `{other}`"),
+    }
+}
+
+/// The bytes of column `f` of the view, for the fields a refresh overwrites.
+fn bytes_mut<'a>(v: &'a mut View, f: Field) -> &'a mut [u8] {
+    match f {
+        Field::Position => bytemuck::cast_slice_mut(v.pos.get_mut().as_mut_slice()),
+        Field::Velocity => bytemuck::cast_slice_mut(v.vel.get_mut().as_mut_slice()),
+        Field::VelocityPrev => bytemuck::cast_slice_mut(v.vel_prev.get_mut().as_mut_slice()),
+        Field::Density => bytemuck::cast_slice_mut(v.rho.get_mut().as_mut_slice()),
+        Field::DensityPrev => bytemuck::cast_slice_mut(v.rho_prev.get_mut().as_mut_slice()),
+        Field::Pressure => bytemuck::cast_slice_mut(v.press.get_mut().as_mut_slice()),
+        other => unreachable!("refresh overwrites no `{other}`"),
+    }
+}
+
 impl System for Refresh {
     sluice_engine::declared!(field info);
+
+    fn schedule(&self) -> Schedule {
+        self.schedule
+    }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
         let order = v.order.get();
@@ -87,38 +154,36 @@ impl System for Refresh {
             at[old as usize] = i;
         }
         let halo = self.link.halo();
-        let pack = |sent: &[usize]| -> Vec<u8> {
-            let which: Vec<usize> = sent.iter().map(|&old| at[old]).collect();
-            let pick3 = |c: &[glam::Vec3]| which.iter().map(|&i| c[i]).collect();
-            let pick = |c: &[f32]| which.iter().map(|&i| c[i]).collect();
-            parcel::to_bytes(&Particles {
-                pos: pick3(v.pos.get()),
-                vel: pick3(v.vel.get()),
-                vel_prev: pick3(v.vel_prev.get()),
-                rho: pick(v.rho.get()),
-                rho_prev: pick(v.rho_prev.get()),
-                press: pick(v.press.get()),
-                kind: which.iter().map(|&i| v.kind.get()[i]).collect(),
-                id: which.iter().map(|&i| v.id.get()[i]).collect(),
-                ..Particles::default()
-            })
+        let sent: Vec<Field> = [self.refreshed, &[Field::Id]].concat();
+        let pack = |list: &[usize]| -> Vec<u8> {
+            let mut out = Vec::with_capacity(4 * list.len() * self.words());
+            for &f in &sent {
+                let (column, w) = (bytes(v, f), 4 * f.words() as usize);
+                for &old in list {
+                    let i = at[old];
+                    out.extend_from_slice(&column[i * w..(i + 1) * w]);
+                }
+            }
+            out
         };
         let (down, up) = (pack(&halo.sent.0), pack(&halo.sent.1));
-        let sent = self.link.comm.swap(down, up);
+        let came = self.link.comm.swap(down, up);
         let slots = [halo.from_low, halo.from_high];
         let ours = slots
             .clone()
             .map(|s| s.map(|old| v.id.get()[at[old]]).collect());
-        let came = self.receive(v.step, sent, ours)?;
-        for (p, slots) in came.iter().zip(slots) {
-            for (k, old) in slots.enumerate() {
-                let i = at[old];
-                v.pos.get_mut()[i] = p.pos[k];
-                v.vel.get_mut()[i] = p.vel[k];
-                v.vel_prev.get_mut()[i] = p.vel_prev[k];
-                v.rho.get_mut()[i] = p.rho[k];
-                v.rho_prev.get_mut()[i] = p.rho_prev[k];
-                v.press.get_mut()[i] = p.press[k];
+        let came = self.receive(v.step, came, ours)?;
+        for (words, slots) in came.iter().zip(slots) {
+            let m = slots.len();
+            let mut from: &[u8] = bytemuck::cast_slice(words);
+            for &f in self.refreshed {
+                let w = 4 * f.words() as usize;
+                let column = bytes_mut(v, f);
+                for (k, old) in slots.clone().enumerate() {
+                    let i = at[old];
+                    column[i * w..(i + 1) * w].copy_from_slice(&from[k * w..(k + 1) * w]);
+                }
+                from = &from[m * w..];
             }
         }
         Ok(())
@@ -137,41 +202,28 @@ impl System for Refresh {
             .gpu
             .get_or_insert_with(|| super::RefreshGpu::new(&g.ctx));
         twin.begin(g, &lists, v.len);
+        let sent: Vec<Field> = [self.refreshed, &[Field::Id]].concat();
         let ids: &[Field] = &[Field::Id];
         let words = twin.pack(
             g,
             &[
-                ((0, down), SENT),
-                ((down, up), SENT),
+                ((0, down), &sent),
+                ((down, up), &sent),
                 ((down + up, low), ids),
                 ((down + up + low, high), ids),
             ],
         );
-        let mut at = 0;
-        let mut take = |n: usize| {
-            let piece = &words[at..at + n];
-            at += n;
-            piece
-        };
-        let mut parcel = |m: usize| {
-            let mut p = Particles::default();
-            for &f in SENT {
-                p.set_bytes(f, bytemuck::cast_slice(take(m * f.words() as usize)));
-            }
-            parcel::to_bytes(&p)
-        };
-        let out = (parcel(down), parcel(up));
-        let ours = [take(low).to_vec(), take(high).to_vec()];
-        let sent = self.link.comm.swap(out.0, out.1);
-        let came = self.receive(v.step, sent, ours)?;
+        let per = self.words();
+        let (out, ours) = words.split_at((down + up) * per);
+        let (out_down, out_up) = out.split_at(down * per);
+        let (ours_low, ours_high) = ours.split_at(low);
+        let bytes = |w: &[u32]| bytemuck::cast_slice::<u32, u8>(w).to_vec();
+        let came = self.link.comm.swap(bytes(out_down), bytes(out_up));
+        let came = self.receive(v.step, came, [ours_low.to_vec(), ours_high.to_vec()])?;
         let twin = self.gpu.as_mut().expect("made above");
         let firsts = [down + up, down + up + low];
-        for (p, first) in came.iter().zip(firsts) {
-            let values: Vec<u32> = REFRESHED
-                .iter()
-                .flat_map(|&f| bytemuck::cast_slice::<u8, u32>(p.bytes(f)).iter().copied())
-                .collect();
-            twin.unpack(g, (first, p.len()), REFRESHED, &values);
+        for ((values, first), m) in came.iter().zip(firsts).zip([low, high]) {
+            twin.unpack(g, (first, m), self.refreshed, values);
         }
         Ok(())
     }
