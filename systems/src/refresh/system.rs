@@ -1,19 +1,15 @@
 use std::sync::Arc;
 
 use sluice_engine::gpu::GpuColumns;
-use sluice_engine::{Field, Schedule, StepError, System, SystemInfo, View, declare};
+use sluice_engine::{
+    Field, PARTICLE_STATE, Schedule, StepError, System, SystemInfo, View, declare,
+};
 
 use crate::link::Link;
 
-/// What Symplectic's refresh overwrites: the half-step state.
-const HALF_STEP: &[Field] = &[
-    Field::Position,
-    Field::Velocity,
-    Field::VelocityPrev,
-    Field::Density,
-    Field::DensityPrev,
-    Field::Pressure,
-];
+/// What Symplectic's refresh overwrites: the half-step state, the first six columns of
+/// `PARTICLE_STATE` (the kind, the id and the ghost offset do not change in a step).
+const HALF_STEP: &[Field] = PARTICLE_STATE.split_at(6).0;
 
 /// What a refresh after `mirror` or `filter` overwrites: the densities they rewrite,
 /// with the pressures that follow from them.
