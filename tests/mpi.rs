@@ -120,7 +120,7 @@ fn more_ranks_than_the_scene_has_slabs_is_refused() {
         .args([
             "--oversubscribe",
             "-np",
-            "2",
+            "4",
             launch::BIN,
             "run",
             "scenes/dam_break_2d.ron",
@@ -136,7 +136,7 @@ fn more_ranks_than_the_scene_has_slabs_is_refused() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(
-        stderr.contains("2 ranks:") && stderr.contains("the most that fit is 1"),
+        stderr.contains("4 ranks:") && stderr.contains("the most that fit is 3"),
         "{stderr}"
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
