@@ -61,13 +61,14 @@ impl Refresh {
         }
     }
 
-    /// Words a particle takes in a message: its refreshed columns, then its id.
+    /// The columns of a message, field by field: the refreshed ones, then the ids.
+    fn sent(&self) -> Vec<Field> {
+        [self.refreshed, &[Field::Id]].concat()
+    }
+
+    /// Words a particle takes in a message.
     fn words(&self) -> usize {
-        self.refreshed
-            .iter()
-            .map(|f| f.words() as usize)
-            .sum::<usize>()
-            + 1
+        self.sent().iter().map(|f| f.words() as usize).sum()
     }
 
     /// Of each message a neighbour sent (field by field: the refreshed columns, then
@@ -150,7 +151,7 @@ impl System for Refresh {
             at[old as usize] = i;
         }
         let halo = self.link.halo();
-        let sent: Vec<Field> = [self.refreshed, &[Field::Id]].concat();
+        let sent = self.sent();
         let pack = |list: &[usize]| -> Vec<u8> {
             let mut out = Vec::with_capacity(4 * list.len() * self.words());
             for &f in &sent {
@@ -194,11 +195,11 @@ impl System for Refresh {
             .chain(halo.from_high.clone())
             .map(|i| i as u32)
             .collect();
+        let sent = self.sent();
         let twin = self
             .gpu
             .get_or_insert_with(|| super::RefreshGpu::new(&g.ctx));
         twin.begin(g, &lists, v.len);
-        let sent: Vec<Field> = [self.refreshed, &[Field::Id]].concat();
         let ids: &[Field] = &[Field::Id];
         let words = twin.pack(
             g,
