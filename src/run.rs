@@ -5,7 +5,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use sluice_engine::comm::Comm;
-use sluice_engine::driver::{self, Options, Origin, Resume};
+use sluice_engine::driver::{self, Options, Origin, RankShare, Resume};
 use sluice_engine::output::whole_series;
 use sluice_engine::scene::{self, Resolution, Scene, Setup};
 use sluice_engine::{GaugeLog, Lanes};
@@ -219,7 +219,8 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
     let mut done = driver::simulate(origin, sim, options, &mut [&mut progress])
         .map_err(|e| on_the_cpu(e, (!args.no_output).then_some(out_dir.as_path()), args))?;
     if let Some(world) = &world {
-        sum_over_ranks(&mut done.summary, world.as_ref());
+        let own = done.summary.own_share(&done.sim);
+        sum_over_ranks(&mut done.summary, own, world.as_ref());
     }
     let stopped = done.interrupted.map(|signal| {
         interrupted(
@@ -264,7 +265,7 @@ fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
 /// The summary of every rank's part as one: pairs and exclusions summed (the pairs
 /// include those of each rank's halo, which it computes and one process does not), the
 /// clock and the wall time the lead rank's.
-fn sum_over_ranks(s: &mut driver::Summary, world: &dyn Comm) {
+fn sum_over_ranks(s: &mut driver::Summary, own: RankShare, world: &dyn Comm) {
     let steps = s.steps.max(1) as f64;
     let pairs = world.sum_u64((s.pairs_per_step * steps).round() as u64);
     s.pairs_per_step = pairs as f64 / steps;
@@ -274,6 +275,31 @@ fn sum_over_ranks(s: &mut driver::Summary, world: &dyn Comm) {
         0.0
     };
     s.excluded = world.sum_u64(s.excluded as u64) as usize;
+    s.ranks = gather(own, world);
+}
+
+/// Every rank's share, in rank order, on every rank: each fills its own row of a
+/// table the reduction sums (times in nanoseconds, exactly).
+fn gather(own: RankShare, world: &dyn Comm) -> Vec<RankShare> {
+    const ROW: usize = 4;
+    let mut table = vec![0u64; ROW * world.size()];
+    let nanos = |s: f64| (s * 1e9).round() as u64;
+    table[ROW * world.rank()..][..ROW].copy_from_slice(&[
+        own.fluid as u64,
+        own.boundary as u64,
+        nanos(own.busy_s),
+        nanos(own.comm_s),
+    ]);
+    world.sum_u64s(&mut table);
+    table
+        .chunks(ROW)
+        .map(|r| RankShare {
+            fluid: r[0] as usize,
+            boundary: r[1] as usize,
+            busy_s: r[2] as f64 * 1e-9,
+            comm_s: r[3] as f64 * 1e-9,
+        })
+        .collect()
 }
 
 /// `force_<name>.svg` beside `gauges.csv` for each force gauge: its components against

@@ -474,8 +474,8 @@ fn an_all_gpu_run_reports_each_systems_gpu_time() {
 }
 
 /// `sluice plan --ranks 4` of the dam break: four slabs along x that tile the domain on
-/// cell planes, hold every particle once and balance them within the rebalance
-/// threshold, with a halo only on inner cuts.
+/// cell planes, hold every particle once and balance their load (walls weigh less than
+/// water) within the rebalance threshold, with a halo only on inner cuts.
 #[test]
 fn plan_with_ranks_shows_slabs_that_share_out_every_particle() {
     let args = [
@@ -517,10 +517,15 @@ fn plan_with_ranks_shows_slabs_that_share_out_every_particle() {
     }
     let owned: Vec<usize> = rows.iter().map(|r| r[3].parse().unwrap()).collect();
     assert_eq!(owned.iter().sum::<usize>(), total, "{stdout}");
-    let mean = total as f64 / 4.0;
-    assert!(owned.iter().all(|&n| (n as f64) < 1.1 * mean), "{stdout}");
-    assert_eq!(rows[0][4], "0", "{stdout}");
-    assert_eq!(rows[3][5], "0", "{stdout}");
-    assert!(rows[1][4].parse::<usize>().unwrap() > 0, "{stdout}");
+    let load: Vec<f64> = rows.iter().map(|r| r[4].parse().unwrap()).collect();
+    let mean = load.iter().sum::<f64>() / 4.0;
+    assert!(load.iter().all(|&l| l < 1.1 * mean), "{stdout}");
+    assert!(
+        load.iter().zip(&owned).all(|(&l, &n)| l <= n as f64),
+        "{stdout}"
+    );
+    assert_eq!(rows[0][5], "0", "{stdout}");
+    assert_eq!(rows[3][6], "0", "{stdout}");
+    assert!(rows[1][5].parse::<usize>().unwrap() > 0, "{stdout}");
     assert!(stdout.contains("cost model: speed-up"), "{stdout}");
 }

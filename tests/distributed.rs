@@ -231,14 +231,17 @@ fn a_run_that_cuts_its_domain_again_ends_as_one_process() {
         for _ in 0..steps {
             sim.step().unwrap();
         }
-        let held = sim.state.particles.len();
-        (sim, link.recuts(), held)
+        let cut = link.cut();
+        let kind = &sim.state.particles.kind;
+        let load: u64 = kind.iter().map(|&k| cut.load(k)).sum();
+        drop(cut);
+        (sim, link.recuts(), load)
     });
     let recuts: Vec<usize> = ends.iter().map(|e| e.1).collect();
     assert!(recuts[0] >= 2, "cut again {} times", recuts[0]);
     assert!(recuts.iter().all(|&r| r == recuts[0]), "{recuts:?}");
-    let held = ends.iter().map(|e| e.2);
-    let imbalance = sluice_engine::decompose::imbalance(held);
+    let loads = ends.iter().map(|e| e.2);
+    let imbalance = sluice_engine::decompose::imbalance(loads);
     assert!(imbalance < 0.1, "{imbalance}");
     let sims: Vec<Simulation> = ends.into_iter().map(|e| e.0).collect();
     assert_same(&sims, &want, "3 ranks");

@@ -6,8 +6,12 @@
 //! A slab is at least as wide as the halo, so that a rank's halo comes from its two
 //! neighbours only.
 //!
-//! The cost model counts what a rank handles per step: the particles it owns and the
-//! halo it receives (searched as candidates, and sent over the wire). For slabs the halo
+//! Slabs balance work, not particle counts: a wall particle's pair loop (`confine` or
+//! `mirror`, over its fluid neighbours) costs a fraction of a fluid particle's
+//! (`interact`, over all of them), and a slab of empty tank is mostly walls
+//! ([`wall_cost`]). The cost model counts what a rank handles per step: the work of the
+//! particles it owns and the halo it receives (searched as candidates, and sent over the
+//! wire). For slabs the halo
 //! per cut is fixed by the cross-section while the owned share falls as 1/N, so slabs
 //! stop paying at a rank count the model names; recursive bisection in three axes, whose
 //! halo shrinks with the sub-domain's surface, takes over there.
@@ -18,14 +22,44 @@ use glam::Vec3;
 
 use crate::grid::Grid;
 use crate::params::Params;
+use crate::particles::Kind;
 
 /// The largest rank's share over the mean, past which a run repartitions: 10% more
 /// particles than the mean on one rank.
 pub const DEFAULT_REBALANCE: f32 = 0.1;
 
-/// Efficiency (owned over owned + halo) below which the model says slabs have stopped
-/// paying.
-pub const SLAB_EFFICIENCY_FLOOR: f64 = 0.5;
+/// What a halo particle costs the rank that receives it, over an owned fluid particle's
+/// work: it is packed, sent, appended, binned and sorted, but never interacted (its
+/// owner computes its rates). Measured on `spheric_test2` at dp 0.02, 2 ranks of one
+/// thread: the rank of water spent 2.1 ms a step in `exchange`, `migrate` and `refresh`
+/// for about 5,000 halo particles each way, and 1.9% of its step in the NL systems,
+/// against 2.2 µs of work for each fluid particle it owns.
+pub const HALO_COST: f64 = 0.2;
+
+/// A fluid particle's load, the unit of [`Decomposition::load`]: loads are integers so
+/// that every rank sums them to the same cut.
+pub const FLUID_LOAD: u64 = 1000;
+
+/// A wall particle's work per step over a fluid particle's, for a pipeline with
+/// `sweeps` interaction sweeps a step (2 with Symplectic) and mDBC (`modified`) or not.
+///
+/// A fluid particle's sweep (`interact`) visits all its neighbours; a dynamic wall
+/// particle's (`confine`, one per sweep) only its fluid ones, with fewer terms, and
+/// costs 0.17 of it; mDBC's `mirror` interpolates the fluid around each wall particle's
+/// ghost node once a step, 0.23 of a fluid sweep. Measured on `spheric_test2` at dp 0.02,
+/// one rank of one thread, AVX2 (`sluice run ... --threads 1 --steps 40`): `confine`
+/// 5.3% of the step over 29,908 walls against `interact` and `filter` 92.2% over 80,703
+/// fluid particles; with mDBC (`spheric_test2_modern`, 93,144 walls, Symplectic)
+/// `mirror` 11.4% against `interact`'s 87.0% over two sweeps. Balanced by count, the
+/// rank of empty tank waited 29% (2011 scheme) and 59% (modern) of its step for the
+/// rank of water.
+pub fn wall_cost(modified: bool, sweeps: u32) -> f32 {
+    if modified {
+        0.23 / sweeps.max(1) as f32
+    } else {
+        0.17
+    }
+}
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DecomposeError {
@@ -58,14 +92,21 @@ pub struct Slab {
     /// Particles it receives: those of its neighbours within the halo width of each of
     /// its cuts (low side, high side).
     pub halo: (usize, usize),
+    /// The work of the particles it owns, in [`FLUID_LOAD`]s: what the cuts balance.
+    pub load: u64,
 }
 
 impl Slab {
-    /// Owned over owned + received: the share of a rank's per-step work that the
-    /// single-rank run would do too.
+    /// The work of its owned particles over that plus its halo's ([`HALO_COST`]): the
+    /// share of a rank's per-step work that the single-rank run would do too.
     pub fn efficiency(&self) -> f64 {
-        let halo = self.halo.0 + self.halo.1;
-        self.particles as f64 / (self.particles + halo).max(1) as f64
+        self.load as f64 / self.work().max(f64::MIN_POSITIVE)
+    }
+
+    /// The model's work of a step on this slab, in [`FLUID_LOAD`]s: owned and halo.
+    fn work(&self) -> f64 {
+        let halo = (self.halo.0 + self.halo.1) as f64;
+        self.load as f64 + HALO_COST * FLUID_LOAD as f64 * halo
     }
 }
 
@@ -78,6 +119,8 @@ pub struct Decomposition {
     pub halo_width: f32,
     /// The particles' bounding box, for the cost model.
     pub extent: Vec3,
+    /// A wall particle's load over a fluid particle's ([`wall_cost`]).
+    pub wall_cost: f32,
     pub slabs: Vec<Slab>,
 }
 
@@ -90,9 +133,14 @@ impl Decomposition {
         self.slabs.iter().map(|s| s.particles).sum()
     }
 
-    /// The largest rank's share over the mean, less 1 (0 for a perfect balance).
+    /// The largest rank's load over the mean, less 1 (0 for a perfect balance).
     pub fn imbalance(&self) -> f32 {
-        imbalance(self.slabs.iter().map(|s| s.particles))
+        imbalance(self.slabs.iter().map(|s| s.load))
+    }
+
+    /// What a particle of `kind` adds to its rank's load (nothing, excluded).
+    pub fn load(&self, kind: Kind) -> u64 {
+        load(kind, self.wall_cost)
     }
 
     /// Particles of every slab sent to a neighbour per step.
@@ -146,30 +194,36 @@ impl Decomposition {
     /// The model's speed-up over one rank: the single rank's work over the busiest
     /// rank's (owned plus halo), communication latency left out.
     pub fn speedup(&self) -> f64 {
-        let busiest = self
-            .slabs
-            .iter()
-            .map(|s| s.particles + s.halo.0 + s.halo.1)
-            .max()
-            .unwrap_or(1);
-        self.particles() as f64 / busiest.max(1) as f64
+        let busiest = self.slabs.iter().map(Slab::work).fold(0.0, f64::max);
+        let total: u64 = self.slabs.iter().map(|s| s.load).sum();
+        total as f64 / busiest.max(f64::MIN_POSITIVE)
     }
 }
 
-/// The largest of `counts` over their mean, less 1.
-pub fn imbalance(counts: impl Iterator<Item = usize> + Clone) -> f32 {
-    let n = counts.clone().count();
-    let total: usize = counts.clone().sum();
+/// What a particle of `kind` costs, in [`FLUID_LOAD`]s, where a wall particle costs
+/// `wall_cost` of a fluid one.
+pub fn load(kind: Kind, wall_cost: f32) -> u64 {
+    match kind {
+        Kind::FLUID => FLUID_LOAD,
+        Kind::BOUNDARY => (wall_cost as f64 * FLUID_LOAD as f64).round() as u64,
+        _ => 0,
+    }
+}
+
+/// The largest of `loads` over their mean, less 1.
+pub fn imbalance<T: Into<u64>>(loads: impl Iterator<Item = T> + Clone) -> f32 {
+    let n = loads.clone().count();
+    let total: u64 = loads.clone().map(Into::into).sum();
     if n == 0 || total == 0 {
         return 0.0;
     }
-    let largest = counts.max().unwrap_or(0);
+    let largest = loads.map(Into::into).max().unwrap_or(0);
     (largest as f64 * n as f64 / total as f64 - 1.0) as f32
 }
 
-/// Whether a run whose ranks now hold `counts` should repartition.
-pub fn needs_rebalance(counts: impl Iterator<Item = usize> + Clone, threshold: f32) -> bool {
-    imbalance(counts) > threshold
+/// Whether a run whose ranks now carry `loads` should repartition.
+pub fn needs_rebalance(loads: impl Iterator<Item = u64> + Clone, threshold: f32) -> bool {
+    imbalance(loads) > threshold
 }
 
 /// The halo a rank needs so that its own particles' rates are exactly one process's.
@@ -188,11 +242,13 @@ fn axis_name(axis: usize) -> char {
     ['x', 'y', 'z'][axis]
 }
 
-/// Cuts the particles at `pos` (the active ones: fluid and boundary) into `ranks`
-/// slabs of `grid`'s cell planes along the longest axis of their extent.
+/// Cuts the particles at `pos` (the active ones: fluid and boundary, of `kind`) into
+/// `ranks` slabs of `grid`'s cell planes along the longest axis of their extent, each
+/// with about the same load, a wall particle costing `wall_cost` of a fluid one.
 pub fn slabs(
     grid: &Grid,
-    pos: &[Vec3],
+    (pos, kind): (&[Vec3], &[Kind]),
+    wall_cost: f32,
     ranks: usize,
     halo_width: f32,
 ) -> Result<Decomposition, DecomposeError> {
@@ -211,66 +267,112 @@ pub fn slabs(
         .filter(|&a| grid.dims[a] > 1)
         .max_by(|&a, &b| extent[a].total_cmp(&extent[b]).then(b.cmp(&a)))
         .unwrap_or(0);
-    let mut count = vec![0usize; grid.dims[axis] as usize];
-    for p in pos {
-        count[grid.coords(*p)[axis] as usize] += 1;
-    }
+    let planes = Planes::of(grid, axis, (pos, kind), wall_cost);
     let among = |from: f32, to: f32| {
         pos.iter()
             .filter(|p| p[axis] >= from && p[axis] < to)
             .count()
     };
-    cut(grid, axis, &count, ranks, halo_width, extent, among)
+    let shape = Shape {
+        axis,
+        halo_width,
+        extent,
+        wall_cost,
+    };
+    cut(grid, shape, &planes, ranks, among)
+}
+
+/// Particles and their load in each cell plane along a cut's axis: what a cut is made
+/// from, and what `rebalance` sums over the ranks.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Planes {
+    pub count: Vec<u64>,
+    pub load: Vec<u64>,
+}
+
+impl Planes {
+    fn of(grid: &Grid, axis: usize, (pos, kind): (&[Vec3], &[Kind]), wall_cost: f32) -> Planes {
+        let n = grid.dims[axis] as usize;
+        let mut planes = Planes {
+            count: vec![0; n],
+            load: vec![0; n],
+        };
+        for (p, &k) in pos.iter().zip(kind) {
+            let plane = grid.coords(*p)[axis] as usize;
+            planes.count[plane] += 1;
+            planes.load[plane] += load(k, wall_cost);
+        }
+        planes
+    }
+
+    /// Both columns end to end, for one reduction over the ranks.
+    pub fn to_words(&self) -> Vec<u64> {
+        [self.count.as_slice(), self.load.as_slice()].concat()
+    }
+
+    pub fn from_words(words: &[u64]) -> Planes {
+        let (count, load) = words.split_at(words.len() / 2);
+        Planes {
+            count: count.to_vec(),
+            load: load.to_vec(),
+        }
+    }
+}
+
+/// What a cut keeps from the one before it.
+struct Shape {
+    axis: usize,
+    halo_width: f32,
+    extent: Vec3,
+    wall_cost: f32,
 }
 
 impl Decomposition {
-    /// Live particles at `pos` in each of `grid`'s cell planes along the axis: what
-    /// `recut` takes, summed over the ranks.
-    pub fn plane_counts(&self, grid: &Grid, pos: &[Vec3]) -> Vec<u64> {
-        let mut count = vec![0u64; grid.dims[self.axis] as usize];
-        for p in pos {
-            count[grid.coords(*p)[self.axis] as usize] += 1;
-        }
-        count
+    /// Live particles at `pos`, of `kind`, in each of `grid`'s cell planes along the
+    /// axis: what `recut` takes, summed over the ranks.
+    pub fn planes(&self, grid: &Grid, particles: (&[Vec3], &[Kind])) -> Planes {
+        Planes::of(grid, self.axis, particles, self.wall_cost)
     }
 
     /// The cut again, along the same axis with the same halo, for particles that now
-    /// fill the planes as `count` says (`plane_counts`, over every rank). Without the
-    /// positions a slab's halo is counted in whole planes: those the halo width
-    /// reaches into, an upper bound.
-    pub fn recut(&self, grid: &Grid, count: &[u64]) -> Result<Decomposition, DecomposeError> {
-        let count: Vec<usize> = count.iter().map(|&c| c as usize).collect();
+    /// fill the planes as `planes` says (`Decomposition::planes`, over every rank).
+    /// Without the positions a slab's halo is counted in whole planes: those the halo
+    /// width reaches into, an upper bound.
+    pub fn recut(&self, grid: &Grid, planes: &Planes) -> Result<Decomposition, DecomposeError> {
+        let count = &planes.count;
         let origin = grid.origin[self.axis];
         let in_planes = |from: f32, to: f32| -> usize {
             let a = (((from - origin) / grid.cell).floor().max(0.0) as usize).min(count.len());
             let b = (((to - origin) / grid.cell).ceil().max(0.0) as usize).min(count.len());
-            count[a..b.max(a)].iter().sum()
+            count[a..b.max(a)].iter().sum::<u64>() as usize
         };
-        let ranks = self.slabs.len();
-        cut(
-            grid,
-            self.axis,
-            &count,
-            ranks,
-            self.halo_width,
-            self.extent,
-            in_planes,
-        )
+        let shape = Shape {
+            axis: self.axis,
+            halo_width: self.halo_width,
+            extent: self.extent,
+            wall_cost: self.wall_cost,
+        };
+        cut(grid, shape, planes, self.slabs.len(), in_planes)
     }
 }
 
-/// Slabs of `grid`'s cell planes along `axis` for particles that fill the planes as
-/// `count` says; `among(from, to)` counts those with `from <= x < to` along it (the
-/// halos).
+/// Slabs of `grid`'s cell planes along the shape's axis for particles that fill the
+/// planes as `planes` says; `among(from, to)` counts those with `from <= x < to` along
+/// it (the halos).
 fn cut(
     grid: &Grid,
-    axis: usize,
-    count: &[usize],
+    shape: Shape,
+    planes_of: &Planes,
     ranks: usize,
-    halo_width: f32,
-    extent: Vec3,
     among: impl Fn(f32, f32) -> usize,
 ) -> Result<Decomposition, DecomposeError> {
+    let Shape {
+        axis,
+        halo_width,
+        extent,
+        wall_cost,
+    } = shape;
+    let count = &planes_of.count;
     let planes = grid.dims[axis];
     let first = count.iter().position(|&c| c > 0).unwrap_or(0) as u32;
     let last = count.iter().rposition(|&c| c > 0).unwrap_or(0) as u32 + 1;
@@ -287,7 +389,7 @@ fn cut(
             max,
         });
     }
-    let cuts = balanced_cuts(count, first, last, ranks, min_planes);
+    let cuts = balanced_cuts(&planes_of.load, first, last, ranks, min_planes);
     let plane_at = |k: u32| grid.origin[axis] + k as f32 * grid.cell;
     let slabs = (0..ranks)
         .map(|r| {
@@ -300,10 +402,10 @@ fn cut(
             } else {
                 among(b, b + halo_width)
             };
-            let owned = count[planes.start as usize..planes.end as usize]
-                .iter()
-                .sum();
+            let range = planes.start as usize..planes.end as usize;
+            let owned = count[range.clone()].iter().sum::<u64>() as usize;
             Slab {
+                load: planes_of.load[range].iter().sum(),
                 bounds: (
                     if r == 0 { grid.origin[axis] } else { a },
                     if r + 1 == ranks {
@@ -322,25 +424,20 @@ fn cut(
         axis,
         halo_width,
         extent,
+        wall_cost,
         slabs,
     })
 }
 
-/// The planes where slabs 1.. start: each cut at the plane whose running count comes
+/// The planes where slabs 1.. start: each cut at the plane whose running load comes
 /// nearest `r / ranks` of the total, with every slab at least `min_planes` wide
 /// within the occupied planes `first..last`.
-fn balanced_cuts(
-    count: &[usize],
-    first: u32,
-    last: u32,
-    ranks: usize,
-    min_planes: u32,
-) -> Vec<u32> {
-    let mut below = vec![0usize; count.len() + 1];
-    for (k, c) in count.iter().enumerate() {
+fn balanced_cuts(load: &[u64], first: u32, last: u32, ranks: usize, min_planes: u32) -> Vec<u32> {
+    let mut below = vec![0u64; load.len() + 1];
+    for (k, c) in load.iter().enumerate() {
         below[k + 1] = below[k] + c;
     }
-    let total = below[count.len()] as f64;
+    let total = below[load.len()] as f64;
     let mut cuts = vec![first];
     for r in 1..ranks {
         let target = total * r as f64 / ranks as f64;
@@ -357,10 +454,10 @@ fn balanced_cuts(
     cuts
 }
 
-/// The model's efficiency (owned over owned + halo) of recursive bisection in three
-/// axes (two in 2D) at `ranks`, for `particles` spread evenly over a box of `extent`:
-/// each part a near-cube of the box's volume over `ranks`, its halo the shell of
-/// `halo_width` around it, cut off at the box's faces.
+/// The model's efficiency (owned over owned + halo, the halo at [`HALO_COST`]) of
+/// recursive bisection in three axes (two in 2D) at `ranks`, for particles spread
+/// evenly over a box of `extent`: each part a near-cube of the box's volume over
+/// `ranks`, its halo the shell of `halo_width` around it, cut off at the box's faces.
 pub fn bisection_efficiency(extent: Vec3, dim: u32, ranks: usize, halo_width: f32) -> f64 {
     let axes = if dim == 2 { 2 } else { 3 };
     let sides = [extent.x as f64, extent.y as f64, extent.z as f64];
@@ -382,7 +479,7 @@ pub fn bisection_efficiency(extent: Vec3, dim: u32, ranks: usize, halo_width: f3
         owned *= side;
         with_halo *= grown;
     }
-    owned / with_halo
+    owned / (owned + HALO_COST * (with_halo - owned))
 }
 
 fn smallest_factor(n: usize) -> usize {
@@ -390,20 +487,20 @@ fn smallest_factor(n: usize) -> usize {
 }
 
 /// Slab efficiency at `ranks` for particles spread evenly along `length`: a slab of
-/// `length / ranks` receives `halo_width` from each inner side.
+/// `length / ranks` receives `halo_width` from each inner side, at [`HALO_COST`].
 pub fn slab_efficiency(length: f32, ranks: usize, halo_width: f32) -> f64 {
     if ranks <= 1 {
         return 1.0;
     }
     let slab = length as f64 / ranks as f64;
-    slab / (slab + 2.0 * halo_width as f64)
+    slab / (slab + 2.0 * HALO_COST * halo_width as f64)
 }
 
-/// The rank count past which slabs fall below [`SLAB_EFFICIENCY_FLOOR`]: where a slab's
-/// halo equals what it owns.
+/// How many slabs `length` takes: as many as fit, each at least a halo wide. Their
+/// efficiency is not what stops them: with the halo at [`HALO_COST`] a slab one halo
+/// wide still does 1 / (1 + 2 HALO_COST) = 71% of its work for its own particles.
 pub fn slab_limit(length: f32, halo_width: f32) -> usize {
-    let floor = SLAB_EFFICIENCY_FLOOR;
-    ((length as f64 * (1.0 - floor) / (2.0 * halo_width as f64 * floor)).floor() as usize).max(1)
+    ((length as f64 / halo_width as f64 + 1e-6).floor() as usize).max(1)
 }
 
 #[cfg(test)]
@@ -412,6 +509,11 @@ mod tests {
 
     fn grid(max: Vec3, cell: f32) -> Grid {
         Grid::new(Vec3::ZERO, max, 2.0 * cell, 3)
+    }
+
+    /// Slabs of fluid particles only, with a 0.2 m halo.
+    fn fluid_slabs(g: &Grid, pos: &[Vec3], ranks: usize) -> Result<Decomposition, DecomposeError> {
+        slabs(g, (pos, &vec![Kind::FLUID; pos.len()]), 0.2, ranks, 0.2)
     }
 
     /// A lattice of spacing `dp` filling `[0, len)` in x, `[0, 1)` in y and z.
@@ -432,7 +534,7 @@ mod tests {
     fn an_even_block_splits_into_equal_slabs_along_its_longest_axis() {
         let g = grid(Vec3::new(4.0, 1.0, 1.0), 0.1);
         let pos = lattice(4.0, 0.05);
-        let d = slabs(&g, &pos, 4, 0.2).unwrap();
+        let d = fluid_slabs(&g, &pos, 4).unwrap();
         assert_eq!(d.axis, 0);
         assert_eq!(d.particles(), pos.len());
         for s in &d.slabs {
@@ -444,9 +546,10 @@ mod tests {
         assert_eq!(d.slabs[0].halo, (0, 4 * 400));
         assert_eq!(d.slabs[1].halo, (1600, 1600));
         assert_eq!(d.slabs[3].halo, (1600, 0));
-        // Slab 1: 8,000 owned over 11,200 handled.
-        assert!((d.slabs[1].efficiency() - 8000.0 / 11200.0).abs() < 1e-12);
-        assert!((d.speedup() - 32000.0 / 11200.0).abs() < 1e-9);
+        // Slab 1: 8,000 owned, and 3,200 halo particles at a fifth of the work each.
+        let work = 8000.0 + HALO_COST * 3200.0;
+        assert!((d.slabs[1].efficiency() - 8000.0 / work).abs() < 1e-12);
+        assert!((d.speedup() - 32000.0 / work).abs() < 1e-9);
     }
 
     #[test]
@@ -454,7 +557,7 @@ mod tests {
         // Particles only in the first quarter of a long box: every cut falls inside it.
         let g = grid(Vec3::new(4.0, 1.0, 1.0), 0.1);
         let pos = lattice(1.0, 0.05);
-        let d = slabs(&g, &pos, 2, 0.2).unwrap();
+        let d = fluid_slabs(&g, &pos, 2).unwrap();
         assert_eq!(d.slabs[1].planes.start, 5);
         assert_eq!(d.slabs[0].particles, d.slabs[1].particles);
         assert_eq!(d.slabs[1].planes.end, g.dims[0]);
@@ -467,17 +570,62 @@ mod tests {
         let g = grid(Vec3::new(4.0, 1.0, 1.0), 0.1);
         let mut pos = lattice(4.0, 0.1);
         pos.extend(lattice(2.0, 0.1).iter().map(|p| *p + Vec3::splat(0.01)));
-        let d = slabs(&g, &pos, 2, 0.2).unwrap();
+        let d = fluid_slabs(&g, &pos, 2).unwrap();
         assert!(d.slabs[0].planes.end < 20, "{:?}", d.slabs);
         assert!(d.imbalance() < 0.05, "{}", d.imbalance());
         assert!(!needs_rebalance(
-            d.slabs.iter().map(|s| s.particles),
+            d.slabs.iter().map(|s| s.load),
             DEFAULT_REBALANCE
         ));
-        assert!(needs_rebalance(
-            [80usize, 120].into_iter(),
-            DEFAULT_REBALANCE
-        ));
+        assert!(needs_rebalance([80u64, 120].into_iter(), DEFAULT_REBALANCE));
+    }
+
+    /// Water in one half of a tank, walls along all of it: balanced by work, the slab
+    /// of empty tank takes more particles (mostly walls) and the loads come out even,
+    /// where a cut by count would give the water's slab the heavier share.
+    #[test]
+    fn walls_weigh_less_than_water() {
+        let g = grid(Vec3::new(4.0, 1.0, 1.0), 0.1);
+        let water = lattice(2.0, 0.05)
+            .into_iter()
+            .filter(|p| p.z >= 0.1)
+            .map(|p| p + Vec3::X * 2.0);
+        let floor = lattice(4.0, 0.05).into_iter().filter(|p| p.z < 0.1);
+        let pos: Vec<Vec3> = floor.chain(water).collect();
+        let kind: Vec<Kind> = pos
+            .iter()
+            .map(|p| {
+                if p.z < 0.1 {
+                    Kind::BOUNDARY
+                } else {
+                    Kind::FLUID
+                }
+            })
+            .collect();
+        let (walls, cost) = (2 * 80 * 20, wall_cost(false, 1));
+        assert_eq!(kind.iter().filter(|&&k| k == Kind::BOUNDARY).count(), walls);
+        let by_work = slabs(&g, (&pos, &kind), cost, 2, 0.2).unwrap();
+        let by_count = slabs(&g, (&pos, &kind), 1.0, 2, 0.2).unwrap();
+        assert!(by_work.imbalance() < 0.02, "{:?}", by_work.slabs);
+        assert!(
+            by_work.slabs[0].particles > by_count.slabs[0].particles,
+            "{:?} {:?}",
+            by_work.slabs,
+            by_count.slabs
+        );
+        // The count-balanced cut, weighed by work: the water's slab carries more.
+        let work = |d: &Decomposition, r: usize| -> u64 {
+            pos.iter()
+                .zip(&kind)
+                .filter(|(p, _)| d.owner(p.x) == r)
+                .map(|(_, &k)| load(k, cost))
+                .sum()
+        };
+        let unbalanced = imbalance([work(&by_count, 0), work(&by_count, 1)].into_iter());
+        assert!(unbalanced > 0.05, "{unbalanced}");
+        assert_eq!(work(&by_work, 0), by_work.slabs[0].load);
+        assert_eq!(load(Kind::EXCLUDED, cost), 0);
+        assert_eq!(load(Kind::BOUNDARY, 0.17), 170);
     }
 
     /// The water has run to the far end: cut again from the plane counts, the slabs
@@ -486,18 +634,23 @@ mod tests {
     fn a_recut_from_plane_counts_follows_the_particles() {
         let g = grid(Vec3::new(4.0, 1.0, 1.0), 0.1);
         let before = lattice(4.0, 0.1);
-        let d = slabs(&g, &before, 3, 0.2).unwrap();
+        let d = fluid_slabs(&g, &before, 3).unwrap();
         let mut after = lattice(4.0, 0.1);
         after.extend(
             lattice(1.0, 0.1)
                 .iter()
                 .map(|p| *p + Vec3::new(3.0, 0.01, 0.01)),
         );
-        let counts: Vec<u64> = d.plane_counts(&g, &after);
-        let held = (0..3).map(|r| after.iter().filter(|p| d.owner(p.x) == r).count());
+        let kind = vec![Kind::FLUID; after.len()];
+        let planes = d.planes(&g, (&after, &kind));
+        let held = (0..3).map(|r| {
+            let mine = after.iter().filter(|p| d.owner(p.x) == r);
+            mine.count() as u64 * FLUID_LOAD
+        });
         assert!(needs_rebalance(held, DEFAULT_REBALANCE));
-        let again = d.recut(&g, &counts).unwrap();
-        let fresh = slabs(&g, &after, 3, 0.2).unwrap();
+        let planes = Planes::from_words(&planes.to_words());
+        let again = d.recut(&g, &planes).unwrap();
+        let fresh = fluid_slabs(&g, &after, 3).unwrap();
         assert_eq!(again.axis, d.axis);
         assert_eq!(again.halo_width, d.halo_width);
         let planes =
@@ -515,7 +668,7 @@ mod tests {
     fn more_ranks_than_slabs_of_the_halo_width_are_refused() {
         let g = grid(Vec3::new(1.0, 1.0, 1.0), 0.1);
         let pos = lattice(1.0, 0.05);
-        let err = slabs(&g, &pos, 6, 0.2).unwrap_err();
+        let err = fluid_slabs(&g, &pos, 6).unwrap_err();
         assert_eq!(
             err,
             DecomposeError::TooManyRanks {
@@ -529,9 +682,9 @@ mod tests {
             }
         );
         assert!(err.to_string().contains("the most that fit is 5"));
-        assert!(slabs(&g, &pos, 5, 0.2).is_ok());
-        assert_eq!(slabs(&g, &pos, 0, 0.2), Err(DecomposeError::NoRanks));
-        assert_eq!(slabs(&g, &[], 1, 0.2), Err(DecomposeError::NoParticles));
+        assert!(fluid_slabs(&g, &pos, 5).is_ok());
+        assert_eq!(fluid_slabs(&g, &pos, 0), Err(DecomposeError::NoRanks));
+        assert_eq!(fluid_slabs(&g, &[], 1), Err(DecomposeError::NoParticles));
     }
 
     /// Every particle has one owner, the slab whose planes hold it; each rank's owned
@@ -541,7 +694,7 @@ mod tests {
     fn owners_halos_and_leavers_follow_the_slabs() {
         let g = grid(Vec3::new(4.0, 1.0, 1.0), 0.1);
         let pos = lattice(4.0, 0.05);
-        let d = slabs(&g, &pos, 4, 0.2).unwrap();
+        let d = fluid_slabs(&g, &pos, 4).unwrap();
         let owner: Vec<usize> = pos.iter().map(|p| d.owner(p.x)).collect();
         for (r, s) in d.slabs.iter().enumerate() {
             assert_eq!(owner.iter().filter(|&&o| o == r).count(), s.particles);
@@ -589,19 +742,17 @@ mod tests {
         // The 8M-particle case: about 420 cells of h along 3.22 m, 2h = 2 cells.
         let (len, halo) = (3.22, 2.0 * 3.22 / 420.0);
         let limit = slab_limit(len, halo);
+        // The slabs' width runs out (210 of 2 cells) before their efficiency does.
+        assert_eq!(limit, 210);
+        let at_limit = slab_efficiency(len, limit, halo);
         assert!(
-            (slab_efficiency(len, limit, halo) - SLAB_EFFICIENCY_FLOOR).abs() < 0.01,
-            "{limit}"
+            (at_limit - 1.0 / (1.0 + 2.0 * HALO_COST)).abs() < 0.01,
+            "{at_limit}"
         );
-        assert!(slab_efficiency(len, limit + 1, halo) < SLAB_EFFICIENCY_FLOOR);
-        assert!((104..=105).contains(&limit), "{limit}");
+        // 512 ranks do not fit as slabs; bisection in three axes (16 x 8 x 4) keeps 89%.
         let extent = Vec3::new(3.22, 1.0, 1.0);
-        let (slabs, bisection) = (
-            slab_efficiency(len, 512, halo),
-            bisection_efficiency(extent, 3, 512, halo),
-        );
-        assert!((slabs - 0.17).abs() < 0.01, "{slabs}");
-        assert!((bisection - 0.62).abs() < 0.01, "{bisection}");
+        let bisection = bisection_efficiency(extent, 3, 512, halo);
+        assert!((bisection - 0.89).abs() < 0.01, "{bisection}");
         assert!((bisection_efficiency(extent, 3, 1, halo) - 1.0).abs() < 1e-12);
         // Two ranks of a long box: bisection cuts x once, as a slab does.
         let two = bisection_efficiency(extent, 3, 2, halo);

@@ -189,24 +189,31 @@ pub fn give_back(v: &mut View, p: Particles) {
 }
 
 /// How a run of `setup` over `ranks` ranks cuts the domain: `decompose::slabs` of its
-/// live particles, with the halo its pipeline needs (`decompose::halo_width`). Every
+/// live particles, weighed by the work its pipeline gives each kind
+/// (`decompose::wall_cost`), with the halo it needs (`decompose::halo_width`). Every
 /// rank computes the same cut; `sluice plan --ranks` prints it.
 pub fn decomposition(
     setup: &sluice_engine::scene::Setup,
     ranks: usize,
 ) -> Result<sluice_engine::decompose::Decomposition, sluice_engine::decompose::DecomposeError> {
     use sluice_engine::decompose;
+    use sluice_engine::scene::{BoundaryKind, Integrator};
     let s = &setup.state;
     let p = &s.particles;
-    let live: Vec<glam::Vec3> = p
+    let (pos, kind): (Vec<glam::Vec3>, Vec<sluice_engine::Kind>) = p
         .pos
         .iter()
         .zip(&p.kind)
         .filter(|(_, k)| **k != sluice_engine::Kind::EXCLUDED)
-        .map(|(x, _)| *x)
-        .collect();
+        .unzip();
     let halo = decompose::halo_width(&s.params, &p.ghost);
-    decompose::slabs(&s.grid, &live, ranks, halo)
+    let sweeps = if setup.integrator == Integrator::Symplectic {
+        2
+    } else {
+        1
+    };
+    let walls = decompose::wall_cost(setup.boundary_kind == BoundaryKind::Modified, sweeps);
+    decompose::slabs(&s.grid, (&pos, &kind), walls, ranks, halo)
 }
 
 /// Keeps in `setup` the particles that `comm`'s rank owns under `decomposition`, and

@@ -28,4 +28,4 @@ pub use restart::{
 };
 pub use run_log::RunLog;
 pub use simulate::{Finished, Options, Origin, install_profiler, prepare_output, simulate};
-pub use summary::{Counted, Share, Summary, peak_rss};
+pub use summary::{Counted, RankShare, Share, Summary, peak_rss};

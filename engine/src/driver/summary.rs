@@ -35,6 +35,19 @@ pub struct Share {
     pub percent: f64,
 }
 
+/// One rank's part of a distributed run: what it held at the end, and how its time
+/// went. A rank that waits in the comm systems for the others is the one with less
+/// work: the spread of `busy_s` over the ranks is the run's load imbalance.
+#[derive(Serialize, Clone, Debug, PartialEq)]
+pub struct RankShare {
+    pub fluid: usize,
+    pub boundary: usize,
+    /// Seconds in every system outside the comm category.
+    pub busy_s: f64,
+    /// Seconds in the comm systems: the exchanges and the reductions, waits included.
+    pub comm_s: f64,
+}
+
 /// The end-of-run report.
 #[derive(Serialize)]
 pub struct Summary {
@@ -75,6 +88,9 @@ pub struct Summary {
     pub gpu_systems: Vec<Share>,
     pub peak_rss_bytes: Option<u64>,
     pub bytes_per_particle: Option<f64>,
+    /// Each rank's share of a distributed run, in rank order; empty in one process.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub ranks: Vec<RankShare>,
 }
 
 impl Summary {
@@ -150,6 +166,27 @@ impl Summary {
             ),
             peak_rss_bytes: peak,
             bytes_per_particle: peak.map(|b| b as f64 / (fluid + boundary) as f64),
+            ranks: Vec::new(),
+        }
+    }
+
+    /// This process's own share: its live particles by kind, and its time in and out of
+    /// the comm systems.
+    pub fn own_share(&self, sim: &Simulation) -> RankShare {
+        let kind = &sim.state.particles.kind;
+        let count = |k: crate::Kind| kind.iter().filter(|&&x| x == k).count();
+        let comm = self
+            .categories
+            .iter()
+            .filter(|c| c.name == "comm")
+            .map(|c| c.seconds)
+            .sum::<f64>();
+        let all: f64 = self.categories.iter().map(|c| c.seconds).sum();
+        RankShare {
+            fluid: count(crate::Kind::FLUID),
+            boundary: count(crate::Kind::BOUNDARY),
+            busy_s: all - comm,
+            comm_s: comm,
         }
     }
 
@@ -231,6 +268,21 @@ impl Summary {
                 let _ = write!(t, " {} {:.1}%", c.name, c.percent);
             }
             let _ = writeln!(t);
+        }
+        if let Some(busy) = self.ranks.iter().map(|r| r.busy_s).reduce(f64::max) {
+            let mean = self.ranks.iter().map(|r| r.busy_s).sum::<f64>() / self.ranks.len() as f64;
+            let _ = writeln!(
+                t,
+                "  ranks       busiest {:.1}% over the mean (busy: time outside comm)",
+                100.0 * (busy / mean.max(f64::MIN_POSITIVE) - 1.0)
+            );
+            for (r, share) in self.ranks.iter().enumerate() {
+                let _ = writeln!(
+                    t,
+                    "              rank {r}: {} fluid + {} boundary, busy {:.2} s, comm {:.2} s",
+                    share.fluid, share.boundary, share.busy_s, share.comm_s
+                );
+            }
         }
         if let (Some(b), Some(per)) = (self.peak_rss_bytes, self.bytes_per_particle) {
             let _ = write!(

@@ -13,10 +13,10 @@ use crate::link::{Link, give_back, hand_over, lend};
 pub const CHECK_EVERY: u32 = 20;
 
 /// Rebalance: at the end of a step (after `migrate`), every `CHECK_EVERY` steps, finds
-/// how many particles each rank holds; where the busiest holds more than the scene's
-/// `run.rebalance` over the mean, cuts the domain again from the particles per cell
-/// plane over all ranks (`Decomposition::recut`), and hands each particle to its new
-/// owner. A slab can move by more than a neighbour's width, so the hand-over repeats,
+/// the load each rank carries (its particles weighed by kind, `Decomposition::load`);
+/// where the busiest carries more than the scene's `run.rebalance` over the mean, cuts
+/// the domain again from the particles and loads per cell plane over all ranks
+/// (`Decomposition::recut`), and hands each particle to its new owner. A slab can move by more than a neighbour's width, so the hand-over repeats,
 /// one neighbour further each time, until no rank holds a particle it does not own.
 /// The cut changes nothing of the results: a rank meets every neighbour of its
 /// particles in the order one process does, whatever the partition. Between its
@@ -42,17 +42,21 @@ impl Rebalance {
 }
 
 impl Rebalance {
-    /// Whether the ranks, holding `held` particles here, should be cut again: every
-    /// rank asks at the same step. The count is of every particle in the columns, the
-    /// few this step excluded among them, so that both twins ask it without a look at
-    /// the columns.
-    fn due(&self, held: usize) -> bool {
+    /// Whether the ranks, carrying `load` here, should be cut again: every rank asks
+    /// at the same step.
+    fn due(&self, load: u64) -> bool {
         let (rank, ranks) = (self.link.rank(), self.link.comm.size());
-        let mut counts = vec![0u64; ranks];
-        counts[rank] = held as u64;
-        self.link.comm.sum_u64s(&mut counts);
-        let counts = counts.iter().map(|&c| c as usize);
-        sluice_engine::decompose::needs_rebalance(counts, self.link.rebalance)
+        let mut loads = vec![0u64; ranks];
+        loads[rank] = load;
+        self.link.comm.sum_u64s(&mut loads);
+        sluice_engine::decompose::needs_rebalance(loads.into_iter(), self.link.rebalance)
+    }
+
+    /// This rank's load, from its kinds: the particles this step excluded weigh
+    /// nothing.
+    fn load(&self, kind: &[Kind]) -> u64 {
+        let cut = self.link.cut();
+        kind.iter().map(|&k| cut.load(k)).sum()
     }
 
     /// Cuts the domain again from the live particles over all ranks and hands `p`'s
@@ -64,9 +68,10 @@ impl Rebalance {
                 .filter(|&i| p.kind[i] != Kind::EXCLUDED)
                 .collect()
         };
-        let mine: Vec<_> = live(p).iter().map(|&i| p.pos[i]).collect();
-        let mut planes = self.link.cut().plane_counts(grid, &mine);
+        let (pos, kind): (Vec<_>, Vec<_>) = live(p).iter().map(|&i| (p.pos[i], p.kind[i])).unzip();
+        let mut planes = self.link.cut().planes(grid, (&pos, &kind)).to_words();
         self.link.comm.sum_u64s(&mut planes);
+        let planes = sluice_engine::decompose::Planes::from_words(&planes);
         // Too few planes for the ranks now (all the particles in a corner): keep the
         // cut, which still holds every particle.
         let Ok(d) = self.link.cut().recut(grid, &planes) else {
@@ -96,7 +101,7 @@ impl System for Rebalance {
     }
 
     fn run_cpu(&mut self, v: &mut View) -> Result<(), StepError> {
-        if !self.due(v.len) {
+        if !self.due(self.load(&v.kind.get()[..v.len])) {
             return Ok(());
         }
         let mut p = lend(v);
@@ -110,10 +115,12 @@ impl System for Rebalance {
         recut
     }
 
-    /// The counts are the host's; only a new cut takes the columns through it (whole:
-    /// any particle may change hands), and back.
+    /// A check reads the kinds (4 bytes a particle, every `CHECK_EVERY` steps); only a
+    /// new cut takes the columns through the host (whole: any particle may change
+    /// hands), and back.
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
-        if !self.due(v.len) {
+        let kind: Vec<Kind> = bytemuck::pod_collect_to_vec(&g.download(Field::Kind, v.len));
+        if !self.due(self.load(&kind)) {
             return Ok(());
         }
         let mut p = lend(v);
