@@ -138,9 +138,26 @@ pub enum ColumnMut<'a> {
     Kind(&'a mut Vec<Kind>),
 }
 
+impl<'a> ColumnMut<'a> {
+    /// The column's elements as bytes, to overwrite in place.
+    pub fn into_bytes(self) -> &'a mut [u8] {
+        match self {
+            ColumnMut::Vec3(c) => bytemuck::cast_slice_mut(c.as_mut_slice()),
+            ColumnMut::F32(c) => bytemuck::cast_slice_mut(c.as_mut_slice()),
+            ColumnMut::U32(c) => bytemuck::cast_slice_mut(c.as_mut_slice()),
+            ColumnMut::Kind(c) => bytemuck::cast_slice_mut(c.as_mut_slice()),
+        }
+    }
+}
+
 /// Which of the view's fields are particle columns, from their types.
 trait AsColumn {
     fn as_column(&mut self) -> Option<ColumnMut<'_>> {
+        None
+    }
+
+    /// The column's elements as bytes, to send.
+    fn as_bytes(&self) -> Option<&[u8]> {
         None
     }
 }
@@ -151,6 +168,10 @@ macro_rules! columns {
         $(impl AsColumn for Vec<$ty> {
             fn as_column(&mut self) -> Option<ColumnMut<'_>> {
                 Some(ColumnMut::$variant(self))
+            }
+
+            fn as_bytes(&self) -> Option<&[u8]> {
+                Some(bytemuck::cast_slice(self.as_slice()))
             }
         })*
     };
@@ -216,6 +237,16 @@ macro_rules! view {
             pub fn column_mut(&mut self, f: Field) -> Option<ColumnMut<'_>> {
                 match f {
                     $(Field::$field => self.$name.get_mut().as_column(),)*
+                    Field::Live => None,
+                }
+            }
+
+            /// The bytes of particle column `f` (declared read or written), for a
+            /// system that sends columns alike (a refresh); `None` for what is not a
+            /// column.
+            pub fn column_bytes(&self, f: Field) -> Option<&[u8]> {
+                match f {
+                    $(Field::$field => self.$name.get().as_bytes(),)*
                     Field::Live => None,
                 }
             }

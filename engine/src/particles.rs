@@ -120,12 +120,7 @@ impl Particles {
     /// # Panics
     /// If `f` is not a particle column.
     pub fn bytes_mut(&mut self, f: Field) -> &mut [u8] {
-        match self.column_mut(f) {
-            ColumnMut::Vec3(c) => bytemuck::cast_slice_mut(c.as_mut_slice()),
-            ColumnMut::F32(c) => bytemuck::cast_slice_mut(c.as_mut_slice()),
-            ColumnMut::U32(c) => bytemuck::cast_slice_mut(c.as_mut_slice()),
-            ColumnMut::Kind(c) => bytemuck::cast_slice_mut(c.as_mut_slice()),
-        }
+        self.column_mut(f).into_bytes()
     }
 
     /// The column of particle field `f`, typed.

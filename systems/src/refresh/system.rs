@@ -110,31 +110,17 @@ impl Refresh {
     }
 }
 
-/// The bytes of column `f` of the view, for the fields a refresh sends.
+/// The bytes of column `f` of the view, one of the fields a refresh sends.
 fn bytes<'a>(v: &'a View, f: Field) -> &'a [u8] {
-    match f {
-        Field::Position => bytemuck::cast_slice(v.pos.get()),
-        Field::Velocity => bytemuck::cast_slice(v.vel.get()),
-        Field::VelocityPrev => bytemuck::cast_slice(v.vel_prev.get()),
-        Field::Density => bytemuck::cast_slice(v.rho.get()),
-        Field::DensityPrev => bytemuck::cast_slice(v.rho_prev.get()),
-        Field::Pressure => bytemuck::cast_slice(v.press.get()),
-        Field::Id => bytemuck::cast_slice(v.id.get()),
-        other => unreachable!("refresh sends no `{other}`"),
-    }
+    v.column_bytes(f)
+        .unwrap_or_else(|| unreachable!("`{f}` is not a particle column"))
 }
 
-/// The bytes of column `f` of the view, for the fields a refresh overwrites.
+/// The bytes of column `f` of the view, one of the fields a refresh overwrites.
 fn bytes_mut<'a>(v: &'a mut View, f: Field) -> &'a mut [u8] {
-    match f {
-        Field::Position => bytemuck::cast_slice_mut(v.pos.get_mut().as_mut_slice()),
-        Field::Velocity => bytemuck::cast_slice_mut(v.vel.get_mut().as_mut_slice()),
-        Field::VelocityPrev => bytemuck::cast_slice_mut(v.vel_prev.get_mut().as_mut_slice()),
-        Field::Density => bytemuck::cast_slice_mut(v.rho.get_mut().as_mut_slice()),
-        Field::DensityPrev => bytemuck::cast_slice_mut(v.rho_prev.get_mut().as_mut_slice()),
-        Field::Pressure => bytemuck::cast_slice_mut(v.press.get_mut().as_mut_slice()),
-        other => unreachable!("refresh overwrites no `{other}`"),
-    }
+    v.column_mut(f)
+        .unwrap_or_else(|| unreachable!("`{f}` is not a particle column"))
+        .into_bytes()
 }
 
 impl System for Refresh {
