@@ -8,6 +8,22 @@ use bytemuck::{Pod, Zeroable};
 use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots, download};
 use sluice_engine::{Field, PARTICLE_STATE, Particles};
 
+/// The bindings of a shader that includes `common/pick.wgsl`, binding i at index i: the
+/// twin's own (`$own`), then the picking passes' buffers, the same in every such shader
+/// (`src` is whichever column is packed).
+macro_rules! picking_bindings {
+    ($($own:tt)*) => {
+        sluice_engine::bindings! {
+            $($own)*,
+            uniform("pick", "Pick"), uniform("packing", "Pack"),
+            buffer("tiles", "u32", ReadWrite), buffer("lists", "u32", ReadWrite),
+            buffer("totals", "u32", ReadWrite), buffer("src", "u32", Read),
+            buffer("dst", "u32", ReadWrite)
+        }
+    };
+}
+pub(crate) use picking_bindings;
+
 /// Lists a pass sorts into (`LISTS` in the shader).
 const LISTS: usize = 3;
 /// Particles a tile counts (`TILE` in the shader, one workgroup).

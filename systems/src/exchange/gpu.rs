@@ -47,16 +47,10 @@ impl Band {
     }
 }
 
-/// What `shaders/exchange.wgsl` binds, binding i at index i: the bands, the columns
-/// `classify` reads, and `common/pick.wgsl`'s own buffers (`src` is whichever column
-/// is packed).
-pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
-    uniform("band", "Band"), read(Position), read(Kind),
-    uniform("pick", "Pick"), uniform("packing", "Pack"),
-    buffer("tiles", "u32", ReadWrite), buffer("lists", "u32", ReadWrite),
-    buffer("totals", "u32", ReadWrite), buffer("src", "u32", Read),
-    buffer("dst", "u32", ReadWrite)
-};
+/// What `shaders/exchange.wgsl` binds: the bands and the columns `classify` reads,
+/// then the picking passes' buffers.
+pub const BINDINGS: &[Binding] =
+    crate::pick::picking_bindings! { uniform("band", "Band"), read(Position), read(Kind) };
 
 /// The GPU twin of `exchange`: the bands picked on the GPU, and only their particles
 /// downloaded.

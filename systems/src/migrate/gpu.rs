@@ -52,15 +52,10 @@ impl Slab {
     }
 }
 
-/// What `shaders/migrate.wgsl` binds, binding i at index i: the slab, the columns
-/// `classify` reads (the live count from `cell_begin`), and `common/pick.wgsl`'s own
-/// buffers (`src` is whichever column is packed).
-pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
-    Grid, uniform("slab", "Slab"), read(Position), read(Kind), read(Order), read(CellBegin),
-    uniform("pick", "Pick"), uniform("packing", "Pack"),
-    buffer("tiles", "u32", ReadWrite), buffer("lists", "u32", ReadWrite),
-    buffer("totals", "u32", ReadWrite), buffer("src", "u32", Read),
-    buffer("dst", "u32", ReadWrite)
+/// What `shaders/migrate.wgsl` binds: the slab and the columns `classify` reads (the
+/// live count from `cell_begin`), then the picking passes' buffers.
+pub const BINDINGS: &[Binding] = crate::pick::picking_bindings! {
+    Grid, uniform("slab", "Slab"), read(Position), read(Kind), read(Order), read(CellBegin)
 };
 
 /// The GPU twin of `migrate`: the particles that stay compacted on the GPU, and only
