@@ -487,3 +487,44 @@ fn the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu() {
         );
     }
 }
+
+/// Gauges on 2 GPU ranks, where `probe` samples into a batch on the GPU and hands the
+/// rows over when the batch is full or the host syncs (an output, the end): every row
+/// reads as one process's on the GPU, as `collect` must sum each row over the ranks,
+/// whenever it reaches the host. SKIPPED as the tests above.
+#[test]
+fn gauges_on_gpu_ranks_match_one_process_on_the_gpu() {
+    if !gpu_opens("gauges_on_gpu_ranks_match_one_process_on_the_gpu") {
+        return;
+    }
+    let file = "spheric_test2_2d.ron";
+    let scene = shipped(file, 0.02);
+    let path = common::scene_path(file);
+    let steps = 200;
+    let mut one = sluice_systems::simulation(setup(&scene), &scene, &path, Some("gpu")).unwrap();
+    for _ in 0..steps {
+        one.step().unwrap();
+    }
+    one.sync();
+    let want = &one.state.gauges;
+    assert!(want.rows.len() > 10, "{} rows", want.rows.len());
+    for (rank, (sim, _, _)) in gpu_ranks((&scene, file), "gpu", (steps - 20, 20))
+        .iter()
+        .enumerate()
+    {
+        let got = &sim.state.gauges;
+        assert_eq!(got.times, want.times, "rank {rank}: sample times");
+        for (t, (g, w)) in got.rows.iter().zip(&want.rows).enumerate() {
+            for i in 0..w.len() {
+                let gap = (g[i] - w[i]).abs();
+                assert!(
+                    gap <= 1e-5 * w[i].abs().max(1.0),
+                    "rank {rank}, {} at row {t}: {} vs {}",
+                    want.names[i],
+                    g[i],
+                    w[i]
+                );
+            }
+        }
+    }
+}

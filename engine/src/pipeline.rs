@@ -269,32 +269,49 @@ impl Pipeline {
         Ok(())
     }
 
-    /// A GPU twin's exclusions are logged at its finish, once the counters say there
-    /// are some; a later stage that touches the log in the same step (`migrate`, which
-    /// forgets the halo's and then moves particles between ranks) must find it whole,
-    /// and the columns as the exclusions were found in. So before stage `next` runs,
-    /// the earlier GPU stages of `ran` that log exclusions are finished now, and leave
-    /// `ran`; the counters keep counting, and the step's end reads them all.
+    /// A GPU twin appends to a host-side log late: its exclusions at its finish, once
+    /// the counters say there are some; its gauge rows when a batch of them is full or
+    /// the host syncs. A later stage that touches the log in the same step must find it
+    /// whole: `migrate`, which forgets the halo's exclusions and then moves particles
+    /// between ranks (and needs the columns as the exclusions were found in), and
+    /// `collect`, which sums each new gauge row over the ranks. So before stage `next`
+    /// runs, the earlier GPU stages of `ran` that write a log it touches are finished
+    /// and flushed now, and leave `ran`; the counters keep counting, and the step's end
+    /// reads them all.
     fn settle_logs(
         &mut self,
         next: usize,
         ran: &mut Vec<usize>,
         state: &mut SimState,
     ) -> Result<(), StepError> {
+        const LOGS: [Field; 2] = [Field::Exclusions, Field::Gauges];
         let info = self.stages[next].system.info();
-        let log = Field::Exclusions;
-        if !(info.reads.contains(&log) || info.writes.contains(&log)) {
+        let touched: Vec<Field> = (info.reads.iter().chain(&info.writes))
+            .filter(|f| LOGS.contains(f))
+            .copied()
+            .collect();
+        if touched.is_empty() {
             return Ok(());
         }
-        let (logging, rest): (Vec<usize>, Vec<usize>) = ran
-            .iter()
-            .partition(|&&i| self.stages[i].system.info().writes.contains(&log));
-        if logging.is_empty() {
+        let (writers, rest): (Vec<usize>, Vec<usize>) = ran.iter().partition(|&&i| {
+            let writes = &self.stages[i].system.info().writes;
+            touched.iter().any(|f| writes.contains(f))
+        });
+        if writers.is_empty() {
             return Ok(());
         }
         *ran = rest;
         self.gpu.as_mut().expect("GPU stages ran").settle();
-        self.finish(&logging, state)
+        self.finish(&writers, state)?;
+        let gpu = self.gpu.as_mut().expect("GPU stages ran");
+        for &index in &writers {
+            let system = &mut self.stages[index].system;
+            let mut view = View::new(system.info(), state);
+            gpu.enter(system.info());
+            system.flush_gpu(&mut view, gpu);
+            gpu.leave();
+        }
+        Ok(())
     }
 
     /// The host's state, with `fields` made current there and marked written there,
