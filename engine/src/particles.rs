@@ -22,6 +22,35 @@ impl Kind {
     pub const EXCLUDED: Kind = Kind(2);
 }
 
+/// `Particles::bytes` and `Particles::column_mut` from one list of the columns: each
+/// field's column, and its element type as a `ColumnMut` variant.
+macro_rules! columns {
+    ($($field:ident => $name:ident: $variant:ident,)*) => {
+        /// The bytes of the column of particle field `f`: what a GPU twin that adds
+        /// particles uploads after its own.
+        ///
+        /// # Panics
+        /// If `f` is not a particle column.
+        pub fn bytes(&self, f: Field) -> &[u8] {
+            match f {
+                $(Field::$field => bytemuck::cast_slice(&self.$name),)*
+                other => panic!("`{other}` is not a particle column"),
+            }
+        }
+
+        /// The column of particle field `f`, typed.
+        ///
+        /// # Panics
+        /// If `f` is not a particle column.
+        pub fn column_mut(&mut self, f: Field) -> ColumnMut<'_> {
+            match f {
+                $(Field::$field => ColumnMut::$variant(&mut self.$name),)*
+                other => panic!("`{other}` is not a particle column"),
+            }
+        }
+    };
+}
+
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles {
     pub pos: Vec<Vec3>,
@@ -89,30 +118,22 @@ impl Particles {
         }
     }
 
-    /// The bytes of the column of particle field `f`: what a GPU twin that adds
-    /// particles uploads after its own.
-    ///
-    /// # Panics
-    /// If `f` is not a particle column.
-    pub fn bytes(&self, f: Field) -> &[u8] {
-        match f {
-            Field::Position => bytemuck::cast_slice(&self.pos),
-            Field::Velocity => bytemuck::cast_slice(&self.vel),
-            Field::VelocityPrev => bytemuck::cast_slice(&self.vel_prev),
-            Field::Density => bytemuck::cast_slice(&self.rho),
-            Field::DensityPrev => bytemuck::cast_slice(&self.rho_prev),
-            Field::Pressure => bytemuck::cast_slice(&self.press),
-            Field::Kind => bytemuck::cast_slice(&self.kind),
-            Field::Id => bytemuck::cast_slice(&self.id),
-            Field::CellKey => bytemuck::cast_slice(&self.key),
-            Field::Acceleration => bytemuck::cast_slice(&self.acc),
-            Field::DensityRate => bytemuck::cast_slice(&self.drho),
-            Field::ViscMax => bytemuck::cast_slice(&self.visc_max),
-            Field::MoveVelocity => bytemuck::cast_slice(&self.vel_move),
-            Field::PositionPrev => bytemuck::cast_slice(&self.pos_prev),
-            Field::GhostOffset => bytemuck::cast_slice(&self.ghost),
-            other => panic!("`{other}` is not a particle column"),
-        }
+    columns! {
+        Position => pos: Vec3,
+        Velocity => vel: Vec3,
+        VelocityPrev => vel_prev: Vec3,
+        Density => rho: F32,
+        DensityPrev => rho_prev: F32,
+        Pressure => press: F32,
+        Kind => kind: Kind,
+        Id => id: U32,
+        CellKey => key: U32,
+        Acceleration => acc: Vec3,
+        DensityRate => drho: F32,
+        ViscMax => visc_max: F32,
+        MoveVelocity => vel_move: Vec3,
+        PositionPrev => pos_prev: Vec3,
+        GhostOffset => ghost: Vec3,
     }
 
     /// The bytes of the column of particle field `f`, to download into.
@@ -121,31 +142,6 @@ impl Particles {
     /// If `f` is not a particle column.
     pub fn bytes_mut(&mut self, f: Field) -> &mut [u8] {
         self.column_mut(f).into_bytes()
-    }
-
-    /// The column of particle field `f`, typed.
-    ///
-    /// # Panics
-    /// If `f` is not a particle column.
-    pub fn column_mut(&mut self, f: Field) -> ColumnMut<'_> {
-        match f {
-            Field::Position => ColumnMut::Vec3(&mut self.pos),
-            Field::Velocity => ColumnMut::Vec3(&mut self.vel),
-            Field::VelocityPrev => ColumnMut::Vec3(&mut self.vel_prev),
-            Field::Density => ColumnMut::F32(&mut self.rho),
-            Field::DensityPrev => ColumnMut::F32(&mut self.rho_prev),
-            Field::Pressure => ColumnMut::F32(&mut self.press),
-            Field::Kind => ColumnMut::Kind(&mut self.kind),
-            Field::Id => ColumnMut::U32(&mut self.id),
-            Field::CellKey => ColumnMut::U32(&mut self.key),
-            Field::Acceleration => ColumnMut::Vec3(&mut self.acc),
-            Field::DensityRate => ColumnMut::F32(&mut self.drho),
-            Field::ViscMax => ColumnMut::F32(&mut self.visc_max),
-            Field::MoveVelocity => ColumnMut::Vec3(&mut self.vel_move),
-            Field::PositionPrev => ColumnMut::Vec3(&mut self.pos_prev),
-            Field::GhostOffset => ColumnMut::Vec3(&mut self.ghost),
-            other => panic!("`{other}` is not a particle column"),
-        }
     }
 
     /// Makes the column of particle field `f` hold the elements `bytes` is (a whole
