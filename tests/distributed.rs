@@ -439,6 +439,19 @@ fn ranks_on_the_gpu_end_as_one_process_on_the_gpu() {
     }
 }
 
+/// The shipped `file` at dp 0.02, and one process of it on the GPU after `steps` steps,
+/// synced.
+fn one_process_on_the_gpu(file: &str, steps: usize) -> (Scene, Simulation) {
+    let scene = shipped(file, 0.02);
+    let path = common::scene_path(file);
+    let mut one = sluice_systems::simulation(setup(&scene), &scene, &path, Some("gpu")).unwrap();
+    for _ in 0..steps {
+        one.step().unwrap();
+    }
+    one.sync();
+    (scene, one)
+}
+
 /// The modern 2D slice of SPHERIC Test 2 (Symplectic, whose `refresh` packs the halo's
 /// half-step state on the GPU; mDBC, whose ghost offsets the GPU twins of `exchange`
 /// and `migrate` carry; density diffusion) on 2 GPU ranks ends as one process on the
@@ -449,15 +462,8 @@ fn the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu() {
     if !gpu_opens("the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu") {
         return;
     }
-    let file = "spheric_test2_2d_modern.ron";
-    let scene = shipped(file, 0.02);
-    let path = common::scene_path(file);
-    let steps = 150;
-    let mut one = sluice_systems::simulation(setup(&scene), &scene, &path, Some("gpu")).unwrap();
-    for _ in 0..steps {
-        one.step().unwrap();
-    }
-    one.sync();
+    let (file, steps) = ("spheric_test2_2d_modern.ron", 150);
+    let (scene, one) = one_process_on_the_gpu(file, steps);
     let want = bits(std::slice::from_ref(&one));
     let mut down = Vec::new();
     for spec in ["gpu", "gpu,refresh=cpu"] {
@@ -497,15 +503,8 @@ fn gauges_on_gpu_ranks_match_one_process_on_the_gpu() {
     if !gpu_opens("gauges_on_gpu_ranks_match_one_process_on_the_gpu") {
         return;
     }
-    let file = "spheric_test2_2d.ron";
-    let scene = shipped(file, 0.02);
-    let path = common::scene_path(file);
-    let steps = 200;
-    let mut one = sluice_systems::simulation(setup(&scene), &scene, &path, Some("gpu")).unwrap();
-    for _ in 0..steps {
-        one.step().unwrap();
-    }
-    one.sync();
+    let (file, steps) = ("spheric_test2_2d.ron", 200);
+    let (scene, one) = one_process_on_the_gpu(file, steps);
     let want = &one.state.gauges;
     assert!(want.rows.len() > 10, "{} rows", want.rows.len());
     for (rank, (sim, _, _)) in gpu_ranks((&scene, file), "gpu", (steps - 20, 20))
