@@ -24,8 +24,8 @@ use crate::grid::Grid;
 use crate::params::Params;
 use crate::particles::Kind;
 
-/// The largest rank's share over the mean, past which a run repartitions: 10% more
-/// particles than the mean on one rank.
+/// The largest rank's load over the mean, past which a run repartitions: 10% more
+/// than the mean on one rank.
 pub const DEFAULT_REBALANCE: f32 = 0.1;
 
 /// What a halo particle costs the rank that receives it, over an owned fluid particle's
@@ -33,7 +33,7 @@ pub const DEFAULT_REBALANCE: f32 = 0.1;
 /// owner computes its rates). Measured on `spheric_test2` at dp 0.02, 2 ranks of one
 /// thread: the rank of water spent 2.1 ms a step in `exchange`, `migrate` and `refresh`
 /// for about 5,000 halo particles each way, and 1.9% of its step in the NL systems,
-/// against 2.2 µs of work for each fluid particle it owns.
+/// against about 2 µs of work for each fluid particle it owns.
 pub const HALO_COST: f64 = 0.2;
 
 /// A fluid particle's load, the unit of [`Decomposition::load`]: loads are integers so
@@ -51,7 +51,7 @@ pub const FLUID_LOAD: u64 = 1000;
 /// 5.3% of the step over 29,908 walls against `interact` and `filter` 92.2% over 80,703
 /// fluid particles; with mDBC (`spheric_test2_modern`, 93,144 walls, Symplectic)
 /// `mirror` 11.4% against `interact`'s 87.0% over two sweeps. Balanced by count, the
-/// rank of empty tank waited 29% (2011 scheme) and 59% (modern) of its step for the
+/// rank of empty tank waited 26-28% (2011 scheme) and 59-62% (modern) of its step for the
 /// rank of water.
 pub fn wall_cost(modified: bool, sweeps: u32) -> f32 {
     if modified {

@@ -370,8 +370,8 @@ pub struct Run {
     /// past its stable step. None: no limit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_clamped_steps: Option<u64>,
-    /// A distributed run cuts the domain again once its busiest rank holds this share
-    /// more particles than the mean (0.1: 10% more).
+    /// A distributed run cuts the domain again once its busiest rank carries this share
+    /// more load than the mean (0.1: 10% more; `decompose::wall_cost` weighs the walls).
     #[serde(default = "default_rebalance")]
     pub rebalance: f32,
     /// Also a checkpoint whenever this many wall seconds have passed since the last,
