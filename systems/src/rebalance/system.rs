@@ -16,8 +16,9 @@ pub const CHECK_EVERY: u32 = 20;
 /// the load each rank carries (its particles weighed by kind, `Decomposition::load`);
 /// where the busiest carries more than the scene's `run.rebalance` over the mean, cuts
 /// the domain again from the particles and loads per cell plane over all ranks
-/// (`Decomposition::recut`), and hands each particle to its new owner. A slab can move by more than a neighbour's width, so the hand-over repeats,
-/// one neighbour further each time, until no rank holds a particle it does not own.
+/// (`Decomposition::recut`), and hands each particle to its new owner. A slab can move
+/// by more than a neighbour's width, so the hand-over repeats, one neighbour further
+/// each time, until no rank holds a particle it does not own.
 /// The cut changes nothing of the results: a rank meets every neighbour of its
 /// particles in the order one process does, whatever the partition. Between its
 /// checks it is not due, so a GPU rank's columns stay on the GPU. Like `migrate`, it
