@@ -211,13 +211,13 @@ pub fn load(kind: Kind, wall_cost: f32) -> u64 {
 }
 
 /// The largest of `loads` over their mean, less 1.
-pub fn imbalance<T: Into<u64>>(loads: impl Iterator<Item = T> + Clone) -> f32 {
+pub fn imbalance(loads: impl Iterator<Item = u64> + Clone) -> f32 {
     let n = loads.clone().count();
-    let total: u64 = loads.clone().map(Into::into).sum();
+    let total: u64 = loads.clone().sum();
     if n == 0 || total == 0 {
         return 0.0;
     }
-    let largest = loads.map(Into::into).max().unwrap_or(0);
+    let largest = loads.max().unwrap_or(0);
     (largest as f64 * n as f64 / total as f64 - 1.0) as f32
 }
 

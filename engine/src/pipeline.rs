@@ -140,12 +140,22 @@ impl Pipeline {
     pub fn sync(&mut self, state: &mut SimState) {
         if let Some(gpu) = &mut self.gpu {
             gpu.sync(state);
-            for stage in self.stages.iter_mut().filter(|s| s.backend == Backend::Gpu) {
-                let mut view = View::new(stage.system.info(), state);
-                gpu.enter(stage.system.info());
-                stage.system.flush_gpu(&mut view, gpu);
-                gpu.leave();
-            }
+            let on_gpu: Vec<usize> = (0..self.stages.len())
+                .filter(|&i| self.stages[i].backend == Backend::Gpu)
+                .collect();
+            self.flush(&on_gpu, state);
+        }
+    }
+
+    /// Has the GPU stages `stages` hand the host what their twins still hold back.
+    fn flush(&mut self, stages: &[usize], state: &mut SimState) {
+        let gpu = self.gpu.as_mut().expect("only GPU stages flush");
+        for &index in stages {
+            let system = &mut self.stages[index].system;
+            let mut view = View::new(system.info(), state);
+            gpu.enter(system.info());
+            system.flush_gpu(&mut view, gpu);
+            gpu.leave();
         }
     }
 
@@ -303,14 +313,7 @@ impl Pipeline {
         *ran = rest;
         self.gpu.as_mut().expect("GPU stages ran").settle();
         self.finish(&writers, state)?;
-        let gpu = self.gpu.as_mut().expect("GPU stages ran");
-        for &index in &writers {
-            let system = &mut self.stages[index].system;
-            let mut view = View::new(system.info(), state);
-            gpu.enter(system.info());
-            system.flush_gpu(&mut view, gpu);
-            gpu.leave();
-        }
+        self.flush(&writers, state);
         Ok(())
     }
 
