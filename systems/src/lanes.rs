@@ -7,7 +7,6 @@ use std::ops::{Add, Div, Mul, Sub};
 
 use glam::Vec3;
 use pulp::Simd;
-use rayon::prelude::*;
 use sluice_engine::Lanes;
 use sluice_engine::real::Real;
 
@@ -141,110 +140,6 @@ pub unsafe fn gather3<S: Wide>(s: S, v: &[Vec3], index3: S::u32s) -> [V<S>; 3] {
     [at(0), at(1), at(2)]
 }
 
-/// Positions a search reads a vector of consecutive candidates from.
-pub trait Candidates<S: Wide> {
-    /// x, y and z of particles `j..j + lanes`; lanes past the last particle may hold
-    /// anything (the search masks them off).
-    fn at(&self, s: S, j: usize) -> [S::f32s; 3];
-}
-
-/// The positions as three columns, each followed by a vector of NaN so that a search
-/// loads whole vectors past the last particle: plain loads, where reading a `Vec3`
-/// column takes three gathers (measured: 17.0 against 20.6 steps/s on SPHERIC Test 2
-/// at dp 0.02 with AVX-512), for 12 bytes a particle.
-#[derive(Default)]
-pub struct Split {
-    pub x: Vec<f32>,
-    pub y: Vec<f32>,
-    pub z: Vec<f32>,
-}
-
-impl Split {
-    pub fn fill(&mut self, pos: &[Vec3], pad: usize) {
-        let column = |out: &mut Vec<f32>, axis: usize| {
-            out.clear();
-            out.par_extend(pos.par_iter().map(|p| p[axis]));
-            out.extend(std::iter::repeat_n(f32::NAN, pad));
-        };
-        column(&mut self.x, 0);
-        column(&mut self.y, 1);
-        column(&mut self.z, 2);
-    }
-}
-
-#[inline(always)]
-fn load<S: Simd>(x: &[f32]) -> S::f32s {
-    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::F32_LANES]))
-}
-
-impl<S: Wide> Candidates<S> for Split {
-    #[inline(always)]
-    fn at(&self, _: S, j: usize) -> [S::f32s; 3] {
-        [
-            load::<S>(&self.x[j..]),
-            load::<S>(&self.y[j..]),
-            load::<S>(&self.z[j..]),
-        ]
-    }
-}
-
-impl<S: Wide> Candidates<S> for [Vec3] {
-    #[inline(always)]
-    fn at(&self, s: S, j: usize) -> [S::f32s; 3] {
-        let last = s.splat_u32s(self.len() as u32 - 1);
-        let b = s.min_u32s(s.add_u32s(s.splat_u32s(j as u32), s.iota()), last);
-        let b3 = s.add_u32s(s.add_u32s(b, b), b);
-        // SAFETY: every lane is 3 b with b <= len - 1.
-        unsafe { gather3(s, self, b3) }.map(|c| c.v)
-    }
-}
-
-/// The sorted indices of the candidates in `rows` closer to `pa` than `sqrt(radius2)`,
-/// particle `own` left out (`usize::MAX`: none), in ascending order per row, into
-/// `hits[..n]`; returns n. A vector of candidates is tested at once and its hits are
-/// packed without a branch; a NaN position is never a hit.
-#[inline(always)]
-pub fn search<S: Wide, C: Candidates<S> + ?Sized>(
-    s: S,
-    pos: &C,
-    (pa, a): (Vec3, usize),
-    rows: impl Iterator<Item = (usize, usize)>,
-    radius2: f32,
-    hits: &mut Vec<u32>,
-) -> usize {
-    let w = S::F32_LANES;
-    let reach = s.splat_f32s(radius2);
-    let (ax, ay, az) = (s.splat_f32s(pa.x), s.splat_f32s(pa.y), s.splat_f32s(pa.z));
-    let mut n = 0;
-    for (start, end) in rows {
-        let mut j = start;
-        while j < end {
-            if hits.len() < n + w {
-                hits.resize(n + w + 256, 0);
-            }
-            let [x, y, z] = pos.at(s, j);
-            let dx = s.sub_f32s(ax, x);
-            let dy = s.sub_f32s(ay, y);
-            let dz = s.sub_f32s(az, z);
-            let r2 = s.add_f32s(
-                s.add_f32s(s.mul_f32s(dx, dx), s.mul_f32s(dy, dy)),
-                s.mul_f32s(dz, dz),
-            );
-            let mut bits = s.bits(s.less_than_f32s(r2, reach));
-            if end - j < w {
-                bits &= (1 << (end - j)) - 1;
-            }
-            let own = a.wrapping_sub(j);
-            if own < w {
-                bits &= !(1 << own);
-            }
-            n += s.compress(bits, j as u32, &mut hits[n..]);
-            j += w;
-        }
-    }
-    n
-}
-
 /// A loop written twice: the scalar reference and a vector twin generic over the
 /// instruction set. [`by_width`] runs the one a run's lane width names, so that
 /// choice, and what is compiled where, is written once for every pair loop.
@@ -278,10 +173,10 @@ pub unsafe trait Wide: Simd {
     /// The lanes of `m` as the bits of a word, lane 0 the lowest.
     fn bits(self, m: Self::m32s) -> u32;
 
-    /// Writes `base + k` for every set bit `k` of `bits`, in order, at `out[0..]`, and
-    /// returns how many; `out` must hold a whole vector (its lanes past the count are
-    /// left undefined).
-    fn compress(self, bits: u32, base: u32, out: &mut [u32]) -> usize;
+    /// Writes the lanes of `index` whose bits are set in `bits`, in order, at
+    /// `out[0..]`, and returns how many; `out` must hold a whole vector (its lanes past
+    /// the count are left undefined).
+    fn compress(self, bits: u32, index: Self::u32s, out: &mut [u32]) -> usize;
 
     /// `data[index]` for every lane.
     ///
@@ -333,7 +228,7 @@ mod x86 {
     use std::mem::transmute;
 
     use pulp::x86::{V3, V4};
-    use pulp::{Simd, b16, m32x8, u32x8, u32x16};
+    use pulp::{b16, m32x8, u32x8, u32x16};
 
     use super::Wide;
 
@@ -365,11 +260,10 @@ mod x86 {
         }
 
         #[inline(always)]
-        fn compress(self, bits: u32, base: u32, out: &mut [u32]) -> usize {
+        fn compress(self, bits: u32, index: u32x8, out: &mut [u32]) -> usize {
             let out = &mut out[..8];
-            let lanes: __m256i = unsafe { transmute(self.splat_u32s(base)) };
-            let iota: __m256i = unsafe { transmute(self.iota()) };
-            let idx = self.avx2._mm256_add_epi32(lanes, iota);
+            // SAFETY: same size.
+            let idx: __m256i = unsafe { transmute(index) };
             // SAFETY: PACK8 rows are 8 u32s.
             let perm = unsafe {
                 self.avx
@@ -412,11 +306,10 @@ mod x86 {
         }
 
         #[inline(always)]
-        fn compress(self, bits: u32, base: u32, out: &mut [u32]) -> usize {
+        fn compress(self, bits: u32, index: u32x16, out: &mut [u32]) -> usize {
             let out = &mut out[..16];
-            let lanes: __m512i = unsafe { transmute(self.splat_u32s(base)) };
-            let iota: __m512i = unsafe { transmute(self.iota()) };
-            let idx = self.avx512f._mm512_add_epi32(lanes, iota);
+            // SAFETY: same size.
+            let idx: __m512i = unsafe { transmute(index) };
             // A compress in registers, then a plain store: a compressing store to
             // memory is microcoded on some cores.
             let packed = self.avx512f._mm512_maskz_compress_epi32(bits as u16, idx);

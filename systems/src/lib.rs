@@ -8,6 +8,7 @@ mod assemble;
 pub mod lanes;
 pub mod link;
 pub mod neighbours;
+pub mod packed;
 pub mod pick;
 mod runnable;
 pub mod score_run;

@@ -1,7 +1,6 @@
 //! `confine` in SIMD lanes: the scalar loop's pairs and pair terms (`physics.rs`, over
-//! `Real`), a vector at a time. A boundary particle's candidates are read from the
-//! position column by gathers: a split copy of the positions would cost 12 bytes a
-//! particle for a loop that is a tenth of the step.
+//! `Real`), a vector at a time: the search over the cell's packed neighbourhood
+//! (`packed.rs`), the pair pass from the columns by gathers.
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -9,8 +8,9 @@ use sluice_engine::physics::{gradient_factor, q_of};
 use sluice_engine::{Grid, Params};
 
 use super::Columns;
-use crate::lanes::{Task, V, Wide, gather3, search};
+use crate::lanes::{Task, V, Wide, gather3};
 use crate::neighbours::{cell_of, rows};
+use crate::packed::{Scratch, search};
 
 /// Boundary particles per task: each task enters the instruction set's code once.
 const CHUNK: usize = 64;
@@ -25,7 +25,7 @@ pub fn confine<S: Wide>(
 ) -> u64 {
     drho.par_chunks_mut(CHUNK)
         .enumerate()
-        .map_init(Vec::new, |hits, (t, out)| {
+        .map_init(Scratch::default, |scratch, (t, out)| {
             let first = t * CHUNK;
             s.run(Chunk {
                 p,
@@ -34,7 +34,7 @@ pub fn confine<S: Wide>(
                 c,
                 first,
                 out,
-                hits,
+                scratch,
             })
         })
         .sum()
@@ -49,7 +49,7 @@ struct Chunk<'a> {
     c: &'a Columns<'a>,
     first: usize,
     out: &'a mut [f32],
-    hits: &'a mut Vec<u32>,
+    scratch: &'a mut Scratch,
 }
 
 impl<S: Wide> Task<S> for Chunk<'_> {
@@ -64,11 +64,11 @@ impl<S: Wide> Task<S> for Chunk<'_> {
             c,
             first,
             out,
-            hits,
+            scratch,
         } = self;
         let mut pairs = 0;
         for (k, d) in out.iter_mut().enumerate() {
-            let (rate, n) = particle(s, p, grid, cell_begin, c, first + k, hits);
+            let (rate, n) = particle(s, p, grid, cell_begin, c, first + k, scratch);
             *d = rate;
             pairs += n;
         }
@@ -84,15 +84,19 @@ fn particle<S: Wide>(
     cell_begin: &[u32],
     c: &Columns,
     a: usize,
-    hits: &mut Vec<u32>,
+    scratch: &mut Scratch,
 ) -> (f32, u64) {
     if super::cpu::is_halo(c, a) {
         return (0.0, 0);
     }
     let w = S::F32_LANES;
-    let cell = cell_of(grid, c.key[a]);
-    let fluid = rows(grid, cell_begin, cell, grid.ncells());
-    let n = search(s, c.pos, (c.pos[a], a), fluid, 4.0 * p.h * p.h, hits);
+    let key = c.key[a];
+    let cell = cell_of(grid, key);
+    let own = scratch.packed.around(key, a, c.pos, || {
+        rows(grid, cell_begin, cell, grid.ncells())
+    });
+    let hits = &mut scratch.hits;
+    let n = search(s, &scratch.packed, c.pos[a], own, 4.0 * p.h * p.h, hits);
     // Pad with `a` itself: r_ab = 0 and v_ab = 0, a pair that adds exactly zero.
     let whole = n.div_ceil(w) * w;
     hits[n..whole].fill(a as u32);

@@ -1,6 +1,6 @@
 //! The Shepard filter in SIMD lanes: the scalar loop's kernel sums, a vector of
-//! neighbours at a time, read from the position column by gathers (the filter runs one
-//! step in 30: a split copy of the positions would not pay its 12 bytes a particle).
+//! neighbours at a time: found in the cell's packed neighbourhood (`packed.rs`), read
+//! from the position column by gathers.
 
 use std::ops::Range;
 
@@ -10,8 +10,9 @@ use sluice_engine::real::Real;
 use sluice_engine::{Grid, Params};
 
 use super::Columns;
-use crate::lanes::{Task, V, Wide, gather3, search};
+use crate::lanes::{Task, V, Wide, gather3};
 use crate::neighbours::{cell_of, rows};
+use crate::packed::{Scratch, search};
 
 /// Fluid particles per task: each task enters the instruction set's code once.
 const CHUNK: usize = 64;
@@ -29,7 +30,7 @@ pub fn filter<S: Wide>(
     out.resize(fluid.len(), 0.0);
     out.par_chunks_mut(CHUNK)
         .enumerate()
-        .for_each_init(Vec::new, |hits, (t, rho)| {
+        .for_each_init(Scratch::default, |scratch, (t, rho)| {
             let first = fluid.start + t * CHUNK;
             s.run(Chunk {
                 p,
@@ -38,7 +39,7 @@ pub fn filter<S: Wide>(
                 c,
                 first,
                 rho,
-                hits,
+                scratch,
             })
         });
 }
@@ -51,7 +52,7 @@ struct Chunk<'a> {
     c: &'a Columns<'a>,
     first: usize,
     rho: &'a mut [f32],
-    hits: &'a mut Vec<u32>,
+    scratch: &'a mut Scratch,
 }
 
 impl<S: Wide> Task<S> for Chunk<'_> {
@@ -66,10 +67,10 @@ impl<S: Wide> Task<S> for Chunk<'_> {
             c,
             first,
             rho,
-            hits,
+            scratch,
         } = self;
         for (k, r) in rho.iter_mut().enumerate() {
-            *r = particle(s, p, grid, cell_begin, c, first + k, hits);
+            *r = particle(s, p, grid, cell_begin, c, first + k, scratch);
         }
     }
 }
@@ -82,12 +83,16 @@ fn particle<S: Wide>(
     cell_begin: &[u32],
     c: &Columns,
     a: usize,
-    hits: &mut Vec<u32>,
+    scratch: &mut Scratch,
 ) -> f32 {
     let w = S::F32_LANES;
-    let cell = cell_of(grid, c.key[a]);
-    let fluid = rows(grid, cell_begin, cell, grid.ncells());
-    let n = search(s, c.pos, (c.pos[a], a), fluid, 4.0 * p.h * p.h, hits);
+    let key = c.key[a];
+    let cell = cell_of(grid, key);
+    let own = scratch.packed.around(key, a, c.pos, || {
+        rows(grid, cell_begin, cell, grid.ncells())
+    });
+    let hits = &mut scratch.hits;
+    let n = search(s, &scratch.packed, c.pos[a], own, 4.0 * p.h * p.h, hits);
     let whole = n.div_ceil(w) * w;
     hits[n..whole].fill(a as u32);
     let lit = |x: f32| V::new(s, x);

@@ -9,7 +9,7 @@ use sluice_engine::Lanes;
 
 use super::DiffusionRule;
 use super::lanes;
-use crate::lanes::{Split, Wide, Widths, by_width};
+use crate::lanes::{Wide, Widths, by_width};
 use crate::neighbours::{cell_of, hits, rows};
 
 /// The sorted particle columns the pair loop reads.
@@ -77,8 +77,6 @@ pub struct Scratch {
     /// P / rho^2 and the sound speed of every particle, computed once a step for all
     /// its pairs.
     pressure_terms: Vec<[f32; 2]>,
-    /// The positions by axis, for the vector loops.
-    split: Split,
 }
 
 /// `interact` with density diffusion when `scope.diffusion` has a rule.
@@ -110,15 +108,10 @@ pub fn interact_with(
         rule: scope.diffusion.unwrap_or_default(),
         halo: scope.halo,
     };
-    if scope.lanes != Lanes::Scalar {
-        scratch.split.fill(c.pos, scope.lanes.width());
-    }
-    let split = &scratch.split;
     // A separate instantiation with diffusion on: the loop without it stays the 2011
     // scheme's, operation for operation.
     let work = Sweep {
         g: &g,
-        split,
         out,
         diffusion: scope.diffusion.is_some(),
     };
@@ -127,7 +120,6 @@ pub fn interact_with(
 
 struct Sweep<'a, 'b> {
     g: &'a Gather<'b>,
-    split: &'a Split,
     out: Rates<'a>,
     diffusion: bool,
 }
@@ -144,8 +136,8 @@ impl Widths for Sweep<'_, '_> {
 
     fn wide<S: Wide>(self, s: S) -> u64 {
         match self.diffusion {
-            false => lanes::sweep::<_, false>(s, self.g, self.split, self.out),
-            true => lanes::sweep::<_, true>(s, self.g, self.split, self.out),
+            false => lanes::sweep::<_, false>(s, self.g, self.out),
+            true => lanes::sweep::<_, true>(s, self.g, self.out),
         }
     }
 }

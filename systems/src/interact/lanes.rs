@@ -3,8 +3,8 @@
 //! candidates or of pairs at a time.
 //!
 //! A particle's gather is two passes. The search tests a vector of candidates against
-//! 2h at once, from the positions split in x/y/z columns, and packs the hits' indices
-//! into a list (`Wide::compress`: no branch per candidate, where the scalar loop
+//! 2h at once, from its cell's neighbourhood packed into x/y/z columns (`packed.rs`,
+//! once for all the particles of the cell), and packs the hits' indices into a list (`Wide::compress`: no branch per candidate, where the scalar loop
 //! mispredicts about one in four). The pair pass then takes the hits a vector at a
 //! time, gathers their columns, and sums every term lane by lane; the lanes are added
 //! at the end. So the sums depend on the lane width, not on the thread count.
@@ -17,27 +17,23 @@ use sluice_engine::physics::{
 };
 
 use super::cpu::{Gather, Rates, Sums};
-use crate::lanes::{Split, Task, V, Wide, search};
+use crate::lanes::{Task, V, Wide, gather3};
 use crate::neighbours::{cell_of, rows};
+use crate::packed::{Scratch, search};
 
 /// Particles per task: each task enters the instruction set's code once.
 const CHUNK: usize = 64;
 
 /// The sweep over every fluid particle on the lanes of `s`.
-pub fn sweep<S: Wide, const DIFFUSION: bool>(s: S, g: &Gather, split: &Split, out: Rates) -> u64 {
+pub fn sweep<S: Wide, const DIFFUSION: bool>(s: S, g: &Gather, out: Rates) -> u64 {
     if out.vel_move.is_empty() {
-        sweep_as::<S, false, DIFFUSION>(s, g, split, out)
+        sweep_as::<S, false, DIFFUSION>(s, g, out)
     } else {
-        sweep_as::<S, true, DIFFUSION>(s, g, split, out)
+        sweep_as::<S, true, DIFFUSION>(s, g, out)
     }
 }
 
-fn sweep_as<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
-    s: S,
-    g: &Gather,
-    split: &Split,
-    out: Rates,
-) -> u64 {
+fn sweep_as<S: Wide, const XSPH: bool, const DIFFUSION: bool>(s: S, g: &Gather, out: Rates) -> u64 {
     // Without XSPH every chunk gets an empty velocity slice, so one zip serves both.
     let moved: Vec<&mut [Vec3]> = if XSPH {
         out.vel_move.chunks_mut(CHUNK).collect()
@@ -52,18 +48,20 @@ fn sweep_as<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
         .zip(out.visc_max.par_chunks_mut(CHUNK))
         .zip(moved)
         .enumerate()
-        .map_init(Vec::new, |hits, (t, (((acc, drho), visc), moved))| {
-            s.run(Chunk::<XSPH, DIFFUSION> {
-                g,
-                split,
-                t,
-                acc,
-                drho,
-                visc,
-                moved,
-                hits,
-            })
-        })
+        .map_init(
+            Scratch::default,
+            |scratch, (t, (((acc, drho), visc), moved))| {
+                s.run(Chunk::<XSPH, DIFFUSION> {
+                    g,
+                    t,
+                    acc,
+                    drho,
+                    visc,
+                    moved,
+                    scratch,
+                })
+            },
+        )
         .sum()
 }
 
@@ -71,14 +69,13 @@ fn sweep_as<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
 /// with XSPH) and the pairs they saw.
 struct Chunk<'a, 'g, const XSPH: bool, const DIFFUSION: bool> {
     g: &'a Gather<'g>,
-    split: &'a Split,
     t: usize,
     acc: &'a mut [Vec3],
     drho: &'a mut [f32],
     visc: &'a mut [f32],
     /// Empty without XSPH.
     moved: &'a mut [Vec3],
-    hits: &'a mut Vec<u32>,
+    scratch: &'a mut Scratch,
 }
 
 impl<S: Wide, const XSPH: bool, const DIFFUSION: bool> Task<S> for Chunk<'_, '_, XSPH, DIFFUSION> {
@@ -96,7 +93,7 @@ impl<S: Wide, const XSPH: bool, const DIFFUSION: bool> Task<S> for Chunk<'_, '_,
         let mut pairs = 0;
         for k in 0..acc.len() {
             let a = self.g.first_fluid + self.t * CHUNK + k;
-            let r = particle::<S, XSPH, DIFFUSION>(s, self.g, self.split, a, self.hits);
+            let r = particle::<S, XSPH, DIFFUSION>(s, self.g, a, self.scratch);
             (acc[k], drho[k], visc[k]) = (r.acc, r.drho, r.visc_max);
             if XSPH {
                 moved[k] = r.vel_move;
@@ -116,27 +113,23 @@ fn load_u32<S: Simd>(x: &[u32]) -> S::u32s {
 fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
     s: S,
     g: &Gather,
-    split: &Split,
     a: usize,
-    hits: &mut Vec<u32>,
+    scratch: &mut Scratch,
 ) -> Sums {
     if let Some(halo) = Sums::of_halo(g, a) {
         return halo;
     }
     let w = S::F32_LANES;
     let (grid, cell_begin) = (g.grid, g.cell_begin);
-    let cell = cell_of(grid, g.c.key[a]);
-    let boundary = rows(grid, cell_begin, cell, 0);
-    let fluid = rows(grid, cell_begin, cell, grid.ncells());
+    let key = g.c.key[a];
+    let cell = cell_of(grid, key);
+    let own = scratch.packed.around(key, a, g.c.pos, || {
+        let boundary = rows(grid, cell_begin, cell, 0);
+        boundary.chain(rows(grid, cell_begin, cell, grid.ncells()))
+    });
     let reach2 = 4.0 * g.p.h * g.p.h;
-    let n = search(
-        s,
-        split,
-        (g.c.pos[a], a),
-        boundary.chain(fluid),
-        reach2,
-        hits,
-    );
+    let hits = &mut scratch.hits;
+    let n = search(s, &scratch.packed, g.c.pos[a], own, reach2, hits);
     // Pad the last vector with `a` itself: its pair with itself has r_ab = 0 and
     // v_ab = 0, so every term it adds is exactly zero.
     let whole = n.div_ceil(w) * w;
@@ -149,7 +142,7 @@ fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
     let (va, rhoa) = (c.vel[a], lit(c.rho[a]));
     let [pra, ca] = g.terms[a];
     let (pra, ca) = (lit(pra), lit(ca));
-    let (ax, ay, az) = (lit(split.x[a]), lit(split.y[a]), lit(split.z[a]));
+    let (ax, ay, az) = (lit(c.pos[a].x), lit(c.pos[a].y), lit(c.pos[a].z));
     let (vax, vay, vaz) = (lit(va.x), lit(va.y), lit(va.z));
     let vel: &[f32] = bytemuck::cast_slice(c.vel);
     let terms: &[f32] = bytemuck::cast_slice(g.terms);
@@ -173,9 +166,11 @@ fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
             // (`data` starts at most 2 floats into them).
             v: unsafe { s.gather(data, index) },
         };
-        let dx = ax - at(&split.x, b);
-        let dy = ay - at(&split.y, b);
-        let dz = az - at(&split.z, b);
+        // SAFETY: as above, for the position column.
+        let [bx, by, bz] = unsafe { gather3(s, c.pos, b3) };
+        let dx = ax - bx;
+        let dy = ay - by;
+        let dz = az - bz;
         let r2 = dx * dx + dy * dy + dz * dz;
         let q = q_of(r2, inv_h);
         let fac = gradient_factor(p, q);

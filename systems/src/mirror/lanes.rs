@@ -7,8 +7,9 @@ use rayon::prelude::*;
 use sluice_engine::physics::{gradient_factor, pressure, q_of, wendland};
 
 use super::{Bound, Fluid, System};
-use crate::lanes::{Task, V, Wide, gather3, search};
+use crate::lanes::{Task, V, Wide, gather3};
 use crate::neighbours::rows;
+use crate::packed::{Scratch, search};
 
 /// Boundary particles per task: each task enters the instruction set's code once.
 const CHUNK: usize = 64;
@@ -19,7 +20,7 @@ pub fn mirror<S: Wide>(s: S, fluid: &Fluid, ghost: &[Vec3], bound: Bound) {
     rho.zip(press)
         .zip(bound.drho.par_chunks_mut(CHUNK))
         .enumerate()
-        .for_each_init(Vec::new, |hits, (t, ((rho, press), drho))| {
+        .for_each_init(Scratch::default, |scratch, (t, ((rho, press), drho))| {
             let first = t * CHUNK;
             let ghost = &ghost[first..first + rho.len()];
             s.run(Chunk {
@@ -29,7 +30,7 @@ pub fn mirror<S: Wide>(s: S, fluid: &Fluid, ghost: &[Vec3], bound: Bound) {
                 rho,
                 press,
                 drho,
-                hits,
+                scratch,
             });
         });
 }
@@ -43,7 +44,7 @@ struct Chunk<'a, 'f> {
     rho: &'a mut [f32],
     press: &'a mut [f32],
     drho: &'a mut [f32],
-    hits: &'a mut Vec<u32>,
+    scratch: &'a mut Scratch,
 }
 
 impl<S: Wide> Task<S> for Chunk<'_, '_> {
@@ -56,7 +57,7 @@ impl<S: Wide> Task<S> for Chunk<'_, '_> {
             if n == Vec3::ZERO {
                 continue;
             }
-            let a = gather(s, f, f.pos[self.first + k] + n, self.hits);
+            let a = gather(s, f, f.pos[self.first + k] + n, self.scratch);
             self.rho[k] = f.density_from(a, n);
             self.press[k] = pressure(f.p, self.rho[k]);
             self.drho[k] = 0.0;
@@ -66,13 +67,18 @@ impl<S: Wide> Task<S> for Chunk<'_, '_> {
 
 /// `Fluid::gather` at the ghost node `at`, in lanes.
 #[inline(always)]
-fn gather<S: Wide>(s: S, f: &Fluid, at: Vec3, hits: &mut Vec<u32>) -> System {
+fn gather<S: Wide>(s: S, f: &Fluid, at: Vec3, scratch: &mut Scratch) -> System {
     let w = S::F32_LANES;
     let p = f.p;
     let dim = p.dim as usize;
     let cell = f.grid.coords(at);
-    let fluid = rows(f.grid, f.cell_begin, cell, f.grid.ncells());
-    let n = search(s, f.pos, (at, usize::MAX), fluid, 4.0 * p.h * p.h, hits);
+    let own = scratch
+        .packed
+        .around(f.grid.linear(cell), usize::MAX, f.pos, || {
+            rows(f.grid, f.cell_begin, cell, f.grid.ncells())
+        });
+    let hits = &mut scratch.hits;
+    let n = search(s, &scratch.packed, at, own, 4.0 * p.h * p.h, hits);
     // Pads are the first fluid particle, their kernel masked to zero below.
     let whole = n.div_ceil(w) * w;
     hits[n..whole].fill(f.first_fluid as u32);
