@@ -12,7 +12,10 @@
 use glam::Vec3;
 use pulp::Simd;
 
+use sluice_engine::Grid;
+
 use crate::lanes::Wide;
+use crate::neighbours::{cell_of, rows};
 
 /// The widest vector a search loads (AVX-512's 16 f32): the columns are padded by it.
 const PAD: usize = 16;
@@ -144,6 +147,31 @@ pub fn search<S: Wide>(
 pub struct Scratch {
     pub packed: Packed,
     pub hits: Vec<u32>,
+}
+
+impl Scratch {
+    /// The fluid neighbours of particle `a` of `pos` (`key` its sort key) closer than
+    /// `sqrt(radius2)`, into `hits[..n]`, padded to a whole vector with `a` itself;
+    /// returns n. What `confine` (from a boundary particle) and `filter` (from a
+    /// fluid one) look for.
+    #[inline(always)]
+    pub fn fluid_neighbours<S: Wide>(
+        &mut self,
+        s: S,
+        (grid, cell_begin): (&Grid, &[u32]),
+        (pos, key): (&[Vec3], u32),
+        a: usize,
+        radius2: f32,
+    ) -> usize {
+        let cell = cell_of(grid, key);
+        let own = self
+            .packed
+            .around(key, a, pos, || rows(grid, cell_begin, cell, grid.ncells()));
+        let n = search(s, &self.packed, pos[a], own, radius2, &mut self.hits);
+        let whole = n.div_ceil(S::F32_LANES) * S::F32_LANES;
+        self.hits[n..whole].fill(a as u32);
+        n
+    }
 }
 
 #[cfg(test)]

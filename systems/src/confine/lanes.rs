@@ -9,8 +9,7 @@ use sluice_engine::{Grid, Params};
 
 use super::Columns;
 use crate::lanes::{Task, V, Wide, gather3};
-use crate::neighbours::{cell_of, rows};
-use crate::packed::{Scratch, search};
+use crate::packed::Scratch;
 
 /// Boundary particles per task: each task enters the instruction set's code once.
 const CHUNK: usize = 64;
@@ -90,16 +89,10 @@ fn particle<S: Wide>(
         return (0.0, 0);
     }
     let w = S::F32_LANES;
-    let key = c.key[a];
-    let cell = cell_of(grid, key);
-    let own = scratch.packed.around(key, a, c.pos, || {
-        rows(grid, cell_begin, cell, grid.ncells())
-    });
-    let hits = &mut scratch.hits;
-    let n = search(s, &scratch.packed, c.pos[a], own, 4.0 * p.h * p.h, hits);
-    // Pad with `a` itself: r_ab = 0 and v_ab = 0, a pair that adds exactly zero.
-    let whole = n.div_ceil(w) * w;
-    hits[n..whole].fill(a as u32);
+    let reach2 = 4.0 * p.h * p.h;
+    let n = scratch.fluid_neighbours(s, (grid, cell_begin), (c.pos, c.key[a]), a, reach2);
+    // Padded with `a` itself: r_ab = 0 and v_ab = 0, a pair that adds exactly zero.
+    let (hits, whole) = (&scratch.hits, n.div_ceil(w) * w);
     let lit = |x: f32| V::new(s, x);
     let inv_h = 1.0 / p.h;
     let m = lit(p.mass);
