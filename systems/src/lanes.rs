@@ -125,6 +125,18 @@ impl<S: Simd> Real for V<S> {
     }
 }
 
+/// The first vector of `x` (at least a whole vector long).
+#[inline(always)]
+pub fn load_f32s<S: Simd>(x: &[f32]) -> S::f32s {
+    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::F32_LANES]))
+}
+
+/// The first vector of `x` (at least a whole vector long).
+#[inline(always)]
+pub fn load_u32s<S: Simd>(x: &[u32]) -> S::u32s {
+    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::U32_LANES]))
+}
+
 /// The three components of the `Vec3`s at `index3` (three times their indices) of `v`.
 ///
 /// # Safety

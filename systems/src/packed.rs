@@ -10,11 +10,10 @@
 //! so a loop's pairs and sums are the same as from the rows read in place.
 
 use glam::Vec3;
-use pulp::Simd;
 
 use sluice_engine::Grid;
 
-use crate::lanes::Wide;
+use crate::lanes::{Wide, load_f32s, load_u32s};
 use crate::neighbours::{cell_of, rows};
 
 /// The widest vector a search loads (AVX-512's 16 f32): the columns are padded by it.
@@ -77,24 +76,9 @@ impl Packed {
 
     /// How many candidates are packed.
     #[inline(always)]
-    pub fn len(&self) -> usize {
+    fn len(&self) -> usize {
         self.index.len().saturating_sub(PAD)
     }
-
-    #[inline(always)]
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
-#[inline(always)]
-fn f32s<S: Simd>(x: &[f32]) -> S::f32s {
-    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::F32_LANES]))
-}
-
-#[inline(always)]
-fn u32s<S: Simd>(x: &[u32]) -> S::u32s {
-    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::U32_LANES]))
 }
 
 /// The sorted indices of the packed candidates closer to `pa` than `sqrt(radius2)`, the
@@ -120,9 +104,9 @@ pub fn search<S: Wide>(
     let mut n = 0;
     let mut j = 0;
     while j < len {
-        let dx = s.sub_f32s(ax, f32s::<S>(&packed.x[j..]));
-        let dy = s.sub_f32s(ay, f32s::<S>(&packed.y[j..]));
-        let dz = s.sub_f32s(az, f32s::<S>(&packed.z[j..]));
+        let dx = s.sub_f32s(ax, load_f32s::<S>(&packed.x[j..]));
+        let dy = s.sub_f32s(ay, load_f32s::<S>(&packed.y[j..]));
+        let dz = s.sub_f32s(az, load_f32s::<S>(&packed.z[j..]));
         let r2 = s.add_f32s(
             s.add_f32s(s.mul_f32s(dx, dx), s.mul_f32s(dy, dy)),
             s.mul_f32s(dz, dz),
@@ -135,7 +119,7 @@ pub fn search<S: Wide>(
         if skip < w {
             bits &= !(1 << skip);
         }
-        n += s.compress(bits, u32s::<S>(&packed.index[j..]), &mut hits[n..]);
+        n += s.compress(bits, load_u32s::<S>(&packed.index[j..]), &mut hits[n..]);
         j += w;
     }
     n
@@ -150,23 +134,27 @@ pub struct Scratch {
 }
 
 impl Scratch {
-    /// The fluid neighbours of particle `a` of `pos` (`key` its sort key) closer than
-    /// `sqrt(radius2)`, into `hits[..n]`, padded to a whole vector with `a` itself;
-    /// returns n. What `confine` (from a boundary particle) and `filter` (from a
-    /// fluid one) look for.
+    /// The neighbours of particle `a` of `pos` (`key` its sort key) closer than
+    /// `sqrt(radius2)`: among the boundary particles, then the fluid ones (`interact`),
+    /// or among the fluid ones alone (`confine`, `filter`); into `hits[..n]`, padded to
+    /// a whole vector with `a` itself. Returns n.
     #[inline(always)]
-    pub fn fluid_neighbours<S: Wide>(
+    pub fn neighbours<S: Wide>(
         &mut self,
         s: S,
         (grid, cell_begin): (&Grid, &[u32]),
         (pos, key): (&[Vec3], u32),
-        a: usize,
-        radius2: f32,
+        (a, radius2): (usize, f32),
+        with_boundary: bool,
     ) -> usize {
         let cell = cell_of(grid, key);
-        let own = self
-            .packed
-            .around(key, a, pos, || rows(grid, cell_begin, cell, grid.ncells()));
+        let own = self.packed.around(key, a, pos, || {
+            let boundary = with_boundary.then(|| rows(grid, cell_begin, cell, 0));
+            boundary
+                .into_iter()
+                .flatten()
+                .chain(rows(grid, cell_begin, cell, grid.ncells()))
+        });
         let n = search(s, &self.packed, pos[a], own, radius2, &mut self.hits);
         let whole = n.div_ceil(S::F32_LANES) * S::F32_LANES;
         self.hits[n..whole].fill(a as u32);
@@ -179,7 +167,7 @@ mod tests {
     use glam::Vec3;
     use sluice_engine::{Grid, Kind, Lanes};
 
-    use super::{Scratch, search};
+    use super::Scratch;
     use crate::lanes::{Wide, Widths, by_width};
     use crate::neighbours::{cell_of, hits, rows};
 
@@ -265,12 +253,18 @@ mod tests {
         }
 
         fn wide<S: Wide>(self, s: S) -> Vec<Vec<u32>> {
-            let Cloud { pos, key, .. } = self.0;
+            let Cloud {
+                grid,
+                pos,
+                key,
+                cell_begin,
+            } = self.0;
             let mut scratch = Scratch::default();
             (0..pos.len())
                 .map(|a| {
-                    let own = scratch.packed.around(key[a], a, pos, || self.rows(a));
-                    let n = search(s, &scratch.packed, pos[a], own, REACH2, &mut scratch.hits);
+                    let fluid = key[a] >= grid.ncells();
+                    let cells = (grid, &cell_begin[..]);
+                    let n = scratch.neighbours(s, cells, (pos, key[a]), (a, REACH2), fluid);
                     scratch.hits[..n].to_vec()
                 })
                 .collect()

@@ -8,7 +8,7 @@ use sluice_engine::physics::{gradient_factor, q_of};
 use sluice_engine::{Grid, Params};
 
 use super::Columns;
-use crate::lanes::{Task, V, Wide, gather3};
+use crate::lanes::{Task, V, Wide, gather3, load_u32s};
 use crate::packed::Scratch;
 
 /// Boundary particles per task: each task enters the instruction set's code once.
@@ -90,7 +90,7 @@ fn particle<S: Wide>(
     }
     let w = S::F32_LANES;
     let reach2 = 4.0 * p.h * p.h;
-    let n = scratch.fluid_neighbours(s, (grid, cell_begin), (c.pos, c.key[a]), a, reach2);
+    let n = scratch.neighbours(s, (grid, cell_begin), (c.pos, c.key[a]), (a, reach2), false);
     // Padded with `a` itself: r_ab = 0 and v_ab = 0, a pair that adds exactly zero.
     let (hits, whole) = (&scratch.hits, n.div_ceil(w) * w);
     let lit = |x: f32| V::new(s, x);
@@ -100,7 +100,7 @@ fn particle<S: Wide>(
     let ([ax, ay, az], [vax, vay, vaz]) = (split(c.pos[a]), split(c.vel[a]));
     let mut d = lit(0.0);
     for chunk in hits[..whole].chunks_exact(w) {
-        let b: S::u32s = bytemuck::pod_read_unaligned(bytemuck::cast_slice(chunk));
+        let b = load_u32s::<S>(chunk);
         let b3 = s.add_u32s(s.add_u32s(b, b), b);
         // SAFETY: hits and pads are sorted indices below the columns' length.
         let ([x, y, z], [vx, vy, vz]) = unsafe { (gather3(s, c.pos, b3), gather3(s, c.vel, b3)) };

@@ -10,7 +10,7 @@ use sluice_engine::real::Real;
 use sluice_engine::{Grid, Params};
 
 use super::Columns;
-use crate::lanes::{Task, V, Wide, gather3};
+use crate::lanes::{Task, V, Wide, gather3, load_u32s};
 use crate::packed::Scratch;
 
 /// Fluid particles per task: each task enters the instruction set's code once.
@@ -86,14 +86,14 @@ fn particle<S: Wide>(
 ) -> f32 {
     let w = S::F32_LANES;
     let reach2 = 4.0 * p.h * p.h;
-    let n = scratch.fluid_neighbours(s, (grid, cell_begin), (c.pos, c.key[a]), a, reach2);
+    let n = scratch.neighbours(s, (grid, cell_begin), (c.pos, c.key[a]), (a, reach2), false);
     let (hits, whole) = (&scratch.hits, n.div_ceil(w) * w);
     let lit = |x: f32| V::new(s, x);
     let pa = c.pos[a];
     let (ax, ay, az) = (lit(pa.x), lit(pa.y), lit(pa.z));
     let (mut num, mut den) = (lit(0.0), lit(0.0));
     for (i, chunk) in hits[..whole].chunks_exact(w).enumerate() {
-        let b: S::u32s = bytemuck::pod_read_unaligned(bytemuck::cast_slice(chunk));
+        let b = load_u32s::<S>(chunk);
         let b3 = s.add_u32s(s.add_u32s(b, b), b);
         // SAFETY: hits and pads are sorted indices below the columns' length.
         let [x, y, z] = unsafe { gather3(s, c.pos, b3) };

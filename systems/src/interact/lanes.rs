@@ -4,22 +4,21 @@
 //!
 //! A particle's gather is two passes. The search tests a vector of candidates against
 //! 2h at once, from its cell's neighbourhood packed into x/y/z columns (`packed.rs`,
-//! once for all the particles of the cell), and packs the hits' indices into a list (`Wide::compress`: no branch per candidate, where the scalar loop
-//! mispredicts about one in four). The pair pass then takes the hits a vector at a
+//! once for all the particles of the cell), and packs the hits' indices into a list
+//! (`Wide::compress`: no branch per candidate, where the scalar loop mispredicts about
+//! one in four). The pair pass then takes the hits a vector at a
 //! time, gathers their columns, and sums every term lane by lane; the lanes are added
 //! at the end. So the sums depend on the lane width, not on the thread count.
 
 use glam::Vec3;
-use pulp::Simd;
 use rayon::prelude::*;
 use sluice_engine::physics::{
     diffusion_pair, diffusion_psi, gradient_factor, q_of, viscosity_pi, wendland,
 };
 
 use super::cpu::{Gather, Rates, Sums};
-use crate::lanes::{Task, V, Wide, gather3};
-use crate::neighbours::{cell_of, rows};
-use crate::packed::{Scratch, search};
+use crate::lanes::{Task, V, Wide, gather3, load_u32s};
+use crate::packed::Scratch;
 
 /// Particles per task: each task enters the instruction set's code once.
 const CHUNK: usize = 64;
@@ -105,11 +104,6 @@ impl<S: Wide, const XSPH: bool, const DIFFUSION: bool> Task<S> for Chunk<'_, '_,
 }
 
 #[inline(always)]
-fn load_u32<S: Simd>(x: &[u32]) -> S::u32s {
-    bytemuck::pod_read_unaligned(bytemuck::cast_slice(&x[..S::U32_LANES]))
-}
-
-#[inline(always)]
 fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
     s: S,
     g: &Gather,
@@ -120,20 +114,12 @@ fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
         return halo;
     }
     let w = S::F32_LANES;
-    let (grid, cell_begin) = (g.grid, g.cell_begin);
-    let key = g.c.key[a];
-    let cell = cell_of(grid, key);
-    let own = scratch.packed.around(key, a, g.c.pos, || {
-        let boundary = rows(grid, cell_begin, cell, 0);
-        boundary.chain(rows(grid, cell_begin, cell, grid.ncells()))
-    });
     let reach2 = 4.0 * g.p.h * g.p.h;
-    let hits = &mut scratch.hits;
-    let n = search(s, &scratch.packed, g.c.pos[a], own, reach2, hits);
-    // Pad the last vector with `a` itself: its pair with itself has r_ab = 0 and
-    // v_ab = 0, so every term it adds is exactly zero.
-    let whole = n.div_ceil(w) * w;
-    hits[n..whole].fill(a as u32);
+    let cells = (g.grid, g.cell_begin);
+    let n = scratch.neighbours(s, cells, (g.c.pos, g.c.key[a]), (a, reach2), true);
+    // Padded with `a` itself: its pair with itself has r_ab = 0 and v_ab = 0, so every
+    // term it adds is exactly zero.
+    let (hits, whole) = (&scratch.hits, n.div_ceil(w) * w);
 
     let (p, c, rule) = (g.p, g.c, g.rule);
     let lit = |x: f32| V::new(s, x);
@@ -156,7 +142,7 @@ fn particle<S: Wide, const XSPH: bool, const DIFFUSION: bool>(
     let (mut fx, mut fy, mut fz, mut d, mut visc) = (zero, zero, zero, zero, zero);
     let (mut xx, mut xy, mut xz, mut diffusion) = (zero, zero, zero, zero);
     for chunk in hits[..whole].chunks_exact(w) {
-        let b = load_u32::<S>(chunk);
+        let b = load_u32s::<S>(chunk);
         let b2 = s.add_u32s(b, b);
         let b3 = s.add_u32s(b2, b);
         let at = |data: &[f32], index| V {

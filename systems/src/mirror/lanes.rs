@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use sluice_engine::physics::{gradient_factor, pressure, q_of, wendland};
 
 use super::{Bound, Fluid, System};
-use crate::lanes::{Task, V, Wide, gather3};
+use crate::lanes::{Task, V, Wide, gather3, load_u32s};
 use crate::neighbours::rows;
 use crate::packed::{Scratch, search};
 
@@ -88,7 +88,7 @@ fn gather<S: Wide>(s: S, f: &Fluid, at: Vec3, scratch: &mut Scratch) -> System {
     let first = s.splat_u32s(f.first_fluid as u32);
     let mut acc = [[lit(0.0); 5]; 4];
     for (i, chunk) in hits[..whole].chunks_exact(w).enumerate() {
-        let b: S::u32s = bytemuck::pod_read_unaligned(bytemuck::cast_slice(chunk));
+        let b = load_u32s::<S>(chunk);
         let b3 = s.add_u32s(s.add_u32s(b, b), b);
         // SAFETY: hits and pads are sorted indices of fluid particles, below the
         // position column's length and at or past `first_fluid`, so b - first_fluid is
