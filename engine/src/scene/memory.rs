@@ -15,10 +15,11 @@ const BASE: u64 = 8 << 20;
 /// Bytes a particle costs at the peak of a CPU run (every column, the sort's and
 /// reorder's scratch, the pair loops' buffers), fitted to `spheric_test2` runs at
 /// 36k, 111k and 459k particles (13.3, 25.0 and 82.6 MB peak resident): 165 per
-/// particle over 6.75 MB. Symplectic's `pos_prev` and mDBC's ghost offsets add a
-/// column of 12 bytes each, and their copies in the sort, measured at 207 per particle
-/// with both and density diffusion.
-const PER_PARTICLE: u64 = 165;
+/// particle over 6.75 MB, less the 12 of the split position columns the vector search
+/// read before it searched packed neighbourhoods. Symplectic's `pos_prev` and mDBC's
+/// ghost offsets add a column of 12 bytes each, and their copies in the sort, measured
+/// at 207 per particle with both and density diffusion.
+const PER_PARTICLE: u64 = 153;
 const PER_OPTION: u64 = 21;
 
 /// A cell of the table: its first index, at 4 bytes, in each of two halves.
