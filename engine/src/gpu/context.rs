@@ -20,6 +20,10 @@ pub struct GpuContext {
     /// Bound where a shader declares a column the run does not have (XSPH's velocity
     /// without XSPH, the next dt without Symplectic) and does not touch it.
     placeholder: wgpu::Buffer,
+    /// The same for a column a shader declares written: a dispatch may not bind one
+    /// buffer both read-only and writable (interact without XSPH, in one process, has
+    /// both kinds of placeholder).
+    write_placeholder: wgpu::Buffer,
     /// The mappable buffer downloads go through, grown to the largest one so far.
     pub(super) staging: Mutex<Option<wgpu::Buffer>>,
     /// Buffers made through `create_buffer` so far: a step that makes none is checked.
@@ -199,15 +203,20 @@ impl GpuContext {
             record(&held, format!("the GPU device was lost ({reason:?}){why}"));
         });
         let timer = (!timestamps.is_empty()).then(|| super::Timer::new(&device, &queue));
-        let placeholder = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("placeholder"),
-            size: 16,
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
+        let placeholder_named = |label| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: 16,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            })
+        };
+        let placeholder = placeholder_named("placeholder");
+        let write_placeholder = placeholder_named("write placeholder");
         Ok(GpuContext {
             uniforms: Uniforms::new(&device),
             placeholder,
+            write_placeholder,
             device,
             queue,
             info: adapter.get_info(),
@@ -237,6 +246,11 @@ impl GpuContext {
     /// The buffer bound in place of a column a shader declares but the run lacks.
     pub fn placeholder(&self) -> wgpu::BufferBinding<'_> {
         self.placeholder.as_entire_buffer_binding()
+    }
+
+    /// `placeholder` for a column the shader declares written.
+    pub fn write_placeholder(&self) -> wgpu::BufferBinding<'_> {
+        self.write_placeholder.as_entire_buffer_binding()
     }
 
     /// Makes a buffer, counted: every buffer of the systems is made here.

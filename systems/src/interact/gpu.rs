@@ -84,7 +84,7 @@ impl InteractGpu {
         self.sweeps.set(&g.ctx, xsph as usize, &sweep);
         self.kernel.dispatch_over(g, n as u32, |b| match b {
             Binding::Uniform(..) => Some(self.sweeps.binding(xsph as usize)),
-            Binding::Write(Field::MoveVelocity) if !xsph => Some(g.ctx.placeholder()),
+            Binding::Write(Field::MoveVelocity) if !xsph => Some(g.ctx.write_placeholder()),
             Binding::Buffer(..) => Some(halo_order(g, halo_from)),
             _ => None,
         });
