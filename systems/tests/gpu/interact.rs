@@ -3,7 +3,7 @@
 //! root are not correctly rounded, and it may fuse multiply-adds).
 
 use glam::Vec3;
-use sluice_engine::Backend;
+use sluice_engine::{Backend, SimState};
 use sluice_systems::interact::Interact;
 
 use crate::common::{
@@ -18,26 +18,32 @@ use crate::common::{
 /// not bind one both ways.
 #[test]
 fn interact_agrees_on_cpu_and_gpu() {
+    let mut twins = Vec::new();
     for xsph in [true, false] {
         let Some(ctx) = gpu("interact_agrees_on_cpu_and_gpu") else {
             return;
         };
-        let mut twin = OneStage::new(Interact::new(xsph), Backend::Gpu, Some(ctx));
-        for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
-            agree(&mut twin, &format!("{name}, xsph {xsph}"), text, xsph);
+        twins.push((
+            xsph,
+            OneStage::new(Interact::new(xsph), Backend::Gpu, Some(ctx)),
+        ));
+    }
+    for (name, text) in [("2D dam break", DAM_2D), ("3D dam break", DAM_3D)] {
+        let mut s = moving_state(text, 300);
+        s.pairs = 0;
+        let n = s.particles.len();
+        s.particles.vel_move.resize(n, Vec3::ZERO);
+        for (xsph, twin) in &mut twins {
+            agree(twin, &format!("{name}, xsph {xsph}"), &s, *xsph);
         }
     }
 }
 
-/// One case of `interact_agrees_on_cpu_and_gpu`: `text` moved 300 steps.
-fn agree(twin: &mut OneStage, name: &str, text: &str, xsph: bool) {
-    let mut s = moving_state(text, 300);
-    s.pairs = 0;
+/// One case of `interact_agrees_on_cpu_and_gpu`: the state `s`, moved and re-listed.
+fn agree(twin: &mut OneStage, name: &str, s: &SimState, xsph: bool) {
     let fluid = s.fluid_range();
-    let n = s.particles.len();
-    s.particles.vel_move.resize(n, Vec3::ZERO);
-    let cpu = one_stage(Interact::new(xsph), Backend::Cpu, &s, None).unwrap();
-    let g = twin.run(&s).unwrap();
+    let cpu = one_stage(Interact::new(xsph), Backend::Cpu, s, None).unwrap();
+    let g = twin.run(s).unwrap();
     assert_same_pairs(name, cpu.pairs, g.pairs, 100 * fluid.len() as u64 / 10);
     let (c, g) = (&cpu.particles, &g.particles);
     let bound = 1e-4;
