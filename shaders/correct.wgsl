@@ -5,12 +5,13 @@
 #include "common/params.wgsl"
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
+#include "common/deflection.wgsl"
 
 struct Step {
     xsph: u32,
+    deflection: u32,
     _pad0: u32,
     _pad1: u32,
-    _pad2: u32,
 }
 
 // Group 0, generated from `BINDINGS` in `systems/src/correct/gpu.rs`:
@@ -36,8 +37,13 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
             let xsph = vel_move_of(i);
             moved += (xsph - v_half) * step_dt;
         }
-        set_pos(i, moved);
-        set_vel(i, next);
+        var m = Motion(moved, next);
+        // On the axes `deflect` corrects (PHYSICS.md, no-penetration): v^n + delta.
+        if (step.deflection != 0u) {
+            m = deflected(deflection_of(i), rp, vp, step_dt, m);
+        }
+        set_pos(i, m.r);
+        set_vel(i, m.v);
     }
     let eps = -(drho[i] / rho[i]) * step_dt;
     var rho_next = rho_prev[i] * (2.0 - eps) / (2.0 + eps);

@@ -4,12 +4,13 @@
 #include "common/params.wgsl"
 #include "common/physics.wgsl"
 #include "common/neighbours.wgsl"
+#include "common/deflection.wgsl"
 
 struct Step {
     euler: u32,
     xsph: u32,
+    deflection: u32,
     _pad0: u32,
-    _pad1: u32,
 }
 
 // Group 0, generated from `BINDINGS` in `systems/src/integrate/gpu.rs`:
@@ -32,14 +33,19 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         if (step.xsph != 0u) {
             moved = vel_move_of(i);
         }
-        let r = pos_of(i) + (moved * step_dt + f * (0.5 * step_dt * step_dt));
-        var next = vel_prev_of(i) + f * (2.0 * step_dt);
+        let r0 = pos_of(i);
+        let r = r0 + (moved * step_dt + f * (0.5 * step_dt * step_dt));
+        var m = Motion(r, vel_prev_of(i) + f * (2.0 * step_dt));
         if (euler) {
-            next = v + f * step_dt;
+            m.v = v + f * step_dt;
         }
-        set_pos(i, r);
+        // On the axes `deflect` corrects (PHYSICS.md, no-penetration): v^n + delta.
+        if (step.deflection != 0u) {
+            m = deflected(deflection_of(i), r0, v, step_dt, m);
+        }
+        set_pos(i, m.r);
         set_vel_prev(i, v);
-        set_vel(i, next);
+        set_vel(i, m.v);
     }
     var rho_next = rho_prev[i] + drho[i] * (2.0 * step_dt);
     if (euler) {

@@ -260,6 +260,7 @@ const INVALID: &str = r#"
     shepard_every_zero | physics = (shepard_every: Some(0)) | shepard_every | physics.shepard_every | Some(0)
     xsph_above_one    | physics = (xsph: Some(2.0)) | xsph          | physics.xsph         | 2.0
     euler_every_zero  | physics = (euler_every: 0)  | euler_every   | physics.euler_every  | 0
+    no_penetration_dynamic | physics = (no_penetration: true) | no_penetration | physics.no_penetration | true | boundary: Modified
     # The field is left out: the error points at the physics that would hold it.
     zero_gravity      | physics = (gravity: Some([0.0, 0.0])) | physics: | physics.sound_speed | None
     end_time_zero     | run = (end_time: 0.0)       | end_time      | run.end_time         | 0.0

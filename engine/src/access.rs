@@ -279,6 +279,7 @@ view! {
     vel_move: Vec<Vec3> = MoveVelocity at particles.vel_move;
     pos_prev: Vec<Vec3> = PositionPrev at particles.pos_prev;
     ghost: Vec<Vec3> = GhostOffset at particles.ghost;
+    deflection: Vec<Vec3> = Deflection at particles.deflection;
     order: Vec<u32> = Order at order;
     cell_begin: Vec<u32> = CellBegin at cell_begin;
     dt: f32 = TimeStep at dt;

@@ -27,6 +27,9 @@ pub enum Field {
     PositionPrev,
     /// N_k, from a boundary particle to its ghost node (mDBC only).
     GhostOffset,
+    /// The no-penetration correction of each fluid particle's velocity, per axis, that
+    /// the step's update applies where it is not zero (`physics.no_penetration` only).
+    Deflection,
     TimeStep,
     /// The dt Symplectic's next step takes, decided by both halves of this one (persists
     /// from step to step, and in a checkpoint).
@@ -73,7 +76,8 @@ impl Field {
             | Field::Acceleration
             | Field::MoveVelocity
             | Field::PositionPrev
-            | Field::GhostOffset => 3,
+            | Field::GhostOffset
+            | Field::Deflection => 3,
             _ => 1,
         }
     }
@@ -106,6 +110,7 @@ impl Field {
             Field::MoveVelocity => "vel_move",
             Field::PositionPrev => "pos_prev",
             Field::GhostOffset => "ghost",
+            Field::Deflection => "deflection",
             Field::TimeStep => "dt",
             Field::TimeStepNext => "dt_next",
             Field::Pairs => "pairs",

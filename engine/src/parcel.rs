@@ -96,7 +96,7 @@ mod tests {
         if ghost {
             p.ghost = (0..n).map(|i| Vec3::new(0.0, -(i as f32), 0.0)).collect();
         }
-        p.size_transients(true);
+        p.size_transients(true, false);
         p
     }
 

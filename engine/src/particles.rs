@@ -82,6 +82,9 @@ pub struct Particles {
     /// particles and for boundary particles that stay dynamic); only with mDBC. Fixed
     /// from the scene's geometry, it follows its particle through every sort.
     pub ghost: Vec<Vec3>,
+    /// The no-penetration correction `deflect` writes for the step's update (only with
+    /// `physics.no_penetration`); a transient, as `acc`.
+    pub deflection: Vec<Vec3>,
 }
 
 impl Particles {
@@ -106,8 +109,9 @@ impl Particles {
         self.id.push(id);
     }
 
-    /// Sizes the per-step fields to the particle count (they hold no state between steps).
-    pub fn size_transients(&mut self, xsph: bool) {
+    /// Sizes the per-step fields to the particle count (they hold no state between
+    /// steps): `vel_move` with XSPH, `deflection` with the no-penetration correction.
+    pub fn size_transients(&mut self, xsph: bool, deflection: bool) {
         let n = self.len();
         self.key.resize(n, 0);
         self.acc.resize(n, Vec3::ZERO);
@@ -115,6 +119,9 @@ impl Particles {
         self.visc_max.resize(n, 0.0);
         if xsph {
             self.vel_move.resize(n, Vec3::ZERO);
+        }
+        if deflection {
+            self.deflection.resize(n, Vec3::ZERO);
         }
     }
 
@@ -134,6 +141,7 @@ impl Particles {
         MoveVelocity => vel_move: Vec3,
         PositionPrev => pos_prev: Vec3,
         GhostOffset => ghost: Vec3,
+        Deflection => deflection: Vec3,
     }
 
     /// The bytes of the column of particle field `f`, to download into.
@@ -192,6 +200,9 @@ impl Particles {
         if !self.ghost.is_empty() {
             self.ghost.truncate(n);
         }
+        if !self.deflection.is_empty() {
+            self.deflection.truncate(n);
+        }
     }
 
     /// The persistent columns of the particles at `which`, in that order (the per-step
@@ -241,6 +252,9 @@ impl Particles {
         if !self.pos_prev.is_empty() {
             self.pos_prev.resize(n, Vec3::ZERO);
         }
+        if !self.deflection.is_empty() {
+            self.deflection.resize(n, Vec3::ZERO);
+        }
     }
 
     /// Keeps the particles whose `keep` is true, in their order, in every column: a rank
@@ -269,6 +283,7 @@ impl Particles {
         column(&mut self.vel_move, keep);
         column(&mut self.pos_prev, keep);
         column(&mut self.ghost, keep);
+        column(&mut self.deflection, keep);
     }
 
     pub fn count(&self, kind: Kind) -> usize {
@@ -295,5 +310,6 @@ impl Particles {
             + b(&self.vel_move)
             + b(&self.pos_prev)
             + b(&self.ghost)
+            + b(&self.deflection)
     }
 }

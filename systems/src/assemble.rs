@@ -14,6 +14,7 @@ use crate::{
     bin::Bin,
     confine::Confine,
     correct::Correct,
+    deflect::Deflect,
     exclude::Exclude,
     filter::Filter,
     integrate::Integrate,
@@ -53,6 +54,7 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
         modified,
         setup.xsph,
         setup.integrator == Integrator::Symplectic,
+        setup.no_penetration,
     );
     if let Some(link) = &link {
         p.push(Exchange::new(link.clone(), &all), cpu);
@@ -112,14 +114,23 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
             }
         }
     };
+    // DualSPHysics sums its no-penetration correction in every sweep and applies the
+    // corrector's: `deflect` runs once, after the sweep whose update applies it.
+    let deflection = setup.no_penetration;
+    let deflect = |p: &mut Pipeline| {
+        if deflection {
+            p.push(Deflect::default(), cpu);
+        }
+    };
     sweep(&mut p);
     match setup.integrator {
         Integrator::Verlet => {
+            deflect(&mut p);
             p.push(Reduce::with_clamp_limit(setup.max_clamped_steps), cpu);
             if let Some(link) = &link {
                 p.push(Agree::new(link.clone()), cpu);
             }
-            p.push(Integrate::new(setup.xsph), cpu);
+            p.push(Integrate::new(setup.xsph).with_deflection(deflection), cpu);
         }
         // The second sweep is on the same neighbour list (no re-bin between the halves,
         // as DualSPHysics): a particle moves dt/2 |v|, a small part of a cell.
@@ -131,11 +142,12 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
                 p.push(Refresh::half_step(link.clone()), cpu);
             }
             sweep(&mut p);
+            deflect(&mut p);
             p.push(Reduce::symplectic(Role::Corrector, limit), cpu);
             if let Some(link) = &link {
                 p.push(Agree::next(link.clone()), cpu);
             }
-            p.push(Correct::new(setup.xsph), cpu);
+            p.push(Correct::new(setup.xsph).with_deflection(deflection), cpu);
         }
     }
     p.push(Exclude::default(), cpu);

@@ -18,6 +18,7 @@ pub mod bin;
 pub mod collect;
 pub mod confine;
 pub mod correct;
+pub mod deflect;
 pub mod exchange;
 pub mod exclude;
 pub mod filter;

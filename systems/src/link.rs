@@ -114,7 +114,7 @@ impl Link {
 }
 
 /// Every particle column a run has: what `exchange` and `migrate` grow and shrink.
-pub fn columns(ghost: bool, xsph: bool, symplectic: bool) -> Vec<Field> {
+pub fn columns(ghost: bool, xsph: bool, symplectic: bool, deflection: bool) -> Vec<Field> {
     PARTICLE_STATE
         .iter()
         .copied()
@@ -127,6 +127,7 @@ pub fn columns(ghost: bool, xsph: bool, symplectic: bool) -> Vec<Field> {
         ])
         .chain(xsph.then_some(Field::MoveVelocity))
         .chain(symplectic.then_some(Field::PositionPrev))
+        .chain(deflection.then_some(Field::Deflection))
         .collect()
 }
 
@@ -134,7 +135,7 @@ pub fn columns(ghost: bool, xsph: bool, symplectic: bool) -> Vec<Field> {
 /// own (the view's columns are left empty until `give_back`): `exchange` and `migrate`
 /// add and drop particles in every column at once. Columns a run does not have stay
 /// empty (`vel_move` without XSPH, `ghost` without mDBC, `pos_prev` without
-/// Symplectic).
+/// Symplectic, `deflection` without the no-penetration correction).
 pub fn lend(v: &mut View) -> Particles {
     Particles {
         pos: std::mem::take(v.pos.get_mut()),
@@ -152,6 +153,7 @@ pub fn lend(v: &mut View) -> Particles {
         vel_move: optional(&mut v.vel_move),
         pos_prev: optional(&mut v.pos_prev),
         ghost: optional(&mut v.ghost),
+        deflection: optional(&mut v.deflection),
     }
 }
 
@@ -181,6 +183,7 @@ pub fn give_back(v: &mut View, p: Particles) {
         (&mut v.vel_move, p.vel_move),
         (&mut v.pos_prev, p.pos_prev),
         (&mut v.ghost, p.ghost),
+        (&mut v.deflection, p.deflection),
     ] {
         if column.is_declared() {
             *column.get_mut() = values;

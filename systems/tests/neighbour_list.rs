@@ -69,7 +69,7 @@ fn scatter(s: &mut SimState, n: usize, seed: u64) {
     p.rho_prev = p.rho.clone();
     p.press = vec![0.0; n];
     p.id = (0..n as u32).collect();
-    p.size_transients(false);
+    p.size_transients(false, false);
 }
 
 fn build_list(s: &mut SimState) {

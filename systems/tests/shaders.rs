@@ -2,7 +2,7 @@
 //! its twin declares, `shaders/` holds exactly the embedded files, what a twin binds is
 //! what its system declares, and the parameter structs match their Rust twins.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
 use sluice_engine::gpu::{Binding, Layout, SHADERS, StepCounters, source};
@@ -110,13 +110,28 @@ fn full_pipelines() -> Vec<sluice_engine::Pipeline> {
     let path = Path::new("full.ron");
     let symplectic = FULL.replacen("(boundary:", "(integrator: Symplectic, boundary:", 1);
     let dynamic = FULL.replacen("boundary: Modified", "boundary: Dynamic", 1);
-    [FULL.to_owned(), symplectic, dynamic]
-        .iter()
-        .map(|text| {
-            let setup = scene::build(&scene::parse(path, text).unwrap(), path).unwrap();
-            sluice_systems::assemble(&setup)
-        })
-        .collect()
+    // `deflect`, and the updates that read what it writes.
+    let deflected = |text: &str| {
+        text.replacen(
+            "boundary: Modified",
+            "no_penetration: true, boundary: Modified",
+            1,
+        )
+    };
+    let (verlet_np, symplectic_np) = (deflected(FULL), deflected(&symplectic));
+    [
+        FULL.to_owned(),
+        symplectic,
+        dynamic,
+        verlet_np,
+        symplectic_np,
+    ]
+    .iter()
+    .map(|text| {
+        let setup = scene::build(&scene::parse(path, text).unwrap(), path).unwrap();
+        sluice_systems::assemble(&setup)
+    })
+    .collect()
 }
 
 /// The full pipeline as one rank of two runs it, Symplectic (for `refresh`).
@@ -152,7 +167,9 @@ fn every_system_has_a_gpu_twin_and_its_own_shader() {
             format!("{name}.wgsl")
         })
         .collect();
-    let comm: Vec<&str> = pipelines[3]
+    let comm: Vec<&str> = pipelines
+        .last()
+        .unwrap()
         .stages()
         .iter()
         .map(|s| s.system.info().name)
@@ -326,6 +343,7 @@ fn twins() -> Vec<(&'static str, &'static [Binding], Vec<Layout>)> {
         ("interact", interact::BINDINGS, interact::LAYOUTS.to_vec()),
         ("confine", confine::BINDINGS, confine::LAYOUTS.to_vec()),
         ("mirror", mirror::BINDINGS, none()),
+        ("deflect", deflect::BINDINGS, none()),
         ("reduce", reduce::BINDINGS, reduce::LAYOUTS.to_vec()),
         (
             "integrate",
@@ -447,12 +465,23 @@ fn check_bindings(shader: &str, bindings: &[Binding], info: &SystemInfo) -> Resu
     Ok(())
 }
 
-/// Each twin's `BINDINGS` is what its shader binds, and binds only declared columns.
+/// Each twin's `BINDINGS` is what its shader binds, and binds only declared columns:
+/// those of the system with every option on. An option's inputs that a scene leaves
+/// off (XSPH's velocity, `deflect`'s correction) are bound to a placeholder instead,
+/// which the twins' parity tests check.
 #[test]
 fn every_shader_binds_what_its_twin_declares() {
     let twins = twins();
-    for stage in full_pipelines().iter().flat_map(|p| p.stages()) {
+    let pipelines = full_pipelines();
+    let mut widest: BTreeMap<&str, &SystemInfo> = BTreeMap::new();
+    for stage in pipelines.iter().flat_map(|p| p.stages()) {
         let info = stage.system.info();
+        let entry = widest.entry(info.name).or_insert(info);
+        if info.reads.len() + info.writes.len() > entry.reads.len() + entry.writes.len() {
+            *entry = info;
+        }
+    }
+    for info in widest.into_values() {
         let (_, bindings, _) = twins
             .iter()
             .find(|(n, _, _)| *n == info.name)

@@ -556,6 +556,7 @@ impl Checkpoint {
         let n = self.header.particles;
         let xsph = !s.particles.vel_move.is_empty();
         let symplectic = !s.particles.pos_prev.is_empty();
+        let deflection = !s.particles.deflection.is_empty();
         let built = &s.particles.ghost;
         let ghost = if built.is_empty() {
             Vec::new()
@@ -578,6 +579,11 @@ impl Checkpoint {
                 Vec::new()
             },
             pos_prev: if symplectic {
+                vec![Vec3::ZERO; n]
+            } else {
+                Vec::new()
+            },
+            deflection: if deflection {
                 vec![Vec3::ZERO; n]
             } else {
                 Vec::new()

@@ -31,6 +31,8 @@ pub struct Setup {
     pub boundary: usize,
     /// `physics.boundary`: with `Modified`, the state holds the ghost offsets.
     pub boundary_kind: BoundaryKind,
+    /// `physics.no_penetration`: `deflect` corrects the fluid's velocity at the walls.
+    pub no_penetration: bool,
     /// `run.max_clamped_steps`, for the dt reduction that enforces it.
     pub max_clamped_steps: Option<u64>,
     pub integrator: Integrator,
@@ -59,14 +61,21 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
     let n = fluid + boundary;
     let keys = grid.nkeys() as usize + 1;
     let modified = phys.boundary == BoundaryKind::Modified;
-    let (mut particles, order, cell_begin) =
-        allocate(path, g.dp, n, keys, phys.xsph.is_some(), modified)?;
+    let (mut particles, order, cell_begin) = allocate(
+        path,
+        g.dp,
+        n,
+        keys,
+        phys.xsph.is_some(),
+        modified,
+        phys.no_penetration,
+    )?;
     let mut world = hecs::World::new();
     fill(scene, &prepared, &mut particles, &mut world, modified);
     let params = &prepared.physics.params;
     let gravity = &prepared.physics.gravity[..g.dim];
     check::hydrostatic_start(scene, path, &particles, params, gravity)?;
-    particles.size_transients(phys.xsph.is_some());
+    particles.size_transients(phys.xsph.is_some(), phys.no_penetration);
     if phys.integrator == Integrator::Symplectic {
         particles.pos_prev.resize(n, Vec3::ZERO);
     }
@@ -119,6 +128,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         fluid,
         boundary,
         boundary_kind: phys.boundary,
+        no_penetration: phys.no_penetration,
         max_clamped_steps: scene.run.max_clamped_steps,
         rebalance: scene.run.rebalance,
         integrator: phys.integrator,
@@ -136,6 +146,7 @@ fn allocate(
     keys: usize,
     xsph: bool,
     ghost: bool,
+    deflection: bool,
 ) -> Result<(Particles, Vec<u32>, Vec<u32>), SceneError> {
     let no_memory = |e| check::out_of_memory(path, dp, n, keys, e);
     let mut particles = Particles::default();
@@ -150,6 +161,9 @@ fn allocate(
     }
     if ghost {
         vec3s.push(&mut particles.ghost);
+    }
+    if deflection {
+        vec3s.push(&mut particles.deflection);
     }
     for v in vec3s {
         v.try_reserve_exact(n).map_err(no_memory)?;

@@ -18,7 +18,8 @@ const BASE: u64 = 8 << 20;
 /// particle over 6.75 MB, less the 12 of the split position columns the vector search
 /// read before it searched packed neighbourhoods. Symplectic's `pos_prev` and mDBC's
 /// ghost offsets add a column of 12 bytes each, and their copies in the sort, measured
-/// at 207 per particle with both and density diffusion.
+/// at 207 per particle with both and density diffusion. The no-penetration correction's
+/// column is counted as one more option (12 bytes, no sort copy: an over-estimate).
 const PER_PARTICLE: u64 = 153;
 const PER_OPTION: u64 = 21;
 
@@ -55,7 +56,8 @@ pub fn gpu_fits_shared(particles: usize, limits: &[Limit]) -> Result<u64, (u64, 
 pub fn need(scene: &Scene, footprint: &Footprint) -> u64 {
     let p = &scene.physics;
     let options = (p.integrator == Integrator::Symplectic) as u64
-        + (p.boundary == BoundaryKind::Modified) as u64;
+        + (p.boundary == BoundaryKind::Modified) as u64
+        + p.no_penetration as u64;
     BASE + footprint.particles() as u64 * (PER_PARTICLE + options * PER_OPTION)
         + footprint.cells * PER_CELL
 }

@@ -229,6 +229,16 @@ pub struct Physics {
     /// How boundary particles get their density. Not serialised when Dynamic.
     #[serde(skip_serializing_if = "BoundaryKind::is_dynamic")]
     pub boundary: BoundaryKind,
+    /// DualSPHysics 5.4's no-penetration correction of mDBC (its "mDBC2 NoPen"): a
+    /// fluid particle closing on the first layer of a wall within 1.25 dp has its
+    /// velocity towards the wall reflected (`deflect`). Only with `boundary:
+    /// Modified`. Not serialised when off, as the options above.
+    #[serde(skip_serializing_if = "is_false")]
+    pub no_penetration: bool,
+}
+
+fn is_false(b: &bool) -> bool {
+    !*b
 }
 
 /// The boundary condition of the wall particles (PHYSICS.md, "Modified dynamic boundary
@@ -344,6 +354,7 @@ impl Default for Physics {
             density_diffusion: None,
             integrator: Integrator::Verlet,
             boundary: BoundaryKind::Dynamic,
+            no_penetration: false,
         }
     }
 }

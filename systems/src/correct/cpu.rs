@@ -3,6 +3,8 @@ use rayon::prelude::*;
 use sluice_engine::Params;
 use sluice_engine::physics::pressure;
 
+use crate::deflect::deflected;
+
 /// The fluid columns the corrector reads (state n, the half step) and writes.
 pub struct Fluid<'a> {
     pub pos: &'a mut [Vec3],
@@ -12,13 +14,16 @@ pub struct Fluid<'a> {
     pub acc: &'a [Vec3],
     /// The XSPH velocity at the half step (empty without XSPH).
     pub vel_move: &'a [Vec3],
+    /// `deflect`'s no-penetration correction (empty without it).
+    pub deflection: &'a [Vec3],
 }
 
 /// v^{n+1} = v^n + dt F^{n+1/2}, r^{n+1} = r^n + dt (v^{n+1} + v^n) / 2. With XSPH the
 /// displacement gains dt (v_xsph - v)^{n+1/2}, the XSPH correction of the half step's
 /// velocity: DualSPHysics 5.4 has no XSPH, but it adds its position corrections
 /// (shifting) to the corrector's displacement only, never the predictor's, and so
-/// does this.
+/// does this. On the axes `deflection` corrects, v^{n+1} = v^n + delta and r^{n+1} =
+/// r^n + dt v^{n+1}, XSPH's term left out (`deflected`).
 pub fn correct_motion(dt: f32, f: Fluid) {
     let half = 0.5 * dt;
     let xsph = !f.vel_move.is_empty();
@@ -34,8 +39,10 @@ pub fn correct_motion(dt: f32, f: Fluid) {
             if xsph {
                 moved += (f.vel_move[i] - *v) * dt;
             }
-            *r = moved;
-            *v = next;
+            (*r, *v) = match f.deflection.get(i) {
+                Some(&delta) => deflected(delta, (rp, vp), dt, moved, next),
+                None => (moved, next),
+            };
         });
 }
 

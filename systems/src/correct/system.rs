@@ -9,6 +9,8 @@ use super::{CorrectGpu, Densities, Fluid};
 pub struct Correct {
     /// Move with the XSPH velocity (`interact` sums it at the half step).
     xsph: bool,
+    /// Apply `deflect`'s no-penetration correction.
+    deflection: bool,
     info: SystemInfo,
     gpu: Option<CorrectGpu>,
 }
@@ -22,9 +24,17 @@ impl Correct {
         .reads_if(xsph, &[Field::MoveVelocity]);
         Correct {
             xsph,
+            deflection: false,
             info,
             gpu: None,
         }
+    }
+
+    /// The same, applying the no-penetration correction `deflect` wrote.
+    pub fn with_deflection(mut self, on: bool) -> Correct {
+        self.info = self.info.reads_if(on, &[Field::Deflection]);
+        self.deflection = on;
+        self
     }
 }
 
@@ -39,6 +49,11 @@ impl System for Correct {
         } else {
             &[]
         };
+        let deflection: &[glam::Vec3] = if self.deflection {
+            &v.deflection.get()[fluid.clone()]
+        } else {
+            &[]
+        };
         super::correct_motion(
             dt,
             Fluid {
@@ -48,6 +63,7 @@ impl System for Correct {
                 vel_prev: &v.vel_prev.get()[fluid.clone()],
                 acc: &v.acc.get()[fluid.clone()],
                 vel_move,
+                deflection,
             },
         );
         for (range, floor) in [(fluid, None), (boundary, Some(v.params.rho0))] {
@@ -68,7 +84,7 @@ impl System for Correct {
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| CorrectGpu::new(&g.ctx));
-        kernel.dispatch(g, v.len, self.xsph);
+        kernel.dispatch(g, v.len, self.xsph, self.deflection);
         Ok(())
     }
 }

@@ -8,6 +8,8 @@ use super::{Columns, IntegrateGpu};
 pub struct Integrate {
     /// Move with the XSPH velocity (`interact` sums it).
     xsph: bool,
+    /// Apply `deflect`'s no-penetration correction.
+    deflection: bool,
     info: SystemInfo,
     gpu: Option<IntegrateGpu>,
 }
@@ -20,9 +22,17 @@ impl Integrate {
         .reads_if(xsph, &[Field::MoveVelocity]);
         Integrate {
             xsph,
+            deflection: false,
             info,
             gpu: None,
         }
+    }
+
+    /// The same, applying the no-penetration correction `deflect` wrote.
+    pub fn with_deflection(mut self, on: bool) -> Integrate {
+        self.info = self.info.reads_if(on, &[Field::Deflection]);
+        self.deflection = on;
+        self
     }
 }
 
@@ -34,18 +44,26 @@ impl System for Integrate {
         let (fluid, boundary) = (v.fluid_range(), v.boundary_range());
         let dt = *v.dt.get();
         let acc = &v.acc.get()[fluid.clone()];
+        let vel = &v.vel.get()[fluid.clone()];
         let move_vel = if self.xsph {
             &v.vel_move.get()[fluid.clone()]
         } else {
-            &v.vel.get()[fluid.clone()]
+            vel
         };
-        super::advance_positions(dt, &mut v.pos.get_mut()[fluid.clone()], move_vel, acc);
+        let deflection: &[glam::Vec3] = if self.deflection {
+            &v.deflection.get()[fluid.clone()]
+        } else {
+            &[]
+        };
+        let pos = &mut v.pos.get_mut()[fluid.clone()];
+        super::advance_positions(dt, pos, (move_vel, vel), acc, deflection);
         super::advance_velocities(
             dt,
             euler,
             &mut v.vel.get_mut()[fluid.clone()],
             &mut v.vel_prev.get_mut()[fluid.clone()],
             acc,
+            deflection,
         );
         for (range, floor) in [(fluid, None), (boundary, Some(v.params.rho0))] {
             super::advance_densities(
@@ -66,7 +84,7 @@ impl System for Integrate {
 
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let kernel = self.gpu.get_or_insert_with(|| IntegrateGpu::new(&g.ctx));
-        kernel.dispatch(g, v.len, v.is_euler_step(), self.xsph);
+        kernel.dispatch(g, v.len, v.is_euler_step(), self.xsph, self.deflection);
         Ok(())
     }
 }

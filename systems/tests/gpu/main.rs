@@ -10,6 +10,7 @@ mod confine;
 mod correct;
 mod counters;
 mod declared;
+mod deflect;
 mod diffusion;
 mod exclude;
 mod filter;

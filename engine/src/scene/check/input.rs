@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use crate::error::SceneError;
-use crate::scene::model::{Body, Integrator, Resolution, Scene};
+use crate::scene::model::{Body, BoundaryKind, Integrator, Resolution, Scene};
 
 pub(in crate::scene) fn invalid(
     path: &Path,
@@ -247,6 +247,16 @@ pub(in crate::scene) fn fields(scene: &Scene, path: &Path) -> Result<(), SceneEr
             n,
             "expected no euler_every with integrator: Symplectic (it has no Euler \
              step; euler_every applies to Verlet only): leave it out",
+        ));
+    }
+    if p.no_penetration && p.boundary != BoundaryKind::Modified {
+        return Err(invalid(
+            path,
+            "physics.no_penetration",
+            true,
+            "expected boundary: Modified with no_penetration: true (the correction \
+             reads the walls' normals, which only mDBC gives them): set \
+             boundary: Modified, or leave no_penetration out",
         ));
     }
     // Finite bounds: the shaders may assume no float is infinite (WGSL allows it).

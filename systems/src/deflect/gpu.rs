@@ -1,0 +1,15 @@
+use sluice_engine::gpu::{Binding, GpuContext, Kernel};
+
+/// What `shaders/deflect.wgsl` binds, binding i at index i. The fluid's range comes
+/// from `cell_begin` on the GPU; `deflection` is the full column, the fluid's entries
+/// written.
+pub const BINDINGS: &[Binding] = sluice_engine::bindings! {
+    Params, Grid, read(Position), read(Velocity), read(GhostOffset), read(CellKey),
+    read(CellBegin), write(Deflection)
+};
+
+/// The GPU twin of `deflect`, one thread per particle (every particle is an upper bound
+/// on the fluid ones).
+pub fn kernel(gpu: &GpuContext) -> Kernel {
+    Kernel::new(gpu, "deflect.wgsl", BINDINGS)
+}
