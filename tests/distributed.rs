@@ -152,16 +152,31 @@ fn a_3d_dam_break_with_mdbc_on_two_ranks_ends_as_one_process() {
         Solid(min: [1.0, 0.1, 0.0], max: [1.1, 0.2, 0.1], layers: 3),
         Fluid(min: [0.0, 0.0, 0.0], max: [0.9, 0.3, 0.3])], run: (end_time: 1.0))",
     );
-    let steps = 150;
-    let one = one_process(&scene, steps);
-    let want = bits(std::slice::from_ref(&one));
-    let (sims, _) = run(&scene, 2, steps);
-    assert_pairs(&sims, &one, "2 ranks");
-    assert!(
-        sims.iter()
-            .all(|s| s.state.particles.count(sluice_engine::Kind::FLUID) > 0)
-    );
-    assert_same(&sims, &want, "2 ranks");
+    // With the no-penetration correction too, `deflect` reading the halo's walls, on
+    // into the front's run along the floor (0.1 s), where it turns particles back.
+    let mut deflected = scene.clone();
+    deflected.physics.no_penetration = true;
+    for (scene, steps, what) in [
+        (&scene, 150, "2 ranks"),
+        (&deflected, 400, "2 ranks, no_penetration"),
+    ] {
+        let one = one_process(scene, steps);
+        let want = bits(std::slice::from_ref(&one));
+        if scene.physics.no_penetration {
+            let d = &one.state.particles.deflection;
+            assert!(
+                d.iter().any(|d| *d != glam::Vec3::ZERO),
+                "nothing deflected"
+            );
+        }
+        let (sims, _) = run(scene, 2, steps);
+        assert_pairs(&sims, &one, what);
+        assert!(
+            sims.iter()
+                .all(|s| s.state.particles.count(sluice_engine::Kind::FLUID) > 0)
+        );
+        assert_same(&sims, &want, what);
+    }
 }
 
 /// The 2D slice of SPHERIC Test 2 through the box's impact (to 0.5 s) on 2 and 3

@@ -1,8 +1,9 @@
 use sluice_engine::gpu::{GpuColumns, Kernel};
 use sluice_engine::{StepError, System, View};
 
-/// The no-penetration correction of mDBC (DualSPHysics 5.4's "mDBC2 NoPen", PHYSICS.md
-/// "Beyond the 2011 scheme"): for every fluid particle closing on the first layer of a
+/// The no-penetration correction of mDBC (DualSPHysics 5.4's mDBC2 `NoPenetration`,
+/// read from its source: PHYSICS.md's mDBC has no such term, so this is an addition to
+/// it, off unless a scene asks): for every fluid particle closing on the first layer of a
 /// wall, the velocity change per axis that reflects its motion towards the wall, which
 /// the step's update (`integrate`, or Symplectic's `correct`) applies. Only with
 /// `physics.no_penetration`, after the sweep whose velocities the update advances.
