@@ -236,7 +236,7 @@ fn fill(
                 ghost.extend(
                     pos[first..]
                         .iter()
-                        .map(|&r| ghost_offset(&layer, body.layers(), g.dp, r)),
+                        .map(|&r| ghost_offset(b.shape, &layer, body.layers(), g.dp, r)),
                 );
             }
             if let Some(v) = body.velocity() {

@@ -72,22 +72,33 @@ pub fn faces(shape: Shape, min: Vec3, max: Vec3, dim: usize) -> Vec<Face> {
 }
 
 /// N_k of a wall particle at `r` (mDBC): from it to its ghost node, the mirror of the
-/// particle across the wall's interface, the surface half a spacing beyond the wall's
-/// fluid-side layer. `layer_faces` are the faces (`faces`) of the box of that layer, the
-/// body's lattice box; the wall is `layers` deep behind each.
+/// particle through the nearest point of the wall's interface, the surface half a
+/// spacing beyond the wall's fluid-side layer. `layer_faces` are the faces (`faces`) of
+/// the box of that layer, the body's lattice box; the wall is `layers` deep behind each.
 ///
 /// A particle lies in a face's wall when it is behind the face's plane by less than the
 /// wall's depth; `d_f` is then its distance to that face's interface, and
-/// `N_k = sum_f 2 d_f n_f`. Behind one face, the mirror image across it. At an edge or a
-/// corner (behind two or three faces, whose normals are orthogonal) the sum is the
-/// mirror through the edge or corner point of the interfaces, along the bisector on the
-/// diagonal: the ghost then lies in the fluid's corner, as far from both walls as the
-/// particle is behind them. Of two opposite faces (a solid thinner than two walls) only
-/// the nearer counts. Behind none: zero, and the particle stays a dynamic one.
-pub fn ghost_offset(layer_faces: &[Face], layers: u32, dp: f32, r: Vec3) -> Vec3 {
+/// `N_k = sum_f 2 d_f n_f` over the faces whose interface is nearest. Of two opposite
+/// faces (a solid thinner than two walls) only the nearer counts. Behind none: zero,
+/// and the particle stays a dynamic one.
+///
+/// Which faces are nearest follows from the wall's side of the interface. A tank's
+/// walls lie outside the fluid's box, so a particle behind two or three faces (at an
+/// edge or a corner, whose normals are orthogonal) is nearest the edge or corner point
+/// of the interfaces, and the sum mirrors it through that point, along the bisector:
+/// the ghost lies in the fluid's corner, as far from both walls as the particle is
+/// behind them. A solid's walls lie inside its box, which is convex, so the nearest
+/// interface point is on the face it is least behind: it mirrors across that face
+/// alone, and through the edge or corner point only when it is as far behind two or
+/// three faces (on the diagonal). Summing every face there instead would give each
+/// face particle within a wall's depth of an edge a ghost on the edge's diagonal, whose
+/// direction is not the face's normal: on SPHERIC Test 2's box, four spacings wide at dp
+/// 0.04, almost every particle (docs/validation.md, "Fluid inside mDBC walls").
+pub fn ghost_offset(shape: Shape, layer_faces: &[Face], layers: u32, dp: f32, r: Vec3) -> Vec3 {
     // Behind the plane by 0, dp, ... (layers - 1) dp; a quarter spacing of slack for
     // rounding.
-    let (lo, hi) = (-0.25 * dp, (layers as f32 - 0.25) * dp);
+    let slack = 0.25 * dp;
+    let (lo, hi) = (-slack, layers as f32 * dp - slack);
     let mut nearest: [Option<(f32, Vec3)>; 3] = [None; 3];
     for f in layer_faces {
         let behind = (f.min - r).dot(f.normal);
@@ -99,9 +110,18 @@ pub fn ghost_offset(layer_faces: &[Face], layers: u32, dp: f32, r: Vec3) -> Vec3
             nearest[axis] = Some((behind, f.normal));
         }
     }
+    let least = match shape {
+        Shape::Solid => nearest
+            .iter()
+            .flatten()
+            .map(|&(b, _)| b)
+            .fold(f32::MAX, f32::min),
+        _ => f32::MAX,
+    };
     nearest
         .iter()
         .flatten()
+        .filter(|&&(behind, _)| behind < least + slack)
         .map(|&(behind, n)| 2.0 * (behind + 0.5 * dp) * n)
         .sum()
 }
@@ -142,7 +162,13 @@ mod tests {
         } else {
             Vec3::ONE
         };
-        ghost_offset(&faces(Shape::Tank, Vec3::ZERO, max, dim), layers, 0.1, r)
+        ghost_offset(
+            Shape::Tank,
+            &faces(Shape::Tank, Vec3::ZERO, max, dim),
+            layers,
+            0.1,
+            r,
+        )
     }
 
     fn close(a: Vec3, b: Vec3) -> bool {
@@ -193,7 +219,7 @@ mod tests {
     fn solid_particles_mirror_outwards_and_inner_ones_stay_dynamic() {
         let (min, max) = (Vec3::new(0.2, 0.2, 0.0), Vec3::new(0.6, 0.5, 0.0));
         let f = faces(Shape::Solid, min, max, 2);
-        let off = |r: Vec3, layers| ghost_offset(&f, layers, 0.1, r);
+        let off = |r: Vec3, layers| ghost_offset(Shape::Solid, &f, layers, 0.1, r);
         let top = off(Vec3::new(0.4, 0.5, 0.0), 1);
         assert!(close(top, Vec3::new(0.0, 0.1, 0.0)), "{top}");
         let corner = off(Vec3::new(0.2, 0.2, 0.0), 1);
@@ -203,6 +229,27 @@ mod tests {
         // With two layers it is in the bottom's second layer.
         let second = off(Vec3::new(0.4, 0.3, 0.0), 2);
         assert!(close(second, Vec3::new(0.0, -0.3, 0.0)), "{second}");
+    }
+
+    #[test]
+    fn solid_particles_near_an_edge_mirror_across_their_nearest_face() {
+        let (min, max) = (Vec3::new(0.2, 0.2, 0.0), Vec3::new(0.6, 0.5, 0.0));
+        let f = faces(Shape::Solid, min, max, 2);
+        let off = |r: Vec3| ghost_offset(Shape::Solid, &f, 3, 0.1, r);
+        // On the right face, a spacing below the top: within the top's wall, but the
+        // right face's interface is nearer. A tank would take both (through the edge).
+        let face = off(Vec3::new(0.6, 0.4, 0.0));
+        assert!(close(face, Vec3::new(0.1, 0.0, 0.0)), "{face}");
+        let both = ghost_offset(Shape::Tank, &f, 3, 0.1, Vec3::new(0.6, 0.4, 0.0));
+        assert!(close(both, Vec3::new(0.1, 0.3, 0.0)), "{both}");
+        // A spacing behind both: on the diagonal, through the edge point (0.65, 0.55).
+        let r = Vec3::new(0.5, 0.4, 0.0);
+        let diagonal = off(r);
+        assert!(close(diagonal, Vec3::new(0.3, 0.3, 0.0)), "{diagonal}");
+        assert!(close(r + diagonal / 2.0, Vec3::new(0.65, 0.55, 0.0)));
+        // A spacing behind the bottom, two behind the other three: the bottom's.
+        let bottom = off(Vec3::new(0.4, 0.3, 0.0));
+        assert!(close(bottom, Vec3::new(0.0, -0.3, 0.0)), "{bottom}");
     }
 
     #[test]
