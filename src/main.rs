@@ -20,6 +20,7 @@ use clap::Parser;
 pub use error::CliError;
 
 fn main() -> ExitCode {
+    quiet_on_a_closed_pipe();
     let cli = cli::Cli::parse();
     let result = world::join().and_then(|world| match (cli.command, world) {
         (cli::Command::Run(args), world) => run::run(&args, world),
@@ -34,6 +35,18 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::from(e.exit_code())
         }
+    }
+}
+
+/// Rust starts a program with SIGPIPE ignored, so a print to a reader that has gone
+/// (`sluice plan scene.ron | head`) panics with a backtrace. With the default action
+/// the process ends as `cat` or `grep` would. Output files are unaffected: each is
+/// written to a temporary file and renamed.
+fn quiet_on_a_closed_pipe() {
+    // SAFETY: called first in `main`, before any thread starts; resetting a signal's
+    // disposition to its default installs no handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }
 

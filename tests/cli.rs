@@ -148,6 +148,30 @@ fn plan_of_the_dam_break_lists_its_bodies_with_their_particles_and_faces() {
     assert_eq!(particles(bodies[1]), count(" fluid + "), "{stdout}");
 }
 
+/// A reader that has gone (`sluice plan ... | head -1`) ends the command as it ends
+/// `cat`, by SIGPIPE: no panic, no backtrace. The pipe's read end is closed before the
+/// command starts, so its first line already meets it.
+#[test]
+fn plan_into_a_closed_pipe_ends_quietly() {
+    use std::os::unix::process::ExitStatusExt;
+    use std::process::{Command, Stdio};
+
+    let (reader, writer) = std::io::pipe().expect("a pipe");
+    drop(reader);
+    let out = Command::new(launch::BIN)
+        .args(["plan", "scenes/dam_break_2d.ron"])
+        .current_dir(ROOT)
+        .env("RUST_BACKTRACE", "1")
+        .stdin(Stdio::null())
+        .stdout(Stdio::from(writer))
+        .stderr(Stdio::piped())
+        .output()
+        .expect("start sluice");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.is_empty(), "{stderr}");
+    assert_eq!(out.status.signal(), Some(libc::SIGPIPE), "{:?}", out.status);
+}
+
 #[test]
 fn plan_of_the_dam_break_lists_every_system_in_order() {
     let (fluid, rows) = plan_of(Path::new(ROOT), Path::new("scenes/dam_break_2d.ron"));
