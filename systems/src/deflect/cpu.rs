@@ -38,7 +38,8 @@ pub struct Walls<'a> {
 ///
 /// averaged over the wall particles that gave axis k a term; an axis that got none
 /// stays 0, which the update reads as "not corrected". DualSPHysics writes the ratio
-/// and AXIS in metres against a unit normal; they are kept as it has them. For dp up
+/// in metres against a unit normal (it is not scale-free) and AXIS as a fraction of dp;
+/// both are kept as it has them. For dp up
 /// to 0.1 m, |r_ab,k| < REACH dp keeps the ratio at 0.25 on every axis with |n_k| >=
 /// 0.58 (a face's, an edge's, a corner's), so the factor is 2: the velocity towards
 /// the wall is reflected. It also asks r_ab,k n_k < 0.75 m, which |r_ab| < REACH dp
