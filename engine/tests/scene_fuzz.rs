@@ -88,6 +88,7 @@ const FIELD_NAMES: &[&str] = &[
     "integrator",
     "Verlet",
     "Symplectic",
+    "no_penetration",
     "interval",
     "heights",
     "pressures",

@@ -6,7 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 
 use super::check;
-use super::entities::{ForceProbe, SceneBody, faces, ghost_offset};
+use super::entities::{Face, ForceProbe, SceneBody, faces, ghost_offset, rests_against};
 use super::lattice::{Shape, owner, points_of};
 use super::model::{BoundaryKind, DensityDiffusion, Integrator, Scene};
 use super::stages::{Prepared, prepare};
@@ -206,6 +206,15 @@ fn fill(
     } = prepared;
     let params = &prepared.physics.params;
     let start = Start::new(prepared);
+    let walls: Vec<Option<(Shape, Vec3, Vec3)>> = placement
+        .placed
+        .iter()
+        .zip(&scene.bodies)
+        .map(|(b, body)| {
+            let (min, max) = body.bounds().filter(|_| b.shape.is_boundary())?;
+            Some((b.shape, g.v3(min), g.v3(max)))
+        })
+        .collect();
     for pass in [true, false] {
         for (i, b) in placement.placed.iter().enumerate() {
             if b.shape.is_boundary() != pass {
@@ -225,13 +234,38 @@ fn fill(
                 let rho = scene.physics.rho0;
                 particles.push(kind, g.v3(q), rho, physics::pressure(params, rho));
             }
+            let (min, max) = match body.bounds() {
+                Some((min, max)) => (g.v3(min), g.v3(max)),
+                None => points_of(body)
+                    .iter()
+                    .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), q| {
+                        (lo.min(g.v3(q)), hi.max(g.v3(q)))
+                    }),
+            };
+            let others: Vec<_> = walls
+                .iter()
+                .enumerate()
+                .filter(|&(j, _)| j != i)
+                .filter_map(|(_, w)| *w)
+                .collect();
+            let wet: Vec<bool> = faces(b.shape, min, max, g.dim)
+                .iter()
+                .map(|f| b.shape != Shape::Solid || !rests_against(f, &others, g.dim, 0.5 * g.dp))
+                .collect();
+            let wet_faces = |all: Vec<Face>| -> Vec<Face> {
+                all.into_iter()
+                    .zip(&wet)
+                    .filter(|&(_, &w)| w)
+                    .map(|(f, _)| f)
+                    .collect()
+            };
             if ghost {
                 // The faces of the lattice box are the planes of the wall's fluid-side
                 // layer, where the particles are (the scene's box need not lie on the
                 // lattice).
                 let l = &b.lattice;
                 let corner = |c: [i64; 3]| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32) * g.dp;
-                let layer = faces(b.shape, corner(l.lo), corner(l.hi), g.dim);
+                let layer = wet_faces(faces(b.shape, corner(l.lo), corner(l.hi), g.dim));
                 let Particles { pos, ghost, .. } = &mut *particles;
                 ghost.extend(
                     pos[first..]
@@ -244,20 +278,12 @@ fn fill(
                 particles.vel[first..].fill(v);
                 particles.vel_prev[first..].fill(v);
             }
-            let (min, max) = match body.bounds() {
-                Some((min, max)) => (g.v3(min), g.v3(max)),
-                None => points_of(body)
-                    .iter()
-                    .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), q| {
-                        (lo.min(g.v3(q)), hi.max(g.v3(q)))
-                    }),
-            };
             world.spawn((SceneBody {
                 index: i,
                 shape: b.shape,
                 bounds: (min, max),
                 ids: first as u32..particles.len() as u32,
-                faces: faces(b.shape, min, max, g.dim),
+                faces: wet_faces(faces(b.shape, min, max, g.dim)),
             },));
         }
     }

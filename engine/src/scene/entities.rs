@@ -21,7 +21,8 @@ pub struct SceneBody {
     pub ids: Range<u32>,
     /// The faces its wall particles line, each with the normal that points into the
     /// fluid: what a boundary condition that mirrors the fluid across a wall needs.
-    /// None for a fluid body.
+    /// None for a fluid body, nor a solid's face that rests against another wall
+    /// (`rests_against`).
     pub faces: Vec<Face>,
 }
 
@@ -69,6 +70,25 @@ pub fn faces(shape: Shape, min: Vec3, max: Vec3, dim: usize) -> Vec<Face> {
             .flat_map(|a| [face(a, false, false), face(a, true, false)])
             .collect(),
     }
+}
+
+/// Whether a solid's face rests against another wall body, `walls` (shape and box of
+/// each other boundary body): a box standing on a tank's floor, or against a side wall
+/// or another solid. The side beyond the face, `gap` past its middle, is then that
+/// body's wall, so no fluid reaches the face and it has no interface to mirror across.
+/// Mirrored there anyway, a particle near the face finds no fluid at its ghost node and
+/// falls back to rho0, zero pressure, beside the face that takes the impact: on SPHERIC
+/// Test 2 the box's bottom rows mirrored into the floor, and P1, 0.021 m up, read a
+/// third of the fluid's pressure on the 2D slice.
+pub fn rests_against(face: &Face, walls: &[(Shape, Vec3, Vec3)], dim: usize, gap: f32) -> bool {
+    let beyond = 0.5 * (face.min + face.max) + gap * face.normal;
+    let up = dim - 1;
+    walls.iter().any(|&(shape, min, max)| match shape {
+        // A tank's walls are outside its box, all but the open top.
+        Shape::Tank => (0..dim).any(|a| beyond[a] < min[a] || (a != up && beyond[a] > max[a])),
+        Shape::Solid => (0..dim).all(|a| beyond[a] > min[a] && beyond[a] < max[a]),
+        Shape::Fluid | Shape::Points => false,
+    })
 }
 
 /// N_k of a wall particle at `r` (mDBC): from it to its ghost node, the mirror of the
@@ -250,6 +270,62 @@ mod tests {
         // A spacing behind the bottom, two behind the other three: the bottom's.
         let bottom = off(Vec3::new(0.4, 0.3, 0.0));
         assert!(close(bottom, Vec3::new(0.0, -0.3, 0.0)), "{bottom}");
+    }
+
+    #[test]
+    fn a_solid_face_against_another_wall_is_no_interface() {
+        let tank = (Shape::Tank, Vec3::ZERO, Vec3::new(2.0, 1.0, 0.0));
+        let resting = |min: Vec3, max: Vec3, walls: &[(Shape, Vec3, Vec3)]| -> Vec<bool> {
+            faces(Shape::Solid, min, max, 2)
+                .iter()
+                .map(|f| rests_against(f, walls, 2, 0.05))
+                .collect()
+        };
+        // Faces in order: left, right, bottom, top.
+        let on_floor = (Vec3::new(0.4, 0.0, 0.0), Vec3::new(0.8, 0.3, 0.0));
+        assert_eq!(
+            resting(on_floor.0, on_floor.1, &[tank]),
+            [false, false, true, false]
+        );
+        let on_side = (Vec3::new(1.8, 0.3, 0.0), Vec3::new(2.0, 0.5, 0.0));
+        assert_eq!(
+            resting(on_side.0, on_side.1, &[tank]),
+            [false, true, false, false]
+        );
+        // Out of the tank's open top: still wet, as splashes reach it.
+        let above = (Vec3::new(0.9, 0.9, 0.0), Vec3::new(1.1, 1.2, 0.0));
+        assert_eq!(resting(above.0, above.1, &[tank]), [false; 4]);
+        // On another solid.
+        let base = (Shape::Solid, on_floor.0, on_floor.1);
+        let stacked = (Vec3::new(0.5, 0.3, 0.0), Vec3::new(0.7, 0.4, 0.0));
+        assert_eq!(
+            resting(stacked.0, stacked.1, &[base]),
+            [false, false, true, false]
+        );
+
+        // The box on the floor at dp 0.1, its fluid-side layer at 0.45..0.75 x
+        // 0.05..0.25: the particle in its front-bottom corner mirrors across the front
+        // face alone, into the fluid, and not through the corner into the floor.
+        let layer: Vec<Face> = faces(
+            Shape::Solid,
+            Vec3::new(0.45, 0.05, 0.0),
+            Vec3::new(0.75, 0.25, 0.0),
+            2,
+        );
+        let corner = Vec3::new(0.75, 0.05, 0.0);
+        let into_floor = ghost_offset(Shape::Solid, &layer, 3, 0.1, corner);
+        assert!(close(into_floor, Vec3::new(0.1, -0.1, 0.0)), "{into_floor}");
+        let wet: Vec<Face> = layer
+            .iter()
+            .zip(resting(on_floor.0, on_floor.1, &[tank]))
+            .filter(|&(_, rests)| !rests)
+            .map(|(&f, _)| f)
+            .collect();
+        let front = ghost_offset(Shape::Solid, &wet, 3, 0.1, corner);
+        assert!(close(front, Vec3::new(0.1, 0.0, 0.0)), "{front}");
+        // A spacing in from the front, on the bottom row: the front's second layer.
+        let second = ghost_offset(Shape::Solid, &wet, 3, 0.1, Vec3::new(0.65, 0.05, 0.0));
+        assert!(close(second, Vec3::new(0.3, 0.0, 0.0)), "{second}");
     }
 
     #[test]
