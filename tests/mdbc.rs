@@ -322,3 +322,34 @@ fn confine_beside_mirror_changes_no_bit_with_verlet() {
     assert_eq!(fluid(a), fluid(b), "the fluid differs");
     assert!(a.time > 0.01, "{}", a.time);
 }
+
+/// A box standing on the floor, three layers deep, as SPHERIC Test 2's slice has it:
+/// its bottom face rests on the floor and is no interface, so the middle of its bottom
+/// wall has no ghost; but it lies three layers behind every wet face, beyond the
+/// fluid's reach, and the pipeline keeps `confine` out. Two layers deep, such particles
+/// are within reach (2.5 dp from the fluid, 2h = 2.83 dp), and `confine` carries them.
+#[test]
+fn a_box_on_the_floor_keeps_confine_out_unless_its_unghosted_walls_are_in_reach() {
+    let unghosted = |s: &sluice_engine::scene::Setup| {
+        let p = &s.state.particles;
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::BOUNDARY && p.ghost[i] == glam::Vec3::ZERO)
+            .count()
+    };
+    let deep = shipped("spheric_test2_2d_modern.ron", 0.01);
+    let s = setup(&deep);
+    assert!(unghosted(&s) > 0);
+    assert!(!s.dynamic_walls);
+    assert!(!sluice_systems::assemble(&s).contains("confine"));
+
+    let mut thin = deep.clone();
+    for body in &mut thin.bodies {
+        if let Body::Solid { layers, .. } = body {
+            *layers = 2;
+        }
+    }
+    let s = setup(&thin);
+    assert!(unghosted(&s) > 0);
+    assert!(s.dynamic_walls);
+    assert!(sluice_systems::assemble(&s).contains("confine"));
+}

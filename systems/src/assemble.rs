@@ -95,7 +95,7 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     // Symplectic, where in the 2D dam break at dp 0.01 it put a wall particle at 3.1
     // times the fluid around it and its ghost node when the front hit the far wall
     // (2.1 without); still water to 5 s is no worse without it (docs/validation.md).
-    let confine = setup.boundary > 0 && (!modified || setup.dynamic_walls());
+    let confine = setup.boundary > 0 && (!modified || setup.dynamic_walls);
     let sweep = |p: &mut Pipeline| {
         let interact = Interact::new(setup.xsph).with_diffusion(diffusion);
         let confine_ = Confine::default();

@@ -38,18 +38,11 @@ pub struct Setup {
     pub integrator: Integrator,
     /// `run.rebalance`, for a distributed run.
     pub rebalance: f32,
-}
-
-impl Setup {
-    /// Whether some boundary particle has no ghost offset under mDBC: `mirror` leaves it
-    /// a dynamic one, whose density the boundary's continuity (`confine`) must carry.
-    pub fn dynamic_walls(&self) -> bool {
-        let p = &self.state.particles;
-        p.ghost
-            .iter()
-            .zip(&p.kind)
-            .any(|(n, &k)| k == Kind::BOUNDARY && *n == Vec3::ZERO)
-    }
+    /// Under mDBC, whether some wall particle within the fluid's reach has no ghost
+    /// offset: `mirror` leaves it a dynamic one, whose density the boundary's continuity
+    /// (`confine`) must carry. Taken over the whole scene when it is built, so every
+    /// rank of a distributed run, holding its part, assembles the same pipeline.
+    pub dynamic_walls: bool,
 }
 
 pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
@@ -71,7 +64,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         phys.no_penetration,
     )?;
     let mut world = hecs::World::new();
-    fill(scene, &prepared, &mut particles, &mut world, modified);
+    let dynamic_walls = fill(scene, &prepared, &mut particles, &mut world, modified);
     let params = &prepared.physics.params;
     let gravity = &prepared.physics.gravity[..g.dim];
     check::hydrostatic_start(scene, path, &particles, params, gravity)?;
@@ -132,6 +125,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         max_clamped_steps: scene.run.max_clamped_steps,
         rebalance: scene.run.rebalance,
         integrator: phys.integrator,
+        dynamic_walls,
     })
 }
 
@@ -191,14 +185,21 @@ fn allocate(
 
 /// Makes every body's particles, boundary bodies first so that theirs take the first
 /// ids and indices, and spawns each body; with `ghost` (mDBC), each particle's ghost
-/// offset too, from its body's lattice box (zero for fluid).
+/// offset too, from its body's lattice box (zero for fluid). Returns whether a wall
+/// particle the fluid can reach has none (`Setup::dynamic_walls`).
+///
+/// A solid's particle with no ghost is `layers` or more spacings behind each of its wet
+/// faces, and the fluid stays beyond their interface, half a spacing out: with
+/// `(layers + 1/2) dp >= 2h` no fluid particle comes within its kernel's reach (the
+/// middle of the bottom wall of a box on the floor, three layers deep).
 fn fill(
     scene: &Scene,
     prepared: &Prepared,
     particles: &mut Particles,
     world: &mut hecs::World,
     ghost: bool,
-) {
+) -> bool {
+    let mut dynamic_walls = false;
     let Prepared {
         geometry: g,
         placement,
@@ -272,6 +273,9 @@ fn fill(
                         .iter()
                         .map(|&r| ghost_offset(b.shape, &layer, body.layers(), g.dp, r)),
                 );
+                let buried = b.shape == Shape::Solid
+                    && (body.layers() as f32 + 0.5) * g.dp >= 2.0 * params.h;
+                dynamic_walls |= pass && !buried && ghost[first..].contains(&Vec3::ZERO);
             }
             if let Some(v) = body.velocity() {
                 let v = g.v3(v);
@@ -287,6 +291,7 @@ fn fill(
             },));
         }
     }
+    dynamic_walls
 }
 
 /// The hydrostatic start, P = rho0 g (H - z) with H the block's highest particle.
