@@ -115,8 +115,8 @@ fn centre_line_slice_meets_the_arrival_impact_and_reservoir_bars() {
 }
 
 /// The modern scheme (density diffusion, mDBC over three-layer walls, Symplectic) on
-/// the same slice, against the same bars (at 1 s: H3 0.049 s late, H2 0.025 s, P1's
-/// impact at 0.416 s, H4's A_F 1.033).
+/// the same slice, against the same bars (at 1 s: H3 0.048 s late, H2 0.024 s, P1's
+/// impact at 0.417 s, H4's A_F 1.032).
 #[test]
 fn centre_line_slice_with_the_modern_scheme_meets_the_same_bars() {
     let (run, out) = validate("scenes/spheric_test2_2d_modern.ron", "0.01");
