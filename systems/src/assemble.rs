@@ -89,12 +89,14 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
         .density_diffusion
         .map(|d| DiffusionRule::of(d.kind, modified));
     // Deviation from DualSPHysics, which integrates the boundary's continuity between
-    // mDBC corrections: under mDBC `confine` runs only for boundary particles `mirror`
-    // leaves dynamic (no ghost). Its rate reaches nothing the fluid sees with Verlet
-    // (the next `mirror` overwrites it) and only the half-step sweep's walls with
-    // Symplectic, where in the 2D dam break at dp 0.01 it put a wall particle at 3.1
-    // times the fluid around it and its ghost node when the front hit the far wall
-    // (2.1 without); still water to 5 s is no worse without it (docs/validation.md).
+    // mDBC corrections: under mDBC `confine` runs only where some wall particle within
+    // the fluid's reach has no ghost, which `mirror` leaves dynamic
+    // (`Setup::dynamic_walls`); there it gives every wall particle its rate, as
+    // DualSPHysics does. That rate reaches nothing the fluid sees with Verlet (the next
+    // `mirror` overwrites it) and only the half-step sweep's walls with Symplectic,
+    // where in the 2D dam break at dp 0.01 it put a wall particle at 3.1 times the
+    // fluid around it and its ghost node when the front hit the far wall (2.1
+    // without); still water to 5 s is no worse without it (docs/validation.md).
     let confine = setup.boundary > 0 && (!modified || setup.dynamic_walls);
     let sweep = |p: &mut Pipeline| {
         let interact = Interact::new(setup.xsph).with_diffusion(diffusion);
