@@ -6,6 +6,7 @@ use std::path::Path;
 use glam::Vec3;
 
 use super::check;
+use super::derive::Geometry;
 use super::entities::{Face, ForceProbe, SceneBody, faces, ghost_offset, rests_against};
 use super::lattice::{Shape, owner, points_of};
 use super::model::{BoundaryKind, DensityDiffusion, Integrator, Scene};
@@ -243,16 +244,7 @@ fn fill(
                         (lo.min(g.v3(q)), hi.max(g.v3(q)))
                     }),
             };
-            let others: Vec<_> = walls
-                .iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .filter_map(|(_, w)| *w)
-                .collect();
-            let wet: Vec<bool> = faces(b.shape, min, max, g.dim)
-                .iter()
-                .map(|f| b.shape != Shape::Solid || !rests_against(f, &others, g.dim, 0.5 * g.dp))
-                .collect();
+            let wet = wet_faces_of(b.shape, faces(b.shape, min, max, g.dim), i, &walls, g);
             let wet_faces = |all: Vec<Face>| -> Vec<Face> {
                 all.into_iter()
                     .zip(&wet)
@@ -292,6 +284,31 @@ fn fill(
         }
     }
     dynamic_walls
+}
+
+/// Which of a body's `faces` (its scene box's, in `faces`' order) are wet: all of a
+/// tank's, and a solid's but those that rest against another of the `walls` (the
+/// boundary bodies' boxes, `None` for the others; body `i` is this one).
+fn wet_faces_of(
+    shape: Shape,
+    faces: Vec<Face>,
+    i: usize,
+    walls: &[Option<(Shape, Vec3, Vec3)>],
+    g: &Geometry,
+) -> Vec<bool> {
+    if shape != Shape::Solid {
+        return vec![true; faces.len()];
+    }
+    let others: Vec<_> = walls
+        .iter()
+        .enumerate()
+        .filter(|&(j, _)| j != i)
+        .filter_map(|(_, w)| *w)
+        .collect();
+    faces
+        .iter()
+        .map(|f| !rests_against(f, &others, g.dim, 0.5 * g.dp))
+        .collect()
 }
 
 /// The hydrostatic start, P = rho0 g (H - z) with H the block's highest particle.
