@@ -122,6 +122,44 @@ fn centre_line_slice_with_the_modern_scheme_meets_the_same_bars() {
     let (run, out) = validate("scenes/spheric_test2_2d_modern.ron", "0.01");
     std::fs::remove_dir_all(&out).ok();
     meets_the_bars(&run, |lag| lag <= 0.05);
+    let (num, exp) = pair(score(&run, "P1"), "impact");
+    assert!(
+        (num - exp).abs() <= 0.05,
+        "P1 impact at {num} s, measured {exp} s"
+    );
+}
+
+/// The issue's pressure bar for the modern scheme: P1's impact within 0.05 s of the
+/// measured one (0.392 s) and its first peak within a factor of 2 of the measured 11.2
+/// kPa, on the fluid-side probe. It is checked in 3D, at dp = 0.05 over 0-0.6 s, where
+/// the water goes round the box as it did in the tank (18.0 kPa at 0.446 s). On the 2D
+/// slice no water goes round and the whole front stops on the box's face: the slice's
+/// first peak is 49-82 kPa whatever the scheme's options (docs/validation.md, "The
+/// modern scheme on the 2D slice"), weak compressibility's water hammer. The 2011
+/// scheme's probe reads 24.1 kPa here, over the bar.
+#[test]
+fn the_modern_scheme_brings_p1s_first_impact_within_a_factor_of_two() {
+    let (report, out) = validate_report("scenes/spheric_test2_modern.ron", "0.05", "0.6", &[]);
+    std::fs::remove_dir_all(&out).ok();
+    let run = &report["runs"][0];
+    let probe = score(run, "P1_fluid");
+    let (num, exp) = pair(probe, "impact");
+    assert!((exp - 0.392).abs() < 0.005, "measured impact {exp} s");
+    assert!(
+        (num - exp).abs() <= 0.05,
+        "P1_fluid impact at {num} s, measured {exp} s"
+    );
+    let peak = |k: usize| {
+        probe["first_peak"][k][1]
+            .as_f64()
+            .unwrap_or_else(|| panic!("P1_fluid has no first peak: {probe}"))
+    };
+    let (num, exp) = (peak(0), peak(1));
+    assert!((exp - 11_239.0).abs() < 1.0, "measured first peak {exp} Pa");
+    assert!(
+        num <= 2.0 * exp && num >= exp / 2.0,
+        "P1_fluid first peak {num} Pa, measured {exp} Pa"
+    );
 }
 
 /// The 3D scene at dp = 0.05, where h = 8.7 cm is a third of the box's height: the whole
