@@ -81,25 +81,57 @@ pub fn viscosity_pi<R: Real>(p: &Params, dvr: R, dvr_r2: R, c_a: R, c_b: R, inv_
 /// The density difference that drives density diffusion for a pair (PHYSICS.md,
 /// "Density diffusion"): `rho_a - rho_b`, less with `hydrostatic` (Fourtakas et al. 2019)
 /// the difference hydrostatic pressure alone would make over the pair's height
-/// `dz = z_a - z_b`, `rho0 ((1 + rho0 |g| dz / B)^(1/gamma) - 1)` with `p.ddt_hydro` as
-/// `rho0 |g| / B`.
-///
-/// The root is written `x / (1 + y + ... + y^6)` with `y = (1 + x)^(1/7)` (since
-/// `y^7 - 1 = x`), the same value without the cancellation of `y - 1`: x is ~1e-4, where
-/// `y - 1` would keep three significant digits in f32 and the GPU's `pow` fewer still.
+/// `dz = z_a - z_b`, `rho0 ((1 + x)^(1/gamma) - 1)` with `x = rho0 |g| dz / B`
+/// (`p.ddt_hydro` is `rho0 |g| / B`).
 #[inline(always)]
 pub fn diffusion_psi<R: Real>(p: &Params, rho_a: R, rho_b: R, dz: R, hydrostatic: bool) -> R {
     let psi = rho_a - rho_b;
     if !hydrostatic {
         return psi;
     }
-    let one = dz.splat(1.0);
     let x = dz.splat(p.ddt_hydro) * dz;
+    let rise = if x.within(ROOT_SERIES_REACH) {
+        root_series(x)
+    } else {
+        root_less_one(x)
+    };
+    psi + dz.splat(p.rho0) * rise
+}
+
+/// Where `root_series` stands in for the root: its first term left out, x^7 / 7 ~ 1e-11
+/// here, is under 2e-9 of the value, well inside f32's rounding. A pair's x is
+/// `gamma |g| dz / c0^2` with |dz| < 2h, about 2e-3 for SPHERIC Test 2 at dp 0.02 and
+/// under 0.02 for any scene whose c0 keeps to ten times its flow's speed.
+pub const ROOT_SERIES_REACH: f32 = 0.05;
+
+/// `(1 + x)^(1/7) - 1` by its binomial series to x^6, for |x| <= `ROOT_SERIES_REACH`.
+/// Six multiplications and six additions where the root costs the vector loop four
+/// divisions (three Newton steps and the quotient of `root_less_one`): a sweep with the
+/// hydrostatic correction took 111 ms against 84 ms without it (`spheric_test2_modern`,
+/// dp 0.02, 2 threads, AVX2), and the series with `diffusion_pair`'s single division
+/// took the modern scene's `interact` from 223-254 to 173-181 ms a step.
+#[inline(always)]
+pub fn root_series<R: Real>(x: R) -> R {
+    debug_assert_eq!(crate::params::GAMMA, 7.0);
+    let c = |k: f32| x.splat(k);
+    x * (c(1.0 / 7.0)
+        + x * (c(-0.061_224_49)
+            + x * (c(0.037_900_875)
+                + x * (c(-0.027_072_053) + x * (c(0.020_884_155) + x * c(-0.016_906_221))))))
+}
+
+/// `(1 + x)^(1/7) - 1` for any x > -1, written `x / (1 + y + ... + y^6)` with
+/// `y = (1 + x)^(1/7)` (since `y^7 - 1 = x`): the same value without the cancellation of
+/// `y - 1`, where x ~ 1e-3 would keep three significant digits in f32 and the GPU's
+/// `pow` fewer still.
+#[inline(always)]
+pub fn root_less_one<R: Real>(x: R) -> R {
+    let one = x.splat(1.0);
     let y = (one + x).root_gamma();
     let y2 = y * y;
     let y3 = y2 * y;
     let sum = one + y + y2 + y3 + y3 * (y + y2 + y3);
-    psi + dz.splat(p.rho0) * (x / sum)
+    x / sum
 }
 
 /// One pair's share of the diffusion sum, `psi (r_ab . grad_a W_ab) / (r^2 + eta^2) m_b /
@@ -107,7 +139,8 @@ pub fn diffusion_psi<R: Real>(p: &Params, rho_a: R, rho_b: R, dz: R, hydrostatic
 /// takes.
 #[inline(always)]
 pub fn diffusion_pair<R: Real>(p: &Params, psi: R, r_dot_grad: R, r2: R, rho_b: R) -> R {
-    psi * r_dot_grad / (r2 + r2.splat(p.eta2)) * (r2.splat(p.mass) / rho_b)
+    // One division, not two: the vector loop's divisions are its slowest operations.
+    psi * r_dot_grad * r2.splat(p.mass) / ((r2 + r2.splat(p.eta2)) * rho_b)
 }
 
 /// The density at which the EOS gives pressure `press` (hydrostatic initialisation).
@@ -267,6 +300,45 @@ mod tests {
         let rho_b = density_for_pressure(&p, p.rho0 * 9.81 * 0.01) + 1.0;
         let psi = diffusion_psi(&p, p.rho0, rho_b, 0.01, true);
         assert!((psi + 1.0).abs() < 1e-3, "psi {psi}");
+    }
+
+    /// The series is the binomial one of (1 + x)^(1/7) (its coefficients from the
+    /// recurrence, in f64), and both ways of the root agree with f64's to f32's rounding
+    /// over the series' reach, at its edge, and beyond it.
+    #[test]
+    fn the_hydrostatic_root_matches_f64_both_ways() {
+        let mut c = 1.0f64;
+        let mut series = Vec::new();
+        for k in 1..=6 {
+            c *= (1.0 / 7.0 - (k - 1) as f64) / k as f64;
+            series.push(c);
+        }
+        let x = 0.5f32;
+        let by_terms: f64 = series
+            .iter()
+            .enumerate()
+            .map(|(k, c)| c * (x as f64).powi(k as i32 + 1))
+            .sum();
+        assert!((root_series(x) as f64 - by_terms).abs() <= 1e-7 * by_terms.abs());
+        let exact = |x: f32| (1.0 + x as f64).powf(1.0 / 7.0) - 1.0;
+        let reach = ROOT_SERIES_REACH;
+        for i in -100..=100 {
+            let x = reach * i as f32 / 100.0;
+            let want = exact(x);
+            for (how, got) in [("series", root_series(x)), ("root", root_less_one(x))] {
+                let err = (got as f64 - want).abs();
+                assert!(
+                    err <= 4e-7 * want.abs(),
+                    "{how} at x = {x}: {got} against {want}"
+                );
+            }
+        }
+        for x in [0.06f32, -0.2, 0.9] {
+            let err = (root_less_one(x) as f64 - exact(x)).abs();
+            assert!(err <= 4e-7 * exact(x).abs(), "root at {x}");
+        }
+        // Past the reach the series' error grows as x^7: the switch is needed.
+        assert!((root_series(0.9) as f64 - exact(0.9)).abs() > 1e-3 * exact(0.9));
     }
 
     #[test]

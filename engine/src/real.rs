@@ -18,6 +18,8 @@ pub trait Real:
     /// `self^(1/gamma)` for the Tait EOS's gamma = 7, where `self` is near 1 (the
     /// hydrostatic density ratio of a pair).
     fn root_gamma(self) -> Self;
+    /// Whether |self| <= `bound` in every lane (a NaN lane is not).
+    fn within(self, bound: f32) -> bool;
 }
 
 impl Real for f32 {
@@ -39,5 +41,10 @@ impl Real for f32 {
     #[inline(always)]
     fn root_gamma(self) -> f32 {
         self.powf(1.0 / crate::params::GAMMA)
+    }
+
+    #[inline(always)]
+    fn within(self, bound: f32) -> bool {
+        self.abs() <= bound
     }
 }

@@ -42,13 +42,19 @@ fn viscosity_pi(p: Params, dvr: f32, dvr_r2: f32, c_a: f32, c_b: f32, inv_rab: f
 
 // Density diffusion's density difference of a pair, `rho_a - rho_b`, less with
 // `hydrostatic` the hydrostatic part over `dz = z_a - z_b` (Fourtakas et al. 2019), the
-// root written without cancellation: `diffusion_psi` of `engine/src/physics.rs`.
+// root by its series where x is small and written without cancellation elsewhere:
+// `diffusion_psi` of `engine/src/physics.rs`.
 fn diffusion_psi(p: Params, rho_a: f32, rho_b: f32, dz: f32, hydrostatic: bool) -> f32 {
     let psi = rho_a - rho_b;
     if (!hydrostatic) {
         return psi;
     }
     let x = p.ddt_hydro * dz;
+    if (abs(x) <= 0.05) {
+        let series = x * (1.0 / 7.0 + x * (-0.06122449 + x * (0.037900875
+            + x * (-0.027072053 + x * (0.020884155 + x * -0.016906221)))));
+        return psi + p.rho0 * series;
+    }
     let y = pow(1.0 + x, 1.0 / 7.0);
     let y2 = y * y;
     let y3 = y2 * y;
@@ -58,7 +64,7 @@ fn diffusion_psi(p: Params, rho_a: f32, rho_b: f32, dz: f32, hydrostatic: bool) 
 
 // One pair's share of the diffusion sum (times `p.ddt_coef` for D_a).
 fn diffusion_pair(p: Params, psi: f32, r_dot_grad: f32, r2: f32, rho_b: f32) -> f32 {
-    return psi * r_dot_grad / (r2 + p.eta2) * (p.mass / rho_b);
+    return psi * r_dot_grad * p.mass / ((r2 + p.eta2) * rho_b);
 }
 
 // Tait equation of state, gamma = 7.

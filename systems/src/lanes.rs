@@ -84,7 +84,7 @@ impl<S: Simd> V<S> {
     }
 }
 
-impl<S: Simd> Real for V<S> {
+impl<S: Wide> Real for V<S> {
     #[inline(always)]
     fn splat(self, x: f32) -> V<S> {
         V::new(self.s, x)
@@ -110,7 +110,8 @@ impl<S: Simd> Real for V<S> {
     /// ratio. No instruction set has a power, and `f32::powf` lane by lane, a call per
     /// lane with every vector register saved around it, made the hydrostatic diffusion
     /// loop 3.6 times slower than the scalar one (0.69 against 2.48 steps/s on
-    /// `spheric_test2_modern` at dp 0.02). It differs from `powf` by about an ulp.
+    /// `spheric_test2_modern` at dp 0.02). It differs from `powf` by about an ulp. The
+    /// diffusion takes it only where a pair's ratio is beyond `root_series`' reach.
     #[inline(always)]
     fn root_gamma(self) -> V<S> {
         debug_assert_eq!(sluice_engine::params::GAMMA, 7.0);
@@ -122,6 +123,13 @@ impl<S: Simd> Real for V<S> {
             y = (six * y + self / y6) * seventh;
         }
         y
+    }
+
+    #[inline(always)]
+    fn within(self, bound: f32) -> bool {
+        let s = self.s;
+        let inside = s.less_than_or_equal_f32s(self.abs().v, s.splat_f32s(bound));
+        s.bits(inside) == (1u32 << S::F32_LANES) - 1
     }
 }
 
