@@ -52,7 +52,7 @@ fn diffusion_psi(p: Params, rho_a: f32, rho_b: f32, dz: f32, hydrostatic: bool) 
     let x = p.ddt_hydro * dz;
     if (abs(x) <= 0.05) {
         let series = x * (1.0 / 7.0 + x * (-0.06122449 + x * (0.037900875
-            + x * (-0.027072053 + x * (0.020884155 + x * -0.016906221)))));
+            + x * (-0.027072053 + x * (0.020884155 + x * -0.01690622)))));
         return psi + p.rho0 * series;
     }
     let y = pow(1.0 + x, 1.0 / 7.0);
