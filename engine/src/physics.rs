@@ -98,8 +98,8 @@ pub fn diffusion_psi<R: Real>(p: &Params, rho_a: R, rho_b: R, dz: R, hydrostatic
     psi + dz.splat(p.rho0) * rise
 }
 
-/// Where `root_series` stands in for the root: its first term left out, x^7 / 7 ~ 1e-11
-/// here, is under 2e-9 of the value, well inside f32's rounding. A pair's x is
+/// Where `root_series` stands in for the root: its first term left out, 0.0141 x^7, is
+/// 1e-11 here, under 2e-9 of the value, well inside f32's rounding. A pair's x is
 /// `gamma |g| dz / c0^2` with |dz| < 2h, about 2e-3 for SPHERIC Test 2 at dp 0.02 and
 /// under 0.02 for any scene whose c0 keeps to ten times its flow's speed.
 pub const ROOT_SERIES_REACH: f32 = 0.05;

@@ -50,6 +50,7 @@ fn diffusion_psi(p: Params, rho_a: f32, rho_b: f32, dz: f32, hydrostatic: bool) 
         return psi;
     }
     let x = p.ddt_hydro * dz;
+    // 0.05: `ROOT_SERIES_REACH`.
     if (abs(x) <= 0.05) {
         let series = x * (1.0 / 7.0 + x * (-0.06122449 + x * (0.037900875
             + x * (-0.027072053 + x * (0.020884155 + x * -0.01690622)))));
