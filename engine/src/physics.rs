@@ -113,12 +113,19 @@ pub const ROOT_SERIES_REACH: f32 = 0.05;
 #[inline(always)]
 pub fn root_series<R: Real>(x: R) -> R {
     debug_assert_eq!(crate::params::GAMMA, 7.0);
-    let c = |k: f32| x.splat(k);
-    x * (c(1.0 / 7.0)
-        + x * (c(-0.061_224_49)
-            + x * (c(0.037_900_875)
-                + x * (c(-0.027_072_053) + x * (c(0.020_884_155) + x * c(-0.016_906_22))))))
+    let c = |k: usize| x.splat(ROOT_SERIES[k]);
+    x * (c(0) + x * (c(1) + x * (c(2) + x * (c(3) + x * (c(4) + x * c(5))))))
 }
+
+/// The series' coefficients, binom(1/7, k) for k = 1..6, highest power last.
+pub const ROOT_SERIES: [f32; 6] = [
+    1.0 / 7.0,
+    -0.061_224_49,
+    0.037_900_875,
+    -0.027_072_053,
+    0.020_884_155,
+    -0.016_906_22,
+];
 
 /// `(1 + x)^(1/7) - 1` for any x > -1, written `x / (1 + y + ... + y^6)` with
 /// `y = (1 + x)^(1/7)` (since `y^7 - 1 = x`): the same value without the cancellation of

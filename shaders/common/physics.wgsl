@@ -40,6 +40,13 @@ fn viscosity_pi(p: Params, dvr: f32, dvr_r2: f32, c_a: f32, c_b: f32, inv_rab: f
     return 0.0;
 }
 
+// Where the series of `(1 + x)^(1/7) - 1` stands in for the root, and its coefficients:
+// `ROOT_SERIES_REACH` and `ROOT_SERIES` of `engine/src/physics.rs`.
+const ROOT_SERIES_REACH: f32 = 0.05;
+const ROOT_SERIES: array<f32, 6> = array<f32, 6>(
+    0.14285715, -0.06122449, 0.037900875, -0.027072053, 0.020884155, -0.01690622
+);
+
 // Density diffusion's density difference of a pair, `rho_a - rho_b`, less with
 // `hydrostatic` the hydrostatic part over `dz = z_a - z_b` (Fourtakas et al. 2019), the
 // root by its series where x is small and written without cancellation elsewhere:
@@ -50,10 +57,9 @@ fn diffusion_psi(p: Params, rho_a: f32, rho_b: f32, dz: f32, hydrostatic: bool) 
         return psi;
     }
     let x = p.ddt_hydro * dz;
-    // 0.05: `ROOT_SERIES_REACH`.
-    if (abs(x) <= 0.05) {
-        let series = x * (1.0 / 7.0 + x * (-0.06122449 + x * (0.037900875
-            + x * (-0.027072053 + x * (0.020884155 + x * -0.01690622)))));
+    if (abs(x) <= ROOT_SERIES_REACH) {
+        let c = ROOT_SERIES;
+        let series = x * (c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * (c[4] + x * c[5])))));
         return psi + p.rho0 * series;
     }
     let y = pow(1.0 + x, 1.0 / 7.0);

@@ -5,7 +5,7 @@
 //! the halo, the leavers, and a few counts.
 
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots, download};
+use sluice_engine::gpu::{Binding, Constant, GpuColumns, GpuContext, Kernel, Slots, download};
 use sluice_engine::{Field, PARTICLE_STATE, Particles};
 
 /// The bindings of a shader that includes `common/pick.wgsl`, binding i at index i: the
@@ -28,6 +28,11 @@ pub(crate) use picking_bindings;
 const LISTS: usize = 3;
 /// Particles a tile counts (`TILE` in the shader, one workgroup).
 const TILE: u32 = 64;
+/// The sizes above, as `shaders/common/pick.wgsl` writes them.
+pub const CONSTANTS: &[Constant] = &[
+    Constant::U32("LISTS", LISTS as u32),
+    Constant::U32("TILE", TILE),
+];
 /// Pack dispatches a step records at most: two parcels of every persistent column and
 /// the compaction of every column, with room to spare.
 const PACKS: usize = 64;

@@ -1,11 +1,12 @@
 //! The WGSL, checked without a GPU: every shader parses and validates with the bindings
 //! its twin declares, `shaders/` holds exactly the embedded files, what a twin binds is
-//! what its system declares, and the parameter structs match their Rust twins.
+//! what its system declares, the parameter structs match their Rust twins, and the
+//! shaders' constants the Rust ones they mirror.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-use sluice_engine::gpu::{Binding, Layout, SHADERS, StepCounters, source};
+use sluice_engine::gpu::{Binding, Constant, Layout, SHADERS, StepCounters, source};
 use sluice_engine::scene;
 use sluice_engine::{GridUniform, Params, SystemInfo};
 
@@ -327,6 +328,129 @@ fn a_wrong_host_layout_is_caught() {
         ..band
     };
     assert!(check_layout(&m, &short).is_err());
+}
+
+/// The constants a twin's shader mirrors: its own (`CONSTANTS` beside its twin) and
+/// those of `shaders/common/`.
+fn mirrored(twin: &str) -> Vec<Constant> {
+    use sluice_systems::*;
+    let own: &[Constant] = match twin {
+        "sort" => sort::CONSTANTS,
+        "mirror" => mirror::CONSTANTS,
+        "deflect" => deflect::CONSTANTS,
+        "exchange" | "migrate" => pick::CONSTANTS,
+        _ => &[],
+    };
+    [own, sluice_engine::gpu::CONSTANTS].concat()
+}
+
+/// Constants a shader keeps to itself, which no Rust code mirrors: a tile's words
+/// (`TILE / 32u`) and the force gauge's workgroup.
+const SHADER_OWN: &[(&str, &str)] = &[("sort", "WORDS"), ("probe", "FORCE_THREADS")];
+
+/// A literal as naga evaluated it, or as a `Constant` declares it.
+#[derive(Debug, PartialEq)]
+enum Literal {
+    F32(f32),
+    U32(u32),
+}
+
+fn literals(m: &naga::Module, e: naga::Handle<naga::Expression>) -> Vec<Literal> {
+    match &m.global_expressions[e] {
+        naga::Expression::Literal(naga::Literal::F32(x)) => vec![Literal::F32(*x)],
+        naga::Expression::Literal(naga::Literal::U32(x)) => vec![Literal::U32(*x)],
+        naga::Expression::Compose { components, .. } => {
+            components.iter().flat_map(|&c| literals(m, c)).collect()
+        }
+        other => panic!("a constant's value that is no literal: {other:?}"),
+    }
+}
+
+fn declared(c: &Constant) -> Vec<Literal> {
+    match *c {
+        Constant::F32(_, values) => values.iter().map(|&x| Literal::F32(x)).collect(),
+        Constant::U32(_, value) => vec![Literal::U32(value)],
+    }
+}
+
+/// The names of `m`'s constants that mirror one of `mirrored`, each checked to the bit;
+/// an error for one that differs, or that mirrors nothing and is not `own`.
+fn check_constants(
+    shader: &str,
+    m: &naga::Module,
+    mirrored: &[Constant],
+    own: &[&str],
+) -> Result<BTreeSet<&'static str>, String> {
+    let mut met = BTreeSet::new();
+    for (_, c) in m.constants.iter() {
+        let name = c.name.as_deref().unwrap_or("?");
+        if own.contains(&name) {
+            continue;
+        }
+        let Some(rust) = mirrored.iter().find(|k| k.name() == name) else {
+            return Err(format!(
+                "{shader}: `{name}` mirrors no Rust constant (declare it in its twin's \
+                 CONSTANTS, or as the shader's own)"
+            ));
+        };
+        let (wgsl, host) = (literals(m, c.init), declared(rust));
+        if wgsl != host {
+            return Err(format!("{shader}: `{name}` is {wgsl:?}, in Rust {host:?}"));
+        }
+        met.insert(rust.name());
+    }
+    Ok(met)
+}
+
+/// Every `const` of every shader is the Rust constant it mirrors, to the bit, or one the
+/// shader keeps to itself; and every constant declared as mirrored is in its shader.
+#[test]
+fn every_shader_constant_is_the_rust_one_it_mirrors() {
+    let mut common: BTreeSet<&str> = BTreeSet::new();
+    for (twin, bindings, _) in twins() {
+        let shader = format!("{twin}.wgsl");
+        let own: Vec<&str> = SHADER_OWN
+            .iter()
+            .filter(|(t, _)| *t == twin)
+            .map(|(_, n)| *n)
+            .collect();
+        let met = check_constants(&shader, &module(&shader, bindings), &mirrored(twin), &own)
+            .unwrap_or_else(|e| panic!("{e}"));
+        for c in mirrored(twin) {
+            let is_common = sluice_engine::gpu::CONSTANTS.contains(&c);
+            if is_common {
+                common.extend(met.get(c.name()).copied());
+            } else {
+                assert!(met.contains(c.name()), "{shader} lacks `{}`", c.name());
+            }
+        }
+    }
+    for c in sluice_engine::gpu::CONSTANTS {
+        assert!(common.contains(c.name()), "no shader has `{}`", c.name());
+    }
+}
+
+/// A threshold changed on one side is caught, as is a constant nothing mirrors.
+#[test]
+fn a_constant_that_parts_from_its_rust_twin_is_caught() {
+    let m = module("deflect.wgsl", sluice_systems::deflect::BINDINGS);
+    let mirrored = mirrored("deflect");
+    check_constants("deflect.wgsl", &m, &mirrored, &[]).unwrap();
+    let moved: Vec<Constant> = mirrored
+        .iter()
+        .map(|c| match *c {
+            Constant::F32("REACH", _) => Constant::F32("REACH", &[1.2500001]),
+            other => other,
+        })
+        .collect();
+    let err = check_constants("deflect.wgsl", &m, &moved, &[]).unwrap_err();
+    assert!(err.contains("`REACH`"), "{err}");
+    let fewer: Vec<Constant> = mirrored
+        .into_iter()
+        .filter(|c| c.name() != "AXIS")
+        .collect();
+    let err = check_constants("deflect.wgsl", &m, &fewer, &[]).unwrap_err();
+    assert!(err.contains("`AXIS` mirrors no Rust constant"), "{err}");
 }
 
 /// Every GPU twin's declared bindings, by its system's name.

@@ -3,6 +3,7 @@
 
 mod binding;
 mod columns;
+mod constant;
 mod context;
 mod kernel;
 mod layout;
@@ -15,6 +16,7 @@ mod uniforms;
 
 pub use binding::{Access, Binding};
 pub use columns::{GpuColumns, StepCounters, StepReadback};
+pub use constant::{CONSTANTS, Constant};
 pub use context::{GpuContext, GpuError};
 pub use kernel::{Kernel, WORKGROUP};
 pub use layout::Layout;

@@ -1,5 +1,5 @@
 use bytemuck::{Pod, Zeroable};
-use sluice_engine::gpu::{Binding, GpuContext, Kernel, Slots};
+use sluice_engine::gpu::{Binding, Constant, GpuContext, Kernel, Slots};
 
 /// `Radix` in `shaders/sort.wgsl`.
 #[repr(C)]
@@ -61,6 +61,16 @@ const BLOCK: u32 = 1024;
 /// `FIRST` and `WRITE_KEYS` in the shader.
 const FIRST: u32 = 1;
 const WRITE_KEYS: u32 = 2;
+
+/// The sizes and flags above, as `shaders/sort.wgsl` writes them.
+pub const CONSTANTS: &[Constant] = &[
+    Constant::U32("TILE", TILE),
+    Constant::U32("RADIX", RADIX),
+    Constant::U32("DIGIT_MASK", RADIX - 1),
+    Constant::U32("BLOCK", BLOCK),
+    Constant::U32("FIRST", FIRST),
+    Constant::U32("WRITE_KEYS", WRITE_KEYS),
+];
 
 /// Digit passes for keys below `nkeys`: enough 8-bit digits for the largest key, and at
 /// least one, which writes the identity when every key is 0.
