@@ -64,7 +64,7 @@ pub fn run(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError>
 /// SIGINT and SIGTERM end the run at the end of its step, with a checkpoint and the
 /// summary (`driver::interrupt_requests`); a second one exits at once, as the shell
 /// reports a signal (128 + its number), leaving the last checkpoint as it was.
-fn catch_signals() -> Result<(), CliError> {
+pub fn catch_signals() -> Result<(), CliError> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     use signal_hook::flag;
     let requests = driver::interrupt_requests();
@@ -108,13 +108,13 @@ fn interrupted(
     out: Option<&Path>,
     args: &RunArgs,
 ) -> CliError {
-    let name = match signal {
-        2 => "SIGINT".to_owned(),
-        15 => "SIGTERM".to_owned(),
-        n => format!("signal {n}"),
-    };
     let s = &done.sim.state;
-    let at = format!("stopped by {name} at step {}, t = {:.6} s", s.step, s.time);
+    let at = format!(
+        "stopped by {} at step {}, t = {:.6} s",
+        driver::signal_name(signal),
+        s.step,
+        s.time
+    );
     let message = match out {
         Some(dir) => format!(
             "{at}; the checkpoint in {} is whole: go on with `{}`",

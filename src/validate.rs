@@ -2,6 +2,7 @@
 //! pipelines and scores their gauges against a measured experiment
 //! (`sluice_profiling::score`).
 
+use sluice_engine::driver::RunError;
 use sluice_engine::scene::{self, Resolution};
 use sluice_profiling::score::{Experiment, Report, score, summary_table, table};
 use sluice_systems::score_run::{Note, ScoredRun, record_run, run_folder, write_score};
@@ -22,7 +23,23 @@ fn say(note: Note) {
     }
 }
 
+/// A run a signal stopped: the command exits as the shell reports the signal, and the
+/// same command with `--resume` goes on from where it stopped.
+fn stopped(e: RunError) -> CliError {
+    match e {
+        RunError::Interrupted { signal, .. } => CliError::Interrupted {
+            signal,
+            message: format!("{e}: go on with the same `sluice validate` and `--resume`"),
+        },
+        e => e.into(),
+    }
+}
+
+/// SIGINT and SIGTERM (a scheduler's time limit) stop the run under way at the end of
+/// a step with its checkpoint written, as `sluice run` does, so `--resume` loses none of
+/// an hours-long run.
 pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
+    crate::run::catch_signals()?;
     let experiment =
         Experiment::load(&args.experiment).map_err(|e| CliError::Usage(e.to_string()))?;
     let (lo, hi) = match args.window[..] {
@@ -109,7 +126,8 @@ pub fn validate(args: &ValidateArgs) -> Result<(), CliError> {
                 resume: args.resume,
             };
             let mut progress = Progress::new(scene.run.end_time, false);
-            let record = record_run(&run, setup, &mut say, &mut [&mut progress])?;
+            let record =
+                record_run(&run, setup, &mut say, &mut [&mut progress]).map_err(stopped)?;
             runs.push(score(
                 record.cost.clone(),
                 record.series(),

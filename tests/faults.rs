@@ -1,5 +1,6 @@
 //! What a run does when its machine, not its physics, stops it: a scheduler's SIGTERM
-//! (a checkpoint and the command to go on), a second signal (out at once, the last
+//! (a checkpoint and the command to go on, for `sluice run` and `sluice validate`), a
+//! second signal (out at once, the last
 //! checkpoint whole), a second run into a folder a run is writing (refused).
 
 use std::path::{Path, PathBuf};
@@ -107,6 +108,79 @@ fn a_sigtermed_run_restarts_and_ends_bit_identical() {
     assert_eq!(state(&stopped), state(&whole));
 }
 
+/// `sluice validate` of the 2D slice over 0-0.6 s into `out`, with `more` arguments.
+fn validate_args<'a>(out: &'a Path, more: &[&'a str]) -> Vec<&'a str> {
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/spheric_test2_2d.ron");
+    let experiment = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/data/spheric_test2/test_case_2_exp_data.dat"
+    );
+    let mut args = vec![
+        "validate",
+        scene,
+        "--experiment",
+        experiment,
+        "--out",
+        p(out),
+    ];
+    args.extend(["--dp=0.025", "--window=0,0.6"]);
+    args.extend(more);
+    args
+}
+
+/// The gauges a validation's run recorded, and the state it ended in.
+fn scored(out: &Path) -> (serde_json::Value, (u64, u64, Vec<Vec<u8>>)) {
+    let run = out.join("dp_0.025");
+    let record = std::fs::read_to_string(run.join("record.json")).expect("a run record");
+    let record: serde_json::Value = serde_json::from_str(&record).unwrap();
+    (record["gauges"].clone(), state(&run))
+}
+
+/// A SIGTERM (a scheduler's time limit) stops `sluice validate` as it stops `sluice run`:
+/// at the end of a step, exit status 143, the run's checkpoint written and no score;
+/// `--resume` then goes on and records the gauges and end state of a run never stopped.
+#[test]
+fn a_sigtermed_validation_resumes_as_one_never_stopped() {
+    let dir = Scratch::new("faults", "validate");
+    let (whole, stopped) = (dir.path().join("whole"), dir.path().join("stopped"));
+    sluice_ok(&validate_args(&whole, &[]));
+
+    let child = Command::new(BIN)
+        .args(validate_args(&stopped, &[]))
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start sluice validate");
+    let run = stopped.join("dp_0.025");
+    let start = Instant::now();
+    while std::fs::read_to_string(run.join("run.log")).map_or(0, |t| t.lines().count()) < 4 {
+        assert!(start.elapsed() < Duration::from_secs(120), "no progress");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    signal(&child, "TERM");
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{stderr}");
+    assert!(
+        stderr.contains("stopped by SIGTERM at step") && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    assert!(!run.join("record.json").exists() && !stopped.join("validation.json").exists());
+    let (_, t, _) = state(&run);
+    assert!(
+        f64::from_bits(t) < 0.6,
+        "stopped at t = {}",
+        f64::from_bits(t)
+    );
+
+    let resumed = sluice(&validate_args(&stopped, &["--resume"]));
+    let stderr = String::from_utf8_lossy(&resumed.stderr);
+    assert!(resumed.status.success(), "{stderr}");
+    assert!(stderr.contains("going on from the checkpoint"), "{stderr}");
+    assert_eq!(scored(&stopped), scored(&whole));
+}
+
 /// Two signals in a row: the second ends the process at once. Whatever it was
 /// writing, the checkpoint on disk is whole, and the next run into the folder starts
 /// with no temporary file of the killed one left.
@@ -170,7 +244,6 @@ fn a_second_run_into_a_locked_folder_is_refused() {
     );
 }
 
-/// The largest file in `dir`.
 /// The sizes of the files in `dir`, largest first.
 fn sizes(dir: &Path) -> Vec<u64> {
     let mut sizes: Vec<u64> = std::fs::read_dir(dir)

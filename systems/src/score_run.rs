@@ -125,6 +125,14 @@ pub fn record_run(
     };
     let sim = crate::simulation(setup, scene, run.path, run.backend)?;
     let done = driver::simulate(origin, sim, options, watch)?;
+    if let Some(signal) = done.interrupted {
+        return Err(RunError::Interrupted {
+            signal,
+            step: done.sim.state.step,
+            time: done.sim.state.time,
+            dir: run.dir.to_owned(),
+        });
+    }
     let s = &done.summary;
     // Over the whole run, its restarts included.
     let steps = done.sim.state.step;

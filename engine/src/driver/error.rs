@@ -22,6 +22,20 @@ pub enum RunError {
     },
     #[error("{0}")]
     Other(String),
+    /// A signal stopped the run at the end of a step, its end state written as the
+    /// checkpoint in `dir`: for a caller that runs it to an end (`sluice validate`),
+    /// no result, and a run to go on with.
+    #[error(
+        "stopped by {} at step {step}, t = {time:.6} s; the checkpoint in {} is whole",
+        super::signal_name(*signal),
+        dir.display()
+    )]
+    Interrupted {
+        signal: usize,
+        step: u64,
+        time: f64,
+        dir: PathBuf,
+    },
 }
 
 impl RunError {

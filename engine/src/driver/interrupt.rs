@@ -21,6 +21,15 @@ pub fn requests() -> Arc<AtomicUsize> {
         .clone()
 }
 
+/// How a message names the signal a run stopped for.
+pub fn signal_name(signal: usize) -> String {
+    match signal {
+        2 => "SIGINT".to_owned(),
+        15 => "SIGTERM".to_owned(),
+        n => format!("signal {n}"),
+    }
+}
+
 /// Stops the run once a signal is in (on any rank).
 pub(super) struct Interrupt {
     requests: Arc<AtomicUsize>,
