@@ -414,9 +414,10 @@ fn every_shader_constant_is_the_rust_one_it_mirrors() {
             .filter(|(t, _)| *t == twin)
             .map(|(_, n)| *n)
             .collect();
-        let met = check_constants(&shader, &module(&shader, bindings), &mirrored(twin), &own)
+        let mirrored = mirrored(twin);
+        let met = check_constants(&shader, &module(&shader, bindings), &mirrored, &own)
             .unwrap_or_else(|e| panic!("{e}"));
-        for c in mirrored(twin) {
+        for c in mirrored {
             let is_common = sluice_engine::gpu::CONSTANTS.contains(&c);
             if is_common {
                 common.extend(met.get(c.name()).copied());
