@@ -109,19 +109,20 @@ fn interrupted(
     args: &RunArgs,
 ) -> CliError {
     let s = &done.sim.state;
-    let at = format!(
-        "stopped by {} at step {}, t = {:.6} s",
-        driver::signal_name(signal),
-        s.step,
-        s.time
-    );
     let message = match out {
-        Some(dir) => format!(
-            "{at}; the checkpoint in {} is whole: go on with `{}`",
-            dir.display(),
-            going_on(dir, args)
+        Some(dir) => {
+            let e = driver::RunError::Interrupted {
+                signal,
+                step: s.step,
+                time: s.time,
+                dir: dir.to_owned(),
+            };
+            format!("{e}: go on with `{}`", going_on(dir, args))
+        }
+        None => format!(
+            "{}; with --no-output nothing was kept to go on from",
+            driver::stopped_at(signal, s.step, s.time)
         ),
-        None => format!("{at}; with --no-output nothing was kept to go on from"),
     };
     CliError::Interrupted { signal, message }
 }

@@ -29,9 +29,9 @@ fn validate(name: &str, m: &naga::Module) -> naga::valid::ModuleInfo {
 fn bindings_of(shader: &str) -> &'static [Binding] {
     twins()
         .into_iter()
-        .find(|(n, _, _)| format!("{n}.wgsl") == shader)
+        .find(|t| format!("{}.wgsl", t.name) == shader)
         .unwrap_or_else(|| panic!("{shader} is no twin's shader"))
-        .1
+        .bindings
 }
 
 /// Every system's shader, with its includes expanded and its twin's bindings declared,
@@ -287,7 +287,13 @@ fn params_struct_matches_its_wgsl_twin() {
 /// of the host struct its twin writes there.
 #[test]
 fn every_bound_struct_matches_its_host_layout() {
-    for (name, bindings, layouts) in twins() {
+    for Twin {
+        name,
+        bindings,
+        layouts,
+        ..
+    } in twins()
+    {
         let shader = format!("{name}.wgsl");
         let m = module(&shader, bindings);
         for b in bindings {
@@ -328,20 +334,6 @@ fn a_wrong_host_layout_is_caught() {
         ..band
     };
     assert!(check_layout(&m, &short).is_err());
-}
-
-/// The constants a twin's shader mirrors: its own (`CONSTANTS` beside its twin) and
-/// those of `shaders/common/`.
-fn mirrored(twin: &str) -> Vec<Constant> {
-    use sluice_systems::*;
-    let own: &[Constant] = match twin {
-        "sort" => sort::CONSTANTS,
-        "mirror" => mirror::CONSTANTS,
-        "deflect" => deflect::CONSTANTS,
-        "exchange" | "migrate" => pick::CONSTANTS,
-        _ => &[],
-    };
-    [own, sluice_engine::gpu::CONSTANTS].concat()
 }
 
 /// Constants a shader keeps to itself, which no Rust code mirrors: a tile's words
@@ -407,17 +399,21 @@ fn check_constants(
 #[test]
 fn every_shader_constant_is_the_rust_one_it_mirrors() {
     let mut common: BTreeSet<&str> = BTreeSet::new();
-    for (twin, bindings, _) in twins() {
-        let shader = format!("{twin}.wgsl");
+    for twin in twins() {
+        let shader = format!("{}.wgsl", twin.name);
         let own: Vec<&str> = SHADER_OWN
             .iter()
-            .filter(|(t, _)| *t == twin)
+            .filter(|(t, _)| *t == twin.name)
             .map(|(_, n)| *n)
             .collect();
-        let mirrored = mirrored(twin);
-        let met = check_constants(&shader, &module(&shader, bindings), &mirrored, &own)
-            .unwrap_or_else(|e| panic!("{e}"));
-        for c in mirrored {
+        let met = check_constants(
+            &shader,
+            &module(&shader, twin.bindings),
+            &twin.constants,
+            &own,
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        for c in twin.constants {
             let is_common = sluice_engine::gpu::CONSTANTS.contains(&c);
             if is_common {
                 common.extend(met.get(c.name()).copied());
@@ -435,7 +431,11 @@ fn every_shader_constant_is_the_rust_one_it_mirrors() {
 #[test]
 fn a_constant_that_parts_from_its_rust_twin_is_caught() {
     let m = module("deflect.wgsl", sluice_systems::deflect::BINDINGS);
-    let mirrored = mirrored("deflect");
+    let mirrored = twins()
+        .into_iter()
+        .find(|t| t.name == "deflect")
+        .unwrap()
+        .constants;
     check_constants("deflect.wgsl", &m, &mirrored, &[]).unwrap();
     let moved: Vec<Constant> = mirrored
         .iter()
@@ -454,41 +454,54 @@ fn a_constant_that_parts_from_its_rust_twin_is_caught() {
     assert!(err.contains("`AXIS` mirrors no Rust constant"), "{err}");
 }
 
-/// Every GPU twin's declared bindings, by its system's name.
-fn twins() -> Vec<(&'static str, &'static [Binding], Vec<Layout>)> {
+/// What a GPU twin declares beside its shader, by its system's name.
+struct Twin {
+    name: &'static str,
+    bindings: &'static [Binding],
+    /// The host structs it binds (pick's for the two systems that use its lists).
+    layouts: Vec<Layout>,
+    /// The constants its shader mirrors: its own and those of `shaders/common/`.
+    constants: Vec<Constant>,
+}
+
+/// Every GPU twin.
+fn twins() -> Vec<Twin> {
     use sluice_systems::*;
-    let none = Vec::new;
+    let twin = |name, bindings, layouts: &[&[Layout]], constants: &[Constant]| Twin {
+        name,
+        bindings,
+        layouts: layouts.concat(),
+        constants: [constants, sluice_engine::gpu::CONSTANTS].concat(),
+    };
     vec![
-        ("bin", bin::BINDINGS, none()),
-        ("sort", sort::BINDINGS, sort::LAYOUTS.to_vec()),
-        ("reorder", reorder::BINDINGS, reorder::LAYOUTS.to_vec()),
-        ("tabulate", tabulate::BINDINGS, tabulate::LAYOUTS.to_vec()),
-        ("filter", filter::BINDINGS, none()),
-        ("probe", probe::BINDINGS, probe::LAYOUTS.to_vec()),
-        ("interact", interact::BINDINGS, interact::LAYOUTS.to_vec()),
-        ("confine", confine::BINDINGS, confine::LAYOUTS.to_vec()),
-        ("mirror", mirror::BINDINGS, none()),
-        ("deflect", deflect::BINDINGS, none()),
-        ("reduce", reduce::BINDINGS, reduce::LAYOUTS.to_vec()),
-        (
-            "integrate",
-            integrate::BINDINGS,
-            integrate::LAYOUTS.to_vec(),
-        ),
-        ("predict", predict::BINDINGS, none()),
-        ("correct", correct::BINDINGS, correct::LAYOUTS.to_vec()),
-        ("exclude", exclude::BINDINGS, none()),
-        (
+        twin("bin", bin::BINDINGS, &[], &[]),
+        twin("sort", sort::BINDINGS, &[sort::LAYOUTS], sort::CONSTANTS),
+        twin("reorder", reorder::BINDINGS, &[reorder::LAYOUTS], &[]),
+        twin("tabulate", tabulate::BINDINGS, &[tabulate::LAYOUTS], &[]),
+        twin("filter", filter::BINDINGS, &[], &[]),
+        twin("probe", probe::BINDINGS, &[probe::LAYOUTS], &[]),
+        twin("interact", interact::BINDINGS, &[interact::LAYOUTS], &[]),
+        twin("confine", confine::BINDINGS, &[confine::LAYOUTS], &[]),
+        twin("mirror", mirror::BINDINGS, &[], mirror::CONSTANTS),
+        twin("deflect", deflect::BINDINGS, &[], deflect::CONSTANTS),
+        twin("reduce", reduce::BINDINGS, &[reduce::LAYOUTS], &[]),
+        twin("integrate", integrate::BINDINGS, &[integrate::LAYOUTS], &[]),
+        twin("predict", predict::BINDINGS, &[], &[]),
+        twin("correct", correct::BINDINGS, &[correct::LAYOUTS], &[]),
+        twin("exclude", exclude::BINDINGS, &[], &[]),
+        twin(
             "exchange",
             exchange::BINDINGS,
-            [exchange::LAYOUTS, pick::LAYOUTS].concat(),
+            &[exchange::LAYOUTS, pick::LAYOUTS],
+            pick::CONSTANTS,
         ),
-        (
+        twin(
             "migrate",
             migrate::BINDINGS,
-            [migrate::LAYOUTS, pick::LAYOUTS].concat(),
+            &[migrate::LAYOUTS, pick::LAYOUTS],
+            pick::CONSTANTS,
         ),
-        ("refresh", refresh::BINDINGS, refresh::LAYOUTS.to_vec()),
+        twin("refresh", refresh::BINDINGS, &[refresh::LAYOUTS], &[]),
     ]
 }
 
@@ -607,9 +620,9 @@ fn every_shader_binds_what_its_twin_declares() {
         }
     }
     for info in widest.into_values() {
-        let (_, bindings, _) = twins
+        let Twin { bindings, .. } = twins
             .iter()
-            .find(|(n, _, _)| *n == info.name)
+            .find(|t| t.name == info.name)
             .unwrap_or_else(|| panic!("`{}` has no BINDINGS listed here", info.name));
         check_bindings(&format!("{}.wgsl", info.name), bindings, info).unwrap();
     }

@@ -26,8 +26,8 @@ pub enum RunError {
     /// checkpoint in `dir`: for a caller that runs it to an end (`sluice validate`),
     /// no result, and a run to go on with.
     #[error(
-        "stopped by {} at step {step}, t = {time:.6} s; the checkpoint in {} is whole",
-        super::signal_name(*signal),
+        "{}; the checkpoint in {} is whole",
+        super::stopped_at(*signal, *step, *time),
         dir.display()
     )]
     Interrupted {

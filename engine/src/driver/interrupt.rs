@@ -21,13 +21,15 @@ pub fn requests() -> Arc<AtomicUsize> {
         .clone()
 }
 
-/// How a message names the signal a run stopped for.
-pub fn signal_name(signal: usize) -> String {
-    match signal {
+/// Where a signal stopped a run, in the words of every command's message (`run`'s,
+/// `validate`'s), so a user reads the same line from each.
+pub fn stopped_at(signal: usize, step: u64, time: f64) -> String {
+    let name = match signal {
         2 => "SIGINT".to_owned(),
         15 => "SIGTERM".to_owned(),
         n => format!("signal {n}"),
-    }
+    };
+    format!("stopped by {name} at step {step}, t = {time:.6} s")
 }
 
 /// Stops the run once a signal is in (on any rank).

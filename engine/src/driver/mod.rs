@@ -17,7 +17,7 @@ mod summary;
 pub use clock::{Clock, next_multiple};
 pub use disk::{Writes, estimate as estimate_writes};
 pub use error::RunError;
-pub use interrupt::{requests as interrupt_requests, signal_name};
+pub use interrupt::{requests as interrupt_requests, stopped_at};
 pub use lock::{PARTIAL, remove_partial};
 pub use observer::{Observer, Stop, drive};
 pub use profile::{profile_report, write_profile};
