@@ -13,11 +13,32 @@
 // (`halo_order`, the `order` column) is at least this are another rank's halo, left
 // without rates or pairs (`Scope::halo` in `systems/src/interact/cpu.rs`); 0xffffffff
 // in one process, where `halo_order` is a placeholder.
+// `part`: 0 every fluid particle; else one half of an interaction split around a refresh
+// (`Part` in `systems/src/interact/system.rs`): 1 leaves the particles whose cell plane
+// along `axis` is below `below` or from `above` on (the cut layers), 2 the others.
 struct Sweep {
     xsph: u32,
     diffusion: u32,
     halo_from: u32,
+    part: u32,
+    axis: u32,
+    below: u32,
+    above: u32,
     _pad: u32,
+}
+
+// Whether this sweep leaves particle `a` to the other half of a split interaction.
+fn leaves(a: u32) -> bool {
+    if (sweep.part == 0u) {
+        return false;
+    }
+    let cell = key[a] % grid.ncells;
+    let cx = cell % grid.dims.x;
+    let cy = (cell / grid.dims.x) % grid.dims.y;
+    let cz = cell / grid.dims.x / grid.dims.y;
+    let plane = select(select(cz, cy, sweep.axis == 1u), cx, sweep.axis == 0u);
+    let in_layers = plane < sweep.below || plane >= sweep.above;
+    return in_layers != (sweep.part == 2u);
 }
 
 // Group 0, generated from `BINDINGS` in `systems/src/interact/gpu.rs`:
@@ -30,7 +51,7 @@ var<workgroup> group_pairs: atomic<u32>;
 fn main(@builtin(global_invocation_id) id: vec3<u32>, @builtin(local_invocation_index) li: u32) {
     let fluid = fluid_range();
     let a = fluid.x + id.x;
-    if (a < fluid.y) {
+    if (a < fluid.y && !leaves(a)) {
         if (sweep.halo_from != 0xffffffffu && halo_order[a] >= sweep.halo_from) {
             leave_halo(a);
         } else {

@@ -6,6 +6,7 @@ use mpi::environment::Universe;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use sluice_engine::comm::Comm;
+use std::sync::Mutex;
 
 use crate::CliError;
 
@@ -13,12 +14,20 @@ use crate::CliError;
 const DOWN: i32 = 1;
 const UP: i32 = 2;
 
+/// Bytes MPI keeps beside each buffered message (`MPI_BSEND_OVERHEAD` in Open MPI's
+/// `mpi.h` is 128; twice that leaves room for other builds).
+const BSEND_OVERHEAD: usize = 256;
+
 pub struct Mpi {
     world: SimpleCommunicator,
     /// This rank's index among the ranks on its node (its GPU, under `--backend gpu`).
     local: usize,
-    /// Finalizes MPI when dropped, after the run.
-    _universe: Universe,
+    /// Finalizes MPI when dropped, after the run; holds the buffer `post`'s buffered
+    /// sends are copied into.
+    universe: Mutex<Universe>,
+    /// What `post` could not buffer (past MPI's 2 GiB buffer), sent by `collect`'s
+    /// blocking swap instead.
+    unposted: Mutex<Option<(Vec<u8>, Vec<u8>)>>,
 }
 
 // SAFETY: MPI is initialized at the `Serialized` threading level, and every call goes
@@ -36,7 +45,8 @@ impl Mpi {
         Ok(Mpi {
             world,
             local,
-            _universe: universe,
+            universe: Mutex::new(universe),
+            unposted: Mutex::new(None),
         })
     }
 }
@@ -85,6 +95,56 @@ impl Comm for Mpi {
             }
             (from_low, from_high)
         })
+    }
+
+    /// Buffered sends (`MPI_Bsend`): each returns once its message is copied into the
+    /// attached buffer, whether or not the neighbour has posted its receive. The buffer
+    /// grows to twice the largest pair of messages yet, so it is attached again rarely;
+    /// growing waits for the messages still in it, which their neighbours take in the
+    /// `collect` before their own next `post`.
+    fn post(&self, low: Vec<u8>, high: Vec<u8>) {
+        let (r, n) = (self.world.rank(), self.world.size());
+        let need = low.len() + high.len() + 2 * BSEND_OVERHEAD;
+        let mut universe = self.universe.lock().expect("one thread posts");
+        if universe.buffer_size() < need {
+            let size = 2 * need;
+            if i32::try_from(size).is_err() {
+                *self.unposted.lock().expect("one thread posts") = Some((low, high));
+                return;
+            }
+            universe.set_buffer_size(size);
+        }
+        if r > 0 {
+            self.world
+                .process_at_rank(r - 1)
+                .buffered_send_with_tag(&low[..], DOWN);
+        }
+        if r + 1 < n {
+            self.world
+                .process_at_rank(r + 1)
+                .buffered_send_with_tag(&high[..], UP);
+        }
+    }
+
+    fn collect(&self) -> (Vec<u8>, Vec<u8>) {
+        if let Some((low, high)) = self.unposted.lock().expect("one thread posts").take() {
+            return self.swap(low, high);
+        }
+        let (r, n) = (self.world.rank(), self.world.size());
+        let from_low = match r > 0 {
+            true => self.world.process_at_rank(r - 1).receive_vec_with_tag(UP).0,
+            false => Vec::new(),
+        };
+        let from_high = match r + 1 < n {
+            true => {
+                self.world
+                    .process_at_rank(r + 1)
+                    .receive_vec_with_tag(DOWN)
+                    .0
+            }
+            false => Vec::new(),
+        };
+        (from_low, from_high)
     }
 
     fn min_f32(&self, x: f32) -> f32 {

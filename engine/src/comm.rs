@@ -22,7 +22,18 @@ pub trait Comm: Send + Sync {
     /// Sends `low` to rank - 1 and `high` to rank + 1 and returns what those two sent
     /// this rank (`(from_low, from_high)`; empty where there is no such rank, and what
     /// would go to it is dropped). Every rank calls it at the same point of the step.
-    fn swap(&self, low: Vec<u8>, high: Vec<u8>) -> (Vec<u8>, Vec<u8>);
+    fn swap(&self, low: Vec<u8>, high: Vec<u8>) -> (Vec<u8>, Vec<u8>) {
+        self.post(low, high);
+        self.collect()
+    }
+
+    /// The first half of `swap`: sends `low` and `high` and returns without waiting for
+    /// the neighbours, so the rank can work while the messages travel. Each `post` is
+    /// followed by one `collect` before the next exchange of any kind.
+    fn post(&self, low: Vec<u8>, high: Vec<u8>);
+
+    /// The second half of `swap`: waits for what the neighbours posted and returns it.
+    fn collect(&self) -> (Vec<u8>, Vec<u8>);
 
     /// The smallest `x` over all ranks.
     fn min_f32(&self, x: f32) -> f32;
@@ -52,7 +63,9 @@ impl Comm for Solo {
         1
     }
 
-    fn swap(&self, _low: Vec<u8>, _high: Vec<u8>) -> (Vec<u8>, Vec<u8>) {
+    fn post(&self, _low: Vec<u8>, _high: Vec<u8>) {}
+
+    fn collect(&self) -> (Vec<u8>, Vec<u8>) {
         (Vec::new(), Vec::new())
     }
 
@@ -80,6 +93,9 @@ struct Board {
 type Outbox = Option<Sender<Vec<u8>>>;
 /// Where it hears from one (a `Receiver` is not `Sync`; only this rank locks it).
 type Inbox = Option<Mutex<Receiver<Vec<u8>>>>;
+
+/// What a rank of a `Local` world says when a neighbour's end of a channel is gone.
+const LOST: &str = "a neighbouring rank stopped";
 
 /// One rank of a world of threads.
 pub struct Local {
@@ -167,17 +183,20 @@ impl Comm for Local {
         self.size
     }
 
-    fn swap(&self, low: Vec<u8>, high: Vec<u8>) -> (Vec<u8>, Vec<u8>) {
-        let lost = "a neighbouring rank stopped";
+    /// A channel's send never waits for the receiver.
+    fn post(&self, low: Vec<u8>, high: Vec<u8>) {
         if let Some(s) = &self.send.0 {
-            s.send(low).expect(lost);
+            s.send(low).expect(LOST);
         }
         if let Some(s) = &self.send.1 {
-            s.send(high).expect(lost);
+            s.send(high).expect(LOST);
         }
+    }
+
+    fn collect(&self) -> (Vec<u8>, Vec<u8>) {
         let take = |r: &Inbox| {
             r.as_ref()
-                .map(|r| r.lock().expect(lost).recv().expect(lost))
+                .map(|r| r.lock().expect(LOST).recv().expect(LOST))
         };
         (
             take(&self.receive.0).unwrap_or_default(),
@@ -282,6 +301,39 @@ mod tests {
                 assert_eq!(sum, (n * (n + 1) / 2) as u64);
             }
         }
+    }
+
+    /// Every rank posts, then meets the others in a reduction, and only then collects:
+    /// a `post` that waited for its neighbour's `collect` would never get there.
+    #[test]
+    fn a_post_returns_before_the_neighbour_collects() {
+        let (done, results) = std::sync::mpsc::channel();
+        for c in Local::world(3) {
+            let done = done.clone();
+            std::thread::spawn(move || {
+                let r = c.rank() as u8;
+                c.post(vec![r, 0], vec![r, 1]);
+                let met = c.sum_u64(1);
+                let got = c.collect();
+                done.send((r, met, got)).unwrap();
+            });
+        }
+        let mut got: Vec<_> = (0..3)
+            .map(|_| {
+                results
+                    .recv_timeout(std::time::Duration::from_secs(60))
+                    .expect("a post waited for its neighbour to collect")
+            })
+            .collect();
+        got.sort();
+        assert_eq!(
+            got,
+            vec![
+                (0, 3, (vec![], vec![1, 0])),
+                (1, 3, (vec![0, 1], vec![2, 0])),
+                (2, 3, (vec![1, 1], vec![])),
+            ]
+        );
     }
 
     #[test]

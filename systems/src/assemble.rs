@@ -18,7 +18,7 @@ use crate::{
     exclude::Exclude,
     filter::Filter,
     integrate::Integrate,
-    interact::{DiffusionRule, Interact},
+    interact::{DiffusionRule, Interact, Part},
     mirror::Mirror,
     predict::Predict,
     probe::Probe,
@@ -63,14 +63,22 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     p.push(Sort::default(), cpu);
     p.push(Reorder::new(modified), cpu);
     p.push(Tabulate::default(), cpu);
+    // On a rank, the refresh just before a sweep is split around it: its messages
+    // travel while the interior interacts (`Part`), and the cut layers wait for them.
+    let mut before_sweep = None;
     if modified && setup.boundary > 0 {
         p.push(Mirror::default(), cpu);
         if let Some(link) = &link {
-            p.push(Refresh::density(link.clone(), Schedule::EveryStep), cpu);
+            before_sweep = Some(Refresh::density(link.clone(), Schedule::EveryStep));
         }
     }
-    let probe = Probe::from_setup(setup);
-    if !probe.is_empty() {
+    // Split around the sweep, the mirror's refresh leaves the halo current only after
+    // it; the probe reads the halo near a cut, so there it goes after the sweep, which
+    // writes no column it reads.
+    let mut probe = Some(Probe::from_setup(setup)).filter(|p| !p.is_empty());
+    let probe_after_sweep = before_sweep.is_some() && setup.shepard_every.is_none();
+    let push_probe = |p: &mut Pipeline, probe: Option<Probe>| {
+        let Some(probe) = probe else { return };
         match &link {
             Some(link) => {
                 p.push(probe.on_rank(link.clone()), cpu);
@@ -78,11 +86,17 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
             }
             None => p.push(probe, cpu),
         }
+    };
+    if !probe_after_sweep {
+        if let Some(refresh) = before_sweep.take() {
+            p.push(refresh, cpu);
+        }
+        push_probe(&mut p, probe.take());
     }
     if let Some(every) = setup.shepard_every {
         p.push(Filter::new(every), cpu);
         if let Some(link) = &link {
-            p.push(Refresh::density(link.clone(), Schedule::Every(every)), cpu);
+            before_sweep = Some(Refresh::density(link.clone(), Schedule::Every(every)));
         }
     }
     let diffusion = setup
@@ -98,18 +112,29 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     // fluid around it and its ghost node when the front hit the far wall (2.1
     // without); still water to 5 s is no worse without it (docs/validation.md).
     let confine = setup.boundary > 0 && (!modified || setup.dynamic_walls);
-    let sweep = |p: &mut Pipeline| {
-        let interact = Interact::new(setup.xsph).with_diffusion(diffusion);
+    // `refresh`: the one before the sweep, split around it (on a rank only).
+    let sweep = |p: &mut Pipeline, refresh: Option<Refresh>| {
+        let interact = || Interact::new(setup.xsph).with_diffusion(diffusion);
         let confine_ = Confine::default();
         match &link {
             Some(link) => {
-                p.push(interact.on_rank(link.clone()), cpu);
+                let on_rank = || interact().on_rank(link.clone());
+                match refresh {
+                    Some(refresh) => {
+                        let (post, land) = refresh.split();
+                        p.push(post, cpu);
+                        p.push(on_rank().part(Part::Interior), cpu);
+                        p.push(land, cpu);
+                        p.push(on_rank().part(Part::CutLayers), cpu);
+                    }
+                    None => p.push(on_rank(), cpu),
+                }
                 if confine {
                     p.push(confine_.on_rank(link.clone()), cpu);
                 }
             }
             None => {
-                p.push(interact, cpu);
+                p.push(interact(), cpu);
                 if confine {
                     p.push(confine_, cpu);
                 }
@@ -124,7 +149,8 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
             p.push(Deflect::default(), cpu);
         }
     };
-    sweep(&mut p);
+    sweep(&mut p, before_sweep);
+    push_probe(&mut p, probe);
     match setup.integrator {
         Integrator::Verlet => {
             deflect(&mut p);
@@ -140,10 +166,8 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
             let limit = setup.max_clamped_steps;
             p.push(Reduce::symplectic(Role::Predictor, limit), cpu);
             p.push(Predict::default(), cpu);
-            if let Some(link) = &link {
-                p.push(Refresh::half_step(link.clone()), cpu);
-            }
-            sweep(&mut p);
+            let half_step = link.as_ref().map(|l| Refresh::half_step(l.clone()));
+            sweep(&mut p, half_step);
             deflect(&mut p);
             p.push(Reduce::symplectic(Role::Corrector, limit), cpu);
             if let Some(link) = &link {

@@ -97,6 +97,25 @@ impl Link {
         halo.extend(order.iter().map(|&old| self.is_halo(old)));
     }
 
+    /// This rank's cut layers under the cut in force.
+    pub fn cut_layers(&self) -> CutLayers {
+        use sluice_engine::grid::REACH;
+        let d = self.cut();
+        let (rank, n) = (self.rank(), d.slabs.len());
+        let planes = &d.slabs[rank].planes;
+        CutLayers {
+            axis: d.axis,
+            below: match rank > 0 {
+                true => planes.start + REACH + 1,
+                false => 0,
+            },
+            above: match rank + 1 < n {
+                true => planes.end.saturating_sub(REACH + 1),
+                false => u32::MAX,
+            },
+        }
+    }
+
     /// Particles owned at the start of the step (`is_halo`'s bound).
     pub fn owned(&self) -> usize {
         self.owned.load(Ordering::Relaxed)
@@ -110,6 +129,28 @@ impl Link {
     /// the sort, `order[i]`) is halo: appended after the owned ones.
     pub fn is_halo(&self, old: u32) -> bool {
         old as usize >= self.owned.load(Ordering::Relaxed)
+    }
+}
+
+/// The cell planes along the cut axis whose particles may see the halo: those within
+/// `REACH` planes of a cut with a neighbour behind it, and one plane more, for a
+/// particle its owner binned a rounding across the cut. A particle outside them has no
+/// halo particle in its block of cells, so its sums read nothing of the halo: that
+/// half of the interaction can run while a refresh of the halo travels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CutLayers {
+    pub axis: usize,
+    /// Planes below this are in the lower cut's layers (0: no neighbour below).
+    pub below: u32,
+    /// Planes from this one on are in the upper cut's layers (`u32::MAX`: none above).
+    pub above: u32,
+}
+
+impl CutLayers {
+    /// Whether the cell `cell` (its index along each axis) is in the layers.
+    pub fn holds(&self, cell: [u32; 3]) -> bool {
+        let plane = cell[self.axis];
+        plane < self.below || plane >= self.above
     }
 }
 

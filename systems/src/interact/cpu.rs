@@ -69,6 +69,10 @@ pub struct Scope<'a> {
     /// zero and its pairs uncounted, which its owner counts. Empty: every particle is
     /// this process's.
     pub halo: &'a [bool],
+    /// Per fluid particle (from `first`), whether this sweep leaves its rates as they
+    /// are: the other half of an interaction split around a refresh computes them
+    /// (`Part`). Empty: the sweep computes every particle.
+    pub leave: &'a [bool],
 }
 
 /// What the loop keeps from step to step.
@@ -107,6 +111,7 @@ pub fn interact_with(
         first_fluid: scope.first,
         rule: scope.diffusion.unwrap_or_default(),
         halo: scope.halo,
+        leave: scope.leave,
     };
     // A separate instantiation with diffusion on: the loop without it stays the 2011
     // scheme's, operation for operation.
@@ -155,6 +160,19 @@ pub(super) struct Gather<'a> {
     pub rule: DiffusionRule,
     /// `Scope::halo`.
     pub halo: &'a [bool],
+    /// `Scope::leave`.
+    pub leave: &'a [bool],
+}
+
+impl Gather<'_> {
+    /// Whether this sweep leaves particle `a` to the other half of a split interaction.
+    #[inline(always)]
+    pub fn leaves(&self, a: usize) -> bool {
+        self.leave
+            .get(a - self.first_fluid)
+            .copied()
+            .unwrap_or(false)
+    }
 }
 
 /// The scalar loop: one pair at a time, the reference every vector width is tested on.
@@ -165,6 +183,9 @@ fn sweep<const DIFFUSION: bool>(g: &Gather, out: Rates) -> u64 {
     if out.vel_move.is_empty() {
         fluid
             .map(|(i, ((acc, drho), visc_max))| {
+                if g.leaves(first + i) {
+                    return 0;
+                }
                 let s = particle::<false, DIFFUSION>(g, first + i);
                 (*acc, *drho, *visc_max) = (s.acc, s.drho, s.visc_max);
                 s.pairs
@@ -174,6 +195,9 @@ fn sweep<const DIFFUSION: bool>(g: &Gather, out: Rates) -> u64 {
         fluid
             .zip(out.vel_move.par_iter_mut())
             .map(|((i, ((acc, drho), visc_max)), vel_move)| {
+                if g.leaves(first + i) {
+                    return 0;
+                }
                 let s = particle::<true, DIFFUSION>(g, first + i);
                 (*acc, *drho, *visc_max, *vel_move) = (s.acc, s.drho, s.visc_max, s.vel_move);
                 s.pairs

@@ -2,7 +2,8 @@ use bytemuck::{Pod, Zeroable};
 use sluice_engine::Field;
 use sluice_engine::gpu::{Binding, GpuColumns, GpuContext, Kernel, Slots};
 
-use super::DiffusionRule;
+use super::{DiffusionRule, Part};
+use crate::link::CutLayers;
 
 /// `Sweep` in `shaders/interact.wgsl`.
 #[repr(C)]
@@ -15,6 +16,12 @@ struct Sweep {
     /// another rank's, left without rates or pairs (`Scope::halo`); `NO_HALO` in one
     /// process.
     halo_from: u32,
+    /// `Part::bits`: 0 every fluid particle, 1 the interior, 2 the cut layers.
+    part: u32,
+    /// `CutLayers`: the axis, and the planes below `below` and from `above` on.
+    axis: u32,
+    below: u32,
+    above: u32,
     _pad: u32,
 }
 
@@ -24,7 +31,11 @@ pub const LAYOUTS: &[sluice_engine::gpu::Layout] = &[sluice_engine::layout!(
     Sweep {
         xsph,
         diffusion,
-        halo_from
+        halo_from,
+        part,
+        axis,
+        below,
+        above
     }
 )];
 
@@ -73,12 +84,32 @@ impl InteractGpu {
     /// Dispatches over the `n` particles with the columns and counters of `g`; on one
     /// rank of a distributed run `halo_from` is its owned count (`Link::owned`), and
     /// `halo_order` is the `order` column that tells the halo by it (the system declares
-    /// it there); in one process a placeholder.
-    pub fn dispatch(&self, g: &GpuColumns, n: usize, xsph: bool, halo_from: Option<u32>) {
+    /// it there); in one process a placeholder. `part`: the part of a split
+    /// interaction this sweep computes, and the layers it tells them by (None: all).
+    pub fn dispatch(
+        &self,
+        g: &GpuColumns,
+        n: usize,
+        xsph: bool,
+        halo_from: Option<u32>,
+        part: Option<(Part, CutLayers)>,
+    ) {
+        let (part, layers) = part.unwrap_or((
+            Part::All,
+            CutLayers {
+                axis: 0,
+                below: 0,
+                above: u32::MAX,
+            },
+        ));
         let sweep = Sweep {
             xsph: xsph as u32,
             diffusion: self.diffusion,
             halo_from: halo_from.unwrap_or(NO_HALO),
+            part: part.bits(),
+            axis: layers.axis as u32,
+            below: layers.below,
+            above: layers.above,
             _pad: 0,
         };
         self.sweeps.set(&g.ctx, xsph as usize, &sweep);

@@ -92,6 +92,9 @@ impl<S: Wide, const XSPH: bool, const DIFFUSION: bool> Task<S> for Chunk<'_, '_,
         let mut pairs = 0;
         for k in 0..acc.len() {
             let a = self.g.first_fluid + self.t * CHUNK + k;
+            if self.g.leaves(a) {
+                continue;
+            }
             let r = particle::<S, XSPH, DIFFUSION>(s, self.g, a, self.scratch);
             (acc[k], drho[k], visc[k]) = (r.acc, r.drho, r.visc_max);
             if XSPH {

@@ -35,7 +35,20 @@ pub struct Refresh {
     link: Arc<Link>,
     refreshed: &'static [Field],
     schedule: Schedule,
+    phase: Phase,
     gpu: Option<super::RefreshGpu>,
+}
+
+/// What a refresh system does of the exchange: all of it, or one half of a refresh
+/// split around the interior's interaction (`Refresh::split`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Phase {
+    /// Sends and waits for the neighbours' messages.
+    Whole,
+    /// Packs and posts the messages, and returns without waiting (`Comm::post`).
+    Post,
+    /// Waits for what the neighbours posted and overwrites the halo with it.
+    Land,
 }
 
 impl Refresh {
@@ -57,8 +70,28 @@ impl Refresh {
             link,
             refreshed,
             schedule,
+            phase: Phase::Whole,
             gpu: None,
         }
+    }
+
+    /// The two halves of this refresh, to run with the interior's interaction between
+    /// them: the first posts the messages, the second waits for them and overwrites the
+    /// halo, on the same steps. The first only reads the columns; the second writes
+    /// them, where the whole refresh stood for the systems after it.
+    pub fn split(self) -> (Refresh, Refresh) {
+        let post = Refresh {
+            info: declare!("refresh", Comm, reads [Order, Id], gpu).reads(self.refreshed),
+            phase: Phase::Post,
+            gpu: None,
+            link: self.link.clone(),
+            ..self
+        };
+        let land = Refresh {
+            phase: Phase::Land,
+            ..self
+        };
+        (post, land)
     }
 
     /// The columns of a message, field by field: the refreshed ones, then the ids.
@@ -149,8 +182,15 @@ impl System for Refresh {
             }
             out
         };
-        let (down, up) = (pack(&halo.sent.0), pack(&halo.sent.1));
-        let came = self.link.comm.swap(down, up);
+        let comm = &self.link.comm;
+        let came = match self.phase {
+            Phase::Whole => comm.swap(pack(&halo.sent.0), pack(&halo.sent.1)),
+            Phase::Post => {
+                comm.post(pack(&halo.sent.0), pack(&halo.sent.1));
+                return Ok(());
+            }
+            Phase::Land => comm.collect(),
+        };
         let slots = [halo.from_low, halo.from_high];
         let ours = slots
             .clone()
@@ -175,7 +215,7 @@ impl System for Refresh {
     fn run_gpu(&mut self, v: &mut View, g: &mut GpuColumns) -> Result<(), StepError> {
         let halo = self.link.halo();
         let (down, up) = (halo.sent.0.len(), halo.sent.1.len());
-        let (low, high) = (halo.from_low.len(), halo.from_high.len());
+        let low = halo.from_low.len();
         let lists: Vec<u32> = (halo.sent.0.iter().chain(&halo.sent.1).copied())
             .chain(halo.from_low.clone())
             .chain(halo.from_high.clone())
@@ -186,26 +226,27 @@ impl System for Refresh {
             .gpu
             .get_or_insert_with(|| super::RefreshGpu::new(&g.ctx));
         twin.begin(g, &lists, v.len);
-        let ids: &[Field] = &[Field::Id];
-        let words = twin.pack(
-            g,
-            &[
-                ((0, down), &sent),
-                ((down, up), &sent),
-                ((down + up, low), ids),
-                ((down + up + low, high), ids),
-            ],
-        );
-        let per = self.words();
-        let (out, ours) = words.split_at((down + up) * per);
-        let (out_down, out_up) = out.split_at(down * per);
-        let (ours_low, ours_high) = ours.split_at(low);
-        let bytes = |w: &[u32]| bytemuck::cast_slice::<u32, u8>(w).to_vec();
-        let came = self.link.comm.swap(bytes(out_down), bytes(out_up));
+        let comm = &self.link.comm;
+        let came = match self.phase {
+            Phase::Land => comm.collect(),
+            Phase::Whole | Phase::Post => {
+                let words = twin.pack(g, &[((0, down), &sent), ((down, up), &sent)]);
+                let (out_down, out_up) = words.split_at(down * self.words());
+                let bytes = |w: &[u32]| bytemuck::cast_slice::<u32, u8>(w).to_vec();
+                let (out_down, out_up) = (bytes(out_down), bytes(out_up));
+                if self.phase == Phase::Post {
+                    comm.post(out_down, out_up);
+                    return Ok(());
+                }
+                comm.swap(out_down, out_up)
+            }
+        };
+        // The ids `exchange` appended, in slot order: the particles each slot holds.
+        let (ours_low, ours_high) = halo.ids.split_at(low);
         let came = self.receive(v.step, came, [ours_low.to_vec(), ours_high.to_vec()])?;
         let twin = self.gpu.as_mut().expect("made above");
         let firsts = [down + up, down + up + low];
-        for ((values, first), m) in came.iter().zip(firsts).zip([low, high]) {
+        for ((values, first), m) in came.iter().zip(firsts).zip([low, halo.from_high.len()]) {
             twin.unpack(g, (first, m), self.refreshed, values);
         }
         Ok(())
