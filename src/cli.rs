@@ -159,6 +159,10 @@ pub struct RunArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Under mpirun, interact the interior while the halo's refresh before each sweep
+    /// travels (sets the scene's `run.overlap`).
+    #[arg(long)]
+    pub overlap: bool,
     /// Write no snapshots and no run log (benchmarks).
     #[arg(long)]
     pub no_output: bool,

@@ -140,7 +140,10 @@ pub fn in_pool(
 }
 
 fn execute(args: &RunArgs, world: Option<Arc<dyn Comm>>) -> Result<(), CliError> {
-    let (mut scene, setup) = load_setup(&args.scene)?;
+    let (mut scene, mut setup) = load_setup(&args.scene)?;
+    if args.overlap {
+        (scene.run.overlap, setup.overlap) = (true, true);
+    }
     if let Some(t) = args.end_time {
         if !(t.is_finite() && t > 0.0) {
             return Err(CliError::Usage(format!(

@@ -199,7 +199,11 @@ fn gauges_read_on_their_owners_rank_match_one_process() {
         .flat_map(|r| force.iter().map(|&i| r[i].abs()))
         .fold(0.0, f32::max);
     assert!(largest > 100.0, "the front reached the box: {largest} N/m");
+    // On 3 ranks with `run.overlap`: the Shepard filter's refresh split around the
+    // sweep.
     for ranks in [2, 3] {
+        let mut scene = scene.clone();
+        scene.run.overlap = ranks == 3;
         let logs = on_ranks(&scene, ranks, |mut sim, _| {
             sim.run_until(0.5).unwrap();
             sim.state.gauges
@@ -265,21 +269,28 @@ fn a_run_that_cuts_its_domain_again_ends_as_one_process() {
 /// Symplectic on 2 and 3 ranks: `refresh` hands each halo its owner's half-step state
 /// before the second sweep and the ranks agree on the next dt, so the 2D dam break
 /// (300 steps) ends as one process, bit for bit; and so does the modern 2D slice of
-/// SPHERIC Test 2 (Symplectic, mDBC and density diffusion) through the first 0.1 s.
+/// SPHERIC Test 2 (Symplectic, mDBC and density diffusion) through the first 0.1 s,
+/// with `run.overlap` too: the interior interacts while each refresh travels.
 #[test]
 fn symplectic_on_several_ranks_ends_as_one_process() {
     let mut dam = shipped("dam_break_2d.ron", 0.01);
     dam.physics.integrator = sluice_engine::scene::Integrator::Symplectic;
     let modern = shipped("spheric_test2_2d_modern.ron", 0.01);
-    for (scene, steps, ranks) in [(&dam, 300, vec![2, 3]), (&modern, 250, vec![2])] {
+    // With `run.overlap`, both sweeps split around their refresh.
+    let ranks_dam = vec![(2, false), (3, true)];
+    let ranks_modern = vec![(2, false), (2, true)];
+    for (scene, steps, ranks) in [(&dam, 300, ranks_dam), (&modern, 250, ranks_modern)] {
         let one = one_process(scene, steps);
         let want = bits(std::slice::from_ref(&one));
         let clock = (one.state.dt.to_bits(), one.state.time.to_bits());
-        for r in ranks {
-            let (sims, clocks) = run(scene, r, steps);
-            assert!(clocks.iter().all(|c| *c == clock), "{r} ranks: {clocks:?}");
-            assert_same(&sims, &want, &format!("{r} ranks"));
-            assert_pairs(&sims, &one, &format!("{r} ranks"));
+        for (r, overlap) in ranks {
+            let mut scene = scene.clone();
+            scene.run.overlap = overlap;
+            let what = format!("{r} ranks, overlap {overlap}");
+            let (sims, clocks) = run(&scene, r, steps);
+            assert!(clocks.iter().all(|c| *c == clock), "{what}: {clocks:?}");
+            assert_same(&sims, &want, &what);
+            assert_pairs(&sims, &one, &what);
         }
     }
 }
@@ -470,8 +481,9 @@ fn one_process_on_the_gpu(file: &str, steps: usize) -> (Scene, Simulation) {
 /// The modern 2D slice of SPHERIC Test 2 (Symplectic, whose `refresh` packs the halo's
 /// half-step state on the GPU; mDBC, whose ghost offsets the GPU twins of `exchange`
 /// and `migrate` carry; density diffusion) on 2 GPU ranks ends as one process on the
-/// GPU, bit for bit, with its pairs, and so it does with `refresh` on the host, which
-/// takes more than twice the bytes down. SKIPPED as the test above.
+/// GPU, bit for bit, with its pairs, with `run.overlap` too (the shader's half sweeps),
+/// and so it does with `refresh` on the host, which takes more than twice the bytes
+/// down. SKIPPED as the test above.
 #[test]
 fn the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu() {
     if !gpu_opens("the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu") {
@@ -480,6 +492,14 @@ fn the_modern_scheme_on_gpu_ranks_ends_as_one_process_on_the_gpu() {
     let (file, steps) = ("spheric_test2_2d_modern.ron", 150);
     let (scene, one) = one_process_on_the_gpu(file, steps);
     let want = bits(std::slice::from_ref(&one));
+    let mut overlapped = scene.clone();
+    overlapped.run.overlap = true;
+    let sims: Vec<Simulation> = gpu_ranks((&overlapped, file), "gpu", (steps - 20, 20))
+        .into_iter()
+        .map(|(sim, _, _)| sim)
+        .collect();
+    assert_same(&sims, &want, "gpu, overlap");
+    assert_pairs(&sims, &one, "gpu, overlap");
     let mut down = Vec::new();
     for spec in ["gpu", "gpu,refresh=cpu"] {
         let (sims, moved): (Vec<Simulation>, Vec<u64>) =

@@ -69,7 +69,8 @@ fn clock(s: &Value) -> Vec<String> {
 /// The 2D dam break to 0.08 s (about 2,000 steps, Shepard filters and Euler steps
 /// among them), SPHERIC Test 2 at dp 0.05 to 0.3 s (its gauges collected over the
 /// ranks) and its modern 2D slice (Symplectic, mDBC, density diffusion) at dp 0.01 to
-/// 0.1 s, on 2 and 4 ranks (oversubscribed on a 2-core machine).
+/// 0.1 s, on 2 and 4 ranks (oversubscribed on a 2-core machine); the modern slice on 2
+/// ranks with `--overlap` too, its refreshes posted as buffered sends.
 #[test]
 fn two_and_four_ranks_take_the_steps_of_one_process() {
     let cases: [(&str, &[&str]); 3] = [
@@ -88,6 +89,10 @@ fn two_and_four_ranks_take_the_steps_of_one_process() {
         for ranks in [2, 4] {
             let many = summary(ranks, scene, extra);
             assert_eq!(clock(&many), clock(&one), "{scene}, {ranks} ranks");
+        }
+        if scene.ends_with("modern.ron") {
+            let overlapped = summary(2, scene, &[extra, &["--overlap"]].concat());
+            assert_eq!(clock(&overlapped), clock(&one), "{scene}, --overlap");
         }
     }
 }

@@ -63,8 +63,9 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     p.push(Sort::default(), cpu);
     p.push(Reorder::new(modified), cpu);
     p.push(Tabulate::default(), cpu);
-    // On a rank, the refresh just before a sweep is split around it: its messages
-    // travel while the interior interacts (`Part`), and the cut layers wait for them.
+    // On a rank with `run.overlap`, the refresh just before a sweep is split around it:
+    // its messages travel while the interior interacts (`Part`), and the cut layers
+    // wait for them. Without it, the refresh runs whole just before the sweep.
     let mut before_sweep = None;
     if modified && setup.boundary > 0 {
         p.push(Mirror::default(), cpu);
@@ -76,7 +77,8 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     // it; the probe reads the halo near a cut, so there it goes after the sweep, which
     // writes no column it reads.
     let mut probe = Some(Probe::from_setup(setup)).filter(|p| !p.is_empty());
-    let probe_after_sweep = before_sweep.is_some() && setup.shepard_every.is_none();
+    let probe_after_sweep =
+        setup.overlap && before_sweep.is_some() && setup.shepard_every.is_none();
     let push_probe = |p: &mut Pipeline, probe: Option<Probe>| {
         let Some(probe) = probe else { return };
         match &link {
@@ -112,7 +114,8 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
     // fluid around it and its ghost node when the front hit the far wall (2.1
     // without); still water to 5 s is no worse without it (docs/validation.md).
     let confine = setup.boundary > 0 && (!modified || setup.dynamic_walls);
-    // `refresh`: the one before the sweep, split around it (on a rank only).
+    // `refresh`: the one before the sweep (on a rank only), split around it with
+    // `run.overlap`.
     let sweep = |p: &mut Pipeline, refresh: Option<Refresh>| {
         let interact = || Interact::new(setup.xsph).with_diffusion(diffusion);
         let confine_ = Confine::default();
@@ -120,12 +123,16 @@ fn assemble_for(setup: &Setup, link: Option<Arc<Link>>) -> Pipeline {
             Some(link) => {
                 let on_rank = || interact().on_rank(link.clone());
                 match refresh {
-                    Some(refresh) => {
+                    Some(refresh) if setup.overlap => {
                         let (post, land) = refresh.split();
                         p.push(post, cpu);
                         p.push(on_rank().part(Part::Interior), cpu);
                         p.push(land, cpu);
                         p.push(on_rank().part(Part::CutLayers), cpu);
+                    }
+                    Some(refresh) => {
+                        p.push(refresh, cpu);
+                        p.push(on_rank(), cpu);
                     }
                     None => p.push(on_rank(), cpu),
                 }

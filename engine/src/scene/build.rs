@@ -39,6 +39,8 @@ pub struct Setup {
     pub integrator: Integrator,
     /// `run.rebalance`, for a distributed run.
     pub rebalance: f32,
+    /// `run.overlap`, for a distributed run.
+    pub overlap: bool,
     /// Under mDBC, whether some wall particle within the fluid's reach has no ghost
     /// offset: `mirror` leaves it a dynamic one, whose density the boundary's continuity
     /// (`confine`) must carry. Taken over the whole scene when it is built, so every
@@ -125,6 +127,7 @@ pub fn build(scene: &Scene, path: &Path) -> Result<Setup, SceneError> {
         no_penetration: phys.no_penetration,
         max_clamped_steps: scene.run.max_clamped_steps,
         rebalance: scene.run.rebalance,
+        overlap: scene.run.overlap,
         integrator: phys.integrator,
         dynamic_walls,
     })

@@ -385,6 +385,14 @@ pub struct Run {
     /// more load than the mean (0.1: 10% more; `decompose::wall_cost` weighs the walls).
     #[serde(default = "default_rebalance")]
     pub rebalance: f32,
+    /// A distributed run splits the halo's refresh before each sweep around it: the
+    /// messages are posted, the interior interacts while they travel, and the cut
+    /// layers wait for them. Off by default: on one machine the wire takes a few
+    /// hundredths of a percent of a step, and Open MPI moves a large message on only
+    /// while its sender is inside MPI, so the interior's sweep delays the neighbour
+    /// (`docs/distributed.md`, "Sends overlapped with the interior").
+    #[serde(default)]
+    pub overlap: bool,
     /// Also a checkpoint whenever this many wall seconds have passed since the last,
     /// for a scheduler that kills a job at its time limit without a warning signal.
     #[serde(default, skip_serializing_if = "Option::is_none")]
