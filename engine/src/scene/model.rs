@@ -387,10 +387,11 @@ pub struct Run {
     pub rebalance: f32,
     /// A distributed run splits the halo's refresh before each sweep around it: the
     /// messages are posted, the interior interacts while they travel, and the cut
-    /// layers wait for them. Off by default: on one machine the wire takes a few
-    /// hundredths of a percent of a step, and Open MPI moves a large message on only
-    /// while its sender is inside MPI, so the interior's sweep delays the neighbour
-    /// (`docs/distributed.md`, "Sends overlapped with the interior").
+    /// layers wait for them. Off by default: between ranks on one machine the wire
+    /// takes a few hundredths of a percent of a step, so there is nothing to hide, and
+    /// 2-rank runs measured no difference beyond the machine's noise; it is for ranks
+    /// whose transfers are long against their work (`docs/distributed.md`, "Sends
+    /// overlapped with the interior").
     #[serde(default)]
     pub overlap: bool,
     /// Also a checkpoint whenever this many wall seconds have passed since the last,
