@@ -49,6 +49,26 @@ impl Mpi {
             unposted: Mutex::new(None),
         })
     }
+
+    /// What rank - 1 sent up and rank + 1 sent down (empty where there is none),
+    /// waiting for each.
+    fn receive(&self) -> (Vec<u8>, Vec<u8>) {
+        let (r, n) = (self.world.rank(), self.world.size());
+        let from_low = match r > 0 {
+            true => self.world.process_at_rank(r - 1).receive_vec_with_tag(UP).0,
+            false => Vec::new(),
+        };
+        let from_high = match r + 1 < n {
+            true => {
+                self.world
+                    .process_at_rank(r + 1)
+                    .receive_vec_with_tag(DOWN)
+                    .0
+            }
+            false => Vec::new(),
+        };
+        (from_low, from_high)
+    }
 }
 
 impl Comm for Mpi {
@@ -77,23 +97,11 @@ impl Comm for Mpi {
                     .process_at_rank(r + 1)
                     .immediate_send_with_tag(scope, &high[..], UP)
             });
-            let from_low = match r > 0 {
-                true => self.world.process_at_rank(r - 1).receive_vec_with_tag(UP).0,
-                false => Vec::new(),
-            };
-            let from_high = match r + 1 < n {
-                true => {
-                    self.world
-                        .process_at_rank(r + 1)
-                        .receive_vec_with_tag(DOWN)
-                        .0
-                }
-                false => Vec::new(),
-            };
+            let came = self.receive();
             for request in [down, up].into_iter().flatten() {
                 request.wait();
             }
-            (from_low, from_high)
+            came
         })
     }
 
@@ -130,21 +138,7 @@ impl Comm for Mpi {
         if let Some((low, high)) = self.unposted.lock().expect("one thread posts").take() {
             return self.swap(low, high);
         }
-        let (r, n) = (self.world.rank(), self.world.size());
-        let from_low = match r > 0 {
-            true => self.world.process_at_rank(r - 1).receive_vec_with_tag(UP).0,
-            false => Vec::new(),
-        };
-        let from_high = match r + 1 < n {
-            true => {
-                self.world
-                    .process_at_rank(r + 1)
-                    .receive_vec_with_tag(DOWN)
-                    .0
-            }
-            false => Vec::new(),
-        };
-        (from_low, from_high)
+        self.receive()
     }
 
     fn min_f32(&self, x: f32) -> f32 {
