@@ -147,6 +147,13 @@ pub struct CutLayers {
 }
 
 impl CutLayers {
+    /// No plane is in the layers: what a sweep over every particle passes.
+    pub const NONE: CutLayers = CutLayers {
+        axis: 0,
+        below: 0,
+        above: u32::MAX,
+    };
+
     /// Whether the cell `cell` (its index along each axis) is in the layers.
     pub fn holds(&self, cell: [u32; 3]) -> bool {
         let plane = cell[self.axis];

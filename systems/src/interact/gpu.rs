@@ -94,14 +94,7 @@ impl InteractGpu {
         halo_from: Option<u32>,
         part: Option<(Part, CutLayers)>,
     ) {
-        let (part, layers) = part.unwrap_or((
-            Part::All,
-            CutLayers {
-                axis: 0,
-                below: 0,
-                above: u32::MAX,
-            },
-        ));
+        let (part, layers) = part.unwrap_or((Part::All, CutLayers::NONE));
         let sweep = Sweep {
             xsph: xsph as u32,
             diffusion: self.diffusion,
